@@ -1,0 +1,7 @@
+add_executable(surge main.cpp cmd_run.cpp cmd_params.cpp)
+target_include_directories(surge PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(surge PRIVATE surge_sim CLI11::CLI11 surge_warnings)
+if(SURGE_BUILD_RENDER AND TARGET surge_render)
+  target_link_libraries(surge PRIVATE surge_render)
+  target_compile_definitions(surge PRIVATE SURGE_HAVE_RENDER=1)
+endif()

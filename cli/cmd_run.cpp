@@ -1,0 +1,92 @@
+// `surge run CASE`: validate everything, then simulate and write the outputs of the contract in
+// DESIGN.md. Bad input is reported (exit 2) before anything is written.
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+
+#include "cli/commands.hpp"
+#include "sim/case_file.hpp"
+#include "sim/run.hpp"
+
+namespace fs = std::filesystem;
+
+namespace surge::cli {
+namespace {
+
+struct RunArgs {
+    std::string case_path;
+    std::string out;
+    std::vector<std::string> sets;
+    int threads = 0;
+    double end_time = -1;
+    bool no_render = false;
+};
+
+// Creates the directory if needed and proves it writable; "" or the reason.
+std::string prepare_out_dir(const fs::path& dir) {
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (ec) return dir.string() + ": cannot create the output directory: " + ec.message();
+    const fs::path probe = dir / ".surge-write-test";
+    {
+        std::ofstream f(probe);
+        if (!f) return dir.string() + ": output directory is not writable";
+    }
+    fs::remove(probe, ec);
+    return "";
+}
+
+int run(const RunArgs& a) {
+    sim::Case c;
+    try {
+        c = sim::load_case(a.case_path, a.sets);
+    } catch (const sim::CaseError& e) {
+        std::cerr << "surge run: " << e.what() << "\n";
+        return kExitBadInput;
+    }
+    const fs::path out = a.out.empty() ? fs::path("out") / c.name : fs::path(a.out);
+    if (const std::string err = prepare_out_dir(out); !err.empty()) {
+        std::cerr << "surge run: " << err << "\n";
+        return kExitBadInput;
+    }
+    sim::RunOptions opts;
+    opts.out_dir = out.string();
+    opts.threads = a.threads > 0 ? a.threads : 1;
+    opts.end_time = a.end_time;
+    opts.progress = true;
+    std::vector<sim::FrameSink*> sinks;
+    const sim::RunResult r = sim::run_case(c, opts, sinks);
+    if (!r.completed) {
+        std::cerr << "surge run: " << r.message << "\n"
+                  << "surge run: outputs so far are in " << out.string() << "\n";
+        return kExitUnstable;
+    }
+    if (!r.outputs_ok) {
+        std::cerr << "surge run: the simulation finished but an output failed: " << r.message
+                  << "\n";
+        return kExitOutputFailed;
+    }
+    std::cerr << "surge run: " << c.name << " done; outputs in " << out.string() << "\n";
+    return kExitOk;
+}
+
+}  // namespace
+
+void add_run_command(CLI::App& app, int& exit_code) {
+    auto args = std::make_shared<RunArgs>();
+    auto* cmd = app.add_subcommand("run", "Simulate a case and write its outputs");
+    cmd->add_option("case", args->case_path, "Case folder or case.toml")->required();
+    cmd->add_option("--out", args->out, "Output directory (default out/<case name>)");
+    cmd->add_option("--set", args->sets, "Override a parameter: key=value (repeatable)");
+    cmd->add_option("--threads", args->threads, "OpenMP threads (default 1)")
+        ->check(CLI::Range(1, 256));
+    cmd->add_option("--end-time", args->end_time, "Stop at this simulated time [s]")
+        ->check(CLI::PositiveNumber);
+    cmd->add_flag("--no-render", args->no_render, "Switch every image output off");
+    cmd->callback([args, &exit_code] { exit_code = run(*args); });
+}
+
+}  // namespace surge::cli

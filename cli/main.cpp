@@ -1,0 +1,22 @@
+// surge: command-line entry point. Subcommands live in cli/cmd_*.cpp.
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+#include "cli/commands.hpp"
+
+int main(int argc, char** argv) {
+    CLI::App app{"surge: MPS debris-flow surge simulator and headless renderer "
+                 "(Beppu et al. 2011)"};
+    app.set_version_flag("--version", std::string("surge ") + SURGE_VERSION);
+    app.require_subcommand(1);
+    int exit_code = surge::cli::kExitOk;
+    surge::cli::add_run_command(app, exit_code);
+    surge::cli::add_params_command(app, exit_code);
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        const int rc = app.exit(e);
+        return rc == 0 ? 0 : surge::cli::kExitBadInput;
+    }
+    return exit_code;
+}

@@ -1,0 +1,293 @@
+#include "sim/case_file.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <toml++/toml.h>
+
+namespace fs = std::filesystem;
+
+namespace surge::sim {
+namespace {
+
+constexpr int kMaxExtendsDepth = 8;
+
+std::string node_where(const std::string& file, const toml::node& n) {
+    const auto& src = n.source();
+    std::ostringstream os;
+    os << file;
+    if (src.begin.line) os << ":" << src.begin.line;
+    return os.str();
+}
+
+// TOML node -> ParamValue of the spec's type (integers are accepted for reals).
+ParamValue to_value(const ParamSpec& spec, const toml::node& n, const std::string& where) {
+    auto fail = [&](const std::string& what) {
+        return CaseError(where + ": " + spec.key + ": expected " + what);
+    };
+    switch (spec.type) {
+        case ParamType::Real:
+            if (auto v = n.value_exact<double>()) return *v;
+            if (auto v = n.value_exact<int64_t>()) return static_cast<double>(*v);
+            throw fail("a number [" + spec.unit + "]");
+        case ParamType::Int:
+            if (auto v = n.value_exact<int64_t>()) return *v;
+            throw fail("an integer");
+        case ParamType::Bool:
+            if (auto v = n.value_exact<bool>()) return *v;
+            throw fail("true or false");
+        case ParamType::String:
+            if (auto v = n.value_exact<std::string>()) return *v;
+            throw fail("a string");
+    }
+    throw fail("?");
+}
+
+struct RawBlock {
+    std::map<std::string, ParamValue> values;
+    std::string where;
+};
+
+struct RawCase {
+    std::vector<std::pair<std::string, std::pair<ParamValue, std::string>>> scalars;
+    std::map<std::string, std::vector<RawBlock>> blocks;  // "fluid" -> blocks
+};
+
+const std::set<std::string> kBlockNames = {"fluid_block", "probe"};
+
+fs::path resolve_case_file(const fs::path& p) {
+    if (fs::is_directory(p)) return p / "case.toml";
+    return p;
+}
+
+void read_file(const fs::path& file, RawCase& out, std::vector<std::string>& files, int depth) {
+    const std::string fname = file.string();
+    if (depth > kMaxExtendsDepth)
+        throw CaseError(fname + ": extends: chain deeper than " +
+                        std::to_string(kMaxExtendsDepth) + " (a cycle?)");
+    if (!fs::exists(file)) throw CaseError(fname + ": cannot read the case file: no such file");
+    std::ifstream probe(file);
+    if (!probe) throw CaseError(fname + ": cannot read the case file (permission?)");
+    toml::table tbl;
+    try {
+        tbl = toml::parse_file(fname);
+    } catch (const toml::parse_error& e) {
+        std::ostringstream os;
+        os << fname << ":" << e.source().begin.line << ":" << e.source().begin.column
+           << ": TOML syntax error: " << e.description();
+        throw CaseError(os.str());
+    }
+    files.push_back(fname);
+    // Parent first, so this file's values override.
+    if (auto ext = tbl["extends"]) {
+        auto s = ext.value<std::string>();
+        if (!s) throw CaseError(node_where(fname, *ext.node()) + ": extends: expected a path string");
+        fs::path parent = fs::path(*s);
+        if (parent.is_relative()) parent = file.parent_path() / parent;
+        read_file(resolve_case_file(parent), out, files, depth + 1);
+    }
+    for (auto&& [k, node] : tbl) {
+        const std::string key(k.str());
+        if (key == "extends") continue;
+        const std::string where = node_where(fname, node);
+        if (kBlockNames.count(key)) {
+            auto* arr = node.as_array();
+            if (!arr || !arr->is_array_of_tables())
+                throw CaseError(where + ": " + key + ": expected an array of tables [[" + key +
+                                "]]");
+            std::vector<RawBlock> blocks;  // a derived case's blocks replace the parent's
+            int idx = 0;
+            for (auto& el : *arr) {
+                ++idx;
+                RawBlock b;
+                b.where = node_where(fname, el) + ": [[" + key + "]] #" + std::to_string(idx);
+                for (auto&& [bk, bn] : *el.as_table()) {
+                    const std::string full = key + "[]." + std::string(bk.str());
+                    const ParamSpec* spec = find_param(full);
+                    if (!spec)
+                        throw CaseError(b.where + ": unknown key '" + std::string(bk.str()) +
+                                        "' in [[" + key + "]] (see `surge params`)");
+                    ParamValue v = to_value(*spec, bn, b.where);
+                    std::string err = check_value(*spec, v);
+                    if (!err.empty())
+                        throw CaseError(b.where + ": " + std::string(bk.str()) + " = " +
+                                        format_value(v) + ": " + err);
+                    b.values[spec->key] = v;
+                }
+                blocks.push_back(std::move(b));
+            }
+            out.blocks[key] = std::move(blocks);
+            continue;
+        }
+        auto* section = node.as_table();
+        if (!section) {
+            throw CaseError(where + ": unknown top-level key '" + key +
+                            "' (parameters belong in [section] tables; see `surge params`)");
+        }
+        for (auto&& [sk, sn] : *section) {
+            const std::string full = key + "." + std::string(sk.str());
+            const ParamSpec* spec = find_param(full);
+            const std::string swhere = node_where(fname, sn);
+            if (!spec) {
+                // Suggest a close key: same name in another section, or same section prefix.
+                std::string hint;
+                for (const auto& s : parameter_table()) {
+                    const auto dot = s.key.rfind('.');
+                    if (s.key.substr(dot + 1) == sk.str()) hint = s.key;
+                }
+                throw CaseError(swhere + ": unknown parameter '" + full + "'" +
+                                (hint.empty() ? "" : " (did you mean '" + hint + "'?)") +
+                                " (see `surge params`)");
+            }
+            out.scalars.push_back({full, {to_value(*spec, sn, swhere), swhere}});
+        }
+    }
+}
+
+double block_real(const RawBlock& b, const std::string& key, bool required) {
+    auto it = b.values.find(key);
+    if (it != b.values.end()) return std::get<double>(it->second);
+    const ParamSpec* spec = find_param(key);
+    if (required || spec->default_value.empty())
+        throw CaseError(b.where + ": missing key '" + key.substr(key.find('.') + 1) + "' (" +
+                        spec->description + ")");
+    return std::stod(spec->default_value);
+}
+std::string block_str(const RawBlock& b, const std::string& key) {
+    auto it = b.values.find(key);
+    if (it != b.values.end()) return std::get<std::string>(it->second);
+    const ParamSpec* spec = find_param(key);
+    if (spec->default_value.empty())
+        throw CaseError(b.where + ": missing key '" + key.substr(key.find('.') + 1) + "' (" +
+                        spec->description + ")");
+    return spec->default_value;
+}
+
+}  // namespace
+
+Case load_case(const std::string& path, const std::vector<std::string>& overrides) {
+    Case c;
+    const fs::path file = resolve_case_file(fs::path(path));
+    c.file = file.string();
+    c.dir = file.parent_path().string();
+    RawCase raw;
+    read_file(file, raw, c.files, 0);
+    for (const auto& [key, vw] : raw.scalars) c.params.set(key, vw.first, vw.second);
+    for (const auto& o : overrides) {
+        const auto eq = o.find('=');
+        if (eq == std::string::npos || eq == 0)
+            throw CaseError("--set '" + o + "': expected key=value");
+        const std::string key = o.substr(0, eq);
+        const ParamSpec* spec = find_param(key);
+        if (!spec || key.find("[]") != std::string::npos)
+            throw CaseError("--set: unknown parameter '" + key + "' (see `surge params`)");
+        c.params.set(key, parse_value(*spec, o.substr(eq + 1), "--set"), "--set");
+    }
+    c.name = c.params.str("case.name");
+    if (c.name.empty()) c.name = file.parent_path().filename().string();
+    if (c.name.empty() || c.name == ".") c.name = "case";
+
+    for (const auto& b : raw.blocks["fluid_block"]) {
+        FluidBlock f;
+        f.where = b.where;
+        f.shape = block_str(b, "fluid_block[].shape");
+        f.x0 = block_real(b, "fluid_block[].x0", true);
+        f.x1 = block_real(b, "fluid_block[].x1", true);
+        f.y0 = block_real(b, "fluid_block[].y0", false);
+        if (f.shape == "rect") {
+            f.y1 = block_real(b, "fluid_block[].y1", true);
+        } else {
+            f.depth_upstream = block_real(b, "fluid_block[].depth_upstream", false);
+            f.depth_downstream = block_real(b, "fluid_block[].depth_downstream", true);
+        }
+        c.fluid.push_back(f);
+    }
+    for (const auto& b : raw.blocks["probe"]) {
+        ProbeSpec p;
+        p.where = b.where;
+        p.kind = block_str(b, "probe[].kind");
+        p.name = block_str(b, "probe[].name");
+        p.x = block_real(b, "probe[].x", p.kind == "pressure");
+        p.y = block_real(b, "probe[].y", p.kind == "pressure");
+        p.radius = block_real(b, "probe[].radius", false);
+        p.origin = block_real(b, "probe[].origin", false);
+        c.probes.push_back(p);
+    }
+    validate_case(c);
+    return c;
+}
+
+void validate_case(const Case& c) {
+    const Params& P = c.params;
+    const std::string& f = c.file;
+    const double L = P.real("flume.length"), H = P.real("flume.height");
+    const double l0 = P.real("particles.l0");
+    if (l0 > 0.1 * std::min(L, H))
+        throw CaseError(f + ": particles.l0 = " + format_value(l0) +
+                        ": expected at most a tenth of the flume's length and height");
+    if (P.real("mps.re_grad") > P.real("mps.re_lap") + 1e-12 &&
+        P.real("mps.re_grad") > P.real("mps.re_pnd") + 1e-12)
+        throw CaseError(f + ": mps.re_grad: expected at most the larger of re_pnd and re_lap");
+    if (P.integer("load.average_window") % 2 == 0)
+        throw CaseError(f + ": load.average_window: expected an odd number of samples");
+    const double gate = P.real("flume.gate_x");
+    if (P.real("flume.gate_open_time") > 0 && (gate <= 0 || gate >= L))
+        throw CaseError(f + ": flume.gate_x = " + format_value(gate) +
+                        ": expected a position inside the flume (0, flume.length) when "
+                        "flume.gate_open_time > 0");
+    if (P.real("output.interval") > P.real("time.end"))
+        throw CaseError(f + ": output.interval: expected at most time.end");
+    if (c.fluid.empty()) throw CaseError(f + ": no [[fluid_block]] block: expected at least one");
+    const double eps = 1e-12;
+    for (const auto& b : c.fluid) {
+        if (!(b.x1 > b.x0)) throw CaseError(b.where + ": x1: expected x1 > x0");
+        const double top = b.shape == "rect" ? b.y1 : b.y0 + std::max(b.depth_upstream,
+                                                                      b.depth_downstream);
+        if (b.shape == "rect" && !(b.y1 > b.y0)) throw CaseError(b.where + ": y1: expected y1 > y0");
+        if (b.shape == "triangle" && b.depth_upstream <= 0 && b.depth_downstream <= 0)
+            throw CaseError(b.where + ": depth_downstream: expected a depth > 0");
+        if (b.x0 < -eps || b.x1 > L + eps || b.y0 < -eps || top > H + eps) {
+            std::ostringstream os;
+            os << b.where << ": block [" << b.x0 << ", " << b.x1 << "] x [" << b.y0 << ", " << top
+               << "] m lies outside the flume [0, " << L << "] x [0, " << H
+               << "] m: expected it inside the walls";
+            throw CaseError(os.str());
+        }
+        if (P.real("flume.gate_open_time") > 0 && b.x0 < gate - eps && b.x1 > gate + eps)
+            throw CaseError(b.where + ": the block crosses the gate at flume.gate_x");
+    }
+    // Overlap: the blocks' areas may touch but not share area. Checked on the particle lattice,
+    // which is what would otherwise be generated twice.
+    auto inside = [](const FluidBlock& b, double x, double y) {
+        if (x < b.x0 || x > b.x1 || y < b.y0) return false;
+        if (b.shape == "rect") return y < b.y1;
+        const double s = (x - b.x0) / (b.x1 - b.x0);
+        return y < b.y0 + b.depth_upstream + s * (b.depth_downstream - b.depth_upstream);
+    };
+    for (std::size_t i = 0; i < c.fluid.size(); ++i)
+        for (std::size_t j = i + 1; j < c.fluid.size(); ++j) {
+            const auto& a = c.fluid[i];
+            const auto& b = c.fluid[j];
+            const double x0 = std::max(a.x0, b.x0), x1 = std::min(a.x1, b.x1);
+            for (double x = x0 + 0.5 * l0; x < x1; x += l0)
+                for (double y = 0.5 * l0; y < H; y += l0)
+                    if (inside(a, x, y) && inside(b, x, y))
+                        throw CaseError(b.where + ": overlaps " + a.where +
+                                        ": expected fluid blocks that do not share area");
+        }
+    std::set<std::string> names;
+    for (const auto& p : c.probes) {
+        if (p.name.empty()) throw CaseError(p.where + ": name: expected a non-empty name");
+        if (!names.insert(p.name).second)
+            throw CaseError(p.where + ": name '" + p.name + "': expected a unique probe name");
+        if (p.name.find_first_of(",\"\n") != std::string::npos)
+            throw CaseError(p.where + ": name '" + p.name + "': expected no commas or quotes");
+        if (p.kind == "pressure" && (p.x < 0 || p.x > L || p.y < 0 || p.y > H))
+            throw CaseError(p.where + ": x, y: expected a point inside the flume");
+    }
+}
+
+}  // namespace surge::sim

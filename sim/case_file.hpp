@@ -1,0 +1,45 @@
+#pragma once
+// A case: validated parameters plus the geometry blocks of its case.toml (and of the case it
+// extends). Everything here is checked before any output is written or any step is taken.
+#include <map>
+#include <string>
+#include <vector>
+
+#include "sim/params.hpp"
+
+namespace surge::sim {
+
+struct FluidBlock {
+    std::string shape;  // "rect" or "triangle"
+    double x0 = 0, x1 = 0, y0 = 0, y1 = 0;
+    double depth_upstream = 0, depth_downstream = 0;  // triangle: depth at x0 and x1
+    std::string where;  // "case.toml: [[fluid]] #2", for messages
+};
+
+struct ProbeSpec {
+    std::string kind;  // "front" or "pressure"
+    std::string name;
+    double x = 0, y = 0, radius = 0.01, origin = 0;
+    std::string where;
+};
+
+struct Case {
+    std::string name;
+    std::string file;  // path of the case.toml that was loaded
+    std::string dir;   // its folder
+    Params params;
+    std::vector<FluidBlock> fluid;
+    std::vector<ProbeSpec> probes;
+    std::vector<std::string> files;  // every file read (the case and what it extends)
+};
+
+using CaseError = ParamError;
+
+// Loads `path` (a case folder or its case.toml), applies `overrides` ("key=value" from --set)
+// and validates everything. Throws CaseError naming the file, the key and what was expected.
+Case load_case(const std::string& path, const std::vector<std::string>& overrides = {});
+
+// Checks the geometry against the flume (blocks inside the walls, no overlaps, probes sane).
+void validate_case(const Case& c);
+
+}  // namespace surge::sim

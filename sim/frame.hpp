@@ -1,0 +1,68 @@
+#pragma once
+// The only thing the simulation hands to outputs: an immutable snapshot per output interval.
+// Sinks (renderer, video, particle files, progress) implement FrameSink; the solver never knows
+// what a sink does with a frame. Frames are shared read-only between the step loop and sinks
+// that run on their own thread.
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "sim/particles.hpp"
+#include "sim/vec.hpp"
+
+namespace surge::sim {
+
+struct Frame {
+    std::int64_t step = 0;
+    int index = 0;            // output frame number, 0-based
+    double time = 0.0;        // simulated time [s]
+    double load = 0.0;        // current wall load [N] (raw)
+    double load_avg = 0.0;    // moving average [N]
+    double impact_time = -1;  // [s], < 0 while no impact yet
+    // Particles in the flume frame (x along the bed, y normal to it).
+    std::vector<Vec> x;
+    std::vector<Vec> v;
+    std::vector<float> p;
+    std::vector<Kind> kind;
+    std::vector<std::int32_t> body;
+};
+
+// Static description of the scene that renderers need once (does not change during a run).
+struct SceneInfo {
+    std::string case_name;
+    double l0 = 0.0;             // particle diameter [m]
+    double slope_rad = 0.0;      // bed slope; lab frame = flume frame rotated by -slope
+    Vec domain_min = Vec::Zero();  // bounding box of all particles at start, flume frame [m]
+    Vec domain_max = Vec::Zero();
+    double meter_x = 0.0;        // x of the force-meter wall face, flume frame [m] (0 if none)
+    int body_count = 0;
+};
+
+// Time series a sink may want at the end (load plot, summary).
+struct RunRecord {
+    std::vector<double> t;         // [s]
+    std::vector<double> load;      // [N]
+    std::vector<double> load_avg;  // [N]
+    double impact_time = -1.0;     // [s]
+    bool completed = false;        // false when the run stopped early (instability, error)
+};
+
+class FrameSink {
+public:
+    virtual ~FrameSink() = default;
+    virtual std::string name() const = 0;
+    // Called before the first frame.
+    virtual void begin(const SceneInfo& info) = 0;
+    // Called for every output frame, in order, from the step loop's thread. May block (back
+    // pressure) but must not keep a reference to anything but the shared frame.
+    virtual void consume(std::shared_ptr<const Frame> frame) = 0;
+    // Called once at the end; returns false when the sink's output could not be written, with
+    // a message in error().
+    virtual bool finish(const RunRecord& record) = 0;
+    virtual std::string error() const { return {}; }
+    // Milliseconds spent per stage ("render", "encode", ...) for summary.json.
+    virtual std::vector<std::pair<std::string, double>> timings() const { return {}; }
+};
+
+}  // namespace surge::sim

@@ -1,0 +1,76 @@
+#include "sim/neighbor_grid.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace surge::sim {
+
+void CellGrid::build(const std::vector<Vec>& x, const std::vector<std::uint32_t>& ids,
+                     double cell) {
+    cell_ = cell;
+    sorted_.clear();
+    if (ids.empty()) return;
+    Vec lo = Vec::Constant(std::numeric_limits<double>::max());
+    Vec hi = Vec::Constant(std::numeric_limits<double>::lowest());
+    for (auto i : ids) {
+        lo = lo.cwiseMin(x[i]);
+        hi = hi.cwiseMax(x[i]);
+    }
+    origin_ = lo;
+    std::size_t cells = 1;
+    for (int a = 0; a < kDim; ++a) {
+        dims_[a] = std::max(1, static_cast<int>(std::floor((hi[a] - lo[a]) / cell_)) + 1);
+        cells *= static_cast<std::size_t>(dims_[a]);
+    }
+    start_.assign(cells + 1, 0);
+    cell_of_.resize(ids.size());
+    for (std::size_t k = 0; k < ids.size(); ++k) {
+        const Vec& p = x[ids[k]];
+        std::uint32_t c = 0, stride = 1;
+        for (int a = 0; a < kDim; ++a) {
+            c += static_cast<std::uint32_t>(cell_coord(p[a], a)) * stride;
+            stride *= static_cast<std::uint32_t>(dims_[a]);
+        }
+        cell_of_[k] = c;
+        ++start_[c + 1];
+    }
+    for (std::size_t c = 0; c < cells; ++c) start_[c + 1] += start_[c];
+    sorted_.resize(ids.size());
+    std::vector<std::uint32_t> fill(start_.begin(), start_.end() - 1);
+    // Stable: particles of one cell keep the order of `ids`, so the result is deterministic.
+    for (std::size_t k = 0; k < ids.size(); ++k) sorted_[fill[cell_of_[k]]++] = ids[k];
+}
+
+void NeighborList::build(const std::vector<Vec>& x, const std::vector<std::uint32_t>& ids,
+                         double radius, int threads) {
+    radius_ = radius;
+    grid_.build(x, ids, radius);
+    const std::size_t n = x.size();
+    const double r2 = radius * radius;
+    count_.assign(n, 0);
+    const auto m = static_cast<std::ptrdiff_t>(ids.size());
+    // Two passes (count, then fill) keep the list contiguous without per-particle vectors.
+#pragma omp parallel for schedule(static) num_threads(threads)
+    for (std::ptrdiff_t k = 0; k < m; ++k) {
+        const std::uint32_t i = ids[k];
+        std::uint32_t c = 0;
+        grid_.for_each_candidate(x[i], radius, [&](std::uint32_t j) {
+            if (j != i && (x[j] - x[i]).squaredNorm() < r2) ++c;
+        });
+        count_[i] = c;
+    }
+    off_.assign(n + 1, 0);
+    for (std::size_t i = 0; i < n; ++i) off_[i + 1] = off_[i] + count_[i];
+    idx_.resize(off_[n]);
+#pragma omp parallel for schedule(static) num_threads(threads)
+    for (std::ptrdiff_t k = 0; k < m; ++k) {
+        const std::uint32_t i = ids[k];
+        std::uint32_t w = off_[i];
+        grid_.for_each_candidate(x[i], radius, [&](std::uint32_t j) {
+            if (j != i && (x[j] - x[i]).squaredNorm() < r2) idx_[w++] = j;
+        });
+    }
+}
+
+}  // namespace surge::sim

@@ -1,0 +1,81 @@
+#pragma once
+// Uniform cell grid over the bounding box of the particles it is given (the active ones only),
+// filled by a counting sort so that the particles of one cell are contiguous, and a Verlet-style
+// neighbour list (CSR) built from it. Rebuilt when particles have moved far enough that a pair
+// could have crossed the list radius (see Solver).
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "sim/vec.hpp"
+
+namespace surge::sim {
+
+class CellGrid {
+public:
+    // Bins the particles `ids` (indices into x) into square cells of side `cell`.
+    void build(const std::vector<Vec>& x, const std::vector<std::uint32_t>& ids, double cell);
+
+    // Calls f(j) for every binned particle j in the cells touching the (2r+1)^D block around p's
+    // cell, where r = ceil(radius / cell). Candidates only: the caller checks the distance.
+    template <class F>
+    void for_each_candidate(const Vec& p, double radius, F&& f) const;
+
+    double cell_size() const { return cell_; }
+    bool empty() const { return sorted_.empty(); }
+
+private:
+    double cell_ = 1.0;
+    Vec origin_ = Vec::Zero();
+    Eigen::Matrix<int, kDim, 1> dims_ = Eigen::Matrix<int, kDim, 1>::Zero();
+    std::vector<std::uint32_t> start_;   // cell -> first index into sorted_, size cells+1
+    std::vector<std::uint32_t> sorted_;  // particle ids ordered by cell
+    std::vector<std::uint32_t> cell_of_;  // scratch
+
+    int cell_coord(double v, int axis) const {
+        int c = static_cast<int>((v - origin_[axis]) / cell_);
+        return c < 0 ? 0 : (c >= dims_[axis] ? dims_[axis] - 1 : c);
+    }
+    friend class NeighborList;
+};
+
+// Compressed neighbour list: neighbours of particle i (by index into the particle arrays) are
+// idx[off[i] .. off[i+1]). Only particles given to build() have entries; the rest are empty.
+class NeighborList {
+public:
+    // All pairs closer than `radius` among `ids`, using a grid of cell size `radius`.
+    void build(const std::vector<Vec>& x, const std::vector<std::uint32_t>& ids, double radius,
+               int threads);
+
+    std::uint32_t begin(std::size_t i) const { return off_[i]; }
+    std::uint32_t end(std::size_t i) const { return off_[i + 1]; }
+    std::uint32_t operator[](std::uint32_t k) const { return idx_[k]; }
+    std::size_t pairs() const { return idx_.size(); }
+    double radius() const { return radius_; }
+    const CellGrid& grid() const { return grid_; }
+
+private:
+    double radius_ = 0.0;
+    CellGrid grid_;
+    std::vector<std::uint32_t> off_;
+    std::vector<std::uint32_t> idx_;
+    std::vector<std::uint32_t> count_;  // scratch
+};
+
+template <class F>
+void CellGrid::for_each_candidate(const Vec& p, double radius, F&& f) const {
+    if (sorted_.empty()) return;
+    const int r = static_cast<int>(std::ceil(radius / cell_ - 1e-12));
+    static_assert(kDim == 2, "for_each_candidate: add the z loop for 3D");
+    const int cx = cell_coord(p[0], 0), cy = cell_coord(p[1], 1);
+    const int x0 = std::max(cx - r, 0), x1 = std::min(cx + r, dims_[0] - 1);
+    const int y0 = std::max(cy - r, 0), y1 = std::min(cy + r, dims_[1] - 1);
+    for (int y = y0; y <= y1; ++y) {
+        const std::uint32_t row = static_cast<std::uint32_t>(y) * dims_[0];
+        // cells x0..x1 of one row are contiguous in sorted_
+        for (std::uint32_t k = start_[row + x0]; k < start_[row + x1 + 1]; ++k) f(sorted_[k]);
+    }
+}
+
+}  // namespace surge::sim

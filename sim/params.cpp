@@ -1,0 +1,368 @@
+#include "sim/params.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <sstream>
+
+namespace surge::sim {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+ParamSpec real(std::string key, std::string def, std::string unit, std::string desc,
+               double lo = -kInf, double hi = kInf, bool lo_exclusive = false) {
+    return {std::move(key), ParamType::Real, std::move(def), std::move(unit), std::move(desc),
+            lo, hi, {}, lo_exclusive};
+}
+ParamSpec positive(std::string key, std::string def, std::string unit, std::string desc,
+                   double hi = kInf) {
+    return real(std::move(key), std::move(def), std::move(unit), std::move(desc), 0.0, hi, true);
+}
+ParamSpec integer(std::string key, std::string def, std::string unit, std::string desc,
+                  double lo, double hi) {
+    return {std::move(key), ParamType::Int, std::move(def), std::move(unit), std::move(desc),
+            lo, hi, {}, false};
+}
+ParamSpec flag(std::string key, std::string def, std::string desc) {
+    return {std::move(key), ParamType::Bool, std::move(def), "", std::move(desc), -kInf, kInf,
+            {}, false};
+}
+ParamSpec text(std::string key, std::string def, std::string desc,
+               std::vector<std::string> choices = {}) {
+    return {std::move(key), ParamType::String, std::move(def), "", std::move(desc), -kInf, kInf,
+            std::move(choices), false};
+}
+
+std::vector<ParamSpec> make_table() {
+    return {
+        // ---- case
+        text("case.name", "", "Case name (defaults to the case folder's name); names outputs."),
+        text("case.description", "", "One line saying what the case models."),
+        // ---- physics
+        positive("physics.gravity", "9.81", "m/s^2", "Gravitational acceleration."),
+        real("physics.slope_deg", "0.0", "deg",
+             "Bed slope. The solver works in the flume frame (x along the bed), where gravity "
+             "is g (sin th, -cos th).",
+             -60.0, 60.0),
+        positive("physics.thickness", "0.1", "m",
+                 "Out-of-plane thickness of the 2D slice: particle mass = density l0^2 thickness. "
+                 "Used for masses and DEM forces; pressures do not depend on it."),
+        positive("fluid.density", "1000.0", "kg/m^3", "Fluid density."),
+        real("fluid.viscosity", "1.0e-6", "m^2/s",
+             "Kinematic viscosity. 0 switches the viscosity pass off.", 0.0, 1.0),
+        positive("particles.l0", "0.007", "m", "Particle diameter and lattice spacing.", 1.0),
+        // ---- flume / tank
+        positive("flume.length", "1.0", "m",
+                 "Length of the bed from the upstream end (x = 0) to the end wall face."),
+        positive("flume.height", "0.3", "m", "Height of the end walls above the bed."),
+        flag("flume.upstream_wall", "true", "Wall at x = 0 (closed upstream end)."),
+        flag("flume.end_wall", "true",
+             "Wall at x = flume.length (the force meter in the paper's flume). Frictionless."),
+        integer("flume.wall_layers", "2", "layers",
+                "Layers of wall particles (in the PPE). 2 lets the gradient (re = 2.1 l0) see "
+                "wall pressures.", 1, 6),
+        integer("flume.dummy_layers", "3", "layers",
+                "Layers of dummy particles behind the wall layers (PND only), so wall particles "
+                "have a full PND.", 0, 8),
+        real("flume.gate_x", "-1.0", "m",
+             "Position of a gate wall holding the fluid upstream; < 0 means no gate."),
+        real("flume.gate_open_time", "0.0", "s",
+             "Time the gate is removed; 0 builds no gate (fluid released at t = 0).", 0.0),
+        // ---- MPS
+        positive("mps.re_pnd", "3.1", "l0", "Influence radius of the particle number density.",
+                 10.0),
+        positive("mps.re_lap", "3.1", "l0", "Influence radius of the Laplacian model.", 10.0),
+        positive("mps.re_grad", "2.1", "l0", "Influence radius of the pressure gradient.", 10.0),
+        real("mps.beta", "0.95", "",
+             "Free-surface threshold: particles with PND < beta n0 get p = 0 (0.97 is customary "
+             "with the PND source; 0.95 measured steadier with the mixed source).",
+             0.5, 1.0),
+        text("mps.surface_check", "pnd",
+             "Free-surface detection: 'pnd' (PND threshold only) or 'distribution' (also marks "
+             "particles whose neighbours are one-sided).",
+             {"pnd", "distribution"}),
+        positive("mps.surface_asymmetry", "0.2", "",
+                 "With surface_check = 'distribution': |sum w r_ij/|r_ij|| / n0 above this "
+                 "marks a surface particle.",
+                 10.0),
+        text("mps.source", "mixed",
+             "PPE source term: 'pnd' (Koshizuka-Oka: PND deviation) or 'mixed' (velocity "
+             "divergence plus a PND term, Tanaka-Masunaga / Kondo-Koshizuka). 'pnd' measured "
+             "unstable for dt below ~5e-4 s at l0 = 5 mm (docs/stability.md).",
+             {"pnd", "mixed"}),
+        real("mps.relaxation", "1.0", "",
+             "Relaxation coefficient on the PND-deviation source term ('pnd' source).", 0.0, 2.0,
+             true),
+        real("mps.mixed_gamma", "0.1", "",
+             "Weight of the PND term in the mixed source term.", 0.0, 1.0),
+        real("mps.compressibility", "0.0", "1/Pa",
+             "Artificial compressibility added to the PPE diagonal (rho alpha / dt^2); 0 = "
+             "incompressible.",
+             0.0, 1e-3),
+        real("mps.collision_distance", "0.5", "l0",
+             "Koshizuka's collision model acts on pairs closer than this.", 0.0, 1.0),
+        real("mps.collision_restitution", "0.2", "",
+             "Restitution of the particle collision model.", 0.0, 1.0),
+        real("mps.neighbor_skin", "0.5", "l0",
+             "Extra radius of the neighbour list; it is rebuilt when a particle has moved half "
+             "of it.",
+             0.0, 5.0),
+        // ---- pressure solve
+        text("ppe.preconditioner", "jacobi",
+             "Conjugate-gradient preconditioner: 'jacobi' or 'ic' (incomplete Cholesky).",
+             {"jacobi", "ic"}),
+        positive("ppe.tolerance", "1.0e-8", "", "Relative residual |r|/|b| at which CG stops.",
+                 1e-1),
+        integer("ppe.max_iterations", "2000", "", "CG iteration limit per step.", 1, 1e6),
+        flag("ppe.warm_start", "true", "Start CG from the previous step's pressure."),
+        // ---- time
+        positive("time.end", "1.0", "s", "Simulated time at which the run ends."),
+        text("time.dt_mode", "adaptive",
+             "'adaptive' (Courant and viscous diffusion numbers, bounded by dt_max) or 'fixed'.",
+             {"adaptive", "fixed"}),
+        positive("time.dt", "1.0e-4", "s", "Time step in 'fixed' mode."),
+        positive("time.dt_max", "1.0e-3", "s", "Largest time step in 'adaptive' mode."),
+        positive("time.courant", "0.2", "", "Courant number u_max dt / l0 in 'adaptive' mode.",
+                 5.0),
+        positive("time.diffusion_number", "0.2", "",
+                 "Viscous diffusion number nu dt / l0^2 in 'adaptive' mode.", 5.0),
+        // ---- outputs
+        positive("output.interval", "0.01", "s",
+                 "Interval of output frames (renderer, particle files)."),
+        flag("output.vtp", "false", "Write particles/*.vtp and particles.pvd for ParaView."),
+        positive("probes.interval", "0.002", "s",
+                 "Sampling interval of load.csv and probes.csv."),
+        // ---- load on the end wall
+        text("load.wall", "end", "Wall whose pressure the load probe sums ('end' or 'upstream').",
+             {"end", "upstream", "gate"}),
+        positive("load.width", "0.1", "m",
+                 "Channel width: load = sum over the wall's face particles of p l0 width."),
+        integer("load.average_window", "11", "samples",
+                "Centred moving-average window of the load (odd).", 1, 1001),
+        positive("load.impact_threshold", "0.5", "N",
+                 "Impact time = first sample whose averaged load exceeds this."),
+        // ---- stability watch
+        positive("stability.max_step_displacement", "1.0", "l0",
+                 "A particle moving more than this in one step stops the run.", 100.0),
+        flag("stability.check_energy", "true",
+             "Stop when the kinetic energy exceeds what gravity can supply (exploding run)."),
+        // ---- block keys: [[fluid_block]]
+        text("fluid_block[].shape", "rect", "Shape of a fluid block: 'rect' or 'triangle'.",
+             {"rect", "triangle"}),
+        real("fluid_block[].x0", "", "m", "Upstream end of the block (flume frame)."),
+        real("fluid_block[].x1", "", "m", "Downstream end of the block."),
+        real("fluid_block[].y0", "0.0", "m", "Bottom of the block above the bed."),
+        real("fluid_block[].y1", "", "m", "Top of a 'rect' block."),
+        real("fluid_block[].depth_upstream", "0.0", "m", "Depth of a 'triangle' block at x0.", 0.0),
+        real("fluid_block[].depth_downstream", "", "m", "Depth of a 'triangle' block at x1.", 0.0),
+        // ---- block keys: [[probe]]
+        text("probe[].kind", "", "'front' (surge-front position) or 'pressure' (point pressure).",
+             {"front", "pressure"}),
+        text("probe[].name", "", "Column name in probes.csv (a front probe's contains 'front')."),
+        real("probe[].x", "0.0", "m", "Pressure probe position along the bed."),
+        real("probe[].y", "0.0", "m", "Pressure probe height above the bed."),
+        positive("probe[].radius", "0.01", "m",
+                 "Pressure probe: mean over fluid particles within this radius."),
+        real("probe[].origin", "0.0", "m",
+             "Front probe: distance is measured from this x (the upstream wall face)."),
+    };
+}
+
+}  // namespace
+
+const std::vector<ParamSpec>& parameter_table() {
+    static const std::vector<ParamSpec> table = make_table();
+    return table;
+}
+
+const ParamSpec* find_param(std::string_view key) {
+    for (const auto& s : parameter_table())
+        if (s.key == key) return &s;
+    return nullptr;
+}
+
+std::string type_name(ParamType t) {
+    switch (t) {
+        case ParamType::Real: return "real";
+        case ParamType::Int: return "integer";
+        case ParamType::Bool: return "boolean";
+        case ParamType::String: return "string";
+    }
+    return "?";
+}
+
+std::string format_value(const ParamValue& v) {
+    std::ostringstream os;
+    os.precision(12);
+    std::visit(
+        [&](const auto& x) {
+            using T = std::decay_t<decltype(x)>;
+            if constexpr (std::is_same_v<T, bool>)
+                os << (x ? "true" : "false");
+            else if constexpr (std::is_same_v<T, std::string>)
+                os << '"' << x << '"';
+            else
+                os << x;
+        },
+        v);
+    return os.str();
+}
+
+namespace {
+std::string range_text(const ParamSpec& s) {
+    std::ostringstream os;
+    os.precision(12);
+    const bool lo = std::isfinite(s.min), hi = std::isfinite(s.max);
+    if (lo && hi)
+        os << (s.min_exclusive ? "(" : "[") << s.min << ", " << s.max << "]";
+    else if (lo)
+        os << (s.min_exclusive ? "> " : ">= ") << s.min;
+    else if (hi)
+        os << "<= " << s.max;
+    return os.str();
+}
+}  // namespace
+
+std::string check_value(const ParamSpec& spec, const ParamValue& value) {
+    const std::string expected = "expected " + type_name(spec.type);
+    switch (spec.type) {
+        case ParamType::Real: {
+            double x;
+            if (auto* d = std::get_if<double>(&value))
+                x = *d;
+            else if (auto* i = std::get_if<std::int64_t>(&value))
+                x = static_cast<double>(*i);
+            else
+                return expected;
+            if (!std::isfinite(x)) return "expected a finite number";
+            if (x < spec.min || x > spec.max || (spec.min_exclusive && x == spec.min))
+                return "expected a value in " + range_text(spec);
+            return "";
+        }
+        case ParamType::Int: {
+            auto* i = std::get_if<std::int64_t>(&value);
+            if (!i) return expected;
+            const double x = static_cast<double>(*i);
+            if (x < spec.min || x > spec.max) return "expected an integer in " + range_text(spec);
+            return "";
+        }
+        case ParamType::Bool:
+            return std::holds_alternative<bool>(value) ? "" : expected + " (true or false)";
+        case ParamType::String: {
+            auto* s = std::get_if<std::string>(&value);
+            if (!s) return expected;
+            if (spec.choices.empty()) return "";
+            for (const auto& c : spec.choices)
+                if (c == *s) return "";
+            std::string list;
+            for (const auto& c : spec.choices) list += (list.empty() ? "'" : ", '") + c + "'";
+            return "expected one of " + list;
+        }
+    }
+    return "";
+}
+
+ParamValue parse_value(const ParamSpec& spec, const std::string& text,
+                       const std::string& source) {
+    auto fail = [&](const std::string& what) -> ParamError {
+        return ParamError(source + ": " + spec.key + " = '" + text + "': " + what);
+    };
+    switch (spec.type) {
+        case ParamType::Real: {
+            try {
+                std::size_t used = 0;
+                double x = std::stod(text, &used);
+                if (used != text.size()) throw fail("expected a real number");
+                return x;
+            } catch (const std::logic_error&) {
+                throw fail("expected a real number");
+            }
+        }
+        case ParamType::Int: {
+            std::int64_t x = 0;
+            auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), x);
+            if (ec != std::errc() || ptr != text.data() + text.size())
+                throw fail("expected an integer");
+            return x;
+        }
+        case ParamType::Bool:
+            if (text == "true" || text == "1" || text == "on") return true;
+            if (text == "false" || text == "0" || text == "off") return false;
+            throw fail("expected true or false");
+        case ParamType::String: {
+            std::string s = text;
+            if (s.size() >= 2 && s.front() == '"' && s.back() == '"') s = s.substr(1, s.size() - 2);
+            return s;
+        }
+    }
+    throw fail("unknown type");
+}
+
+Params::Params() {
+    for (const auto& s : parameter_table()) {
+        if (s.key.find("[]") != std::string::npos) continue;  // block keys live in the blocks
+        values_[s.key] = parse_value(s, s.default_value, "parameter table");
+    }
+}
+
+void Params::set(const std::string& key, const ParamValue& value, const std::string& source) {
+    const ParamSpec* spec = find_param(key);
+    if (!spec || key.find("[]") != std::string::npos)
+        throw ParamError(source + ": unknown parameter '" + key +
+                         "' (see `surge params` for the list)");
+    const std::string err = check_value(*spec, value);
+    if (!err.empty())
+        throw ParamError(source + ": " + key + " = " + format_value(value) + ": " + err +
+                         (spec->unit.empty() ? "" : " [" + spec->unit + "]"));
+    ParamValue v = value;
+    if (spec->type == ParamType::Real)
+        if (auto* i = std::get_if<std::int64_t>(&value)) v = static_cast<double>(*i);
+    values_[key] = v;
+    explicit_[key] = source;
+}
+
+const ParamValue& Params::get(const std::string& key, ParamType type) const {
+    auto it = values_.find(key);
+    const ParamSpec* spec = find_param(key);
+    if (it == values_.end() || !spec || spec->type != type)
+        throw std::logic_error("parameter '" + key + "' read as " + type_name(type) +
+                               " but not declared so in the parameter table");
+    return it->second;
+}
+double Params::real(const std::string& key) const {
+    return std::get<double>(get(key, ParamType::Real));
+}
+std::int64_t Params::integer(const std::string& key) const {
+    return std::get<std::int64_t>(get(key, ParamType::Int));
+}
+bool Params::flag(const std::string& key) const {
+    return std::get<bool>(get(key, ParamType::Bool));
+}
+const std::string& Params::str(const std::string& key) const {
+    return std::get<std::string>(get(key, ParamType::String));
+}
+
+std::string parameters_markdown() {
+    std::ostringstream os;
+    os << "# Case parameters\n\n"
+       << "Generated by `surge params` from the parameter table in `sim/params.cpp`; a test "
+          "checks that this file is current. Keys are written in a case file as `[section]` "
+          "tables (`[mps]` then `re_pnd = 3.1`) or overridden with `surge run CASE --set "
+          "section.key=value`. Keys with `[]` belong to array-of-table blocks (`[[fluid_block]]`, "
+          "`[[probe]]`, ...). Lengths given in `l0` are multiples of the particle diameter.\n\n"
+       << "| key | type | default | unit | valid | description |\n"
+       << "|---|---|---|---|---|---|\n";
+    for (const auto& s : parameter_table()) {
+        std::string valid = range_text(s);
+        if (!s.choices.empty()) {
+            valid.clear();
+            for (const auto& c : s.choices) valid += (valid.empty() ? "" : ", ") + c;
+        }
+        os << "| `" << s.key << "` | " << type_name(s.type) << " | "
+           << (s.default_value.empty() ? "" : "`" + s.default_value + "`") << " | " << s.unit
+           << " | " << valid << " | " << s.description << " |\n";
+    }
+    return os.str();
+}
+
+}  // namespace surge::sim

@@ -1,0 +1,60 @@
+#pragma once
+// Pressure Poisson equation of MPS (Koshizuka & Oka 1996, paper Sec. 2.1 eqs. 4-5).
+//   <lap p>_i = 2d/(lambda n0) sum_j (p_j - p_i) w_ij = -rhs_i
+// written as the symmetric positive (semi-)definite system A p = b with
+//   A_ii = sum_j a_ij (+ rho alpha / dt^2),  A_ij = -a_ij,  a_ij = 2d/(lambda n0) w(r_ij, re_lap)
+// over the PPE particles (fluid, rigid and wall particles that are not on the free surface).
+// Free-surface neighbours are Dirichlet (p = 0): they add to the diagonal only. Dummy particles
+// are outside the system. Solved with Eigen's conjugate gradient, Jacobi or incomplete-Cholesky
+// preconditioned, warm-started from the previous pressure. Units: p [Pa], b [Pa/m^2].
+#include <Eigen/Sparse>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "sim/neighbor_grid.hpp"
+#include "sim/particles.hpp"
+
+namespace surge::sim {
+
+struct PpeSettings {
+    std::string preconditioner = "jacobi";  // "jacobi" or "ic"
+    double tolerance = 1e-8;                // relative residual
+    int max_iterations = 2000;
+    bool warm_start = true;
+};
+
+struct PpeStats {
+    int unknowns = 0;
+    long nonzeros = 0;
+    int iterations = 0;
+    double residual = 0;  // relative, as Eigen reports it
+    bool converged = true;
+};
+
+// Role of a particle in the PPE: its row, or one of these.
+inline constexpr std::int32_t kPpeOutside = -2;    // dummy, inactive, open gate
+inline constexpr std::int32_t kPpeDirichlet = -1;  // free surface: p = 0
+
+class PressurePoisson {
+public:
+    explicit PressurePoisson(PpeSettings s) : s_(std::move(s)) {}
+
+    // rows[k] = particle of row k; role[i] = row of particle i or kPpe*. b has one entry per row.
+    // diag_extra is added to every diagonal (artificial compressibility). On return p holds the
+    // new pressure for rows and 0 for Dirichlet particles.
+    PpeStats solve(const std::vector<Vec>& x, const NeighborList& nl,
+                   const std::vector<std::uint32_t>& rows, const std::vector<std::int32_t>& role,
+                   const Eigen::VectorXd& b, double lap_coef, double re, double diag_extra,
+                   std::vector<double>& p, int threads);
+
+    const Eigen::SparseMatrix<double, Eigen::RowMajor>& matrix() const { return A_; }
+
+private:
+    PpeSettings s_;
+    Eigen::SparseMatrix<double, Eigen::RowMajor> A_;
+    std::vector<std::int32_t> row_nnz_;
+    Eigen::VectorXd x0_, sol_;
+};
+
+}  // namespace surge::sim

@@ -1,0 +1,90 @@
+#include "sim/probes.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace surge::sim {
+
+double LoadProbe::sample(const Particles& p) const {
+    double s = 0;
+    for (auto i : face) s += std::max(p.p[i], 0.0);
+    return s * l0 * width;
+}
+
+double PointProbe::sample(const Particles& p) const {
+    if (spec.kind == "front") {
+        double xmax = -std::numeric_limits<double>::infinity();
+        for (std::size_t i = 0; i < p.size(); ++i)
+            if (p.kind[i] == Kind::Fluid) xmax = std::max(xmax, p.x[i].x());
+        return std::isfinite(xmax) ? xmax - spec.origin : 0.0;
+    }
+    const Vec c(spec.x, spec.y);
+    const double r2 = spec.radius * spec.radius;
+    double sum = 0;
+    int n = 0;
+    for (std::size_t i = 0; i < p.size(); ++i)
+        if (p.kind[i] == Kind::Fluid && (p.x[i] - c).squaredNorm() < r2) {
+            sum += p.p[i];
+            ++n;
+        }
+    return n ? sum / n : 0.0;
+}
+
+std::vector<double> moving_average(const std::vector<double>& v, int window) {
+    const int n = static_cast<int>(v.size()), h = window / 2;
+    std::vector<double> out(v.size());
+    for (int i = 0; i < n; ++i) {
+        const int k = std::min({h, i, n - 1 - i});
+        double s = 0;
+        for (int j = i - k; j <= i + k; ++j) s += v[j];
+        out[i] = s / (2 * k + 1);
+    }
+    return out;
+}
+
+double trailing_average(const std::vector<double>& v, int window) {
+    if (v.empty()) return 0;
+    const std::size_t k = std::min<std::size_t>(window, v.size());
+    double s = 0;
+    for (std::size_t i = v.size() - k; i < v.size(); ++i) s += v[i];
+    return s / k;
+}
+
+LoadFigures load_figures(const std::vector<double>& t, const std::vector<double>& avg,
+                         double impact_threshold) {
+    LoadFigures f;
+    if (t.empty()) return f;
+    std::size_t imp = t.size();
+    for (std::size_t i = 0; i < t.size(); ++i)
+        if (avg[i] > impact_threshold) {
+            imp = i;
+            break;
+        }
+    const double t_end = t.back();
+    double sum = 0;
+    int n = 0;
+    for (std::size_t i = 0; i < t.size(); ++i)
+        if (t[i] >= t_end - 0.1 * (t_end - t.front())) {
+            sum += avg[i];
+            ++n;
+        }
+    f.final_load = n ? sum / n : 0.0;
+    if (imp == t.size()) return f;
+    f.impact_time = t[imp];
+    std::size_t ip = imp;
+    for (std::size_t i = imp; i < t.size(); ++i)
+        if (avg[i] > avg[ip]) ip = i;
+    f.peak_load = avg[ip];
+    f.peak_time_after_impact = t[ip] - f.impact_time;
+    // Rise time: first crossing of 10 % and of 90 % of the peak after impact.
+    double t10 = -1, t90 = -1;
+    for (std::size_t i = imp; i <= ip; ++i) {
+        if (t10 < 0 && avg[i] >= 0.1 * f.peak_load) t10 = t[i];
+        if (t90 < 0 && avg[i] >= 0.9 * f.peak_load) t90 = t[i];
+    }
+    if (t10 >= 0 && t90 >= 0) f.rise_time = t90 - t10;
+    return f;
+}
+
+}  // namespace surge::sim

@@ -1,0 +1,41 @@
+#pragma once
+// Probes sampled during a run (paper Sec. 3: load on the force-meter wall).
+//   load  = sum over the wall's face particles of max(p, 0) l0 width            [N]
+//   front = max x over fluid particles - origin                                   [m]
+//   point pressure = mean p over fluid particles within a radius of a point       [Pa]
+// The load is smoothed with a centred moving average of an odd number of samples (paper: 11).
+#include <string>
+#include <vector>
+
+#include "sim/case_file.hpp"
+#include "sim/scene.hpp"
+
+namespace surge::sim {
+
+struct LoadProbe {
+    std::vector<std::uint32_t> face;  // particle ids of the wall's face layer
+    double l0 = 0, width = 0;
+    double sample(const Particles& p) const;
+};
+
+struct PointProbe {
+    ProbeSpec spec;
+    double sample(const Particles& p) const;
+};
+
+// Centred moving average; near the ends the window shrinks symmetrically.
+std::vector<double> moving_average(const std::vector<double>& v, int window);
+// Trailing moving average of the last `window` samples of v (for live display).
+double trailing_average(const std::vector<double>& v, int window);
+
+struct LoadFigures {
+    double impact_time = -1;  // [s], < 0: no impact
+    double peak_load = 0;     // [N]
+    double peak_time_after_impact = -1;  // [s]
+    double final_load = 0;    // [N], mean of the averaged load over the last 10 % of the run
+    double rise_time = -1;    // [s], 10 % -> 90 % of the peak, after impact
+};
+LoadFigures load_figures(const std::vector<double>& t, const std::vector<double>& avg,
+                         double impact_threshold);
+
+}  // namespace surge::sim

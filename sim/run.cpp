@@ -1,0 +1,293 @@
+#include "sim/run.hpp"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "sim/probes.hpp"
+#include "sim/scene.hpp"
+#include "sim/solver.hpp"
+
+namespace fs = std::filesystem;
+
+namespace surge::sim {
+
+void write_file_atomic(const std::string& path, const std::string& content) {
+    const std::string tmp = path + ".tmp";
+    {
+        std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+        if (!f) throw std::runtime_error(path + ": cannot write (directory missing or not writable)");
+        f << content;
+        if (!f) throw std::runtime_error(path + ": write failed (disk full?)");
+    }
+    fs::rename(tmp, path);
+}
+
+namespace {
+
+class Progress {
+public:
+    Progress(bool on, double t_end) : on_(on && isatty(2)), t_end_(t_end) {}
+    void update(double t) {
+        if (!on_) return;
+        const auto now = std::chrono::steady_clock::now();
+        if (now - last_ < std::chrono::milliseconds(200) && t < t_end_) return;
+        last_ = now;
+        const double el = std::chrono::duration<double>(now - start_).count();
+        const double f = std::clamp(t / t_end_, 0.0, 1.0);
+        const int w = 30, filled = static_cast<int>(f * w);
+        std::string bar(filled, '#');
+        bar.resize(w, ' ');
+        const double eta = f > 0 ? el * (1 - f) / f : 0;
+        std::fprintf(stderr, "\r[%s] %3.0f%%  t = %.3f / %.3f s  elapsed %.0f s  ETA %.0f s ",
+                     bar.c_str(), 100 * f, t, t_end_, el, eta);
+    }
+    void done() {
+        if (on_) std::fprintf(stderr, "\n");
+    }
+
+private:
+    bool on_;
+    double t_end_;
+    std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now(), last_{};
+};
+
+std::shared_ptr<Frame> make_frame(const Particles& P, std::int64_t step, int index, double t) {
+    auto f = std::make_shared<Frame>();
+    f->step = step;
+    f->index = index;
+    f->time = t;
+    f->x = P.x;
+    f->v = P.v;
+    f->p.assign(P.p.begin(), P.p.end());
+    f->kind = P.kind;
+    f->body = P.body;
+    return f;
+}
+
+std::string fmt(double v) {
+    std::ostringstream os;
+    os << std::setprecision(9) << v;
+    return os.str();
+}
+
+}  // namespace
+
+RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<FrameSink*>& sinks) {
+    using Clock = std::chrono::steady_clock;
+    const auto wall_start = Clock::now();
+    const Params& P = c.params;
+    RunResult result;
+
+    Scene scene = build_scene(c);
+    Solver solver(scene, SolverConfig::from(P, opts.threads));
+    const double t_end = opts.end_time > 0 ? opts.end_time : P.real("time.end");
+    const double sample_dt = P.real("probes.interval");
+    const double frame_dt = P.real("output.interval");
+    const int window = static_cast<int>(P.integer("load.average_window"));
+
+    LoadProbe load;
+    const int wall = scene.wall_index(P.str("load.wall"));
+    if (wall >= 0) load.face = scene.wall_face[wall];
+    load.l0 = P.real("particles.l0");
+    load.width = P.real("load.width");
+    std::vector<PointProbe> probes;
+    for (const auto& s : c.probes) probes.push_back({s});
+
+    RunRecord rec;
+    std::vector<std::vector<double>> probe_values(probes.size());
+    double impact_time = -1;
+    const double threshold = P.real("load.impact_threshold");
+
+    for (auto* s : sinks) s->begin(scene.info);
+    Progress progress(opts.progress, t_end);
+    StageTimer out_timer;
+
+    auto sample = [&]() {
+        auto t = out_timer.scope(Stage::Probes);
+        const double l = load.sample(scene.particles);
+        rec.t.push_back(solver.time());
+        rec.load.push_back(l);
+        rec.load_avg.push_back(trailing_average(rec.load, window));
+        if (impact_time < 0 && rec.load_avg.back() > threshold) impact_time = solver.time();
+        for (std::size_t k = 0; k < probes.size(); ++k)
+            probe_values[k].push_back(probes[k].sample(scene.particles));
+    };
+    int frame_index = 0;
+    auto emit_frame = [&]() {
+        if (sinks.empty()) return;
+        auto t = out_timer.scope(Stage::Output);
+        auto f = make_frame(scene.particles, solver.stats().steps, frame_index++, solver.time());
+        f->load = rec.load.empty() ? 0 : rec.load.back();
+        f->load_avg = rec.load_avg.empty() ? 0 : rec.load_avg.back();
+        f->impact_time = impact_time;
+        for (auto* s : sinks) s->consume(f);
+    };
+
+    // Sample and frame times are exact multiples of their intervals: the step is shortened to
+    // land on the next one.
+    long n_sample = 0, n_frame = 0;
+    sample();
+    emit_frame();
+    try {
+        while (solver.time() < t_end - 1e-12) {
+            const double t_next_sample = (n_sample + 1) * sample_dt;
+            const double t_next_frame = (n_frame + 1) * frame_dt;
+            const double target = std::min({t_next_sample, t_next_frame, t_end});
+            solver.step(target - solver.time());
+            if (solver.time() >= t_next_sample - 1e-12) {
+                n_sample = std::lround(solver.time() / sample_dt);
+                sample();
+            }
+            if (solver.time() >= t_next_frame - 1e-12) {
+                n_frame = std::lround(solver.time() / frame_dt);
+                emit_frame();
+            }
+            progress.update(solver.time());
+        }
+        result.completed = true;
+    } catch (const InstabilityError& e) {
+        result.completed = false;
+        result.message = e.what();
+        emit_frame();  // the last state, for whoever looks at what went wrong
+    }
+    progress.done();
+    rec.completed = result.completed;
+
+    // Centred average for the files and the figures; the live frames used the trailing one.
+    rec.load_avg = moving_average(rec.load, window);
+    const LoadFigures lf = load_figures(rec.t, rec.load_avg, threshold);
+    rec.impact_time = lf.impact_time;
+
+    std::vector<std::string> sink_errors;
+    for (auto* s : sinks)
+        if (!s->finish(rec)) sink_errors.push_back(s->name() + ": " + s->error());
+
+    // ---- load.csv, probes.csv
+    const fs::path out(opts.out_dir);
+    std::vector<std::string> outputs;
+    try {
+        std::ostringstream csv;
+        csv << "t_s,load_N,load_avg_N\n";
+        for (std::size_t i = 0; i < rec.t.size(); ++i)
+            csv << fmt(rec.t[i]) << "," << fmt(rec.load[i]) << "," << fmt(rec.load_avg[i]) << "\n";
+        write_file_atomic((out / "load.csv").string(), csv.str());
+        outputs.push_back("load.csv");
+        if (!probes.empty()) {
+            std::ostringstream pc;
+            pc << "t_s";
+            for (const auto& p : probes)
+                pc << "," << p.spec.name << (p.spec.kind == "front" ? "_m" : "_Pa");
+            pc << "\n";
+            for (std::size_t i = 0; i < rec.t.size(); ++i) {
+                pc << fmt(rec.t[i]);
+                for (const auto& v : probe_values) pc << "," << fmt(v[i]);
+                pc << "\n";
+            }
+            write_file_atomic((out / "probes.csv").string(), pc.str());
+            outputs.push_back("probes.csv");
+        }
+    } catch (const std::exception& e) {
+        sink_errors.push_back(e.what());
+    }
+
+    // ---- summary.json
+    const double wall_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
+    const SolverStats& st = solver.stats();
+    nlohmann::ordered_json j;
+    j["case"] = c.name;
+    j["case_file"] = c.file;
+    j["version"] = SURGE_VERSION;
+    j["status"] = result.completed ? "completed" : "unstable";
+    j["particles"] = {{"fluid", scene.count(Kind::Fluid)},
+                      {"rigid", scene.count(Kind::Rigid)},
+                      {"wall", scene.count(Kind::Wall)},
+                      {"dummy", scene.count(Kind::Dummy)},
+                      {"total", scene.particles.size()}};
+    j["steps"] = st.steps;
+    j["simulated_time_s"] = solver.time();
+    j["end_time_s"] = t_end;
+    j["wall_time_s"] = wall_s;
+    j["threads"] = opts.threads;
+    const double mobile = scene.count(Kind::Fluid) + scene.count(Kind::Rigid);
+    const double step_s = [&] {
+        double s = 0;
+        for (int k = 0; k < static_cast<int>(Stage::kCount); ++k)
+            s += solver.timer().seconds(static_cast<Stage>(k));
+        return s;
+    }();
+    j["steps_per_second"] = step_s > 0 ? st.steps / step_s : 0.0;
+    j["particle_steps_per_second"] = step_s > 0 ? st.steps * mobile / step_s : 0.0;
+    auto& stages = j["stages_s"];
+    std::vector<std::string> ran, skipped;
+    for (int k = 0; k < static_cast<int>(Stage::kCount); ++k) {
+        const auto s = static_cast<Stage>(k);
+        const double sec = solver.timer().seconds(s) + out_timer.seconds(s);
+        const long calls = solver.timer().calls(s) + out_timer.calls(s);
+        stages[std::string(kStageNames[k])] = sec;
+        (calls > 0 ? ran : skipped).push_back(std::string(kStageNames[k]));
+    }
+    if (!solver.uses_viscosity()) skipped.push_back("viscosity");
+    for (auto* s : sinks)
+        for (const auto& [name, ms] : s->timings()) j["sink_ms_per_frame"][s->name()][name] = ms;
+    j["stages_run"] = ran;
+    j["stages_skipped"] = skipped;
+    j["solver"] = {{"ppe_iterations_mean", st.steps ? double(st.ppe_iterations) / st.steps : 0.0},
+                   {"ppe_iterations_max", st.ppe_iterations_max},
+                   {"ppe_not_converged", st.ppe_not_converged},
+                   {"ppe_unknowns_last", st.unknowns_last},
+                   {"ppe_residual_last", st.residual_last},
+                   {"preconditioner", P.str("ppe.preconditioner")},
+                   {"neighbour_rebuilds", st.neighbour_rebuilds},
+                   {"active_particles_last", st.active_last},
+                   {"surface_particles_last", st.surface_last},
+                   {"collisions", st.collisions},
+                   {"dt_min_s", st.steps ? st.dt_min : 0.0},
+                   {"dt_max_s", st.dt_max},
+                   {"dt_mean_s", st.steps ? solver.time() / st.steps : 0.0},
+                   {"max_speed_m_s", st.max_speed}};
+    j["stability"] = {{"events", result.completed ? nlohmann::json::array()
+                                                  : nlohmann::json::array({result.message})}};
+    j["load"] = {{"wall", P.str("load.wall")},
+                 {"samples", rec.t.size()},
+                 {"average_window", window},
+                 {"impact_threshold_N", threshold},
+                 {"impact_time_s", lf.impact_time},
+                 {"peak_load_N", lf.peak_load},
+                 {"peak_time_after_impact_s", lf.peak_time_after_impact},
+                 {"final_load_N", lf.final_load},
+                 {"rise_time_s", lf.rise_time}};
+    for (std::size_t k = 0; k < probes.size(); ++k) {
+        const auto& v = probe_values[k];
+        j["probes"][probes[k].spec.name] = {{"kind", probes[k].spec.kind},
+                                            {"last", v.empty() ? 0.0 : v.back()}};
+    }
+    outputs.push_back("summary.json");
+    j["outputs"] = outputs;
+    j["output_errors"] = sink_errors;
+    nlohmann::ordered_json params;
+    for (const auto& [k, v] : P.values()) std::visit([&](const auto& x) { params[k] = x; }, v);
+    j["parameters"] = params;
+    result.summary_path = (out / "summary.json").string();
+    try {
+        write_file_atomic(result.summary_path, j.dump(2) + "\n");
+    } catch (const std::exception& e) {
+        sink_errors.push_back(e.what());
+    }
+    result.outputs_ok = sink_errors.empty();
+    if (!sink_errors.empty()) {
+        std::string m;
+        for (const auto& e : sink_errors) m += (m.empty() ? "" : "; ") + e;
+        result.message = result.message.empty() ? m : result.message + "; " + m;
+    }
+    return result;
+}
+
+}  // namespace surge::sim

@@ -1,0 +1,37 @@
+#pragma once
+// The run loop: case -> scene -> solver steps -> every output interval an immutable Frame to the
+// sinks -> at the end load.csv, probes.csv and summary.json (the output contract in DESIGN.md).
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "sim/case_file.hpp"
+#include "sim/frame.hpp"
+
+namespace surge::sim {
+
+struct RunOptions {
+    std::string out_dir;
+    int threads = 1;
+    double end_time = -1;  // < 0: the case's time.end
+    bool progress = false;  // progress bar on stderr
+};
+
+struct RunResult {
+    bool completed = false;   // reached the end time
+    bool outputs_ok = true;   // every requested output written
+    std::string message;      // instability diagnostic or output failure
+    std::string summary_path;
+};
+
+// Runs the case. Writes load.csv, probes.csv (when the case has probes) and summary.json into
+// opts.out_dir, which must exist. Sinks get every frame; their timings go into the summary.
+RunResult run_case(const Case& c, const RunOptions& opts,
+                   const std::vector<FrameSink*>& sinks);
+
+// Writes `content` to `path` through a temporary file and a rename, so a reader never sees a
+// half-written file and an earlier complete file survives a failed write.
+void write_file_atomic(const std::string& path, const std::string& content);
+
+}  // namespace surge::sim

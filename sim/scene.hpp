@@ -1,0 +1,34 @@
+#pragma once
+// Scene: the particles a case describes, built on one regular lattice of spacing l0 in the
+// flume frame (x along the bed, y normal to it, the bed surface at y = 0), plus the walls they
+// belong to. Lattice points sit at ((i + 1/2) l0, (j + 1/2) l0) so fluid fills [0, L] x [0, H]
+// exactly and wall layers follow outside it.
+#include <string>
+#include <vector>
+
+#include "sim/case_file.hpp"
+#include "sim/frame.hpp"
+#include "sim/particles.hpp"
+
+namespace surge::sim {
+
+struct Wall {
+    std::string name;         // "bed", "upstream", "end", "gate"
+    double open_time = -1.0;  // a gate: removed at this time (< 0: never)
+    bool open = false;        // removed: its particles take part in nothing
+};
+
+struct Scene {
+    Particles particles;
+    std::vector<Wall> walls;
+    // Face layer (first wall layer, above the bed) of each wall, by wall index: what the load
+    // probe sums.
+    std::vector<std::vector<std::uint32_t>> wall_face;
+    SceneInfo info;
+    int count(Kind k) const;
+    int wall_index(const std::string& name) const;  // -1 when absent
+};
+
+Scene build_scene(const Case& c);
+
+}  // namespace surge::sim

@@ -1,0 +1,421 @@
+#include "sim/solver.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace surge::sim {
+
+SolverConfig SolverConfig::from(const Params& p, int threads) {
+    SolverConfig c;
+    c.l0 = p.real("particles.l0");
+    c.density = p.real("fluid.density");
+    c.viscosity = p.real("fluid.viscosity");
+    c.gravity = p.real("physics.gravity");
+    c.slope_rad = p.real("physics.slope_deg") * M_PI / 180.0;
+    c.thickness = p.real("physics.thickness");
+    c.re_pnd = p.real("mps.re_pnd") * c.l0;
+    c.re_lap = p.real("mps.re_lap") * c.l0;
+    c.re_grad = p.real("mps.re_grad") * c.l0;
+    c.beta = p.real("mps.beta");
+    c.surface_distribution = p.str("mps.surface_check") == "distribution";
+    c.surface_asymmetry = p.real("mps.surface_asymmetry");
+    c.mixed_source = p.str("mps.source") == "mixed";
+    c.relaxation = p.real("mps.relaxation");
+    c.mixed_gamma = p.real("mps.mixed_gamma");
+    c.compressibility = p.real("mps.compressibility");
+    c.collision_distance = p.real("mps.collision_distance");
+    c.collision_restitution = p.real("mps.collision_restitution");
+    c.skin = p.real("mps.neighbor_skin");
+    c.ppe.preconditioner = p.str("ppe.preconditioner");
+    c.ppe.tolerance = p.real("ppe.tolerance");
+    c.ppe.max_iterations = static_cast<int>(p.integer("ppe.max_iterations"));
+    c.ppe.warm_start = p.flag("ppe.warm_start");
+    c.adaptive_dt = p.str("time.dt_mode") == "adaptive";
+    c.dt_fixed = p.real("time.dt");
+    c.dt_max = p.real("time.dt_max");
+    c.courant = p.real("time.courant");
+    c.diffusion_number = p.real("time.diffusion_number");
+    c.max_step_displacement = p.real("stability.max_step_displacement");
+    c.check_energy = p.flag("stability.check_energy");
+    c.threads = std::max(1, threads);
+    return c;
+}
+
+Vec SolverConfig::gravity_vector() const {
+    static_assert(kDim == 2, "gravity_vector: 2D flume frame");
+    return Vec(gravity * std::sin(slope_rad), -gravity * std::cos(slope_rad));
+}
+
+Solver::Solver(Scene& scene, SolverConfig cfg)
+    : scene_(scene), cfg_(std::move(cfg)), ppe_(cfg_.ppe) {
+    k_pnd_ = lattice_constants(cfg_.l0, cfg_.re_pnd);
+    k_lap_ = lattice_constants(cfg_.l0, cfg_.re_lap);
+    k_grad_ = lattice_constants(cfg_.l0, cfg_.re_grad);
+    g_ = cfg_.gravity_vector();
+    const Particles& P = scene_.particles;
+    const std::size_t n = P.size();
+    rho_.assign(n, cfg_.density);
+    role_.assign(n, kPpeOutside);
+    stamp_.assign(n, 0);
+    for (std::uint32_t i = 0; i < n; ++i) {
+        if (is_mobile(P.kind[i]))
+            mobile_.push_back(i);
+        else
+            static_ids_.push_back(i);
+    }
+    static_grid_.build(P.x, static_ids_, activation_radius());
+    const double m = cfg_.l0 * cfg_.l0 * cfg_.thickness;
+    for (auto i : mobile_) {
+        mass_total_ += rho_[i] * m;
+        energy0_ += rho_[i] * m * 0.5 * P.v[i].squaredNorm();
+    }
+    x_start_ = P.x;
+    x_initial_ = P.x;
+}
+
+double Solver::next_dt() const {
+    if (!cfg_.adaptive_dt) return cfg_.dt_fixed;
+    double dt = cfg_.dt_max;
+    const double umax = stats_.max_speed;
+    if (umax > 0) dt = std::min(dt, cfg_.courant * cfg_.l0 / umax);
+    if (cfg_.viscosity > 0)
+        dt = std::min(dt, cfg_.diffusion_number * cfg_.l0 * cfg_.l0 / cfg_.viscosity);
+    return dt;
+}
+
+// ----------------------------------------------------------------------------------------------
+// One step, as in the paper's flowchart (Fig. 3).
+void Solver::step(double dt_limit) {
+    const double dt = std::min(next_dt(), dt_limit);
+    x_start_ = scene_.particles.x;
+    v_start_ = scene_.particles.v;
+
+    update_walls();                                                // 0. gates that open now
+    { auto t = timer_.scope(Stage::Neighbours); neighbours(); }   // 1. neighbour search
+    { auto t = timer_.scope(Stage::Explicit); explicit_part(dt); }  // 2. viscosity + gravity
+    { auto t = timer_.scope(Stage::Collision); collision_model(dt); }  // 3. too-close pairs
+    { auto t = timer_.scope(Stage::Pnd); number_density(); }      // 4. PND, free surface
+    { auto t = timer_.scope(Stage::PpeAssembleSolve); pressure_poisson(dt); }  // 5. PPE
+    { auto t = timer_.scope(Stage::Gradient); pressure_gradient(dt); }  // 6. correction
+    check_stability(dt);                                           // 7. stop on blow-up
+
+    time_ += dt;
+    ++stats_.steps;
+    stats_.dt_last = dt;
+    stats_.dt_min = std::min(stats_.dt_min, dt);
+    stats_.dt_max = std::max(stats_.dt_max, dt);
+}
+
+// ----------------------------------------------------------------------------------------------
+void Solver::update_walls() {
+    for (auto& w : scene_.walls)
+        if (!w.open && w.open_time >= 0 && time_ >= w.open_time) {
+            w.open = true;
+            rebuild_ = true;
+        }
+}
+
+// A wall particle is in the PPE when a mobile particle is within re_lap of it, and its PND needs
+// every wall/dummy particle within re_pnd of it: so walls and dummies within re_lap + re_pnd
+// (+ the skin) of a mobile particle are active.
+double Solver::activation_radius() const {
+    return cfg_.re_lap + cfg_.re_pnd + cfg_.skin * cfg_.l0;
+}
+
+// Rebuilds the list only when a particle has moved half the skin since the last build. The
+// grid holds the mobile particles plus the wall/dummy particles within reach of them; the rest
+// of the walls take part in nothing this step.
+void Solver::neighbours() {
+    Particles& P = scene_.particles;
+    if (!rebuild_ && !x_at_build_.empty()) {
+        double max2 = 0;
+        for (std::size_t k = 0; k < mobile_.size(); ++k)
+            max2 = std::max(max2, (P.x[mobile_[k]] - x_at_build_[k]).squaredNorm());
+        if (2.0 * std::sqrt(max2) <= cfg_.skin * cfg_.l0) return;
+    }
+    rebuild_ = false;
+    ++stats_.neighbour_rebuilds;
+    const double radius = std::max(cfg_.re_pnd, cfg_.re_lap) + cfg_.skin * cfg_.l0;
+    const double reach = activation_radius(), r2 = reach * reach;
+    ++stamp_now_;
+    active_ = mobile_;
+    const std::size_t first_static = active_.size();
+    for (auto i : mobile_)
+        static_grid_.for_each_candidate(P.x[i], reach, [&](std::uint32_t j) {
+            if (stamp_[j] == stamp_now_) return;
+            if (scene_.walls[P.wall[j]].open) return;
+            if ((P.x[j] - P.x[i]).squaredNorm() < r2) {
+                stamp_[j] = stamp_now_;
+                active_.push_back(j);
+            }
+        });
+    std::sort(active_.begin() + first_static, active_.end());  // deterministic order
+    nl_.build(P.x, active_, radius, cfg_.threads);
+    x_at_build_.resize(mobile_.size());
+    for (std::size_t k = 0; k < mobile_.size(); ++k) x_at_build_[k] = P.x[mobile_[k]];
+    for (auto& r : role_) r = kPpeOutside;
+    stats_.active_last = static_cast<int>(active_.size());
+}
+
+// u* = u + dt (nu lap u + g), x* = x + dt u*   (paper eq. 3). Walls have u = 0 (no slip).
+void Solver::explicit_part(double dt) {
+    Particles& P = scene_.particles;
+    const auto n = static_cast<std::ptrdiff_t>(mobile_.size());
+    scratch_.resize(P.size());
+    const bool visc = cfg_.viscosity > 0;  // nu = 0: no viscosity pass at all
+    const double coef = 2.0 * kDim / (k_lap_.lambda * k_lap_.n0) * cfg_.viscosity;
+    const double re = cfg_.re_lap, re2 = re * re;
+#pragma omp parallel for schedule(static) num_threads(cfg_.threads)
+    for (std::ptrdiff_t k = 0; k < n; ++k) {
+        const std::uint32_t i = mobile_[k];
+        Vec acc = g_;
+        if (visc) {
+            Vec lap = Vec::Zero();
+            for (auto q = nl_.begin(i); q < nl_.end(i); ++q) {
+                const std::uint32_t j = nl_[q];
+                const double d2 = (P.x[j] - P.x[i]).squaredNorm();
+                if (d2 >= re2) continue;
+                lap += (P.v[j] - P.v[i]) * weight(std::sqrt(d2), re);
+            }
+            acc += coef * lap;
+        }
+        scratch_[i] = P.v[i] + dt * acc;
+    }
+#pragma omp parallel for schedule(static) num_threads(cfg_.threads)
+    for (std::ptrdiff_t k = 0; k < n; ++k) {
+        const std::uint32_t i = mobile_[k];
+        P.v[i] = scratch_[i];
+        P.x[i] += dt * P.v[i];
+    }
+}
+
+// Koshizuka's collision model: pairs closer than collision_distance l0 that still approach
+// exchange normal momentum with restitution e (walls count as infinite mass). Computed from the
+// velocities before the correction (Jacobi), so the result does not depend on the loop order.
+void Solver::collision_model(double dt) {
+    Particles& P = scene_.particles;
+    const double dc = cfg_.collision_distance * cfg_.l0, dc2 = dc * dc;
+    if (dc <= 0) return;
+    const double e1 = 1.0 + cfg_.collision_restitution;
+    const auto n = static_cast<std::ptrdiff_t>(mobile_.size());
+    std::int64_t count = 0;
+#pragma omp parallel for schedule(static) num_threads(cfg_.threads) reduction(+ : count)
+    for (std::ptrdiff_t k = 0; k < n; ++k) {
+        const std::uint32_t i = mobile_[k];
+        Vec dv = Vec::Zero();
+        for (auto q = nl_.begin(i); q < nl_.end(i); ++q) {
+            const std::uint32_t j = nl_[q];
+            const Vec r = P.x[j] - P.x[i];
+            const double d2 = r.squaredNorm();
+            if (d2 >= dc2 || d2 == 0.0) continue;
+            const Vec nrm = r / std::sqrt(d2);
+            const double vn = (P.v[i] - P.v[j]).dot(nrm);  // > 0: approaching
+            if (vn <= 0) continue;
+            const double share = is_mobile(P.kind[j]) ? rho_[j] / (rho_[i] + rho_[j]) : 1.0;
+            dv -= e1 * share * vn * nrm;
+            ++count;
+        }
+        scratch_[i] = dv;
+    }
+    if (count == 0) return;
+    stats_.collisions += count;
+#pragma omp parallel for schedule(static) num_threads(cfg_.threads)
+    for (std::ptrdiff_t k = 0; k < n; ++k) {
+        const std::uint32_t i = mobile_[k];
+        P.v[i] += scratch_[i];
+        P.x[i] += dt * scratch_[i];
+    }
+}
+
+// n_i = sum_j w(r_ij, re_pnd) for fluid, rigid and wall particles; PND < beta n0 -> free
+// surface (p = 0). Wall particles enter the PPE only when a mobile particle is within re_lap.
+void Solver::number_density() {
+    Particles& P = scene_.particles;
+    const auto n = static_cast<std::ptrdiff_t>(active_.size());
+    const double re = cfg_.re_pnd, re2 = re * re, rl2 = cfg_.re_lap * cfg_.re_lap;
+    const double n0 = k_pnd_.n0, thr = cfg_.beta * n0;
+    int surface = 0;
+#pragma omp parallel for schedule(static) num_threads(cfg_.threads) reduction(+ : surface)
+    for (std::ptrdiff_t k = 0; k < n; ++k) {
+        const std::uint32_t i = active_[k];
+        const Kind ki = P.kind[i];
+        if (ki == Kind::Dummy) {
+            role_[i] = kPpeOutside;
+            continue;
+        }
+        double nd = 0;
+        Vec asym = Vec::Zero();
+        bool near_mobile = is_mobile(ki);
+        for (auto q = nl_.begin(i); q < nl_.end(i); ++q) {
+            const std::uint32_t j = nl_[q];
+            const Vec r = P.x[j] - P.x[i];
+            const double d2 = r.squaredNorm();
+            if (d2 < re2) {
+                const double d = std::sqrt(d2);
+                const double w = weight(d, re);
+                nd += w;
+                if (cfg_.surface_distribution && d > 0) asym += (w / d) * r;
+            }
+            if (!near_mobile && d2 < rl2 && is_mobile(P.kind[j])) near_mobile = true;
+        }
+        P.n[i] = nd;
+        bool surf = nd < thr;
+        if (!surf && cfg_.surface_distribution && is_mobile(ki))
+            surf = asym.norm() / n0 > cfg_.surface_asymmetry;
+        if (!near_mobile) {
+            role_[i] = kPpeOutside;
+        } else if (surf) {
+            role_[i] = kPpeDirichlet;
+            ++surface;
+        } else {
+            role_[i] = 0;  // row number assigned below
+        }
+    }
+    rows_.clear();
+    for (auto i : active_)
+        if (role_[i] >= 0) {
+            role_[i] = static_cast<std::int32_t>(rows_.size());
+            rows_.push_back(i);
+        }
+    stats_.surface_last = surface;
+}
+
+// Source term: 'pnd'  b_i = relaxation rho/dt^2 (n*_i - n0)/n0          (paper eq. 4-5)
+//              'mixed' b_i = -rho/dt div(u*)_i + gamma rho/dt^2 (n*_i - n0)/n0
+void Solver::pressure_poisson(double dt) {
+    Particles& P = scene_.particles;
+    const auto n = static_cast<std::ptrdiff_t>(rows_.size());
+    rhs_.resize(n);
+    const double n0 = k_pnd_.n0, rho = cfg_.density;
+    const double a_pnd = (cfg_.mixed_source ? cfg_.mixed_gamma : cfg_.relaxation) * rho / (dt * dt);
+    const double div_coef = kDim / k_lap_.n0, re = cfg_.re_lap, re2 = re * re;
+#pragma omp parallel for schedule(static) num_threads(cfg_.threads)
+    for (std::ptrdiff_t k = 0; k < n; ++k) {
+        const std::uint32_t i = rows_[k];
+        double b = a_pnd * (P.n[i] - n0) / n0;
+        if (cfg_.mixed_source) {
+            double div = 0;
+            for (auto q = nl_.begin(i); q < nl_.end(i); ++q) {
+                const std::uint32_t j = nl_[q];
+                const Vec r = P.x[j] - P.x[i];
+                const double d2 = r.squaredNorm();
+                if (d2 >= re2 || d2 == 0) continue;
+                div += (P.v[j] - P.v[i]).dot(r) / d2 * weight(std::sqrt(d2), re);
+            }
+            b -= rho / dt * div_coef * div;
+        }
+        rhs_[k] = b;
+    }
+    const double lap_coef = 2.0 * kDim / (k_lap_.lambda * k_lap_.n0);
+    const double diag_extra = rho * cfg_.compressibility / (dt * dt);
+    const PpeStats st = ppe_.solve(P.x, nl_, rows_, role_, rhs_, lap_coef, cfg_.re_lap,
+                                   diag_extra, P.p, cfg_.threads);
+    stats_.ppe_iterations += st.iterations;
+    stats_.ppe_iterations_max = std::max(stats_.ppe_iterations_max, st.iterations);
+    stats_.unknowns_last = st.unknowns;
+    stats_.residual_last = st.residual;
+    if (!st.converged) ++stats_.ppe_not_converged;
+    // Particles outside the PPE this step (dummy, far walls) carry no pressure.
+    for (auto i : active_)
+        if (role_[i] == kPpeOutside) P.p[i] = 0.0;
+}
+
+// grad p_i = d/n0 sum_j (p_j - p^_i) r_ij/|r_ij|^2 w(r_ij, re_grad), p^_i = min over the
+// neighbourhood (Koshizuka & Oka: keeps the force repulsive); negative pressures count as 0.
+// u = u* - dt/rho_i grad p, x = x* - dt^2/rho_i grad p.
+void Solver::pressure_gradient(double dt) {
+    Particles& P = scene_.particles;
+    const auto n = static_cast<std::ptrdiff_t>(mobile_.size());
+    const double coef = kDim / k_grad_.n0, re = cfg_.re_grad, re2 = re * re;
+#pragma omp parallel for schedule(static) num_threads(cfg_.threads)
+    for (std::ptrdiff_t k = 0; k < n; ++k) {
+        const std::uint32_t i = mobile_[k];
+        double pmin = std::max(P.p[i], 0.0);
+        for (auto q = nl_.begin(i); q < nl_.end(i); ++q) {
+            const std::uint32_t j = nl_[q];
+            if (role_[j] == kPpeOutside) continue;
+            if ((P.x[j] - P.x[i]).squaredNorm() < re2) pmin = std::min(pmin, std::max(P.p[j], 0.0));
+        }
+        Vec grad = Vec::Zero();
+        for (auto q = nl_.begin(i); q < nl_.end(i); ++q) {
+            const std::uint32_t j = nl_[q];
+            if (role_[j] == kPpeOutside) continue;
+            const Vec r = P.x[j] - P.x[i];
+            const double d2 = r.squaredNorm();
+            if (d2 >= re2 || d2 == 0) continue;
+            grad += (std::max(P.p[j], 0.0) - pmin) / d2 * weight(std::sqrt(d2), re) * r;
+        }
+        scratch_[i] = -(coef * dt / rho_[i]) * grad;
+    }
+#pragma omp parallel for schedule(static) num_threads(cfg_.threads)
+    for (std::ptrdiff_t k = 0; k < n; ++k) {
+        const std::uint32_t i = mobile_[k];
+        P.v[i] += scratch_[i];
+        P.x[i] += dt * scratch_[i];
+    }
+}
+
+// NaN/Inf, a particle moving more than max_step_displacement l0 in one step, a particle leaving
+// the domain, a pressure solve that failed, kinetic energy beyond what gravity can supply.
+void Solver::check_stability(double dt) {
+    const Particles& P = scene_.particles;
+    const SceneInfo& info = scene_.info;
+    const double lim2 = std::pow(cfg_.max_step_displacement * cfg_.l0, 2);
+    const double margin = 4.0 * cfg_.l0;
+    const Vec lo = info.domain_min - Vec::Constant(margin);
+    const Vec hi = info.domain_max + Vec::Constant(margin) +
+                   Vec::UnitY() * (info.domain_max.y() - info.domain_min.y());
+    const double m = cfg_.l0 * cfg_.l0 * cfg_.thickness;
+    double ke = 0, work = 0, umax2 = 0;
+    auto fail = [&](std::uint32_t i, const std::string& what, const std::string& remedy) {
+        std::ostringstream os;
+        os.precision(6);
+        os << "unstable at step " << stats_.steps + 1 << ", t = " << time_ + dt << " s, dt = " << dt
+           << " s: particle " << i << " (" << kind_name(P.kind[i]) << ") at (" << P.x[i].x()
+           << ", " << P.x[i].y() << ") m, velocity (" << P.v[i].x() << ", " << P.v[i].y()
+           << ") m/s, pressure " << P.p[i] << " Pa: " << what << ". Try: " << remedy;
+        throw InstabilityError(os.str());
+    };
+    for (auto i : mobile_) {
+        const Vec& x = P.x[i];
+        if (!x.allFinite() || !P.v[i].allFinite() || !std::isfinite(P.p[i]))
+            fail(i, "position, velocity or pressure is not finite",
+                 "a smaller time.courant or time.dt_max");
+        if ((x - x_start_[i]).squaredNorm() > lim2)
+            fail(i, "moved more than stability.max_step_displacement l0 in one step",
+                 "a smaller time.courant (or time.dt in fixed mode)");
+        if ((x.array() < lo.array()).any() || (x.array() > hi.array()).any())
+            fail(i, "left the domain", "a smaller time step, or more wall layers");
+        umax2 = std::max(umax2, P.v[i].squaredNorm());
+        ke += 0.5 * rho_[i] * m * P.v[i].squaredNorm();
+    }
+    stats_.max_speed = std::sqrt(umax2);
+    if (cfg_.check_energy) {
+        // Work of gravity since the start bounds the kinetic energy (viscosity and collisions
+        // only remove energy); allow a factor 2 and one particle-diameter drop of slack.
+        for (auto i : mobile_) work += rho_[i] * m * g_.dot(P.x[i] - x_initial_[i]);
+        const double slack = mass_total_ * cfg_.gravity * cfg_.l0;
+        if (ke > 2.0 * (energy0_ + std::max(work, 0.0)) + slack) {
+            std::ostringstream os;
+            os << "unstable at step " << stats_.steps + 1 << ", t = " << time_ + dt
+               << " s: kinetic energy " << ke << " J exceeds twice the initial energy plus the "
+               << "work of gravity (" << energy0_ + std::max(work, 0.0)
+               << " J): the run is gaining energy. Try: a smaller time.courant, or "
+                  "ppe.tolerance";
+            throw InstabilityError(os.str());
+        }
+    }
+}
+
+const char* kind_name(Kind k) {
+    switch (k) {
+        case Kind::Fluid: return "fluid";
+        case Kind::Wall: return "wall";
+        case Kind::Dummy: return "dummy";
+        case Kind::Rigid: return "rigid";
+    }
+    return "?";
+}
+
+}  // namespace surge::sim

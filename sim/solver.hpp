@@ -1,0 +1,118 @@
+#pragma once
+// The MPS time step (paper Sec. 2, flowchart Fig. 3). Solver::step is the algorithm; each
+// physical model lives in its own file and is called from there, one line per stage.
+#include <cstdint>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "sim/mps_kernel.hpp"
+#include "sim/neighbor_grid.hpp"
+#include "sim/params.hpp"
+#include "sim/pressure_poisson.hpp"
+#include "sim/scene.hpp"
+#include "sim/stage_timer.hpp"
+
+namespace surge::sim {
+
+struct SolverConfig {
+    double l0 = 0.007, density = 1000, viscosity = 1e-6, gravity = 9.81, slope_rad = 0;
+    double thickness = 0.1;
+    double re_pnd = 0, re_lap = 0, re_grad = 0;  // [m]
+    double beta = 0.97;
+    bool surface_distribution = false;
+    double surface_asymmetry = 0.2;
+    bool mixed_source = false;
+    double relaxation = 1.0, mixed_gamma = 0.01, compressibility = 0.0;
+    double collision_distance = 0.5, collision_restitution = 0.2;  // [l0], [-]
+    double skin = 0.5;                                             // [l0]
+    PpeSettings ppe;
+    bool adaptive_dt = true;
+    double dt_fixed = 1e-4, dt_max = 1e-3, courant = 0.2, diffusion_number = 0.2;
+    double max_step_displacement = 1.0;  // [l0]
+    bool check_energy = true;
+    int threads = 1;
+
+    static SolverConfig from(const Params& p, int threads);
+    Vec gravity_vector() const;  // flume frame: g (sin th, -cos th)
+};
+
+struct SolverStats {
+    std::int64_t steps = 0;
+    std::int64_t ppe_iterations = 0;  // total
+    int ppe_iterations_max = 0;
+    int ppe_not_converged = 0;
+    std::int64_t neighbour_rebuilds = 0;
+    std::int64_t collisions = 0;  // pairs corrected by the collision model
+    double dt_min = 1e300, dt_max = 0, dt_last = 0;
+    int active_last = 0, unknowns_last = 0, surface_last = 0;
+    double max_speed = 0;
+    double residual_last = 0;
+};
+
+// Thrown when the run goes unstable: the message says what, where and what to try.
+class InstabilityError : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+
+class Solver {
+public:
+    Solver(Scene& scene, SolverConfig cfg);
+
+    // Advances one step of at most dt_limit (the run loop passes the time to the next sample).
+    void step(double dt_limit);
+
+    double time() const { return time_; }
+    const SolverStats& stats() const { return stats_; }
+    const StageTimer& timer() const { return timer_; }
+    const SolverConfig& config() const { return cfg_; }
+    const Scene& scene() const { return scene_; }
+    // Time step the next call would take without a limit.
+    double next_dt() const;
+    bool uses_viscosity() const { return cfg_.viscosity > 0; }
+
+private:
+    double activation_radius() const;
+    void update_walls();
+    void neighbours();
+    void explicit_part(double dt);
+    void collision_model(double dt);
+    void number_density();
+    void pressure_poisson(double dt);
+    void pressure_gradient(double dt);
+    void check_stability(double dt);
+
+    Scene& scene_;
+    SolverConfig cfg_;
+    LatticeConstants k_pnd_, k_lap_, k_grad_;
+    Vec g_;
+    double time_ = 0.0;
+
+    NeighborList nl_;
+    std::vector<std::uint32_t> active_;  // particles in the grid this step
+    std::vector<std::uint32_t> mobile_;  // fluid + rigid
+    std::vector<Vec> x_at_build_;        // mobile positions at the last list build
+    bool rebuild_ = true;
+    CellGrid static_grid_;  // wall + dummy particles, positions fixed: built once
+    std::vector<std::uint32_t> static_ids_;
+    std::vector<std::uint32_t> stamp_;
+    std::uint32_t stamp_now_ = 0;
+
+    std::vector<double> rho_;   // particle density [kg/m^3]
+    std::vector<Vec> v_start_;  // velocity at step start (acceleration cap, displacement)
+    std::vector<Vec> x_start_;
+    std::vector<Vec> x_initial_;  // for the work done by gravity
+    std::vector<std::int32_t> role_;  // PPE role per particle
+    std::vector<std::uint32_t> rows_;
+    Eigen::VectorXd rhs_;
+    std::vector<Vec> scratch_;
+    PressurePoisson ppe_;
+
+    double energy0_ = 0, mass_total_ = 0;
+    SolverStats stats_;
+    StageTimer timer_;
+};
+
+}  // namespace surge::sim

@@ -1,0 +1,9 @@
+#!/usr/bin/env bash
+# The whole default test suite: build (installing what is missing), then ctest. Long studies
+# are behind labels (`ctest -L stress`, `ctest -L slow`) and not run here.
+set -euo pipefail
+cd "$(dirname "$0")"
+bash scripts/build.sh
+cd build
+export OMP_WAIT_POLICY=PASSIVE
+ctest --output-on-failure --parallel 2 -LE "stress|slow" "$@"

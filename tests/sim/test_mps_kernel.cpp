@@ -1,0 +1,93 @@
+// Lattice consistency of the MPS operators: PND = n0 in the bulk, and the Laplacian and gradient
+// models exact for quadratic / linear fields on the lattice (analytic oracles).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "sim/mps_kernel.hpp"
+#include "sim/neighbor_grid.hpp"
+
+using namespace surge::sim;
+
+namespace {
+struct Lattice {
+    std::vector<Vec> x;
+    std::uint32_t centre = 0;
+};
+Lattice square(int half, double l0, Vec shift = Vec::Zero()) {
+    Lattice L;
+    for (int i = -half; i <= half; ++i)
+        for (int j = -half; j <= half; ++j) {
+            if (i == 0 && j == 0) L.centre = static_cast<std::uint32_t>(L.x.size());
+            L.x.push_back(shift + Vec(i * l0, j * l0));
+        }
+    return L;
+}
+}  // namespace
+
+TEST(MpsKernel, WeightIsZeroOutsideRadius) {
+    EXPECT_DOUBLE_EQ(weight(1.0, 3.1), 2.1);
+    EXPECT_DOUBLE_EQ(weight(3.1, 3.1), 0.0);
+    EXPECT_DOUBLE_EQ(weight(4.0, 3.1), 0.0);
+    EXPECT_DOUBLE_EQ(weight(0.0, 3.1), 0.0);
+}
+
+TEST(MpsKernel, LatticeConstantsMatchHandCount) {
+    // re = 2.1 l0 on the square lattice: 4 at l0, 4 at sqrt2 l0, 4 at 2 l0 (20 neighbours
+    // within 2.1 l0? no: 2.1 > 2 but < sqrt5 = 2.236 -> 12 neighbours).
+    const auto c = lattice_constants(1.0, 2.1);
+    EXPECT_EQ(c.neighbours, 12);
+    const double n0 = 4 * (2.1 - 1) + 4 * (2.1 / std::sqrt(2.0) - 1) + 4 * (2.1 / 2 - 1);
+    EXPECT_NEAR(c.n0, n0, 1e-12);
+}
+
+TEST(MpsKernel, PndEqualsN0AndOperatorsExactOnLattice) {
+    const double l0 = 0.01, re = 3.1 * l0;
+    const auto c = lattice_constants(l0, re);
+    const Lattice L = square(6, l0, Vec(0.3, -0.2));
+    std::vector<std::uint32_t> ids(L.x.size());
+    for (std::uint32_t i = 0; i < ids.size(); ++i) ids[i] = i;
+    NeighborList nl;
+    nl.build(L.x, ids, re, 1);
+    const std::uint32_t i = L.centre;
+    auto f = [](const Vec& p) { return 3.0 * p.x() * p.x() + 2.0 * p.y() * p.y() - p.x() * p.y() + 5 * p.x(); };
+    auto g = [](const Vec& p) { return 4.0 * p.x() - 7.0 * p.y() + 1.0; };
+    double n = 0, lap = 0;
+    Vec grad = Vec::Zero();
+    for (auto q = nl.begin(i); q < nl.end(i); ++q) {
+        const auto j = nl[q];
+        const Vec r = L.x[j] - L.x[i];
+        const double w = weight(r.norm(), re);
+        n += w;
+        lap += (f(L.x[j]) - f(L.x[i])) * w;
+        grad += (g(L.x[j]) - g(L.x[i])) * r / r.squaredNorm() * w;
+    }
+    EXPECT_NEAR(n, c.n0, 1e-12 * c.n0);
+    lap *= 2.0 * kDim / (c.lambda * c.n0);
+    grad *= kDim / c.n0;
+    EXPECT_NEAR(lap, 2 * 3.0 + 2 * 2.0, 1e-9);  // lap f = 6 + 4
+    EXPECT_NEAR(grad.x(), 4.0, 1e-9);
+    EXPECT_NEAR(grad.y(), -7.0, 1e-9);
+}
+
+TEST(NeighborList, FindsExactlyThePairsWithinRadius) {
+    std::vector<Vec> x;
+    std::uint32_t seed = 12345;
+    auto rnd = [&] {
+        seed = seed * 1664525u + 1013904223u;
+        return (seed >> 8) / double(1 << 24);
+    };
+    for (int k = 0; k < 400; ++k) x.push_back(Vec(rnd(), 0.5 * rnd()));
+    std::vector<std::uint32_t> ids;
+    for (std::uint32_t k = 0; k < x.size(); k += 1) ids.push_back(k);
+    NeighborList nl;
+    nl.build(x, ids, 0.07, 2);
+    for (std::uint32_t i = 0; i < x.size(); ++i) {
+        std::vector<std::uint32_t> want, got;
+        for (std::uint32_t j = 0; j < x.size(); ++j)
+            if (j != i && (x[j] - x[i]).norm() < 0.07) want.push_back(j);
+        for (auto q = nl.begin(i); q < nl.end(i); ++q) got.push_back(nl[q]);
+        std::sort(got.begin(), got.end());
+        EXPECT_EQ(got, want) << "particle " << i;
+    }
+}
