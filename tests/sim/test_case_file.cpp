@@ -1,0 +1,134 @@
+// Bad input must get a clear error naming the file, the key and what was expected.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "sim/case_file.hpp"
+
+namespace fs = std::filesystem;
+using namespace surge::sim;
+
+namespace {
+
+const char* kGood = R"(
+[particles]
+l0 = 0.01
+[flume]
+length = 1.0
+height = 0.5
+[[fluid_block]]
+shape = "rect"
+x0 = 0.0
+x1 = 0.3
+y1 = 0.2
+)";
+
+fs::path write_case(const std::string& name, const std::string& text) {
+    const fs::path dir = fs::temp_directory_path() / "surge-case-tests" / name;
+    fs::create_directories(dir);
+    std::ofstream(dir / "case.toml") << text;
+    return dir;
+}
+
+// Loads and returns the error text ("" when it loaded).
+std::string error_of(const std::string& name, const std::string& text,
+                     const std::vector<std::string>& sets = {}) {
+    try {
+        load_case(write_case(name, text).string(), sets);
+        return "";
+    } catch (const CaseError& e) {
+        return e.what();
+    }
+}
+
+void expect_mentions(const std::string& err, std::initializer_list<const char*> words) {
+    ASSERT_FALSE(err.empty()) << "expected an error";
+    for (const char* w : words) EXPECT_NE(err.find(w), std::string::npos) << err << " lacks " << w;
+}
+
+}  // namespace
+
+TEST(CaseFile, GoodCaseLoadsWithDefaults) {
+    const Case c = load_case(write_case("good", kGood).string());
+    EXPECT_EQ(c.name, "good");
+    EXPECT_DOUBLE_EQ(c.params.real("particles.l0"), 0.01);
+    EXPECT_DOUBLE_EQ(c.params.real("mps.re_pnd"), 3.1);
+    ASSERT_EQ(c.fluid.size(), 1u);
+    EXPECT_DOUBLE_EQ(c.fluid[0].y1, 0.2);
+}
+
+TEST(CaseFile, MisspeltKeyNamesFileAndKey) {
+    const std::string err = error_of("misspelt", std::string(kGood) + "[mps]\nre_pdn = 3.1\n");
+    expect_mentions(err, {"case.toml", "mps.re_pdn", "unknown"});
+}
+
+TEST(CaseFile, KeyInWrongSectionSuggestsTheRightOne) {
+    const std::string err = error_of("section", std::string(kGood) + "[ppe]\nbeta = 0.9\n");
+    expect_mentions(err, {"ppe.beta", "mps.beta"});
+}
+
+TEST(CaseFile, WrongTypeAndOutOfRange) {
+    expect_mentions(error_of("type", std::string(kGood) + "[time]\nend = \"long\"\n"),
+                    {"time.end", "expected a number"});
+    expect_mentions(error_of("range", std::string(kGood) + "[mps]\nbeta = 1.5\n"),
+                    {"mps.beta", "1.5", "expected a value in"});
+    expect_mentions(error_of("choice", std::string(kGood) + "[ppe]\npreconditioner = \"amg\"\n"),
+                    {"ppe.preconditioner", "jacobi"});
+}
+
+TEST(CaseFile, SetOverridesAreCheckedToo) {
+    expect_mentions(error_of("set1", kGood, {"time.end=-1"}), {"--set", "time.end"});
+    expect_mentions(error_of("set2", kGood, {"nonsense.key=1"}), {"--set", "nonsense.key"});
+    expect_mentions(error_of("set3", kGood, {"time.end"}), {"--set", "key=value"});
+    const Case c = load_case(write_case("set4", kGood).string(), {"time.end=0.5"});
+    EXPECT_DOUBLE_EQ(c.params.real("time.end"), 0.5);
+}
+
+TEST(CaseFile, OverlappingBlocks) {
+    const std::string two = std::string(kGood) +
+                            "[[fluid_block]]\nshape = \"rect\"\nx0 = 0.2\nx1 = 0.5\ny1 = 0.1\n";
+    expect_mentions(error_of("overlap", two), {"overlaps", "[[fluid_block]] #1"});
+}
+
+TEST(CaseFile, BlockOutsideTheWalls) {
+    const std::string out = "[particles]\nl0 = 0.01\n[flume]\nlength = 1.0\nheight = 0.5\n"
+                            "[[fluid_block]]\nshape = \"rect\"\nx0 = 0.5\nx1 = 1.2\ny1 = 0.2\n";
+    expect_mentions(error_of("outside", out), {"outside the flume", "[[fluid_block]] #1"});
+}
+
+TEST(CaseFile, MissingBlockKeyAndUnknownBlockKey) {
+    expect_mentions(error_of("missing", "[[fluid_block]]\nshape = \"rect\"\nx0 = 0.0\nx1 = 0.3\n"),
+                    {"missing key 'y1'"});
+    expect_mentions(error_of("unknownblock", std::string(kGood) + "z9 = 1\n"), {"z9"});
+}
+
+TEST(CaseFile, UnreadableFileAndSyntaxError) {
+    try {
+        load_case("/nonexistent/surge/case");
+        FAIL();
+    } catch (const CaseError& e) {
+        EXPECT_NE(std::string(e.what()).find("/nonexistent/surge/case"), std::string::npos);
+    }
+    expect_mentions(error_of("syntax", "[time\nend = 1\n"), {"case.toml:1", "syntax"});
+}
+
+TEST(CaseFile, ExtendsInheritsAndOverrides) {
+    write_case("base", std::string(kGood) + "[time]\nend = 3.0\n");
+    const fs::path d = write_case("derived", "extends = \"../base\"\n[time]\ndt_max = 5e-4\n");
+    const Case c = load_case(d.string());
+    EXPECT_EQ(c.name, "derived");
+    EXPECT_DOUBLE_EQ(c.params.real("time.end"), 3.0);
+    EXPECT_DOUBLE_EQ(c.params.real("time.dt_max"), 5e-4);
+    EXPECT_EQ(c.fluid.size(), 1u);
+    EXPECT_EQ(c.files.size(), 2u);
+    write_case("cycle", "extends = \"../cycle\"\n");
+    expect_mentions(error_of("cycle", "extends = \"../cycle\"\n"), {"extends"});
+}
+
+TEST(CaseFile, ShippedCasesLoad) {
+    for (const auto& e : fs::directory_iterator(std::string(SURGE_SOURCE_DIR) + "/cases")) {
+        if (!fs::exists(e.path() / "case.toml")) continue;
+        EXPECT_NO_THROW(load_case(e.path().string())) << e.path();
+    }
+}

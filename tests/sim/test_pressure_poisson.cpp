@@ -1,0 +1,77 @@
+// The PPE solver on a small system with a known solution: a patch of lattice particles with a
+// Dirichlet ring, b = A p_true for a chosen p_true, solved from zero with both preconditioners.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "sim/mps_kernel.hpp"
+#include "sim/pressure_poisson.hpp"
+
+using namespace surge::sim;
+
+namespace {
+struct Patch {
+    std::vector<Vec> x;
+    std::vector<std::int32_t> role;
+    std::vector<std::uint32_t> rows;
+    NeighborList nl;
+};
+Patch make_patch(int n, double l0, double re) {
+    Patch P;
+    for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+            P.x.push_back(Vec(i * l0, j * l0));
+            const bool ring = i < 2 || j < 2 || i >= n - 2 || j >= n - 2;
+            P.role.push_back(ring ? kPpeDirichlet : 0);
+        }
+    for (std::uint32_t i = 0; i < P.x.size(); ++i)
+        if (P.role[i] >= 0) {
+            P.role[i] = static_cast<std::int32_t>(P.rows.size());
+            P.rows.push_back(i);
+        }
+    std::vector<std::uint32_t> ids(P.x.size());
+    for (std::uint32_t i = 0; i < ids.size(); ++i) ids[i] = i;
+    P.nl.build(P.x, ids, re, 1);
+    return P;
+}
+}  // namespace
+
+class PpeSolve : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(PpeSolve, RecoversKnownSolution) {
+    const double l0 = 0.01, re = 3.1 * l0;
+    const auto k = lattice_constants(l0, re);
+    Patch P = make_patch(30, l0, re);
+    PpeSettings s;
+    s.preconditioner = GetParam();
+    s.tolerance = 1e-12;
+    s.warm_start = false;
+    PressurePoisson ppe(s);
+    const double coef = 2.0 * kDim / (k.lambda * k.n0);
+    // First call only assembles A (b = 0 gives p = 0); then b = A p_true.
+    std::vector<double> p(P.x.size(), 0.0);
+    Eigen::VectorXd b = Eigen::VectorXd::Zero(P.rows.size());
+    ppe.solve(P.x, P.nl, P.rows, P.role, b, coef, re, 0.0, p, 1);
+    Eigen::VectorXd truth(P.rows.size());
+    for (std::size_t r = 0; r < P.rows.size(); ++r) {
+        const Vec& x = P.x[P.rows[r]];
+        truth[r] = 1000.0 * std::sin(7 * x.x()) * std::cos(5 * x.y()) + 500.0;
+    }
+    b = ppe.matrix() * truth;
+    const PpeStats st = ppe.solve(P.x, P.nl, P.rows, P.role, b, coef, re, 0.0, p, 1);
+    EXPECT_TRUE(st.converged);
+    EXPECT_GT(st.iterations, 0);
+    double err = 0;
+    for (std::size_t r = 0; r < P.rows.size(); ++r)
+        err = std::max(err, std::abs(p[P.rows[r]] - truth[r]));
+    EXPECT_LT(err, 1e-6 * 1500.0);
+    // The matrix is symmetric with a positive diagonal.
+    const Eigen::SparseMatrix<double> A = ppe.matrix();
+    EXPECT_LT((A - Eigen::SparseMatrix<double>(A.transpose())).norm(), 1e-9 * A.norm());
+    for (int r = 0; r < A.rows(); ++r) EXPECT_GT(A.coeff(r, r), 0.0);
+    // Dirichlet particles carry p = 0.
+    for (std::size_t i = 0; i < P.x.size(); ++i)
+        if (P.role[i] < 0) EXPECT_EQ(p[i], 0.0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Preconditioners, PpeSolve, ::testing::Values("jacobi", "ic"));
