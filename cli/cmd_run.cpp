@@ -23,6 +23,7 @@ struct RunArgs {
     int threads = 0;
     double end_time = -1;
     bool no_render = false;
+    bool fresh = false;
 };
 
 // Creates the directory if needed and proves it writable; "" or the reason.
@@ -57,6 +58,7 @@ int run(const RunArgs& a) {
     opts.threads = a.threads > 0 ? a.threads : 1;
     opts.end_time = a.end_time;
     opts.progress = true;
+    opts.fresh = a.fresh;
     std::vector<sim::FrameSink*> sinks;
     const sim::RunResult r = sim::run_case(c, opts, sinks);
     if (!r.completed) {
@@ -86,6 +88,7 @@ void add_run_command(CLI::App& app, int& exit_code) {
     cmd->add_option("--end-time", args->end_time, "Stop at this simulated time [s]")
         ->check(CLI::PositiveNumber);
     cmd->add_flag("--no-render", args->no_render, "Switch every image output off");
+    cmd->add_flag("--fresh", args->fresh, "Settle the deposit again instead of reusing the cache");
     cmd->callback([args, &exit_code] { exit_code = run(*args); });
 }
 

@@ -8,6 +8,9 @@
 #include <sstream>
 #include <toml++/toml.h>
 
+#include "sim/body_shapes.hpp"
+#include "sim/dem_substep.hpp"
+
 namespace fs = std::filesystem;
 
 namespace surge::sim {
@@ -56,7 +59,7 @@ struct RawCase {
     std::map<std::string, std::vector<RawBlock>> blocks;  // "fluid" -> blocks
 };
 
-const std::set<std::string> kBlockNames = {"fluid_block", "probe"};
+const std::set<std::string> kBlockNames = {"fluid_block", "probe", "body"};
 
 fs::path resolve_case_file(const fs::path& p) {
     if (fs::is_directory(p)) return p / "case.toml";
@@ -168,6 +171,81 @@ std::string block_str(const RawBlock& b, const std::string& key) {
 
 }  // namespace
 
+DemContactParams contact_params(const Params& P) {
+    DemContactParams d;
+    d.k_n = P.real("dem.k_n");
+    d.k_s = P.real("dem.k_s");
+    d.mu = P.real("dem.mu");
+    d.restitution = P.real("dem.restitution");
+    d.tangential_damping_ratio = P.real("dem.tangential_damping");
+    return d;
+}
+FloorParams floor_params(const Params& P) {
+    FloorParams f;
+    f.k = P.real("floor.k");
+    f.mu = P.real("floor.mu");
+    f.restitution = P.real("floor.restitution");
+    f.tangential_damping_ratio = P.real("floor.tangential_damping");
+    return f;
+}
+
+namespace {
+
+void validate_bodies(const Case& c) {
+    const Params& P = c.params;
+    const int n = static_cast<int>(P.integer("bodies.count"));
+    if (n == 0 && c.bodies.empty()) return;
+    const std::string err = check_dem_params(contact_params(P), floor_params(P));
+    if (!err.empty()) throw CaseError(c.file + ": " + err);
+    const std::vector<Vec> shape = case_body_shape(c);
+    const double l0 = P.real("particles.l0");
+    const double L = P.real("flume.length"), H = P.real("flume.height");
+    double reach = 0;
+    for (const auto& o : shape) reach = std::max(reach, o.norm());
+    // Explicit bodies: inside the flume, no two particles of different bodies closer than l0.
+    std::vector<std::vector<Vec>> placed;
+    for (const auto& b : c.bodies) {
+        std::vector<Vec> pts;
+        for (const auto& o : shape) {
+            const Vec r(std::cos(b.angle) * o.x() - std::sin(b.angle) * o.y(),
+                        std::sin(b.angle) * o.x() + std::cos(b.angle) * o.y());
+            const Vec x = Vec(b.x, b.y) + r;
+            if (x.x() < 0.5 * l0 - 1e-9 || x.x() > L - 0.5 * l0 + 1e-9 || x.y() < 0.5 * l0 - 1e-9 ||
+                x.y() > H)
+                throw CaseError(b.where + ": x, y: the body reaches outside the flume (its "
+                                "particles need their centres at least l0/2 from the walls)");
+            pts.push_back(x);
+        }
+        for (std::size_t k = 0; k < placed.size(); ++k)
+            for (const auto& a : placed[k])
+                for (const auto& q : pts)
+                    if ((a - q).norm() < l0 * (1 - 1e-9))
+                        throw CaseError(b.where + ": overlaps [[body]] #" + std::to_string(k + 1) +
+                                        ": expected particle centres at least l0 apart");
+        placed.push_back(pts);
+    }
+    if (n > 0) {
+        const double x0 = P.real("bodies.region_x0"), x1 = P.real("bodies.region_x1");
+        const double y0 = P.real("bodies.region_y0"), y1 = P.real("bodies.region_y1");
+        if (!(x1 - x0 > 2 * reach + l0) || !(y1 - y0 > 2 * reach + l0))
+            throw CaseError(c.file + ": bodies.region_x0..x1, region_y0..y1: expected a box "
+                            "wider and taller than one body (" + format_value(2 * reach + l0) +
+                            " m) for bodies.count = " + std::to_string(n));
+        if (x0 < 0 || x1 > L || y0 < 0 || y1 > H)
+            throw CaseError(c.file + ": bodies.region_*: expected the box inside the flume");
+        // A body needs about its bounding square; random placement jams far below that.
+        const double body_area = std::pow(2 * reach + l0, 2);
+        const double cap = 0.5 * (x1 - x0) * (y1 - y0) / body_area;
+        if (n > cap)
+            throw CaseError(c.file + ": bodies.count = " + std::to_string(n) +
+                            ": the region bodies.region_* holds about " +
+                            std::to_string(static_cast<int>(cap)) +
+                            " bodies placed at random; expected a larger region or fewer bodies");
+    }
+}
+
+}  // namespace
+
 Case load_case(const std::string& path, const std::vector<std::string>& overrides) {
     Case c;
     const fs::path file = resolve_case_file(fs::path(path));
@@ -216,8 +294,52 @@ Case load_case(const std::string& path, const std::vector<std::string>& override
         p.origin = block_real(b, "probe[].origin", false);
         c.probes.push_back(p);
     }
+    for (const auto& b : raw.blocks["body"]) {
+        BodySpec s;
+        s.where = b.where;
+        s.x = block_real(b, "body[].x", true);
+        s.y = block_real(b, "body[].y", true);
+        s.angle = block_real(b, "body[].angle_deg", false) * M_PI / 180.0;
+        s.vx = block_real(b, "body[].vx", false);
+        s.vy = block_real(b, "body[].vy", false);
+        c.bodies.push_back(s);
+    }
     validate_case(c);
     return c;
+}
+
+std::vector<Vec> case_body_shape(const Case& c) {
+    const Params& P = c.params;
+    const double l0 = P.real("particles.l0");
+    const std::string shape = P.str("bodies.shape");
+    std::vector<Vec> off;
+    if (shape == "custom") {
+        std::stringstream ss(P.str("bodies.offsets"));
+        std::string item;
+        while (std::getline(ss, item, ';')) {
+            if (item.find_first_not_of(" \t") == std::string::npos) continue;
+            double x, y;
+            char comma;
+            std::stringstream is(item);
+            if (!(is >> x >> comma >> y) || comma != ',')
+                throw CaseError(c.file + ": bodies.offsets: '" + item +
+                                "': expected 'x,y' pairs in units of l0 separated by ';'");
+            off.push_back(Vec(x * l0, y * l0));
+        }
+        Vec mean = Vec::Zero();
+        for (const auto& o : off) mean += o;
+        if (!off.empty()) mean /= static_cast<double>(off.size());
+        for (auto& o : off) o -= mean;
+    } else {
+        if (shape == "disc" && P.real("bodies.radius") < 0.5 * l0)
+            throw CaseError(c.file + ": bodies.radius: expected at least l0 / 2 for 'disc' bodies");
+        off = make_shape(shape, l0, P.real("bodies.radius"));
+    }
+    const std::string err = check_shape(off, l0);
+    if (!err.empty())
+        throw CaseError(c.file + ": " + (shape == "custom" ? "bodies.offsets" : "bodies.shape") +
+                        ": " + err);
+    return off;
 }
 
 void validate_case(const Case& c) {
@@ -278,6 +400,7 @@ void validate_case(const Case& c) {
                         throw CaseError(b.where + ": overlaps " + a.where +
                                         ": expected fluid blocks that do not share area");
         }
+    validate_bodies(c);
     std::set<std::string> names;
     for (const auto& p : c.probes) {
         if (p.name.empty()) throw CaseError(p.where + ": name: expected a non-empty name");

@@ -5,7 +5,9 @@
 #include <string>
 #include <vector>
 
+#include "sim/dem_substep.hpp"
 #include "sim/params.hpp"
+#include "sim/vec.hpp"
 
 namespace surge::sim {
 
@@ -23,6 +25,12 @@ struct ProbeSpec {
     std::string where;
 };
 
+struct BodySpec {
+    double x = 0, y = 0, angle = 0;  // [m], [m], [rad]
+    double vx = 0, vy = 0;           // [m/s]
+    std::string where;
+};
+
 struct Case {
     std::string name;
     std::string file;  // path of the case.toml that was loaded
@@ -30,6 +38,7 @@ struct Case {
     Params params;
     std::vector<FluidBlock> fluid;
     std::vector<ProbeSpec> probes;
+    std::vector<BodySpec> bodies;  // explicitly placed ([[body]]); bodies.count adds more
     std::vector<std::string> files;  // every file read (the case and what it extends)
 };
 
@@ -41,5 +50,12 @@ Case load_case(const std::string& path, const std::vector<std::string>& override
 
 // Checks the geometry against the flume (blocks inside the walls, no overlaps, probes sane).
 void validate_case(const Case& c);
+
+// DEM parameters of the case (dem.*, floor.*), already checked by load_case.
+DemContactParams contact_params(const Params& p);
+FloorParams floor_params(const Params& p);
+
+// The body shape the case asks for (offsets from the centre [m]); throws CaseError.
+std::vector<Vec> case_body_shape(const Case& c);
 
 }  // namespace surge::sim

@@ -23,8 +23,8 @@
 // "No tension" is implemented as in the paper's DEM formulation: no force once the overlap is
 // gone (the spring never pulls). While overlapping, f_n = spring + dashpot may be slightly
 // negative in the last moments of a rebound; it is NOT clamped to >= 0, because that clamp ends
-// the contact early and raises the restitution well above e (analytically e = 0.2 -> 0.325,
-// 0.5 -> 0.55), which would break eq. 25. The Coulomb limit uses max(f_n, 0).
+// the contact early and raises the restitution well above e (the contact ODE gives e = 0.2 ->
+// 0.325, 0.5 -> 0.55, 0.9 -> 0.902), which would break eq. 25. The Coulomb limit uses max(f_n, 0).
 //
 // Sub-step event correction: a contact begins/ends inside a sub-step, but symplectic Euler
 // applies the force at x_n over the whole window [t_n - h/2, t_n + h/2]. For the spring that is

@@ -119,8 +119,7 @@ void DemSubstepper::advance(Particles& p, RigidBodies& b, double dt, const Vec& 
     const MemberState state{b, x_, body_};
     for (int step = 0; step < n; ++step) {
         update_members(b);
-        if (opt_.body_body &&
-            ((step == 0 && list_stale) || moved_since_rebuild(b) > 0.5 * skin_))
+        if (opt_.body_body && ((step == 0 && list_stale) || moved_since_rebuild(b) > 0.5 * skin_))
             rebuild(b);
         loads_.reset(nb);
         if (opt_.body_body) body_contacts_.accumulate(state, h, loads_);

@@ -10,12 +10,12 @@
 // shortest contact: t_c = pi sqrt(m_eff,min / k_max) is the undamped contact duration, with
 // m_eff,min = M_min / 2 when body-body contacts are on (two of the lightest bodies), else M_min,
 // and k_max the stiffest enabled spring; n = ceil(dt / (critical_fraction t_c)), in
-// [1, max_substeps]. Stability alone would allow about t_c / 3 per sub-step, accuracy does not:
-// the worst relative error of the restitution of a binary collision (e in {0.2, 0.5, 0.9}, over
-// the phase of the contact events within a sub-step) was measured as 14% at critical_fraction
-// 0.1, 6.7% at 0.05, 2.9% at 0.02, 1.4% at 0.01 and 0.7% at 0.005, always worst for e = 0.2;
-// hence the default 0.01. For pumice bodies of the paper (28 g, k = 1 N/mm) and dt = 5e-4 s
-// that is 5 sub-steps instead of 100.
+// [1, max_substeps]. Stability alone would allow far longer sub-steps (h < 2 / omega = 0.64 t_c
+// for one undamped contact), accuracy does not: the worst relative error of the restitution of a
+// binary collision (e in {0.2, 0.5, 0.9}, over the phase of the contact events within a sub-step)
+// was measured as 14% at critical_fraction 0.1, 6.7% at 0.05, 2.9% at 0.02, 1.4% at 0.01 and 0.7%
+// at 0.005, always worst for e = 0.2; hence the default 0.01. For pumice bodies of the paper (28 g,
+// k = 1 N/mm) and dt = 5e-4 s that is 5 sub-steps instead of 100.
 //
 // Kinematics in the coupled solver. The MPS step has already moved every body over dt with
 // its fluid-step velocity v_f (x_i += u_i dt for each member, then restore_rigid_bodies()), so

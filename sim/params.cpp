@@ -146,6 +146,69 @@ std::vector<ParamSpec> make_table() {
                  "A particle moving more than this in one step stops the run.", 100.0),
         flag("stability.check_energy", "true",
              "Stop when the kinetic energy exceeds what gravity can supply (exploding run)."),
+        // ---- rigid bodies (paper Sec. 2.2, 4.1)
+        integer("bodies.count", "0", "",
+                "Bodies generated at random (seeded) in the bodies.region_* box, without "
+                "overlap. 0: none (no rigid or DEM code runs).",
+                0, 100000),
+        text("bodies.shape", "plus",
+             "Shape of generated bodies: 'plus' (paper Fig. 10: 5 particles, 3 l0 across), "
+             "'single', 'line3', 'square2x2', 'disc' (radius bodies.radius), 'custom' "
+             "(bodies.offsets).",
+             {"plus", "single", "line3", "square2x2", "disc", "custom"}),
+        real("bodies.radius", "0.0", "m", "Radius of 'disc' bodies.", 0.0),
+        text("bodies.offsets", "",
+             "'custom' shape: particle offsets in units of l0, 'x,y; x,y; ...'."),
+        positive("bodies.density", "1140.0", "kg/m^3",
+                 "Body density (paper: Sakurajima pumice, 1.14 g/cm^3)."),
+        real("bodies.region_x0", "0.0", "m", "Generation box: upstream end."),
+        real("bodies.region_x1", "0.0", "m", "Generation box: downstream end."),
+        real("bodies.region_y0", "0.0", "m", "Generation box: bottom (above the bed)."),
+        real("bodies.region_y1", "0.0", "m", "Generation box: top."),
+        integer("bodies.seed", "1", "", "Seed of the random body placement.", 0, 4294967295.0),
+        real("mps.accel_cap", "10.0", "g",
+             "Cap on any particle's acceleration per step, in units of g (paper: 10 G); 0 "
+             "switches it off. Capped particles are counted in summary.json.",
+             0.0, 1e6),
+        // ---- DEM (paper Sec. 2.3)
+        flag("dem.body_body", "true", "f_col: DEM collision and friction between bodies."),
+        flag("dem.body_floor", "true", "f_fric: DEM friction between bodies and the bed."),
+        flag("dem.torque", "false",
+             "Contact forces also rotate the body (the paper: they do not)."),
+        real("dem.k_n", "1000.0", "N/m", "Normal spring between bodies (paper: 1 N/mm).", 0.0),
+        real("dem.k_s", "1000.0", "N/m", "Shear spring between bodies (paper: 1 N/mm).", 0.0),
+        real("dem.mu", "0.5", "", "Friction coefficient between bodies (paper: 0.5).", 0.0),
+        real("dem.restitution", "0.2", "",
+             "Restitution between bodies: normal damping ratio h = sqrt(ln^2 e / (pi^2 + "
+             "ln^2 e)) (paper eq. 25, e <= 0.2).",
+             0.0, 1.0, true),
+        real("dem.tangential_damping", "0.1", "",
+             "Tangential damping ratio between bodies (paper: 0.1).", 0.0, 10.0),
+        text("dem.substep_mode", "adaptive",
+             "'fixed' (dem.fixed_substeps per MPS step, the paper's 100) or 'adaptive' (a "
+             "fraction of the contact's critical time step pi sqrt(m/k)).",
+             {"adaptive", "fixed"}),
+        integer("dem.fixed_substeps", "100", "", "Sub-steps per MPS step in 'fixed' mode.", 1,
+                100000),
+        positive("dem.critical_fraction", "0.01", "",
+                 "Adaptive sub-step = this fraction of pi sqrt(m_eff / k) (0.01 keeps the "
+                 "restitution within 1.4 %).",
+                 1.0),
+        real("floor.k", "1000.0", "N/m", "Bed spring (paper: 1 N/mm).", 0.0),
+        real("floor.mu", "10.0", "", "Bed friction coefficient (paper: 10.0).", 0.0),
+        real("floor.restitution", "0.2", "", "Restitution against the bed.", 0.0, 1.0, true),
+        real("floor.tangential_damping", "0.1", "", "Tangential damping ratio against the bed.",
+             0.0, 10.0),
+        // ---- settled deposit (paper Sec. 4.1)
+        flag("deposit.settle", "false",
+             "Before t = 0, let the bodies fall and settle in the impounded water (gate "
+             "closed), then open the gate. The settled state is cached."),
+        positive("deposit.max_time", "3.0", "s",
+                 "Settling stops here if the bodies are still moving (reported)."),
+        positive("deposit.ke_per_body", "1.0e-6", "J",
+                 "Settled when the mean kinetic energy per body falls below this."),
+        text("deposit.cache_dir", "out/.deposit-cache",
+             "Where settled deposits are cached, keyed by every parameter they depend on."),
         // ---- block keys: [[fluid_block]]
         text("fluid_block[].shape", "rect", "Shape of a fluid block: 'rect' or 'triangle'.",
              {"rect", "triangle"}),
@@ -155,6 +218,12 @@ std::vector<ParamSpec> make_table() {
         real("fluid_block[].y1", "", "m", "Top of a 'rect' block."),
         real("fluid_block[].depth_upstream", "0.0", "m", "Depth of a 'triangle' block at x0.", 0.0),
         real("fluid_block[].depth_downstream", "", "m", "Depth of a 'triangle' block at x1.", 0.0),
+        // ---- block keys: [[body]] (explicitly placed bodies, in addition to bodies.count)
+        real("body[].x", "", "m", "Centre of an explicitly placed body (flume frame)."),
+        real("body[].y", "", "m", "Centre height above the bed."),
+        real("body[].angle_deg", "0.0", "deg", "Orientation of the body."),
+        real("body[].vx", "0.0", "m/s", "Initial velocity along the bed."),
+        real("body[].vy", "0.0", "m/s", "Initial velocity normal to the bed."),
         // ---- block keys: [[probe]]
         text("probe[].kind", "", "'front' (surge-front position) or 'pressure' (point pressure).",
              {"front", "pressure"}),

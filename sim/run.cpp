@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "sim/deposit.hpp"
 #include "sim/probes.hpp"
 #include "sim/scene.hpp"
 #include "sim/solver.hpp"
@@ -87,6 +88,7 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
     RunResult result;
 
     Scene scene = build_scene(c);
+    const DepositInfo deposit = prepare_deposit(c, scene, opts.threads, opts.fresh);
     Solver solver(scene, SolverConfig::from(P, opts.threads));
     const double t_end = opts.end_time > 0 ? opts.end_time : P.real("time.end");
     const double sample_dt = P.real("probes.interval");
@@ -253,6 +255,31 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
                    {"dt_max_s", st.dt_max},
                    {"dt_mean_s", st.steps ? solver.time() / st.steps : 0.0},
                    {"max_speed_m_s", st.max_speed}};
+    if (solver.has_bodies()) {
+        nlohmann::ordered_json b;
+        b["bodies"] = scene.bodies.count();
+        b["shape"] = P.str("bodies.shape");
+        b["body_body"] = P.flag("dem.body_body");
+        b["body_floor"] = P.flag("dem.body_floor");
+        if (const DemSubstepper* d = solver.dem()) {
+            b["substep_mode"] = d->options().mode;
+            b["substeps_total"] = d->stats().substeps_total;
+            b["substeps_per_step_mean"] =
+                st.steps ? double(d->stats().substeps_total) / st.steps : 0.0;
+            b["substeps_last"] = d->stats().substeps_last;
+            b["contacts_last"] = d->stats().contacts_last;
+            b["max_overlap_over_l0"] = d->stats().max_overlap_ratio;
+        }
+        j["dem"] = b;
+    }
+    j["acceleration_cap"] = {{"cap_g", P.real("mps.accel_cap")},
+                             {"capped_particle_steps", st.capped}};
+    if (deposit.used)
+        j["deposit"] = {{"reused_checkpoint", deposit.reused}, {"settled", deposit.settled},
+                        {"settle_time_s", deposit.settle_time},
+                        {"settle_wall_time_s", deposit.wall_time},
+                        {"ke_per_body_J", deposit.ke_per_body}, {"key", deposit.key},
+                        {"file", deposit.file}};
     j["stability"] = {{"events", result.completed ? nlohmann::json::array()
                                                   : nlohmann::json::array({result.message})}};
     j["load"] = {{"wall", P.str("load.wall")},

@@ -16,6 +16,7 @@ struct RunOptions {
     int threads = 1;
     double end_time = -1;  // < 0: the case's time.end
     bool progress = false;  // progress bar on stderr
+    bool fresh = false;     // ignore a cached settled deposit
 };
 
 struct RunResult {

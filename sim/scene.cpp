@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
 
 namespace surge::sim {
 
@@ -24,6 +25,70 @@ bool in_block(const FluidBlock& b, double x, double y) {
     return y < b.y0 + b.depth_upstream + s * (b.depth_downstream - b.depth_upstream);
 }
 
+struct PlacedBody {
+    Vec centre;
+    double angle;
+    Vec velocity;
+};
+
+std::vector<Vec> body_points(const std::vector<Vec>& shape, const Vec& c, double angle) {
+    std::vector<Vec> pts;
+    for (const auto& o : shape) pts.push_back(c + rotate(o, angle));
+    return pts;
+}
+
+// Explicit [[body]] entries, then bodies.count more at random (seeded) in the region, each
+// accepted only when its particles keep l0 from every particle already placed.
+std::vector<PlacedBody> place_bodies(const Case& c, const std::vector<Vec>& shape) {
+    const Params& P = c.params;
+    const double l0 = P.real("particles.l0");
+    std::vector<PlacedBody> out;
+    std::vector<Vec> taken;
+    for (const auto& b : c.bodies) {
+        out.push_back({Vec(b.x, b.y), b.angle, Vec(b.vx, b.vy)});
+        for (const auto& q : body_points(shape, out.back().centre, b.angle)) taken.push_back(q);
+    }
+    const int n = static_cast<int>(P.integer("bodies.count"));
+    if (n == 0) return out;
+    double reach = 0;
+    for (const auto& o : shape) reach = std::max(reach, o.norm());
+    const double m = reach + 0.5 * l0;
+    std::mt19937_64 rng(static_cast<std::uint64_t>(P.integer("bodies.seed")));
+    std::uniform_real_distribution<double> ux(P.real("bodies.region_x0") + m,
+                                              P.real("bodies.region_x1") - m);
+    std::uniform_real_distribution<double> uy(P.real("bodies.region_y0") + m,
+                                              P.real("bodies.region_y1") - m);
+    std::uniform_real_distribution<double> ua(0.0, 2.0 * M_PI);
+    const double l02 = l0 * l0;
+    for (int k = 0; k < n; ++k) {
+        bool ok = false;
+        for (int attempt = 0; attempt < 5000 && !ok; ++attempt) {
+            const Vec centre(ux(rng), uy(rng));
+            const double angle = ua(rng);
+            const auto pts = body_points(shape, centre, angle);
+            ok = true;
+            for (const auto& q : pts) {
+                for (const auto& t : taken)
+                    if ((q - t).squaredNorm() < l02) {
+                        ok = false;
+                        break;
+                    }
+                if (!ok) break;
+            }
+            if (ok) {
+                out.push_back({centre, angle, Vec::Zero()});
+                taken.insert(taken.end(), pts.begin(), pts.end());
+            }
+        }
+        if (!ok)
+            throw CaseError(c.file + ": bodies.count = " + std::to_string(n) + ": only " +
+                            std::to_string(k) +
+                            " bodies fit in the region bodies.region_* without overlap; expected a "
+                            "larger region or fewer bodies");
+    }
+    return out;
+}
+
 }  // namespace
 
 Scene build_scene(const Case& c) {
@@ -40,15 +105,31 @@ Scene build_scene(const Case& c) {
 
     Scene s;
     s.walls = {{"bed"}, {"upstream"}, {"end"}};
-    const bool gate = P.real("flume.gate_open_time") > 0.0;
+    const bool gate = P.real("flume.gate_x") > 0.0 &&
+                      (P.real("flume.gate_open_time") > 0.0 || P.flag("deposit.settle"));
     if (gate) s.walls.push_back({"gate", P.real("flume.gate_open_time")});
     s.wall_face.resize(s.walls.size());
     Particles& p = s.particles;
+
+    // Bodies are placed first so that fluid lattice points they cover are left out.
+    const bool has_bodies = P.integer("bodies.count") > 0 || !c.bodies.empty();
+    const std::vector<Vec> shape = has_bodies ? case_body_shape(c) : std::vector<Vec>{};
+    const std::vector<PlacedBody> placed = has_bodies ? place_bodies(c, shape)
+                                                      : std::vector<PlacedBody>{};
+    std::vector<Vec> body_pts;
+    for (const auto& b : placed)
+        for (const auto& q : body_points(shape, b.centre, b.angle)) body_pts.push_back(q);
+    auto covered = [&](const Vec& x) {
+        for (const auto& q : body_pts)
+            if ((q - x).squaredNorm() < 0.81 * l0 * l0) return true;
+        return false;
+    };
 
     // Fluid first (block order, then lattice order): deterministic and contiguous.
     for (int i = 0; i < nx; ++i)
         for (int j = 0; j < ny; ++j) {
             const double x = (i + 0.5) * l0, y = (j + 0.5) * l0;
+            if (!body_pts.empty() && covered(Vec(x, y))) continue;
             for (const auto& b : c.fluid)
                 if (in_block(b, x, y)) {
                     p.add(Vec(x, y), Kind::Fluid);
@@ -91,6 +172,15 @@ Scene build_scene(const Case& c) {
             }
     }
 
+    // Rigid bodies last: particle mass = density l0^2 thickness.
+    const double rho_s = P.real("bodies.density");
+    const double m_p = rho_s * l0 * l0 * P.real("physics.thickness");
+    for (const auto& b : placed) {
+        const std::uint32_t id = s.bodies.add(p, shape, b.centre, b.angle, rho_s, m_p);
+        s.bodies.vc[id] = b.velocity;
+    }
+    if (!placed.empty()) set_body_particles(p, s.bodies);
+
     SceneInfo& info = s.info;
     info.case_name = c.name;
     info.l0 = l0;
@@ -102,7 +192,7 @@ Scene build_scene(const Case& c) {
         info.domain_max = info.domain_max.cwiseMax(x);
     }
     info.meter_x = end ? L : 0.0;
-    info.body_count = 0;
+    info.body_count = static_cast<int>(s.bodies.count());
     return s;
 }
 

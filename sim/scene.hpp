@@ -9,6 +9,7 @@
 #include "sim/case_file.hpp"
 #include "sim/frame.hpp"
 #include "sim/particles.hpp"
+#include "sim/rigid_body.hpp"
 
 namespace surge::sim {
 
@@ -24,6 +25,7 @@ struct Scene {
     // Face layer (first wall layer, above the bed) of each wall, by wall index: what the load
     // probe sums.
     std::vector<std::vector<std::uint32_t>> wall_face;
+    RigidBodies bodies;  // empty when the case has none
     SceneInfo info;
     int count(Kind k) const;
     int wall_index(const std::string& name) const;  // -1 when absent

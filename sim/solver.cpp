@@ -1,5 +1,7 @@
 #include "sim/solver.hpp"
 
+#include "sim/case_file.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -38,6 +40,16 @@ SolverConfig SolverConfig::from(const Params& p, int threads) {
     c.diffusion_number = p.real("time.diffusion_number");
     c.max_step_displacement = p.real("stability.max_step_displacement");
     c.check_energy = p.flag("stability.check_energy");
+    c.accel_cap = p.real("mps.accel_cap");
+    c.contact = contact_params(p);
+    c.floor = floor_params(p);
+    c.dem.body_body = p.flag("dem.body_body");
+    c.dem.body_floor = p.flag("dem.body_floor");
+    c.dem.torque = p.flag("dem.torque");
+    c.dem.mode = p.str("dem.substep_mode");
+    c.dem.fixed_substeps = static_cast<int>(p.integer("dem.fixed_substeps"));
+    c.dem.critical_fraction = p.real("dem.critical_fraction");
+    c.dem.mps_moved_bodies = true;  // bodies were moved by the MPS step before the DEM
     c.threads = std::max(1, threads);
     return c;
 }
@@ -59,6 +71,7 @@ Solver::Solver(Scene& scene, SolverConfig cfg)
     role_.assign(n, kPpeOutside);
     stamp_.assign(n, 0);
     for (std::uint32_t i = 0; i < n; ++i) {
+        if (P.kind[i] == Kind::Rigid) rho_[i] = scene_.bodies.density[P.body[i]];
         if (is_mobile(P.kind[i]))
             mobile_.push_back(i);
         else
@@ -72,6 +85,17 @@ Solver::Solver(Scene& scene, SolverConfig cfg)
     }
     x_start_ = P.x;
     x_initial_ = P.x;
+    if (has_bodies() && (cfg_.dem.body_body || cfg_.dem.body_floor))
+        dem_.emplace(cfg_.contact, cfg_.floor, cfg_.dem, cfg_.l0);
+}
+
+double Solver::body_kinetic_energy() const {
+    const RigidBodies& b = scene_.bodies;
+    if (b.count() == 0) return 0;
+    double e = 0;
+    for (std::size_t k = 0; k < b.count(); ++k)
+        e += 0.5 * b.mass[k] * b.vc[k].squaredNorm() + 0.5 * b.inertia[k] * b.omega[k] * b.omega[k];
+    return e / b.count();
 }
 
 double Solver::next_dt() const {
@@ -87,7 +111,11 @@ double Solver::next_dt() const {
 // ----------------------------------------------------------------------------------------------
 // One step, as in the paper's flowchart (Fig. 3).
 void Solver::step(double dt_limit) {
-    const double dt = std::min(next_dt(), dt_limit);
+    // Land on dt_limit (the next sample time) in equal steps instead of ending with a sliver:
+    // a tiny dt makes the PND source rho/dt^2 (n - n0)/n0 stiff and the pressure spike.
+    const double dt_want = next_dt();
+    const double dt = dt_limit <= dt_want ? dt_limit
+                                          : dt_limit / std::ceil(dt_limit / dt_want - 1e-9);
     x_start_ = scene_.particles.x;
     v_start_ = scene_.particles.v;
 
@@ -98,7 +126,12 @@ void Solver::step(double dt_limit) {
     { auto t = timer_.scope(Stage::Pnd); number_density(); }      // 4. PND, free surface
     { auto t = timer_.scope(Stage::PpeAssembleSolve); pressure_poisson(dt); }  // 5. PPE
     { auto t = timer_.scope(Stage::Gradient); pressure_gradient(dt); }  // 6. correction
-    check_stability(dt);                                           // 7. stop on blow-up
+    if (cfg_.accel_cap > 0) acceleration_cap(dt);                  // 7. 10 G cap (paper)
+    if (has_bodies()) {
+        { auto t = timer_.scope(Stage::Rigid); restore_rigid_bodies(scene_.particles, scene_.bodies, dt); }  // 8.
+        if (dem_) { auto t = timer_.scope(Stage::Dem); dem_->advance(scene_.particles, scene_.bodies, dt, Vec::Zero()); }  // 9. DEM sub-steps
+    }
+    check_stability(dt);                                           // 10. stop on blow-up
 
     time_ += dt;
     ++stats_.steps;
@@ -109,6 +142,7 @@ void Solver::step(double dt_limit) {
 
 // ----------------------------------------------------------------------------------------------
 void Solver::update_walls() {
+    if (!gates_enabled_) return;
     for (auto& w : scene_.walls)
         if (!w.open && w.open_time >= 0 && time_ >= w.open_time) {
             w.open = true;
@@ -354,6 +388,25 @@ void Solver::pressure_gradient(double dt) {
         P.v[i] += scratch_[i];
         P.x[i] += dt * scratch_[i];
     }
+}
+
+// Paper Sec. 2.3: high-frequency spikes (MPS pressure oscillation, DEM) are limited by capping
+// any particle's acceleration over the step at accel_cap g. Applied before the rigid-body
+// restoration, which sums the member momenta. x^{n+1} = x^n + dt u^{n+1} holds before and after.
+void Solver::acceleration_cap(double dt) {
+    Particles& P = scene_.particles;
+    const double amax = cfg_.accel_cap * cfg_.gravity, dv_max = amax * dt;
+    int capped = 0;
+    for (auto i : mobile_) {
+        const Vec dv = P.v[i] - v_start_[i];
+        const double d = dv.norm();
+        if (d <= dv_max) continue;
+        P.v[i] = v_start_[i] + dv * (dv_max / d);
+        P.x[i] = x_start_[i] + dt * P.v[i];
+        ++capped;
+    }
+    stats_.capped += capped;
+    stats_.capped_last = capped;
 }
 
 // NaN/Inf, a particle moving more than max_step_displacement l0 in one step, a particle leaving

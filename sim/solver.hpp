@@ -3,10 +3,12 @@
 // physical model lives in its own file and is called from there, one line per stage.
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "sim/dem_substep.hpp"
 #include "sim/mps_kernel.hpp"
 #include "sim/neighbor_grid.hpp"
 #include "sim/params.hpp"
@@ -32,6 +34,10 @@ struct SolverConfig {
     double dt_fixed = 1e-4, dt_max = 1e-3, courant = 0.2, diffusion_number = 0.2;
     double max_step_displacement = 1.0;  // [l0]
     bool check_energy = true;
+    double accel_cap = 10.0;  // [g], 0 = off
+    DemContactParams contact;
+    FloorParams floor;
+    DemOptions dem;  // body_body / body_floor false: that model is not constructed
     int threads = 1;
 
     static SolverConfig from(const Params& p, int threads);
@@ -49,6 +55,8 @@ struct SolverStats {
     int active_last = 0, unknowns_last = 0, surface_last = 0;
     double max_speed = 0;
     double residual_last = 0;
+    std::int64_t capped = 0;  // particle-steps whose acceleration the cap limited
+    int capped_last = 0;
 };
 
 // Thrown when the run goes unstable: the message says what, where and what to try.
@@ -72,6 +80,12 @@ public:
     // Time step the next call would take without a limit.
     double next_dt() const;
     bool uses_viscosity() const { return cfg_.viscosity > 0; }
+    bool has_bodies() const { return scene_.bodies.count() > 0; }
+    const DemSubstepper* dem() const { return dem_ ? &*dem_ : nullptr; }
+    // Kinetic energy per body [J] (deposit settling).
+    double body_kinetic_energy() const;
+    // Walls (gates) are opened by time only while this is true (settling keeps the gate shut).
+    void set_gates_enabled(bool on) { gates_enabled_ = on; }
 
 private:
     double activation_radius() const;
@@ -82,6 +96,7 @@ private:
     void number_density();
     void pressure_poisson(double dt);
     void pressure_gradient(double dt);
+    void acceleration_cap(double dt);
     void check_stability(double dt);
 
     Scene& scene_;
@@ -109,6 +124,8 @@ private:
     Eigen::VectorXd rhs_;
     std::vector<Vec> scratch_;
     PressurePoisson ppe_;
+    std::optional<DemSubstepper> dem_;  // only when there are bodies and a contact model
+    bool gates_enabled_ = true;
 
     double energy0_ = 0, mass_total_ = 0;
     SolverStats stats_;

@@ -1,0 +1,143 @@
+#include "sim/deposit.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "sim/solver.hpp"
+
+namespace fs = std::filesystem;
+
+namespace surge::sim {
+namespace {
+
+// Parameters that only matter after t = 0 (or not at all for the physics of settling).
+bool downstream_only(const std::string& key) {
+    static const char* prefixes[] = {"case.", "time.", "output.", "probes.", "load.",
+                                     "stability.", "render.", "dem.body_body", "dem.body_floor",
+                                     "dem.torque", "dem.substep_mode", "dem.fixed_substeps",
+                                     "flume.gate_open_time", "deposit.cache_dir"};
+    for (const char* p : prefixes)
+        if (key.rfind(p, 0) == 0) return true;
+    return false;
+}
+
+std::uint64_t fnv1a(const std::string& s) {
+    std::uint64_t h = 1469598103934665603ull;
+    for (unsigned char ch : s) {
+        h ^= ch;
+        h *= 1099511628211ull;
+    }
+    return h;
+}
+
+constexpr std::uint32_t kMagic = 0x53524750;  // "SRGP"
+
+void save(const std::string& file, const Scene& s) {
+    const std::string tmp = file + ".tmp";
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    const Particles& p = s.particles;
+    const RigidBodies& b = s.bodies;
+    auto put = [&](const void* d, std::size_t n) { f.write(static_cast<const char*>(d), n); };
+    const std::uint64_t n = p.size(), nb = b.count();
+    put(&kMagic, sizeof kMagic);
+    put(&n, sizeof n);
+    put(&nb, sizeof nb);
+    put(p.x.data(), n * sizeof(Vec));
+    put(p.v.data(), n * sizeof(Vec));
+    put(p.p.data(), n * sizeof(double));
+    put(b.xc.data(), nb * sizeof(Vec));
+    put(b.vc.data(), nb * sizeof(Vec));
+    put(b.angle.data(), nb * sizeof(double));
+    put(b.omega.data(), nb * sizeof(double));
+    f.close();
+    if (f) fs::rename(tmp, file);
+}
+
+bool load(const std::string& file, Scene& s) {
+    std::ifstream f(file, std::ios::binary);
+    if (!f) return false;
+    Particles& p = s.particles;
+    RigidBodies& b = s.bodies;
+    std::uint32_t magic = 0;
+    std::uint64_t n = 0, nb = 0;
+    f.read(reinterpret_cast<char*>(&magic), sizeof magic);
+    f.read(reinterpret_cast<char*>(&n), sizeof n);
+    f.read(reinterpret_cast<char*>(&nb), sizeof nb);
+    if (!f || magic != kMagic || n != p.size() || nb != b.count()) return false;
+    Scene copy = s;
+    auto get = [&](void* d, std::size_t k) { f.read(static_cast<char*>(d), k); };
+    get(copy.particles.x.data(), n * sizeof(Vec));
+    get(copy.particles.v.data(), n * sizeof(Vec));
+    get(copy.particles.p.data(), n * sizeof(double));
+    get(copy.bodies.xc.data(), nb * sizeof(Vec));
+    get(copy.bodies.vc.data(), nb * sizeof(Vec));
+    get(copy.bodies.angle.data(), nb * sizeof(double));
+    get(copy.bodies.omega.data(), nb * sizeof(double));
+    if (!f) return false;
+    s = std::move(copy);
+    return true;
+}
+
+}  // namespace
+
+std::string deposit_key(const Case& c) {
+    std::ostringstream os;
+    os << SURGE_VERSION << "\n";
+    for (const auto& [k, v] : c.params.values())
+        if (!downstream_only(k)) os << k << "=" << format_value(v) << "\n";
+    os.precision(17);
+    for (const auto& b : c.fluid)
+        os << b.shape << b.x0 << "," << b.x1 << "," << b.y0 << "," << b.y1 << ","
+           << b.depth_upstream << "," << b.depth_downstream << "\n";
+    for (const auto& b : c.bodies) os << b.x << "," << b.y << "," << b.angle << "\n";
+    char buf[17];
+    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(fnv1a(os.str())));
+    return buf;
+}
+
+DepositInfo prepare_deposit(const Case& c, Scene& scene, int threads, bool fresh) {
+    DepositInfo info;
+    const Params& P = c.params;
+    if (!P.flag("deposit.settle") || scene.bodies.count() == 0) return info;
+    info.used = true;
+    info.key = deposit_key(c);
+    const fs::path dir = P.str("deposit.cache_dir");
+    info.file = (dir / ("deposit-" + info.key + ".bin")).string();
+    if (!fresh && load(info.file, scene)) {
+        info.reused = true;
+        info.settled = true;
+        return info;
+    }
+    const auto start = std::chrono::steady_clock::now();
+    SolverConfig cfg = SolverConfig::from(P, threads);
+    cfg.dem.body_body = cfg.dem.body_floor = true;
+    cfg.dem.mode = "adaptive";
+    Solver solver(scene, cfg);
+    solver.set_gates_enabled(false);
+    const double t_max = P.real("deposit.max_time"), thr = P.real("deposit.ke_per_body");
+    // At least 0.2 s, so bodies released at rest have started to fall before we judge them.
+    while (solver.time() < t_max) {
+        solver.step(t_max - solver.time());
+        info.ke_per_body = solver.body_kinetic_energy();
+        if (solver.time() > 0.2 && info.ke_per_body < thr) {
+            info.settled = true;
+            break;
+        }
+    }
+    info.settle_time = solver.time();
+    info.wall_time =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    // Start the run from rest: the fluid keeps its settled positions and pressure.
+    for (auto& v : scene.particles.v) v = Vec::Zero();
+    for (auto& v : scene.bodies.vc) v = Vec::Zero();
+    for (auto& w : scene.bodies.omega) w = 0;
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (!ec) save(info.file, scene);
+    return info;
+}
+
+}  // namespace surge::sim

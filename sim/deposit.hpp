@@ -1,0 +1,31 @@
+#pragma once
+// Preparing the settled deposit (paper Sec. 4.1): impound the water behind the closed gate,
+// let the generated bodies fall and settle until their mean kinetic energy is below a threshold
+// (or a time limit, then reported), and keep that state. The state is cached on disk under a key
+// made of every parameter it depends on, so re-runs and sweeps over downstream parameters
+// (contact models, end time, outputs) reuse it; a changed parameter gives a new key.
+// Settling always runs with both contact models on, so the four contact-model cases of the
+// paper start from one and the same deposit.
+#include <string>
+
+#include "sim/case_file.hpp"
+#include "sim/scene.hpp"
+
+namespace surge::sim {
+
+struct DepositInfo {
+    bool used = false;        // the case asked for a settled deposit
+    bool reused = false;      // loaded from the cache
+    bool settled = false;     // reached the kinetic-energy threshold (else hit max_time)
+    double settle_time = 0;   // simulated settling time [s]
+    double wall_time = 0;     // [s] spent settling (0 when reused)
+    double ke_per_body = 0;   // [J] at the end of settling
+    std::string key, file;
+};
+
+std::string deposit_key(const Case& c);
+
+// Settles the scene's bodies in place (or loads the cached state) and returns what happened.
+DepositInfo prepare_deposit(const Case& c, Scene& scene, int threads, bool fresh);
+
+}  // namespace surge::sim
