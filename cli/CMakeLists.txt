@@ -1,4 +1,4 @@
-add_executable(surge main.cpp cmd_run.cpp cmd_params.cpp)
+add_executable(surge main.cpp cmd_run.cpp cmd_params.cpp sinks.cpp)
 target_include_directories(surge PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(surge PRIVATE surge_sim CLI11::CLI11 surge_warnings)
 if(SURGE_BUILD_RENDER AND TARGET surge_render)

@@ -9,7 +9,9 @@
 
 #include "cli/commands.hpp"
 #include "sim/case_file.hpp"
+#include "cli/sinks.hpp"
 #include "sim/run.hpp"
+#include "sim/scene.hpp"
 
 namespace fs = std::filesystem;
 
@@ -53,14 +55,25 @@ int run(const RunArgs& a) {
         std::cerr << "surge run: " << err << "\n";
         return kExitBadInput;
     }
+    // Sinks are built (and their options checked) before anything is simulated.
+    Sinks sinks;
+    try {
+        const sim::Scene scene = sim::build_scene(c);
+        sinks = make_sinks(c, scene.info, out.string(), !a.no_render);
+    } catch (const sim::CaseError& e) {
+        std::cerr << "surge run: " << e.what() << "\n";
+        return kExitBadInput;
+    } catch (const std::exception& e) {
+        std::cerr << "surge run: cannot start the renderer: " << e.what() << "\n";
+        return kExitBadInput;
+    }
     sim::RunOptions opts;
     opts.out_dir = out.string();
     opts.threads = a.threads > 0 ? a.threads : 1;
     opts.end_time = a.end_time;
     opts.progress = true;
     opts.fresh = a.fresh;
-    std::vector<sim::FrameSink*> sinks;
-    const sim::RunResult r = sim::run_case(c, opts, sinks);
+    const sim::RunResult r = sim::run_case(c, opts, sinks.list());
     if (!r.completed) {
         std::cerr << "surge run: " << r.message << "\n"
                   << "surge run: outputs so far are in " << out.string() << "\n";

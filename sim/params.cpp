@@ -132,6 +132,33 @@ std::vector<ParamSpec> make_table() {
         flag("output.vtp", "false", "Write particles/*.vtp and particles.pvd for ParaView."),
         positive("probes.interval", "0.002", "s",
                  "Sampling interval of load.csv and probes.csv."),
+        // ---- rendering (render/): frames are captured every output.interval
+        flag("render.enabled", "true",
+             "Images: PNG frames, MP4, contact sheet and load plot (`--no-render` switches "
+             "them off for one run)."),
+        text("render.camera", "auto",
+             "'highspeed' (the last window_length before the force meter, like the paper's "
+             "Fig. 9), 'overview' (whole flume), 'follow' (tracks the front), 'auto' "
+             "(highspeed when there is an end wall).",
+             {"auto", "highspeed", "overview", "follow"}),
+        integer("render.width", "1280", "px", "Frame width (even, for the video).", 16, 8192),
+        integer("render.height", "720", "px", "Frame height (even).", 16, 8192),
+        text("render.color_by", "kind", "Particle colours: 'kind', 'velocity' or 'pressure'.",
+             {"kind", "velocity", "pressure"}),
+        positive("render.window_length", "0.4", "m",
+                 "Width of the highspeed and follow camera windows along the flume."),
+        positive("render.fps", "30.0", "1/s", "Playback frame rate of the MP4.", 240.0),
+        flag("render.frames_png", "true", "Write frames/frame_NNNNN.png."),
+        flag("render.video", "true", "Write <case>.mp4 (H.264)."),
+        text("render.contact_sheet_times", "-0.2,-0.1,0,0.1,0.2,0.4",
+             "Times relative to impact [s] of the contact-sheet pictures (comma-separated); "
+             "evenly spaced frames when the run has no impact or ends before them."),
+        real("render.reference_peak_N", "0.0", "N",
+             "Marked on load.png: the paper's peak load (0: none).", 0.0),
+        real("render.reference_peak_time_s", "0.0", "s",
+             "Marked on load.png: the paper's peak time after impact.", 0.0),
+        real("render.reference_final_N", "0.0", "N",
+             "Marked on load.png: the paper's final load (0: none).", 0.0),
         // ---- load on the end wall
         text("load.wall", "end", "Wall whose pressure the load probe sums ('end' or 'upstream').",
              {"end", "upstream", "gate"}),

@@ -1,0 +1,83 @@
+#include "cli/sinks.hpp"
+
+#include <sstream>
+
+#ifdef SURGE_HAVE_RENDER
+#include "render/particle_renderer.hpp"
+#include "render/render_sink.hpp"
+#include "render/vtp_writer.hpp"
+#endif
+
+namespace surge::cli {
+
+#ifdef SURGE_HAVE_RENDER
+namespace {
+
+std::vector<double> parse_times(const sim::Case& c) {
+    std::vector<double> t;
+    std::stringstream ss(c.params.str("render.contact_sheet_times"));
+    std::string item;
+    while (std::getline(ss, item, ',')) {
+        try {
+            t.push_back(std::stod(item));
+        } catch (const std::exception&) {
+            throw sim::CaseError(c.file + ": render.contact_sheet_times: '" + item +
+                                 "': expected comma-separated times in seconds");
+        }
+    }
+    if (t.empty())
+        throw sim::CaseError(c.file + ": render.contact_sheet_times: expected at least one time");
+    for (std::size_t k = 1; k < t.size(); ++k)
+        if (t[k] <= t[k - 1])
+            throw sim::CaseError(c.file + ": render.contact_sheet_times: expected ascending times");
+    return t;
+}
+
+}  // namespace
+#endif
+
+Sinks make_sinks(const sim::Case& c, const sim::SceneInfo& scene, const std::string& out_dir,
+                 bool render, const std::string& camera_override) {
+    Sinks s;
+    const sim::Params& P = c.params;
+#ifdef SURGE_HAVE_RENDER
+    if (P.flag("output.vtp")) s.owned.push_back(std::make_unique<render::VtpSink>(out_dir));
+    if (render && P.flag("render.enabled")) {
+        render::RenderSinkOptions o;
+        o.out_dir = out_dir;
+        o.case_name = c.name;
+        o.render.width = static_cast<int>(P.integer("render.width"));
+        o.render.height = static_cast<int>(P.integer("render.height"));
+        std::string cam = camera_override.empty() ? P.str("render.camera") : camera_override;
+        if (cam == "auto") cam = render::default_camera(scene);
+        o.render.camera = cam;
+        o.render.color_by = P.str("render.color_by");
+        o.render.window_length = P.real("render.window_length");
+        o.frames_png = P.flag("render.frames_png");
+        o.video = P.flag("render.video");
+        o.video_options.fps = P.real("render.fps");
+        o.sheet.times = parse_times(c);
+        o.plot.title = c.name;
+        if (P.real("render.reference_peak_N") > 0)
+            o.plot.markers.push_back({"paper: peak", P.real("render.reference_peak_time_s"),
+                                      P.real("render.reference_peak_N")});
+        if (P.real("render.reference_final_N") > 0)
+            o.plot.markers.push_back(
+                {"paper: final", P.real("time.end") * 0.9, P.real("render.reference_final_N")});
+        if (const std::string err = render::validate(o.render, scene); !err.empty())
+            throw sim::CaseError(c.file + ": render: " + err);
+        s.owned.push_back(std::make_unique<render::RenderSink>(o));
+    }
+#else
+    (void)scene;
+    (void)out_dir;
+    (void)camera_override;
+    if (P.flag("output.vtp") || (render && P.flag("render.enabled")))
+        throw sim::CaseError(c.file + ": output.vtp / render.enabled: this surge was built "
+                             "without render/ (SURGE_BUILD_RENDER=OFF); use --no-render and "
+                             "output.vtp = false");
+#endif
+    return s;
+}
+
+}  // namespace surge::cli

@@ -1,0 +1,276 @@
+// Contact sheet: thumbnail selection while frames stream past, then a CPU composition with
+// FreeType labels (vtkTextRenderer), so composing needs no GL context.
+#include "render/contact_sheet.hpp"
+
+extern "C" {
+#include <libswscale/swscale.h>
+}
+
+#include <vtkImageData.h>
+#include <vtkSmartPointer.h>
+#include <vtkStdString.h>
+#include <vtkTextProperty.h>
+#include <vtkTextRenderer.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <deque>
+#include <limits>
+#include <stdexcept>
+
+namespace surge::render {
+
+namespace {
+
+struct Thumb {
+    double time = 0.0;
+    Image image;
+};
+using ThumbPtr = std::shared_ptr<const Thumb>;
+
+// Alpha-blends an RGBA text image (VTK's rows bottom-up, like ours) into image at (x0, y0).
+void blend_text(Image& image, int x0, int y0, vtkImageData* text, const double rgb[3]) {
+    int dims[3];
+    text->GetDimensions(dims);
+    if (text->GetNumberOfScalarComponents() != 4) return;
+    for (int y = 0; y < dims[1]; ++y) {
+        for (int x = 0; x < dims[0]; ++x) {
+            const int tx = x0 + x;
+            const int ty = y0 + y;
+            if (tx < 0 || ty < 0 || tx >= image.width || ty >= image.height) continue;
+            const auto* src = static_cast<const unsigned char*>(text->GetScalarPointer(x, y, 0));
+            const double a = src[3] / 255.0;
+            if (a <= 0.0) continue;
+            std::uint8_t* dst = image.pixel(tx, ty);
+            for (int c = 0; c < 3; ++c) {
+                dst[c] =
+                    static_cast<std::uint8_t>(std::lround(dst[c] * (1.0 - a) + 255.0 * rgb[c] * a));
+            }
+        }
+    }
+}
+
+std::string time_label(double time, double impact_time) {
+    char buf[48];
+    if (impact_time >= 0.0) {
+        std::snprintf(buf, sizeof buf, "t = %+.0f ms", (time - impact_time) * 1e3);
+    } else {
+        std::snprintf(buf, sizeof buf, "t = %.3f s", time);
+    }
+    return buf;
+}
+
+}  // namespace
+
+struct ContactSheet::Impl {
+    ContactSheetOptions options;
+    int frame_width = 0;
+    int frame_height = 0;
+    int thumb_width = 0;
+    int thumb_height = 0;
+    SwsContext* sws = nullptr;
+
+    double last_time = 0.0;
+    double dt = 0.0;  // last frame interval
+    std::int64_t count = 0;
+
+    // Frames that may turn out to be before-impact targets, while the impact is unknown.
+    double history_span = 0.0;
+    std::deque<ThumbPtr> history;
+    // Once the impact is known: the nearest frame to each target (nullptr: none close enough).
+    double picked_impact = -1.0;
+    std::vector<ThumbPtr> picks;
+    // Every stride-th frame, thinned by halves: an even spread over the run of any length.
+    std::vector<ThumbPtr> spread;
+    std::int64_t stride = 1;
+
+    // Between cap/2 and cap frames spread over the run, so the fallback's pictures are within
+    // run/cap of evenly spaced.
+    std::size_t spread_cap() const { return std::max<std::size_t>(8 * options.times.size(), 32); }
+
+    ThumbPtr make_thumb(double time, const Image& frame) const {
+        auto t = std::make_shared<Thumb>();
+        t->time = time;
+        t->image = Image(thumb_width, thumb_height);
+        const std::uint8_t* src[1] = {frame.rgb.data()};
+        const int src_stride[1] = {3 * frame.width};
+        std::uint8_t* dst[1] = {t->image.rgb.data()};
+        const int dst_stride[1] = {3 * thumb_width};
+        sws_scale(sws, src, src_stride, 0, frame_height, dst, dst_stride);
+        return t;
+    }
+
+    void consider(const ThumbPtr& t) {
+        for (std::size_t k = 0; k < options.times.size(); ++k) {
+            const double target = picked_impact + options.times[k];
+            const double d = std::abs(t->time - target);
+            // Only a frame within one interval can be "the frame at that time".
+            if (d > dt * 0.5 + 1e-9 && d > 1e-12) continue;
+            if (!picks[k] || d < std::abs(picks[k]->time - target)) picks[k] = t;
+        }
+    }
+
+    std::vector<ThumbPtr> choose(double impact_time) const {
+        const std::size_t n = options.times.size();
+        const bool all_picked =
+            picked_impact >= 0.0 &&
+            std::all_of(picks.begin(), picks.end(), [](auto& p) { return p != nullptr; });
+        // The run's impact time is the frames' one; allow for it being refined within a frame.
+        if (impact_time >= 0.0 && all_picked &&
+            std::abs(impact_time - picked_impact) <= 0.5 * dt + 1e-9) {
+            return picks;
+        }
+        // Fallback: n frames evenly spaced over the run, from the thinned spread.
+        std::vector<ThumbPtr> out;
+        if (spread.empty()) return out;
+        const double t0 = spread.front()->time;
+        const double t1 = spread.back()->time;
+        for (std::size_t k = 0; k < n; ++k) {
+            const double target = n > 1 ? t0 + (t1 - t0) * k / (n - 1) : t1;
+            ThumbPtr best;
+            for (const ThumbPtr& s : spread) {
+                if (!best || std::abs(s->time - target) < std::abs(best->time - target)) best = s;
+            }
+            if (out.empty() || out.back() != best) out.push_back(best);
+        }
+        return out;
+    }
+};
+
+ContactSheet::ContactSheet(const ContactSheetOptions& options, int frame_width, int frame_height)
+    : impl_(std::make_unique<Impl>()) {
+    if (options.times.empty()) throw std::invalid_argument("contact sheet needs at least 1 time");
+    if (options.thumb_width < 8) throw std::invalid_argument("contact sheet thumbnails too small");
+    if (frame_width <= 0 || frame_height <= 0) {
+        throw std::invalid_argument("contact sheet frame size must be positive");
+    }
+    Impl& m = *impl_;
+    m.options = options;
+    std::sort(m.options.times.begin(), m.options.times.end());
+    m.frame_width = frame_width;
+    m.frame_height = frame_height;
+    m.thumb_width = std::min(options.thumb_width, frame_width);
+    m.thumb_height = std::max(1, static_cast<int>(std::lround(static_cast<double>(m.thumb_width) *
+                                                              frame_height / frame_width)));
+    m.history_span = std::max(0.0, -m.options.times.front());
+    m.picks.resize(m.options.times.size());
+    // Area averaging: the right filter for shrinking, no aliasing of the disc edges.
+    m.sws = sws_getContext(frame_width, frame_height, AV_PIX_FMT_RGB24, m.thumb_width,
+                           m.thumb_height, AV_PIX_FMT_RGB24, SWS_AREA, nullptr, nullptr, nullptr);
+    if (!m.sws) throw std::runtime_error("contact sheet: cannot create the image scaler");
+}
+
+ContactSheet::~ContactSheet() { sws_freeContext(impl_->sws); }
+
+void ContactSheet::offer(double time, double impact_time, const Image& frame) {
+    Impl& m = *impl_;
+    if (frame.width != m.frame_width || frame.height != m.frame_height) {
+        throw std::invalid_argument("contact sheet: frame size changed");
+    }
+    if (m.count > 0) m.dt = time - m.last_time;
+    m.last_time = time;
+    ThumbPtr thumb;  // made at most once, only if some set keeps this frame
+    auto get = [&]() -> const ThumbPtr& {
+        if (!thumb) thumb = m.make_thumb(time, frame);
+        return thumb;
+    };
+
+    if (m.count % m.stride == 0) {
+        m.spread.push_back(get());
+        if (m.spread.size() > m.spread_cap()) {
+            std::vector<ThumbPtr> kept;
+            for (std::size_t i = 0; i < m.spread.size(); i += 2) kept.push_back(m.spread[i]);
+            m.spread.swap(kept);
+            m.stride *= 2;
+        }
+    }
+    ++m.count;
+
+    if (impact_time < 0.0) {
+        if (m.history_span > 0.0) {
+            m.history.push_back(get());
+            while (m.history.front()->time < time - m.history_span - 2.0 * m.dt) {
+                m.history.pop_front();
+            }
+        }
+        return;
+    }
+    if (m.picked_impact < 0.0) {
+        m.picked_impact = impact_time;
+        for (const ThumbPtr& h : m.history) m.consider(h);
+        m.history.clear();
+    }
+    // Only make a thumbnail when this frame is near a target.
+    for (double rel : m.options.times) {
+        if (std::abs(time - (m.picked_impact + rel)) <= m.dt * 0.5 + 1e-9) {
+            m.consider(get());
+            break;
+        }
+    }
+}
+
+std::vector<double> ContactSheet::chosen_times(double impact_time) const {
+    std::vector<double> out;
+    for (const ThumbPtr& t : impl_->choose(impact_time)) out.push_back(t->time);
+    return out;
+}
+
+std::size_t ContactSheet::held() const {
+    const Impl& m = *impl_;
+    std::vector<const Thumb*> all;
+    for (const auto& t : m.history) all.push_back(t.get());
+    for (const auto& t : m.picks) all.push_back(t.get());
+    for (const auto& t : m.spread) all.push_back(t.get());
+    std::sort(all.begin(), all.end());
+    all.erase(std::unique(all.begin(), all.end()), all.end());
+    return static_cast<std::size_t>(
+        std::count_if(all.begin(), all.end(), [](const Thumb* t) { return t != nullptr; }));
+}
+
+Image ContactSheet::compose(double impact_time) const {
+    const Impl& m = *impl_;
+    const std::vector<ThumbPtr> chosen = m.choose(impact_time);
+    if (chosen.empty()) throw std::runtime_error("contact sheet: no frames were rendered");
+    const int n = static_cast<int>(chosen.size());
+    const int cols = m.options.columns > 0 ? std::min(m.options.columns, n) : n;
+    const int rows = (n + cols - 1) / cols;
+    const int font = std::max(10, m.thumb_height / 10);
+    const int gap = std::max(4, m.thumb_width / 48);
+    const int label_h = font * 3 / 2 + gap;
+    const int cell_w = m.thumb_width + gap;
+    const int cell_h = m.thumb_height + label_h + gap;
+    Image sheet(cols * cell_w + gap, rows * cell_h + gap);
+    std::fill(sheet.rgb.begin(), sheet.rgb.end(), 255);
+
+    auto tprop = vtkSmartPointer<vtkTextProperty>::New();
+    tprop->SetFontSize(font);
+    tprop->SetFontFamilyToArial();
+    const double ink[3] = {0.1, 0.1, 0.1};
+    tprop->SetColor(ink[0], ink[1], ink[2]);
+    vtkTextRenderer* text = vtkTextRenderer::GetInstance();
+    if (!text) throw std::runtime_error("contact sheet: VTK has no text renderer (FreeType)");
+
+    for (int i = 0; i < n; ++i) {
+        const int col = i % cols;
+        const int row = i / cols;  // row 0 at the top
+        const int x0 = gap + col * cell_w;
+        // Bottom-up rows: the top row of cells has the largest y.
+        const int cell_bottom = sheet.height - (row + 1) * cell_h;
+        const int img_y0 = cell_bottom + label_h;
+        const Image& thumb = chosen[i]->image;
+        for (int y = 0; y < thumb.height; ++y) {
+            std::copy_n(thumb.pixel(0, y), 3 * thumb.width, sheet.pixel(x0, img_y0 + y));
+        }
+        const double label_impact = impact_time >= 0.0 ? impact_time : -1.0;
+        auto label = vtkSmartPointer<vtkImageData>::New();
+        int dims[2] = {0, 0};
+        const vtkStdString str = time_label(chosen[i]->time, label_impact);
+        if (text->RenderString(tprop, str, label, dims, 72)) {
+            blend_text(sheet, x0 + (thumb.width - dims[0]) / 2, cell_bottom + gap, label, ink);
+        }
+    }
+    return sheet;
+}
+
+}  // namespace surge::render

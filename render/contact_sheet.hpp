@@ -1,0 +1,53 @@
+#pragma once
+// contact_sheet.png: a strip of frames at chosen times relative to the impact, each labelled
+// with its time, like the high-speed sequence of the paper's Fig. 9. When the run ends before
+// those times (or has no impact) it shows N evenly spaced frames of the run instead.
+//
+// Frames stream past once and the impact time is only known when it happens, so the sheet
+// keeps small downscaled copies of just the frames that may still be chosen: a short history
+// before the impact (for negative times), the nearest frame to each target once the impact is
+// known, and a thinned set of frames spread over the run for the fallback.
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "render/image.hpp"
+
+namespace surge::render {
+
+struct ContactSheetOptions {
+    // [s] relative to the impact, ascending; their count is the number of pictures N.
+    std::vector<double> times = {-0.20, -0.15, -0.10, -0.05, 0.0, 0.05};
+    int thumb_width = 384;  // [px] width of each picture (height keeps the frame's aspect)
+    int columns = 0;        // pictures per row; 0: all in one row
+};
+
+class ContactSheet {
+public:
+    // Throws std::invalid_argument for no times or a non-positive thumbnail width.
+    ContactSheet(const ContactSheetOptions& options, int frame_width, int frame_height);
+    ~ContactSheet();
+    ContactSheet(const ContactSheet&) = delete;
+    ContactSheet& operator=(const ContactSheet&) = delete;
+
+    // Offer every rendered frame, in time order. impact_time < 0 while no impact is known.
+    void offer(double time, double impact_time, const Image& frame);
+
+    // Chooses the pictures for the run's impact time (< 0: none) and composes the labelled
+    // sheet (rows bottom-up like every Image). Throws std::runtime_error if no frame was offered.
+    Image compose(double impact_time) const;
+
+    // The times (absolute, [s]) of the frames compose() chose, for tests and summaries.
+    std::vector<double> chosen_times(double impact_time) const;
+
+    // How many downscaled copies are held now (bounded; for tests).
+    std::size_t held() const;
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace surge::render

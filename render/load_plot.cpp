@@ -1,0 +1,144 @@
+// Load plot with vtkChartXY, drawn by a vtkContextActor in a plain renderer on the OSMesa-backed
+// generic window. Not vtkContextView: its constructor makes a default render window, which on
+// this VTK is an X window object, and the process must never create one (the GLX shim answers
+// GLX calls as if no X existed).
+#include "render/load_plot.hpp"
+
+#include <vtkAxis.h>
+#include <vtkChartLegend.h>
+#include <vtkChartXY.h>
+#include <vtkContextActor.h>
+#include <vtkContextScene.h>
+#include <vtkDoubleArray.h>
+#include <vtkGenericOpenGLRenderWindow.h>
+#include <vtkPen.h>
+#include <vtkPlot.h>
+#include <vtkPlotPoints.h>
+#include <vtkRenderer.h>
+#include <vtkSmartPointer.h>
+#include <vtkTable.h>
+#include <vtkTextProperty.h>
+
+#include <algorithm>
+#include <stdexcept>
+
+#include "render/offscreen_context.hpp"
+#include "render/png_writer.hpp"
+
+namespace surge::render {
+
+namespace {
+
+vtkSmartPointer<vtkTable> make_table(const std::vector<double>& x, const std::vector<double>& y,
+                                     const char* y_name) {
+    auto table = vtkSmartPointer<vtkTable>::New();
+    auto xs = vtkSmartPointer<vtkDoubleArray>::New();
+    xs->SetName("t");
+    auto ys = vtkSmartPointer<vtkDoubleArray>::New();
+    ys->SetName(y_name);
+    table->AddColumn(xs);
+    table->AddColumn(ys);
+    const std::size_t n = std::min(x.size(), y.size());
+    table->SetNumberOfRows(static_cast<vtkIdType>(n));
+    for (std::size_t i = 0; i < n; ++i) {
+        table->SetValue(static_cast<vtkIdType>(i), 0, x[i]);
+        table->SetValue(static_cast<vtkIdType>(i), 1, y[i]);
+    }
+    return table;
+}
+
+void style_axis(vtkAxis* axis, const char* title, double scale) {
+    axis->SetTitle(title);
+    axis->GetTitleProperties()->SetFontSize(static_cast<int>(20 * scale));
+    // VTK's embedded sans font draws '[' as '('; its serif font has the unit brackets.
+    axis->GetTitleProperties()->SetFontFamilyToTimes();
+    axis->GetTitleProperties()->BoldOff();
+    axis->GetLabelProperties()->SetFontSize(static_cast<int>(16 * scale));
+}
+
+}  // namespace
+
+void write_load_plot(const std::string& path, const sim::RunRecord& record,
+                     const LoadPlotOptions& options) {
+    if (options.width < 16 || options.height < 16) {
+        throw std::runtime_error("load plot size must be at least 16x16 pixels");
+    }
+    const bool has_impact = record.impact_time >= 0.0;
+    const double t0 = has_impact ? record.impact_time : 0.0;
+    std::vector<double> t(record.t.size());
+    for (std::size_t i = 0; i < t.size(); ++i) t[i] = record.t[i] - t0;
+
+    OffscreenContext context(options.width, options.height);
+    {
+        auto renderer = vtkSmartPointer<vtkRenderer>::New();
+        renderer->SetBackground(1.0, 1.0, 1.0);
+        auto actor = vtkSmartPointer<vtkContextActor>::New();
+        renderer->AddActor(actor);
+        context.window()->AddRenderer(renderer);
+        auto chart = vtkSmartPointer<vtkChartXY>::New();
+        actor->GetScene()->AddItem(chart);
+        // Text scales with the plot height (1 at 700 px) but stays legible in small plots.
+        const double scale = std::max(options.height / 700.0, 0.6);
+        if (!options.title.empty()) {
+            chart->SetTitle(options.title);
+            chart->GetTitleProperties()->SetFontSize(static_cast<int>(22 * scale));
+            chart->GetTitleProperties()->SetFontFamilyToTimes();
+        }
+        style_axis(chart->GetAxis(vtkAxis::BOTTOM),
+                   has_impact ? "time after impact [s]" : "time [s]", scale);
+        style_axis(chart->GetAxis(vtkAxis::LEFT), "load [N]", scale);
+        chart->SetShowLegend(true);
+        chart->GetLegend()->GetLabelProperties()->SetFontSize(static_cast<int>(16 * scale));
+        chart->GetLegend()->GetLabelProperties()->SetFontFamilyToTimes();
+
+        // vtkChartXY keeps the tables alive through the plots.
+        if (!t.empty()) {
+            vtkPlot* raw = chart->AddPlot(vtkChart::LINE);
+            raw->SetInputData(make_table(t, record.load, "load"), 0, 1);
+            raw->SetColor(150, 180, 220, 255);
+            raw->SetWidth(1.0f);
+            raw->SetLabel("load");
+            vtkPlot* avg = chart->AddPlot(vtkChart::LINE);
+            avg->SetInputData(make_table(t, record.load_avg, "load_avg"), 0, 1);
+            avg->SetColor(10, 50, 150, 255);
+            avg->SetWidth(3.0f);
+            avg->SetLabel("11-sample average");
+        }
+        if (!options.reference_curve.empty()) {
+            std::vector<double> rt, rv;
+            for (const auto& [ti, vi] : options.reference_curve) {
+                rt.push_back(ti);
+                rv.push_back(vi);
+            }
+            vtkPlot* ref = chart->AddPlot(vtkChart::LINE);
+            ref->SetInputData(make_table(rt, rv, "reference"), 0, 1);
+            ref->SetColor(220, 90, 20, 255);
+            ref->SetWidth(2.0f);
+            ref->GetPen()->SetLineType(vtkPen::DASH_LINE);
+            ref->SetLabel(options.reference_label);
+        }
+        // One plot per marker so each gets its own legend entry with its label.
+        static const unsigned char palette[][3] = {
+            {200, 30, 30}, {20, 140, 60}, {140, 60, 170}, {230, 140, 0}, {0, 0, 0}};
+        const int markers[] = {vtkPlotPoints::CROSS, vtkPlotPoints::CIRCLE, vtkPlotPoints::DIAMOND,
+                               vtkPlotPoints::SQUARE, vtkPlotPoints::PLUS};
+        for (std::size_t k = 0; k < options.markers.size(); ++k) {
+            const ReferencePoint& r = options.markers[k];
+            auto* points = vtkPlotPoints::SafeDownCast(chart->AddPlot(vtkChart::POINTS));
+            points->SetInputData(make_table({r.t}, {r.value}, "marker"), 0, 1);
+            const unsigned char* c = palette[k % 5];
+            points->SetColor(c[0], c[1], c[2], 255);
+            points->SetMarkerStyle(markers[k % 5]);
+            points->SetMarkerSize(static_cast<float>(14 * scale));
+            points->SetWidth(2.0f);
+            points->SetLabel(r.label);
+        }
+        context.render();
+        Image image;
+        context.read_rgb(image);
+        write_png(path, image, PngSpeed::Small);
+        context.window()->RemoveRenderer(renderer);
+    }
+}
+
+}  // namespace surge::render

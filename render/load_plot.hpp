@@ -1,0 +1,35 @@
+#pragma once
+// load.png: the wall load against time after impact, drawn like the paper's load figures (raw
+// load thin and light, the 11-sample moving average bold), with optional reference values
+// (e.g. the paper's peak and final loads) so a run can be judged at a glance.
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "sim/frame.hpp"
+
+namespace surge::render {
+
+// A reference value to mark, e.g. {"paper: peak", 1.8, 16.0}. t is on the plot's time axis:
+// seconds after impact, or absolute seconds when the run has no impact.
+struct ReferencePoint {
+    std::string label;
+    double t = 0.0;      // [s]
+    double value = 0.0;  // [N]
+};
+
+struct LoadPlotOptions {
+    int width = 1200;  // [px]
+    int height = 700;
+    std::string title;  // e.g. the case name; empty for none
+    std::vector<ReferencePoint> markers;
+    std::vector<std::pair<double, double>> reference_curve;  // (t [s], load [N]), same time axis
+    std::string reference_label = "reference";
+};
+
+// Renders the chart off-screen (its own OSMesa context, created and destroyed here, on the
+// calling thread) and writes it as PNG. Throws std::runtime_error when it can't.
+void write_load_plot(const std::string& path, const sim::RunRecord& record,
+                     const LoadPlotOptions& options = {});
+
+}  // namespace surge::render

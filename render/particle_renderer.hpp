@@ -1,0 +1,94 @@
+#pragma once
+// Draws a Frame the way the experiment's high-speed camera saw the flume: particles as discs of
+// their true diameter l0, the flume rotated back to the lab frame (bed sloping down to the
+// right), a light background, a scale bar and a time stamp relative to the impact.
+//
+// Colours by kind: water translucent blue, pumice (Kind::Rigid) warm tan with every body a
+// slightly different shade so bodies can be told apart, walls and dummies dark grey. Or by
+// velocity magnitude / pressure with a colour bar.
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+
+#include "render/image.hpp"
+#include "sim/frame.hpp"
+
+namespace surge::render {
+
+class OffscreenContext;
+
+struct RenderOptions {
+    int width = 1280;  // [px], even (video), 16..8192
+    int height = 720;
+    // "highspeed": fixed window on the last window_length before the force meter (meter_x),
+    // "overview": the whole domain, "follow": a window_length wide window on the flow front.
+    std::string camera = "highspeed";
+    std::string color_by = "kind";  // "kind", "velocity" (|v|), "pressure"
+    double window_length = 0.4;     // [m] horizontal width of the highspeed / follow views
+    // Colour scale for velocity [m/s] or pressure [Pa]. Both 0: estimated from the scene
+    // (free-fall speed / hydrostatic pressure over the domain's height), so every frame of a
+    // video uses the same scale.
+    double color_min = 0.0;
+    double color_max = 0.0;
+    bool show_time = true;
+    bool show_scale_bar = true;
+};
+
+// Empty when the options can be used for this scene, else a message naming the bad option. The
+// CLI calls this before simulating so a typo does not cost a run.
+std::string validate(const RenderOptions& options, const sim::SceneInfo& scene);
+
+// "highspeed" when the scene has a force meter (meter_x != 0), else "overview": a camera that
+// validate() accepts for any non-empty scene, for cases that do not choose one.
+std::string default_camera(const sim::SceneInfo& scene);
+
+// The visible rectangle in the lab frame [m].
+struct ViewWindow {
+    double center_x = 0.0;
+    double center_y = 0.0;
+    double half_width = 0.0;
+    double half_height = 0.0;
+};
+
+// Flume frame -> lab frame: rotate by -slope, so gravity g(sin th, -cos th) points straight down.
+Eigen::Vector2d to_lab(const sim::Vec& flume, double slope_rad);
+
+class ParticleRenderer {
+public:
+    // Adds its renderer to the context's window. Throws std::invalid_argument when
+    // validate(options, scene) fails.
+    ParticleRenderer(OffscreenContext& context, const RenderOptions& options,
+                     const sim::SceneInfo& scene);
+    ~ParticleRenderer();
+    ParticleRenderer(const ParticleRenderer&) = delete;
+    ParticleRenderer& operator=(const ParticleRenderer&) = delete;
+
+    // Updates the scene to this frame and renders it into the context; read the picture with
+    // OffscreenContext::read_rgb.
+    void draw(const sim::Frame& frame);
+
+    // The view used for the last draw (for "follow" it moves with the front).
+    const ViewWindow& view() const;
+    // Pixel coordinates (x right, y up from the bottom row, as in Image) of a flume position in
+    // the last drawn view.
+    Eigen::Vector2d pixel_of(const sim::Vec& flume) const;
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+// One-off convenience for tests and re-rendering: a context, one frame, the picture. Throws.
+Image render_image(const sim::Frame& frame, const RenderOptions& options,
+                   const sim::SceneInfo& scene);
+
+// The colours used for kind colouring, exposed so tests can check pixels against them.
+struct KindColors {
+    static constexpr double water[4] = {0.16, 0.42, 0.85, 0.6};  // RGBA, translucent
+    static constexpr double pumice[3] = {0.78, 0.60, 0.40};
+    static constexpr double wall[3] = {0.30, 0.30, 0.30};
+    static constexpr double dummy[3] = {0.22, 0.22, 0.22};
+    static constexpr double background[3] = {0.95, 0.95, 0.93};
+};
+
+}  // namespace surge::render

@@ -1,0 +1,281 @@
+// RenderSink: the step loop hands frames over a bounded queue; one render thread creates the GL
+// context, renders, reads back, writes PNG, encodes and collects contact-sheet candidates, and
+// at finish writes the run-level pictures. Every GL call of a run happens on that one thread.
+#include "render/render_sink.hpp"
+
+#include <chrono>
+#include <condition_variable>
+#include <cstdio>
+#include <deque>
+#include <filesystem>
+#include <mutex>
+#include <thread>
+
+#include "render/offscreen_context.hpp"
+#include "render/png_writer.hpp"
+
+namespace surge::render {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double ms_since(Clock::time_point t0) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+}  // namespace
+
+struct RenderSink::Impl {
+    RenderSinkOptions options;
+    sim::SceneInfo scene;
+    std::thread thread;
+
+    mutable std::mutex mutex;  // guards everything below
+    std::condition_variable not_empty;
+    std::condition_variable not_full;
+    std::deque<std::shared_ptr<const sim::Frame>> queue;
+    bool closing = false;  // finish(): render what is queued, then write the run's pictures
+    bool abort = false;    // destroyed without finish(): stop at once
+    bool finished = false;
+    sim::RunRecord record;
+    std::string error;
+
+    struct Stage {
+        double total_ms = 0.0;
+        std::size_t count = 0;
+        void add(double ms) {
+            total_ms += ms;
+            ++count;
+        }
+        double mean() const { return count ? total_ms / count : 0.0; }
+    };
+    Stage render, readback, png, encode, sheet, wait;
+    std::size_t rendered = 0;
+
+    void fail(const std::string& what) {
+        std::lock_guard lock(mutex);
+        if (error.empty()) {
+            error = what;
+        } else if (error.find(what) == std::string::npos) {
+            error += "; " + what;
+        }
+    }
+
+    std::string frame_path(int index) const {
+        char name[32];
+        std::snprintf(name, sizeof name, "frame_%05d.png", index);
+        return (std::filesystem::path(options.out_dir) / "frames" / name).string();
+    }
+
+    void run();
+};
+
+void RenderSink::Impl::run() {
+    const RenderOptions& ro = options.render;
+    std::unique_ptr<OffscreenContext> context;
+    std::unique_ptr<ParticleRenderer> renderer;
+    std::unique_ptr<VideoEncoder> video;
+    std::unique_ptr<ContactSheet> contact;
+    Image image;
+    bool ok = true;
+    try {
+        context = std::make_unique<OffscreenContext>(ro.width, ro.height);
+        renderer = std::make_unique<ParticleRenderer>(*context, ro, scene);
+        if (options.video) {
+            const auto path = std::filesystem::path(options.out_dir) / (options.case_name + ".mp4");
+            video = std::make_unique<VideoEncoder>(path.string(), ro.width, ro.height,
+                                                   options.video_options);
+        }
+        if (options.contact_sheet) {
+            contact = std::make_unique<ContactSheet>(options.sheet, ro.width, ro.height);
+        }
+    } catch (const std::exception& e) {
+        fail(std::string("renderer: ") + e.what());
+        ok = false;
+    }
+
+    for (;;) {
+        std::shared_ptr<const sim::Frame> frame;
+        {
+            std::unique_lock lock(mutex);
+            not_empty.wait(lock, [&] { return !queue.empty() || closing || abort; });
+            if (abort || queue.empty()) break;  // queue empty here means closing
+            frame = std::move(queue.front());
+            queue.pop_front();
+        }
+        not_full.notify_one();
+        // After a failure frames are still taken off the queue, so the step loop never blocks.
+        if (!ok) continue;
+        try {
+            auto t0 = Clock::now();
+            renderer->draw(*frame);
+            const double t_render = ms_since(t0);
+            t0 = Clock::now();
+            context->read_rgb(image);
+            const double t_read = ms_since(t0);
+            double t_png = -1.0, t_encode = -1.0, t_sheet = -1.0;
+            if (options.frames_png) {
+                t0 = Clock::now();
+                write_png(frame_path(frame->index), image);
+                t_png = ms_since(t0);
+            }
+            if (video) {
+                t0 = Clock::now();
+                video->add_frame(image);
+                t_encode = ms_since(t0);
+            }
+            if (contact) {
+                t0 = Clock::now();
+                contact->offer(frame->time, frame->impact_time, image);
+                t_sheet = ms_since(t0);
+            }
+            std::lock_guard lock(mutex);
+            render.add(t_render);
+            readback.add(t_read);
+            if (t_png >= 0.0) png.add(t_png);
+            if (t_encode >= 0.0) encode.add(t_encode);
+            if (t_sheet >= 0.0) sheet.add(t_sheet);
+            ++rendered;
+        } catch (const std::exception& e) {
+            fail(std::string("frame ") + std::to_string(frame->index) + ": " + e.what());
+            ok = false;
+        }
+    }
+
+    bool do_finish;
+    sim::RunRecord rec;
+    {
+        std::lock_guard lock(mutex);
+        do_finish = closing && !abort;
+        rec = record;
+    }
+    if (do_finish && ok) {
+        const std::filesystem::path dir(options.out_dir);
+        try {
+            if (video) video->close();
+        } catch (const std::exception& e) {
+            fail(e.what());
+        }
+        try {
+            if (contact) {
+                write_png((dir / "contact_sheet.png").string(), contact->compose(rec.impact_time),
+                          PngSpeed::Small);
+            }
+        } catch (const std::exception& e) {
+            fail(std::string("contact sheet: ") + e.what());
+        }
+    }
+    if (do_finish && options.load_plot) {
+        try {
+            LoadPlotOptions plot = options.plot;
+            if (plot.title.empty()) plot.title = options.case_name;
+            write_load_plot((std::filesystem::path(options.out_dir) / "load.png").string(), rec,
+                            plot);
+        } catch (const std::exception& e) {
+            fail(std::string("load plot: ") + e.what());
+        }
+    }
+    // GL objects go before their context, on this thread.
+    try {
+        video.reset();
+        renderer.reset();
+        context.reset();
+    } catch (const std::exception& e) {
+        fail(std::string("renderer shutdown: ") + e.what());
+    }
+}
+
+RenderSink::RenderSink(RenderSinkOptions options) : impl_(std::make_unique<Impl>()) {
+    impl_->options = std::move(options);
+    if (impl_->options.queue_capacity == 0) impl_->options.queue_capacity = 1;
+}
+
+RenderSink::~RenderSink() {
+    if (impl_->thread.joinable()) {
+        {
+            std::lock_guard lock(impl_->mutex);
+            impl_->abort = true;
+        }
+        impl_->not_empty.notify_all();
+        impl_->not_full.notify_all();
+        impl_->thread.join();
+    }
+}
+
+void RenderSink::begin(const sim::SceneInfo& info) {
+    Impl& m = *impl_;
+    m.scene = info;
+    if (std::string e = validate(m.options.render, info); !e.empty()) {
+        m.fail(e);
+        return;
+    }
+    std::error_code ec;
+    std::filesystem::create_directories(m.options.out_dir, ec);
+    if (m.options.frames_png) {
+        std::filesystem::create_directories(std::filesystem::path(m.options.out_dir) / "frames",
+                                            ec);
+    }
+    if (ec) {
+        m.fail("cannot create output directory " + m.options.out_dir + ": " + ec.message());
+        return;
+    }
+    m.thread = std::thread([&m] { m.run(); });
+}
+
+void RenderSink::consume(std::shared_ptr<const sim::Frame> frame) {
+    Impl& m = *impl_;
+    if (!m.thread.joinable() || !frame) return;  // not begun, or invalid options (reported)
+    const auto t0 = Clock::now();
+    {
+        std::unique_lock lock(m.mutex);
+        m.not_full.wait(lock, [&] { return m.queue.size() < m.options.queue_capacity || m.abort; });
+        if (m.abort) return;
+        m.queue.push_back(std::move(frame));
+        m.wait.add(ms_since(t0));
+    }
+    m.not_empty.notify_one();
+}
+
+bool RenderSink::finish(const sim::RunRecord& record) {
+    Impl& m = *impl_;
+    {
+        std::lock_guard lock(m.mutex);
+        if (m.finished) return m.error.empty();
+        m.finished = true;
+        m.record = record;
+        m.closing = true;
+    }
+    if (m.thread.joinable()) {
+        m.not_empty.notify_all();
+        m.thread.join();
+    } else {
+        std::lock_guard lock(m.mutex);
+        if (m.error.empty()) m.error = "render sink was never begun";
+    }
+    std::lock_guard lock(m.mutex);
+    return m.error.empty();
+}
+
+std::string RenderSink::error() const {
+    std::lock_guard lock(impl_->mutex);
+    return impl_->error;
+}
+
+std::vector<std::pair<std::string, double>> RenderSink::timings() const {
+    const Impl& m = *impl_;
+    std::lock_guard lock(m.mutex);
+    return {{"render", m.render.mean()},
+            {"readback", m.readback.mean()},
+            {"png", m.png.mean()},
+            {"encode", m.encode.mean()},
+            {"contact_sheet", m.sheet.mean()},
+            {"queue_wait", m.wait.mean()}};
+}
+
+std::size_t RenderSink::frames_rendered() const {
+    std::lock_guard lock(impl_->mutex);
+    return impl_->rendered;
+}
+
+}  // namespace surge::render

@@ -1,0 +1,59 @@
+#pragma once
+// MP4 (H.264) written in-process with libavcodec/libavformat: Debian's VTK has no FFmpeg module
+// and piping raw frames to an ffmpeg process would copy every frame once more. Frames arrive
+// as rendered (RGB, bottom-up rows) and are converted to yuv420p with libswscale, flipping on
+// the way.
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "render/image.hpp"
+
+namespace surge::render {
+
+struct VideoOptions {
+    double fps = 30.0;  // playback frame rate
+    int crf = 20;       // x264 constant quality (lower = better, larger)
+    // x264 speed/size trade-off. ultrafast encodes a 1280x720 frame in about half the time of
+    // veryfast; the flat-coloured pictures stay small either way.
+    std::string preset = "ultrafast";
+};
+
+class VideoEncoder {
+public:
+    // Opens the file and the encoder; throws std::runtime_error with libav's reason when the
+    // size is odd, libx264 is missing or the file can't be created.
+    VideoEncoder(const std::string& path, int width, int height, const VideoOptions& options = {});
+    // Finishes the file if close() was not called (errors then go unreported: call close()).
+    ~VideoEncoder();
+    VideoEncoder(const VideoEncoder&) = delete;
+    VideoEncoder& operator=(const VideoEncoder&) = delete;
+
+    // Encodes one frame of the size given at construction; throws std::runtime_error.
+    void add_frame(const Image& image);
+    // Flushes the encoder and writes the trailer (moov atom moved to the front, +faststart).
+    void close();
+    std::int64_t frames() const;
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+struct VideoInfo {
+    std::string codec;  // libavcodec's name, e.g. "h264"
+    int width = 0;
+    int height = 0;
+    std::int64_t frames = 0;  // counted packets of the video stream
+    double fps = 0.0;
+};
+
+// Reads a video file's first video stream; throws std::runtime_error when it can't.
+VideoInfo probe_video(const std::string& path);
+
+// Decodes the video up to frame `index` (0-based) and returns it as RGB, bottom-up rows like
+// every Image, so tests can compare what was encoded with what a player shows. Throws
+// std::runtime_error when the file can't be decoded or has fewer frames.
+Image read_video_frame(const std::string& path, int index);
+
+}  // namespace surge::render

@@ -1,0 +1,280 @@
+// VTK XML PolyData files (binary, appended, zlib level 1: fast enough to write every output
+// frame from the step loop, a fraction of the raw size) and the ParaView .pvd collection.
+#include "render/vtp_writer.hpp"
+
+#include <vtkCellArray.h>
+#include <vtkDoubleArray.h>
+#include <vtkFieldData.h>
+#include <vtkFloatArray.h>
+#include <vtkIntArray.h>
+#include <vtkPointData.h>
+#include <vtkPoints.h>
+#include <vtkPolyData.h>
+#include <vtkSmartPointer.h>
+#include <vtkStringArray.h>
+#include <vtkTypeInt64Array.h>
+#include <vtkUnsignedCharArray.h>
+#include <vtkXMLPolyDataReader.h>
+#include <vtkXMLPolyDataWriter.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+namespace surge::render {
+
+namespace {
+
+void add_field(vtkFieldData* fd, const char* name, double value) {
+    auto a = vtkSmartPointer<vtkDoubleArray>::New();
+    a->SetName(name);
+    a->InsertNextValue(value);
+    fd->AddArray(a);
+}
+
+void add_field(vtkFieldData* fd, const char* name, const sim::Vec& value) {
+    auto a = vtkSmartPointer<vtkDoubleArray>::New();
+    a->SetName(name);
+    a->SetNumberOfComponents(sim::kDim);
+    a->InsertNextTuple(value.data());
+    fd->AddArray(a);
+}
+
+vtkDataArray* need_array(vtkFieldData* fd, const char* name, const std::string& path) {
+    vtkDataArray* a = fd ? fd->GetArray(name) : nullptr;
+    if (!a || a->GetNumberOfTuples() < 1) {
+        throw std::runtime_error(path + ": no '" + name + "' array (not written by surge?)");
+    }
+    return a;
+}
+
+double field(vtkFieldData* fd, const char* name, const std::string& path) {
+    return need_array(fd, name, path)->GetComponent(0, 0);
+}
+
+vtkSmartPointer<vtkPolyData> read_poly(const std::string& path) {
+    if (!std::filesystem::exists(path)) throw std::runtime_error("no such file: " + path);
+    auto reader = vtkSmartPointer<vtkXMLPolyDataReader>::New();
+    if (!reader->CanReadFile(path.c_str())) {
+        throw std::runtime_error("not a VTK XML PolyData file: " + path);
+    }
+    reader->SetFileName(path.c_str());
+    reader->Update();
+    if (reader->GetErrorCode() != 0 || !reader->GetOutput()) {
+        throw std::runtime_error("cannot read " + path);
+    }
+    vtkSmartPointer<vtkPolyData> poly = reader->GetOutput();
+    return poly;
+}
+
+}  // namespace
+
+void write_vtp_frame(const std::string& path, const sim::Frame& f, const sim::SceneInfo& scene) {
+    const vtkIdType n = static_cast<vtkIdType>(f.x.size());
+    if (f.v.size() != f.x.size() || f.p.size() != f.x.size() || f.kind.size() != f.x.size() ||
+        f.body.size() != f.x.size()) {
+        throw std::runtime_error("frame arrays differ in length; cannot write " + path);
+    }
+    auto points = vtkSmartPointer<vtkPoints>::New();
+    points->SetDataTypeToDouble();  // exact round trip of the solver's positions
+    points->SetNumberOfPoints(n);
+    auto kind = vtkSmartPointer<vtkUnsignedCharArray>::New();
+    kind->SetName("kind");
+    kind->SetNumberOfTuples(n);
+    auto body = vtkSmartPointer<vtkIntArray>::New();
+    body->SetName("body");
+    body->SetNumberOfTuples(n);
+    auto velocity = vtkSmartPointer<vtkDoubleArray>::New();
+    velocity->SetName("velocity");
+    velocity->SetNumberOfComponents(3);
+    velocity->SetNumberOfTuples(n);
+    auto pressure = vtkSmartPointer<vtkFloatArray>::New();
+    pressure->SetName("pressure");
+    pressure->SetNumberOfTuples(n);
+    // ParaView draws a polydata's points only through vertex cells.
+    auto verts = vtkSmartPointer<vtkCellArray>::New();
+    verts->AllocateExact(n, n);
+    for (vtkIdType i = 0; i < n; ++i) {
+        double x[3] = {0.0, 0.0, 0.0};
+        double v[3] = {0.0, 0.0, 0.0};
+        for (int d = 0; d < sim::kDim && d < 3; ++d) {
+            x[d] = f.x[i][d];
+            v[d] = f.v[i][d];
+        }
+        points->SetPoint(i, x);
+        velocity->SetTypedTuple(i, v);
+        kind->SetValue(i, static_cast<unsigned char>(f.kind[i]));
+        body->SetValue(i, f.body[i]);
+        pressure->SetValue(i, f.p[i]);
+        verts->InsertNextCell(1, &i);
+    }
+    auto poly = vtkSmartPointer<vtkPolyData>::New();
+    poly->SetPoints(points);
+    poly->SetVerts(verts);
+    vtkPointData* pd = poly->GetPointData();
+    pd->AddArray(kind);
+    pd->AddArray(body);
+    pd->AddArray(velocity);
+    pd->AddArray(pressure);
+
+    vtkFieldData* fd = poly->GetFieldData();
+    add_field(fd, "TimeValue", f.time);  // the name ParaView reads as the dataset's time
+    auto step = vtkSmartPointer<vtkTypeInt64Array>::New();
+    step->SetName("step");
+    step->InsertNextValue(f.step);
+    fd->AddArray(step);
+    add_field(fd, "index", f.index);
+    add_field(fd, "load", f.load);
+    add_field(fd, "load_avg", f.load_avg);
+    add_field(fd, "impact_time", f.impact_time);
+    auto name = vtkSmartPointer<vtkStringArray>::New();
+    name->SetName("case_name");
+    name->InsertNextValue(scene.case_name);
+    fd->AddArray(name);
+    add_field(fd, "l0", scene.l0);
+    add_field(fd, "slope_rad", scene.slope_rad);
+    add_field(fd, "meter_x", scene.meter_x);
+    add_field(fd, "domain_min", scene.domain_min);
+    add_field(fd, "domain_max", scene.domain_max);
+    add_field(fd, "body_count", scene.body_count);
+
+    auto writer = vtkSmartPointer<vtkXMLPolyDataWriter>::New();
+    writer->SetFileName(path.c_str());
+    writer->SetInputData(poly);
+    writer->SetDataModeToAppended();
+    writer->EncodeAppendedDataOff();  // raw binary, not base64
+    writer->SetHeaderTypeToUInt64();  // no 4 GiB limit on an array
+    writer->SetCompressorTypeToZLib();
+    writer->SetCompressionLevel(1);
+    if (writer->Write() != 1 || writer->GetErrorCode() != 0) {
+        throw std::runtime_error("cannot write " + path);
+    }
+}
+
+sim::Frame read_vtp_frame(const std::string& path) {
+    vtkSmartPointer<vtkPolyData> poly = read_poly(path);
+    vtkPointData* pd = poly->GetPointData();
+    vtkFieldData* fd = poly->GetFieldData();
+    sim::Frame f;
+    f.time = field(fd, "TimeValue", path);
+    f.step = static_cast<std::int64_t>(need_array(fd, "step", path)->GetTuple1(0));
+    f.index = static_cast<int>(field(fd, "index", path));
+    f.load = field(fd, "load", path);
+    f.load_avg = field(fd, "load_avg", path);
+    f.impact_time = field(fd, "impact_time", path);
+
+    const vtkIdType n = poly->GetNumberOfPoints();
+    vtkDataArray* kind = need_array(pd, "kind", path);
+    vtkDataArray* body = need_array(pd, "body", path);
+    vtkDataArray* velocity = need_array(pd, "velocity", path);
+    vtkDataArray* pressure = need_array(pd, "pressure", path);
+    if (kind->GetNumberOfTuples() != n || body->GetNumberOfTuples() != n ||
+        velocity->GetNumberOfTuples() != n || pressure->GetNumberOfTuples() != n) {
+        throw std::runtime_error(path + ": point arrays differ in length");
+    }
+    f.x.resize(n);
+    f.v.resize(n);
+    f.p.resize(n);
+    f.kind.resize(n);
+    f.body.resize(n);
+    for (vtkIdType i = 0; i < n; ++i) {
+        double x[3], v[3];
+        poly->GetPoint(i, x);
+        velocity->GetTuple(i, v);
+        for (int d = 0; d < sim::kDim; ++d) {
+            f.x[i][d] = x[d];
+            f.v[i][d] = v[d];
+        }
+        f.p[i] = static_cast<float>(pressure->GetTuple1(i));
+        f.kind[i] = static_cast<sim::Kind>(static_cast<int>(kind->GetTuple1(i)));
+        f.body[i] = static_cast<std::int32_t>(body->GetTuple1(i));
+    }
+    return f;
+}
+
+sim::SceneInfo read_vtp_scene(const std::string& path) {
+    vtkSmartPointer<vtkPolyData> poly = read_poly(path);
+    vtkFieldData* fd = poly->GetFieldData();
+    sim::SceneInfo s;
+    auto* name = vtkStringArray::SafeDownCast(fd->GetAbstractArray("case_name"));
+    if (name && name->GetNumberOfValues() > 0) s.case_name = name->GetValue(0);
+    s.l0 = field(fd, "l0", path);
+    s.slope_rad = field(fd, "slope_rad", path);
+    s.meter_x = field(fd, "meter_x", path);
+    vtkDataArray* lo = need_array(fd, "domain_min", path);
+    vtkDataArray* hi = need_array(fd, "domain_max", path);
+    for (int d = 0; d < sim::kDim; ++d) {
+        s.domain_min[d] = lo->GetComponent(0, d);
+        s.domain_max[d] = hi->GetComponent(0, d);
+    }
+    s.body_count = static_cast<int>(field(fd, "body_count", path));
+    return s;
+}
+
+struct VtpSink::Impl {
+    std::filesystem::path out_dir;
+    sim::SceneInfo scene;
+    std::vector<std::pair<double, std::string>> files;  // (time, path relative to out_dir)
+    std::string error;
+    double total_ms = 0.0;
+};
+
+VtpSink::VtpSink(std::string out_dir) : impl_(std::make_unique<Impl>()) {
+    impl_->out_dir = std::move(out_dir);
+}
+
+VtpSink::~VtpSink() = default;
+
+void VtpSink::begin(const sim::SceneInfo& info) {
+    impl_->scene = info;
+    std::error_code ec;
+    std::filesystem::create_directories(impl_->out_dir / "particles", ec);
+    if (ec) impl_->error = "cannot create " + (impl_->out_dir / "particles").string();
+}
+
+void VtpSink::consume(std::shared_ptr<const sim::Frame> frame) {
+    Impl& m = *impl_;
+    if (!m.error.empty() || !frame) return;  // the first error is what finish() reports
+    const auto t0 = std::chrono::steady_clock::now();
+    char name[40];
+    std::snprintf(name, sizeof name, "particles_%05d.vtp", frame->index);
+    const std::string rel = std::string("particles/") + name;
+    try {
+        write_vtp_frame((m.out_dir / rel).string(), *frame, m.scene);
+        m.files.emplace_back(frame->time, rel);
+    } catch (const std::exception& e) {
+        m.error = e.what();
+    }
+    m.total_ms +=
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+bool VtpSink::finish(const sim::RunRecord& /*record*/) {
+    Impl& m = *impl_;
+    const auto pvd = m.out_dir / "particles.pvd";
+    std::ofstream out(pvd);
+    out << "<?xml version=\"1.0\"?>\n"
+        << "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
+        << "  <Collection>\n";
+    for (const auto& [time, rel] : m.files) {
+        char t[32];
+        std::snprintf(t, sizeof t, "%.9g", time);
+        out << "    <DataSet timestep=\"" << t << "\" group=\"\" part=\"0\" file=\"" << rel
+            << "\"/>\n";
+    }
+    out << "  </Collection>\n</VTKFile>\n";
+    out.close();
+    if (!out && m.error.empty()) m.error = "cannot write " + pvd.string();
+    return m.error.empty();
+}
+
+std::string VtpSink::error() const { return impl_->error; }
+
+std::vector<std::pair<std::string, double>> VtpSink::timings() const {
+    const Impl& m = *impl_;
+    return {{"vtp", m.files.empty() ? 0.0 : m.total_ms / m.files.size()}};
+}
+
+}  // namespace surge::render

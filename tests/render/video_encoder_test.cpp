@@ -1,0 +1,128 @@
+// MP4 output checked by decoding it with libavformat: codec, size, frame count, and the index
+// (moov box) in front of the data, which is what +faststart promises.
+#include "render/video_encoder.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <vector>
+
+#include "image_compare.hpp"
+
+namespace surge::render {
+namespace {
+
+Image gradient(int w, int h, int shift) {
+    Image img(w, h);
+    for (int y = 0; y < h; ++y) {
+        for (int x = 0; x < w; ++x) {
+            std::uint8_t* p = img.pixel(x, y);
+            p[0] = static_cast<std::uint8_t>((x + shift) * 255 / w);
+            p[1] = static_cast<std::uint8_t>(y * 255 / h);
+            p[2] = 128;
+        }
+    }
+    return img;
+}
+
+// Top-level MP4 box types in file order.
+std::vector<std::string> top_level_boxes(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::vector<std::string> types;
+    for (;;) {
+        unsigned char head[8];
+        if (!in.read(reinterpret_cast<char*>(head), 8)) break;
+        std::uint64_t size =
+            (std::uint64_t(head[0]) << 24) | (head[1] << 16) | (head[2] << 8) | head[3];
+        types.emplace_back(reinterpret_cast<char*>(head + 4), 4);
+        std::uint64_t header = 8;
+        if (size == 1) {  // 64-bit size follows
+            unsigned char big[8];
+            if (!in.read(reinterpret_cast<char*>(big), 8)) break;
+            size = 0;
+            for (unsigned char b : big) size = (size << 8) | b;
+            header = 16;
+        }
+        if (size < header) break;
+        in.seekg(static_cast<std::streamoff>(size - header), std::ios::cur);
+    }
+    return types;
+}
+
+TEST(VideoEncoder, WritesH264Mp4WithEveryFrame) {
+    const auto path = (test::output_dir() / "encoder_test.mp4").string();
+    {
+        VideoEncoder video(path, 320, 180, VideoOptions{25.0, 20, "veryfast"});
+        for (int i = 0; i < 12; ++i) video.add_frame(gradient(320, 180, 7 * i));
+        video.close();
+        EXPECT_EQ(video.frames(), 12);
+    }
+    const VideoInfo info = probe_video(path);
+    EXPECT_EQ(info.codec, "h264");
+    EXPECT_EQ(info.width, 320);
+    EXPECT_EQ(info.height, 180);
+    EXPECT_EQ(info.frames, 12);
+    EXPECT_NEAR(info.fps, 25.0, 1e-6);
+
+    const auto boxes = top_level_boxes(path);
+    const auto moov = std::find(boxes.begin(), boxes.end(), "moov");
+    const auto mdat = std::find(boxes.begin(), boxes.end(), "mdat");
+    ASSERT_NE(moov, boxes.end());
+    ASSERT_NE(mdat, boxes.end());
+    EXPECT_LT(moov - boxes.begin(), mdat - boxes.begin()) << "moov must precede mdat";
+}
+
+TEST(VideoEncoder, DecodedFramesShowWhatWasEncodedTheRightWayUp) {
+    // Red grows to the right and green upwards (rows are bottom-up): a flipped or colour-swapped
+    // video shows at once, while H.264 at crf 20 keeps a smooth gradient within a few levels.
+    const auto path = (test::output_dir() / "decode_test.mp4").string();
+    std::vector<Image> frames;
+    {
+        VideoEncoder video(path, 320, 180);
+        for (int i = 0; i < 5; ++i) {
+            frames.push_back(gradient(320, 180, 20 * i));
+            video.add_frame(frames.back());
+        }
+        video.close();
+    }
+    for (int i : {0, 4}) {
+        const Image decoded = read_video_frame(path, i);
+        ASSERT_EQ(decoded.width, 320);
+        ASSERT_EQ(decoded.height, 180);
+        double err = 0.0;
+        for (std::size_t k = 0; k < decoded.rgb.size(); ++k) {
+            err += std::abs(int(decoded.rgb[k]) - int(frames[i].rgb[k]));
+        }
+        EXPECT_LT(err / decoded.rgb.size(), 4.0) << "mean absolute difference, frame " << i;
+    }
+    EXPECT_THROW(read_video_frame(path, 5), std::runtime_error);
+}
+
+TEST(VideoEncoder, RejectsOddSizesWithAClearMessage) {
+    const auto path = (test::output_dir() / "odd.mp4").string();
+    try {
+        VideoEncoder video(path, 321, 180);
+        FAIL() << "expected std::runtime_error";
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("even"), std::string::npos) << e.what();
+    }
+}
+
+TEST(VideoEncoder, RejectsAFrameOfTheWrongSize) {
+    const auto path = (test::output_dir() / "wrong_size.mp4").string();
+    VideoEncoder video(path, 320, 180);
+    EXPECT_THROW(video.add_frame(gradient(160, 90, 0)), std::runtime_error);
+}
+
+TEST(VideoEncoder, ReportsAnUnwritablePath) {
+    EXPECT_THROW(VideoEncoder("/nonexistent-dir/x/video.mp4", 320, 180), std::runtime_error);
+}
+
+TEST(ProbeVideo, ThrowsForAMissingFile) {
+    EXPECT_THROW(probe_video("/nonexistent-dir/none.mp4"), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace surge::render

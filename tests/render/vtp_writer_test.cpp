@@ -1,0 +1,82 @@
+// ParaView files: what is written is read back exactly (positions, kinds, bodies, velocities,
+// pressures, frame fields and scene), and the sink writes one file per frame plus the .pvd.
+#include "render/vtp_writer.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "image_compare.hpp"
+#include "test_scenes.hpp"
+
+namespace surge::render {
+namespace {
+
+TEST(Vtp, RoundTripGivesTheSameFrameAndScene) {
+    const auto s = test::small_scene();
+    const auto path = (test::output_dir() / "roundtrip.vtp").string();
+    write_vtp_frame(path, s.frame, s.info);
+    const sim::Frame f = read_vtp_frame(path);
+    ASSERT_EQ(f.x.size(), s.frame.x.size());
+    for (std::size_t i = 0; i < f.x.size(); ++i) {
+        EXPECT_EQ(f.x[i], s.frame.x[i]) << i;  // doubles written in binary: exact
+        EXPECT_EQ(f.v[i], s.frame.v[i]) << i;
+        EXPECT_EQ(f.p[i], s.frame.p[i]) << i;
+        EXPECT_EQ(f.kind[i], s.frame.kind[i]) << i;
+        EXPECT_EQ(f.body[i], s.frame.body[i]) << i;
+    }
+    EXPECT_EQ(f.time, s.frame.time);
+    EXPECT_EQ(f.step, s.frame.step);
+    EXPECT_EQ(f.index, s.frame.index);
+    EXPECT_EQ(f.load, s.frame.load);
+    EXPECT_EQ(f.load_avg, s.frame.load_avg);
+    EXPECT_EQ(f.impact_time, s.frame.impact_time);
+
+    const sim::SceneInfo info = read_vtp_scene(path);
+    EXPECT_EQ(info.case_name, s.info.case_name);
+    EXPECT_EQ(info.l0, s.info.l0);
+    EXPECT_EQ(info.slope_rad, s.info.slope_rad);
+    EXPECT_EQ(info.meter_x, s.info.meter_x);
+    EXPECT_EQ(info.domain_min, s.info.domain_min);
+    EXPECT_EQ(info.domain_max, s.info.domain_max);
+    EXPECT_EQ(info.body_count, s.info.body_count);
+}
+
+TEST(Vtp, ReadingSomethingElseSaysWhat) {
+    const auto path = (test::output_dir() / "not_a_vtp.vtp").string();
+    std::ofstream(path) << "hello";
+    EXPECT_THROW(read_vtp_frame(path), std::runtime_error);
+    EXPECT_THROW(read_vtp_frame("/nonexistent-dir/x.vtp"), std::runtime_error);
+}
+
+TEST(VtpSink, WritesAFilePerFrameAndTheCollection) {
+    const auto dir = test::output_dir() / "vtp_sink";
+    std::filesystem::remove_all(dir);
+    const auto s = test::small_scene();
+    VtpSink sink(dir.string());
+    sink.begin(s.info);
+    for (int i = 0; i < 3; ++i) {
+        auto f = std::make_shared<sim::Frame>(s.frame);
+        f->index = i;
+        f->time = 0.5 + 0.01 * i;
+        sink.consume(f);
+    }
+    ASSERT_TRUE(sink.finish(sim::RunRecord{})) << sink.error();
+    for (int i = 0; i < 3; ++i) {
+        char name[64];
+        std::snprintf(name, sizeof name, "particles/particles_%05d.vtp", i);
+        ASSERT_TRUE(std::filesystem::exists(dir / name)) << name;
+        EXPECT_NEAR(read_vtp_frame((dir / name).string()).time, 0.5 + 0.01 * i, 1e-15);
+    }
+    std::ifstream pvd(dir / "particles.pvd");
+    std::stringstream text;
+    text << pvd.rdbuf();
+    EXPECT_NE(text.str().find("type=\"Collection\""), std::string::npos);
+    EXPECT_NE(text.str().find("timestep=\"0.52\""), std::string::npos) << text.str();
+    EXPECT_NE(text.str().find("file=\"particles/particles_00002.vtp\""), std::string::npos);
+}
+
+}  // namespace
+}  // namespace surge::render
