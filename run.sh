@@ -4,5 +4,5 @@
 set -euo pipefail
 cd "$(dirname "$0")"
 bash scripts/build.sh
-DEFAULT_CASE=${SURGE_CASE:-cases/dam_break}
+DEFAULT_CASE=${SURGE_CASE:-cases/debris_surge}
 exec build/cli/surge run "$DEFAULT_CASE" --threads "$(nproc)" "$@"

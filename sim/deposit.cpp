@@ -35,7 +35,7 @@ std::uint64_t fnv1a(const std::string& s) {
 
 constexpr std::uint32_t kMagic = 0x53524750;  // "SRGP"
 
-void save(const std::string& file, const Scene& s) {
+void save(const std::string& file, const Scene& s, const DepositInfo& info) {
     const std::string tmp = file + ".tmp";
     std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
     const Particles& p = s.particles;
@@ -52,11 +52,16 @@ void save(const std::string& file, const Scene& s) {
     put(b.vc.data(), nb * sizeof(Vec));
     put(b.angle.data(), nb * sizeof(double));
     put(b.omega.data(), nb * sizeof(double));
+    const std::uint8_t settled = info.settled;
+    put(&settled, 1);
+    put(&info.settle_time, sizeof(double));
+    put(&info.ke_per_body, sizeof(double));
+    put(&info.wall_time, sizeof(double));
     f.close();
     if (f) fs::rename(tmp, file);
 }
 
-bool load(const std::string& file, Scene& s) {
+bool load(const std::string& file, Scene& s, DepositInfo& info) {
     std::ifstream f(file, std::ios::binary);
     if (!f) return false;
     Particles& p = s.particles;
@@ -76,6 +81,13 @@ bool load(const std::string& file, Scene& s) {
     get(copy.bodies.vc.data(), nb * sizeof(Vec));
     get(copy.bodies.angle.data(), nb * sizeof(double));
     get(copy.bodies.omega.data(), nb * sizeof(double));
+    std::uint8_t settled = 0;
+    get(&settled, 1);
+    get(&info.settle_time, sizeof(double));
+    get(&info.ke_per_body, sizeof(double));
+    double wall = 0;
+    get(&wall, sizeof(double));  // the original settling's cost (info.wall_time stays 0)
+    info.settled = settled != 0;
     if (!f) return false;
     s = std::move(copy);
     return true;
@@ -106,9 +118,8 @@ DepositInfo prepare_deposit(const Case& c, Scene& scene, int threads, bool fresh
     info.key = deposit_key(c);
     const fs::path dir = P.str("deposit.cache_dir");
     info.file = (dir / ("deposit-" + info.key + ".bin")).string();
-    if (!fresh && load(info.file, scene)) {
+    if (!fresh && load(info.file, scene, info)) {
         info.reused = true;
-        info.settled = true;
         return info;
     }
     const auto start = std::chrono::steady_clock::now();
@@ -136,7 +147,7 @@ DepositInfo prepare_deposit(const Case& c, Scene& scene, int threads, bool fresh
     for (auto& w : scene.bodies.omega) w = 0;
     std::error_code ec;
     fs::create_directories(dir, ec);
-    if (!ec) save(info.file, scene);
+    if (!ec) save(info.file, scene, info);
     return info;
 }
 

@@ -51,6 +51,27 @@ double trailing_average(const std::vector<double>& v, int window) {
     return s / k;
 }
 
+SurgeMeasures surge_measures(const Scene& s, double l0, double window) {
+    SurgeMeasures m;
+    const Particles& p = s.particles;
+    double xf = -std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < p.size(); ++i)
+        if (is_mobile(p.kind[i])) xf = std::max(xf, p.x[i].x());
+    if (!std::isfinite(xf)) return m;
+    m.front_x = xf;
+    double top = 0;
+    for (std::size_t i = 0; i < p.size(); ++i)
+        if (is_mobile(p.kind[i]) && p.x[i].x() > xf - window) top = std::max(top, p.x[i].y());
+    m.front_depth = top + 0.5 * l0;
+    const RigidBodies& b = s.bodies;
+    if (b.count() == 0) return m;
+    int in = 0;
+    for (std::size_t k = 0; k < b.count(); ++k)
+        if (b.xc[k].x() > xf - window) ++in;
+    m.front_body_share = static_cast<double>(in) / b.count();
+    return m;
+}
+
 LoadFigures load_figures(const std::vector<double>& t, const std::vector<double>& avg,
                          double impact_threshold) {
     LoadFigures f;

@@ -35,6 +35,16 @@ struct LoadFigures {
     double final_load = 0;    // [N], mean of the averaged load over the last 10 % of the run
     double rise_time = -1;    // [s], 10 % -> 90 % of the peak, after impact
 };
+// Numbers for the paper's qualitative words ("surge forms", "bodies spread out"), taken at the
+// moment of impact: the share of bodies whose centre lies within `window` of the foremost
+// fluid or rigid particle, and the flow depth there (highest particle in the window + l0/2).
+struct SurgeMeasures {
+    double front_x = 0;           // [m]
+    double front_body_share = 0;  // [-]
+    double front_depth = 0;       // [m]
+};
+SurgeMeasures surge_measures(const Scene& s, double l0, double window);
+
 LoadFigures load_figures(const std::vector<double>& t, const std::vector<double>& avg,
                          double impact_threshold);
 

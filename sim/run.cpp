@@ -112,13 +112,17 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
     Progress progress(opts.progress, t_end);
     StageTimer out_timer;
 
+    SurgeMeasures surge;
     auto sample = [&]() {
         auto t = out_timer.scope(Stage::Probes);
         const double l = load.sample(scene.particles);
         rec.t.push_back(solver.time());
         rec.load.push_back(l);
         rec.load_avg.push_back(trailing_average(rec.load, window));
-        if (impact_time < 0 && rec.load_avg.back() > threshold) impact_time = solver.time();
+        if (impact_time < 0 && rec.load_avg.back() > threshold) {
+            impact_time = solver.time();
+            surge = surge_measures(scene, P.real("particles.l0"), 0.3);
+        }
         for (std::size_t k = 0; k < probes.size(); ++k)
             probe_values[k].push_back(probes[k].sample(scene.particles));
     };
@@ -271,6 +275,19 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
             b["max_overlap_over_l0"] = d->stats().max_overlap_ratio;
         }
         j["dem"] = b;
+    }
+    if (solver.has_bodies() && impact_time >= 0)
+        j["surge"] = {{"at_time_s", impact_time},
+                      {"front_x_m", surge.front_x},
+                      {"front_window_m", 0.3},
+                      {"front_body_share", surge.front_body_share},
+                      {"front_depth_m", surge.front_depth},
+                      {"rise_time_s", lf.rise_time}};
+    if (P.real("render.reference_peak_N") > 0 || P.real("render.reference_final_N") > 0) {
+        auto opt = [](double v) { return v > 0 ? nlohmann::json(v) : nlohmann::json(); };
+        j["paper"] = {{"peak_load_N", opt(P.real("render.reference_peak_N"))},
+                      {"peak_time_after_impact_s", opt(P.real("render.reference_peak_time_s"))},
+                      {"final_load_N", opt(P.real("render.reference_final_N"))}};
     }
     j["acceleration_cap"] = {{"cap_g", P.real("mps.accel_cap")},
                              {"capped_particle_steps", st.capped}};
