@@ -197,6 +197,11 @@ std::vector<ParamSpec> make_table() {
              "Cap on any particle's acceleration per step, in units of g (paper: 10 G); 0 "
              "switches it off. Capped particles are counted in summary.json.",
              0.0, 1e6),
+        text("mps.accel_cap_applies", "rigid",
+             "Which particles the acceleration cap limits: 'rigid' (the bodies' particles) or "
+             "'all'. With 'all', fluid particles hitting the bed in water_slope need more than "
+             "10 G to stop within a particle diameter and went through the wall (t = 1.8 s).",
+             {"rigid", "all"}),
         // ---- DEM (paper Sec. 2.3)
         flag("dem.body_body", "true", "f_col: DEM collision and friction between bodies."),
         flag("dem.body_floor", "true", "f_fric: DEM friction between bodies and the bed."),

@@ -41,6 +41,7 @@ SolverConfig SolverConfig::from(const Params& p, int threads) {
     c.max_step_displacement = p.real("stability.max_step_displacement");
     c.check_energy = p.flag("stability.check_energy");
     c.accel_cap = p.real("mps.accel_cap");
+    c.accel_cap_fluid = p.str("mps.accel_cap_applies") == "all";
     c.contact = contact_params(p);
     c.floor = floor_params(p);
     c.dem.body_body = p.flag("dem.body_body");
@@ -126,7 +127,8 @@ void Solver::step(double dt_limit) {
     { auto t = timer_.scope(Stage::Pnd); number_density(); }      // 4. PND, free surface
     { auto t = timer_.scope(Stage::PpeAssembleSolve); pressure_poisson(dt); }  // 5. PPE
     { auto t = timer_.scope(Stage::Gradient); pressure_gradient(dt); }  // 6. correction
-    if (cfg_.accel_cap > 0) acceleration_cap(dt);                  // 7. 10 G cap (paper)
+    if (cfg_.accel_cap > 0 && (has_bodies() || cfg_.accel_cap_fluid))
+        acceleration_cap(dt);                                      // 7. 10 G cap (paper)
     if (has_bodies()) {
         { auto t = timer_.scope(Stage::Rigid); restore_rigid_bodies(scene_.particles, scene_.bodies, dt); }  // 8.
         if (dem_) { auto t = timer_.scope(Stage::Dem); dem_->advance(scene_.particles, scene_.bodies, dt, Vec::Zero()); }  // 9. DEM sub-steps
@@ -281,6 +283,7 @@ void Solver::number_density() {
         double nd = 0;
         Vec asym = Vec::Zero();
         bool near_mobile = is_mobile(ki);
+        int lap_neighbours = 0;  // PPE couplings; none (a particle pushed among dummies) -> p = 0
         for (auto q = nl_.begin(i); q < nl_.end(i); ++q) {
             const std::uint32_t j = nl_[q];
             const Vec r = P.x[j] - P.x[i];
@@ -292,9 +295,10 @@ void Solver::number_density() {
                 if (cfg_.surface_distribution && d > 0) asym += (w / d) * r;
             }
             if (!near_mobile && d2 < rl2 && is_mobile(P.kind[j])) near_mobile = true;
+            if (d2 < rl2 && P.kind[j] != Kind::Dummy) ++lap_neighbours;
         }
         P.n[i] = nd;
-        bool surf = nd < thr;
+        bool surf = nd < thr || lap_neighbours == 0;
         if (!surf && cfg_.surface_distribution && is_mobile(ki))
             surf = asym.norm() / n0 > cfg_.surface_asymmetry;
         if (!near_mobile) {
@@ -398,6 +402,7 @@ void Solver::acceleration_cap(double dt) {
     const double amax = cfg_.accel_cap * cfg_.gravity, dv_max = amax * dt;
     int capped = 0;
     for (auto i : mobile_) {
+        if (!cfg_.accel_cap_fluid && P.kind[i] == Kind::Fluid) continue;
         const Vec dv = P.v[i] - v_start_[i];
         const double d = dv.norm();
         if (d <= dv_max) continue;

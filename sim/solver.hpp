@@ -35,6 +35,7 @@ struct SolverConfig {
     double max_step_displacement = 1.0;  // [l0]
     bool check_energy = true;
     double accel_cap = 10.0;  // [g], 0 = off
+    bool accel_cap_fluid = false;  // the cap also limits fluid particles
     DemContactParams contact;
     FloorParams floor;
     DemOptions dem;  // body_body / body_floor false: that model is not constructed
