@@ -132,3 +132,50 @@ TEST(CaseFile, ShippedCasesLoad) {
         EXPECT_NO_THROW(load_case(e.path().string())) << e.path();
     }
 }
+
+// ---- rigid bodies and DEM: bad input is refused before the run, naming the key
+namespace {
+const char* kTank = R"(
+[particles]
+l0 = 0.01
+[flume]
+length = 1.0
+height = 0.5
+[[fluid_block]]
+shape = "rect"
+x0 = 0.0
+x1 = 0.5
+y1 = 0.2
+)";
+}  // namespace
+
+TEST(CaseFileBodies, OverlappingExplicitBodies) {
+    const std::string t = std::string(kTank) + "[[body]]\nx = 0.3\ny = 0.1\n[[body]]\nx = 0.31\ny = 0.1\n";
+    expect_mentions(error_of("bodyoverlap", t), {"[[body]] #2", "overlaps [[body]] #1"});
+}
+
+TEST(CaseFileBodies, DisconnectedCustomShape) {
+    const std::string t = std::string(kTank) +
+                          "[bodies]\nshape = \"custom\"\noffsets = \"0,0; 1,0; 5,0\"\n"
+                          "[[body]]\nx = 0.3\ny = 0.1\n";
+    expect_mentions(error_of("disconnected", t), {"bodies.offsets"});
+    const std::string bad = std::string(kTank) +
+                            "[bodies]\nshape = \"custom\"\noffsets = \"0,0; x\"\n[[body]]\nx = 0.3\ny = 0.1\n";
+    expect_mentions(error_of("badoffsets", bad), {"bodies.offsets", "x,y"});
+}
+
+TEST(CaseFileBodies, NonPositiveDensityAndNegativeSpringsOrFriction) {
+    expect_mentions(error_of("density", std::string(kTank) + "[bodies]\ndensity = 0.0\n"),
+                    {"bodies.density"});
+    const std::string b = std::string(kTank) + "[[body]]\nx = 0.3\ny = 0.1\n";
+    expect_mentions(error_of("kneg", b + "[dem]\nk_n = -1.0\n"), {"dem.k_n"});
+    expect_mentions(error_of("muneg", b + "[floor]\nmu = -0.5\n"), {"floor.mu"});
+    expect_mentions(error_of("eneg", b + "[dem]\nrestitution = 0.0\n"), {"dem.restitution"});
+}
+
+TEST(CaseFileBodies, RegionThatCannotHoldTheBodies) {
+    const std::string t = std::string(kTank) +
+                          "[bodies]\ncount = 500\nregion_x0 = 0.1\nregion_x1 = 0.3\n"
+                          "region_y0 = 0.0\nregion_y1 = 0.1\n";
+    expect_mentions(error_of("region", t), {"bodies.count", "region"});
+}

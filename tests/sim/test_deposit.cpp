@@ -1,0 +1,59 @@
+// The settled-deposit checkpoint: keyed by what settling depends on, so downstream parameters
+// (contact models, end time, outputs) reuse it and an upstream one (density, seed) does not.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "sim/case_file.hpp"
+#include "sim/deposit.hpp"
+
+namespace fs = std::filesystem;
+using namespace surge::sim;
+
+namespace {
+fs::path deposit_case() {
+    const fs::path dir = fs::temp_directory_path() / "surge-deposit" / "case";
+    fs::create_directories(dir);
+    std::ofstream(dir / "case.toml")
+        << "[particles]\nl0 = 0.006\n[flume]\nlength = 0.3\nheight = 0.3\ngate_x = 0.2\n"
+           "[bodies]\ncount = 3\nregion_x0 = 0.02\nregion_x1 = 0.18\nregion_y0 = 0.01\n"
+           "region_y1 = 0.1\n[deposit]\nsettle = true\nmax_time = 0.25\ncache_dir = \""
+        << (fs::temp_directory_path() / "surge-deposit" / "cache").string()
+        << "\"\n[[fluid_block]]\nshape = \"rect\"\nx0 = 0.0\nx1 = 0.2\ny1 = 0.08\n";
+    return dir;
+}
+}  // namespace
+
+TEST(Deposit, KeyFollowsUpstreamParametersOnly) {
+    const std::string d = deposit_case().string();
+    const std::string k = deposit_key(load_case(d));
+    EXPECT_EQ(k, deposit_key(load_case(d, {"dem.body_body=false", "time.end=9"})));
+    EXPECT_EQ(k, deposit_key(load_case(d, {"dem.body_floor=false", "render.enabled=false"})));
+    EXPECT_NE(k, deposit_key(load_case(d, {"bodies.density=1200"})));
+    EXPECT_NE(k, deposit_key(load_case(d, {"bodies.seed=7"})));
+    EXPECT_NE(k, deposit_key(load_case(d, {"floor.mu=0.5"})));
+}
+
+TEST(Deposit, SettlesOnceThenReusesTheCheckpoint) {
+    fs::remove_all(fs::temp_directory_path() / "surge-deposit" / "cache");
+    const Case c = load_case(deposit_case().string());
+    Scene a = build_scene(c);
+    const Vec start = a.bodies.xc[0];
+    const DepositInfo first = prepare_deposit(c, a, 1, false);
+    EXPECT_TRUE(first.used);
+    EXPECT_FALSE(first.reused);
+    EXPECT_GT(first.settle_time, 0.2);
+    EXPECT_LT(a.bodies.xc[0].y(), start.y());  // the body sank while settling
+    ASSERT_TRUE(fs::exists(first.file));
+
+    Scene b = build_scene(c);
+    const DepositInfo second = prepare_deposit(c, b, 1, false);
+    EXPECT_TRUE(second.reused);
+    EXPECT_EQ(second.settle_time, first.settle_time);
+    for (std::size_t i = 0; i < a.particles.size(); ++i)
+        ASSERT_EQ(a.particles.x[i], b.particles.x[i]) << "particle " << i;
+
+    Scene f = build_scene(c);
+    EXPECT_FALSE(prepare_deposit(c, f, 1, true).reused);  // --fresh
+}
