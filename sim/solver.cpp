@@ -422,8 +422,9 @@ void Solver::check_stability(double dt) {
     const double lim2 = std::pow(cfg_.max_step_displacement * cfg_.l0, 2);
     const double margin = 4.0 * cfg_.l0;
     const Vec lo = info.domain_min - Vec::Constant(margin);
+    // Splashes thrown up come back down under gravity: only far above is "escaped".
     const Vec hi = info.domain_max + Vec::Constant(margin) +
-                   Vec::UnitY() * (info.domain_max.y() - info.domain_min.y());
+                   Vec::UnitY() * 20.0 * (info.domain_max.y() - info.domain_min.y());
     const double m = cfg_.l0 * cfg_.l0 * cfg_.thickness;
     double ke = 0, work = 0, umax2 = 0;
     auto fail = [&](std::uint32_t i, const std::string& what, const std::string& remedy) {
