@@ -1,5 +1,6 @@
 #include "cli/sinks.hpp"
 
+#include <cmath>
 #include <sstream>
 
 #ifdef SURGE_HAVE_RENDER
@@ -63,7 +64,7 @@ Sinks make_sinks(const sim::Case& c, const sim::SceneInfo& scene, const std::str
                                       P.real("render.reference_peak_N")});
         if (P.real("render.reference_final_N") > 0)
             o.plot.markers.push_back(
-                {"paper: final", P.real("time.end") * 0.9, P.real("render.reference_final_N")});
+                {"paper: final", std::nan(""), P.real("render.reference_final_N")});
         if (const std::string err = render::validate(o.render, scene); !err.empty())
             throw sim::CaseError(c.file + ": render: " + err);
         s.owned.push_back(std::make_unique<render::RenderSink>(o));

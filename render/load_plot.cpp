@@ -4,6 +4,8 @@
 // GLX calls as if no X existed).
 #include "render/load_plot.hpp"
 
+#include <cmath>
+
 #include <vtkAxis.h>
 #include <vtkChartLegend.h>
 #include <vtkChartXY.h>
@@ -125,7 +127,9 @@ void write_load_plot(const std::string& path, const sim::RunRecord& record,
         for (std::size_t k = 0; k < options.markers.size(); ++k) {
             const ReferencePoint& r = options.markers[k];
             auto* points = vtkPlotPoints::SafeDownCast(chart->AddPlot(vtkChart::POINTS));
-            points->SetInputData(make_table({r.t}, {r.value}, "marker"), 0, 1);
+            // NaN time: "at the end of the run" (a final value known before the run's impact).
+            const double t = std::isnan(r.t) && !record.t.empty() ? record.t.back() - t0 : r.t;
+            points->SetInputData(make_table({t}, {r.value}, "marker"), 0, 1);
             const unsigned char* c = palette[k % 5];
             points->SetColor(c[0], c[1], c[2], 255);
             points->SetMarkerStyle(markers[k % 5]);

@@ -14,7 +14,7 @@ namespace surge::render {
 // seconds after impact, or absolute seconds when the run has no impact.
 struct ReferencePoint {
     std::string label;
-    double t = 0.0;      // [s]
+    double t = 0.0;      // [s], on the plot's time axis (after impact); NaN: the run's end
     double value = 0.0;  // [N]
 };
 
