@@ -2,6 +2,7 @@
 // One file per subcommand; each registers itself on the CLI11 app and returns the exit code
 // through the shared `exit_code`.
 #include <CLI/CLI.hpp>
+#include <string>
 
 namespace surge::cli {
 
@@ -13,5 +14,38 @@ inline constexpr int kExitOutputFailed = 4;  // a requested output (video, image
 
 void add_run_command(CLI::App& app, int& exit_code);
 void add_params_command(CLI::App& app, int& exit_code);
+void add_render_command(CLI::App& app, int& exit_code);
+void add_report_command(CLI::App& app, int& exit_code);
+void add_bench_command(CLI::App& app, int& exit_code);
+
+// The work of render, report and bench behind their CLI11 options, callable from tests. Each
+// returns an exit code above and reports problems on stderr; bad input is found before
+// anything is written.
+
+// `surge render RUN_DIR`: re-renders a finished run from its particle files.
+struct RenderArgs {
+    std::string run_dir;
+    std::string out;       // "": RUN_DIR
+    std::string camera;    // "": the run's render.camera
+    std::string color_by;  // "": the run's render.color_by
+    int width = 0;         // 0: the run's render.width
+    int height = 0;
+};
+int render_run(const RenderArgs& args);
+
+// `surge report [RUN_ROOT]`: index.html and README.md comparing every run with the paper.
+struct ReportArgs {
+    std::string run_root = "out";
+    std::string out = "report";
+};
+int write_report(const ReportArgs& args);
+
+// `surge bench STUDY.toml`: a parameter study, its error measures and the Pareto plot.
+struct BenchArgs {
+    std::string study;
+    std::string out;  // "": out/bench/<study name>
+    int threads = 1;
+};
+int run_bench(const BenchArgs& args);
 
 }  // namespace surge::cli

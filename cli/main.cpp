@@ -12,6 +12,9 @@ int main(int argc, char** argv) {
     int exit_code = surge::cli::kExitOk;
     surge::cli::add_run_command(app, exit_code);
     surge::cli::add_params_command(app, exit_code);
+    surge::cli::add_render_command(app, exit_code);
+    surge::cli::add_report_command(app, exit_code);
+    surge::cli::add_bench_command(app, exit_code);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

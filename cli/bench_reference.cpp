@@ -1,0 +1,135 @@
+#include "cli/bench_reference.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <nlohmann/json.hpp>
+
+#include "cli/cli_util.hpp"
+#include "cli/csv_table.hpp"
+
+namespace fs = std::filesystem;
+
+namespace surge::cli {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kPi = 3.14159265358979323846;
+
+// The gravity component normal to the bed, which is what sets hydrostatic pressure in the
+// flume frame (the tank cases have no slope, so this is g there).
+double g_normal(const sim::Case& c) {
+    return c.params.real("physics.gravity") *
+           std::cos(c.params.real("physics.slope_deg") * kPi / 180.0);
+}
+
+ErrorMeasure failed(const std::string& name, const std::string& why) { return {name, kNaN, why}; }
+
+double last_time(const std::vector<double>& t) { return t.empty() ? kNaN : t.back(); }
+
+std::vector<ErrorMeasure> hydrostatic(const sim::Case& c, const fs::path& dir) {
+    std::vector<ErrorMeasure> out;
+    const double rho = c.params.real("fluid.density");
+    const double g = g_normal(c);
+    if (c.fluid.empty()) return {failed("p_bottom_rel", "case has no fluid block")};
+    const double H = c.fluid.front().y1;
+
+    const sim::ProbeSpec* probe = nullptr;
+    for (const auto& p : c.probes)
+        if (p.name == "bottom" && p.kind == "pressure") probe = &p;
+    if (!probe) {
+        out.push_back(failed("p_bottom_rel", "case has no pressure probe 'bottom'"));
+    } else {
+        try {
+            const CsvTable t = read_csv((dir / "probes.csv").string());
+            const auto* ts = t.column("t_s");
+            const auto* ps = t.column("bottom_Pa");
+            if (!ts || !ps) throw std::runtime_error("probes.csv: no t_s or bottom_Pa column");
+            const double mean = mean_from(*ts, *ps, 0.5 * last_time(*ts));
+            const double ref = rho * g * (H - probe->y);
+            out.push_back({"p_bottom_rel", (mean - ref) / ref,
+                           "mean " + sig(mean) + " Pa vs " + sig(ref) + " Pa"});
+        } catch (const std::exception& e) {
+            out.push_back(failed("p_bottom_rel", e.what()));
+        }
+    }
+    try {
+        const CsvTable t = read_csv((dir / "load.csv").string());
+        const auto* ts = t.column("t_s");
+        const auto* ls = t.column("load_N");
+        if (!ts || !ls) throw std::runtime_error("load.csv: no t_s or load_N column");
+        const double mean = mean_from(*ts, *ls, 0.5 * last_time(*ts));
+        const double ref = 0.5 * rho * g * H * H * c.params.real("load.width");
+        out.push_back({"wall_load_rel", (mean - ref) / ref,
+                       "mean " + sig(mean) + " N vs " + sig(ref) + " N"});
+    } catch (const std::exception& e) {
+        out.push_back(failed("wall_load_rel", e.what()));
+    }
+    return out;
+}
+
+ErrorMeasure dam_break(const sim::Case& c, const fs::path& dir) {
+    const char* name = "front_Z_rms";
+    if (c.fluid.empty()) return failed(name, "case has no fluid block");
+    const double a = c.fluid.front().x1;
+    const double g = c.params.real("physics.gravity");
+    const fs::path ref_path = fs::path(c.dir) / "reference" / "martin_moyce_1952.csv";
+    try {
+        const CsvTable ref = read_csv(ref_path.string());
+        const CsvTable run = read_csv((dir / "probes.csv").string());
+        const auto* T = ref.column("T");
+        const auto* Z = ref.column("Z");
+        const auto* ts = run.column("t_s");
+        const auto* front = run.column("front_m");
+        if (!T || !Z) throw std::runtime_error(ref_path.string() + ": no T or Z column");
+        if (!ts || !front) throw std::runtime_error("probes.csv: no t_s or front_m column");
+        const double t_per_T = 1.0 / std::sqrt(2.0 * g / a);
+        double sum = 0.0;
+        int used = 0;
+        for (std::size_t i = 0; i < T->size(); ++i) {
+            const double x = interpolate(*ts, *front, (*T)[i] * t_per_T);
+            if (!std::isfinite(x)) continue;  // the run ended before this reference point
+            const double d = x / a - (*Z)[i];
+            sum += d * d;
+            ++used;
+        }
+        if (used == 0) return failed(name, "the run ended before the first reference point");
+        return {name, std::sqrt(sum / used),
+                std::to_string(used) + " of " + std::to_string(T->size()) + " reference points"};
+    } catch (const std::exception& e) {
+        return failed(name, e.what());
+    }
+}
+
+ErrorMeasure water_slope(const sim::Case& c, const fs::path& dir) {
+    const char* name = "final_load_rel";
+    const sim::FluidBlock* tri = nullptr;
+    for (const auto& b : c.fluid)
+        if (b.shape == "triangle") tri = &b;
+    if (!tri) return failed(name, "case has no triangle fluid block");
+    try {
+        const auto j = nlohmann::json::parse(read_file(dir / "summary.json"));
+        const double final_load = j.at("load").at("final_load_N").get<double>();
+        const double h = tri->depth_downstream;
+        const double ref = 0.5 * c.params.real("fluid.density") * g_normal(c) * h * h *
+                           c.params.real("load.width");
+        return {name, (final_load - ref) / ref, sig(final_load) + " N vs " + sig(ref) + " N"};
+    } catch (const std::exception& e) {
+        return failed(name, e.what());
+    }
+}
+
+}  // namespace
+
+std::vector<ErrorMeasure> reference_errors(const sim::Case& c, const std::string& run_dir) {
+    // By case name, or by folder name for a copy of a case that renamed itself.
+    const std::string folder = fs::path(c.dir).filename().string();
+    auto is = [&](const char* n) { return c.name == n || folder == n; };
+    const fs::path dir(run_dir);
+    if (is("hydrostatic")) return hydrostatic(c, dir);
+    if (is("dam_break")) return {dam_break(c, dir)};
+    if (is("water_slope")) return {water_slope(c, dir)};
+    return {};
+}
+
+}  // namespace surge::cli

@@ -1,0 +1,29 @@
+#pragma once
+// Error measures of a finished run against an analytic or published reference, for
+// `surge bench`. Only cases with an oracle independent of the code have measures:
+//   hydrostatic  p_bottom_rel: mean probe pressure over the second half vs rho g cos(th) (H - y)
+//                wall_load_rel: mean wall load over the second half vs 0.5 rho g cos(th) H^2 w
+//                (H: top of the first fluid block, y: the probe 'bottom', w: load.width)
+//   dam_break    front_Z_rms: RMS of Z(T) - Z_ref(T) over the Martin & Moyce (1952) points
+//                the run reached, T = t sqrt(2 g / a), Z = front / a, a = the block's x1
+//   water_slope  final_load_rel: summary final_load_N vs 0.5 rho g cos(th) h^2 w, h = the
+//                triangle's depth_downstream (still water against the end wall)
+// Relative errors are signed, (ours - reference) / reference; the Pareto plot uses |error|.
+#include <string>
+#include <vector>
+
+#include "sim/case_file.hpp"
+
+namespace surge::cli {
+
+struct ErrorMeasure {
+    std::string name;
+    double value;      // NaN when it could not be computed (see note)
+    std::string note;  // why it is NaN, or what it was computed from
+};
+
+// Empty for a case without a reference. Reads load.csv, probes.csv and summary.json from
+// run_dir; a missing file or column gives a NaN measure with a note, never an exception.
+std::vector<ErrorMeasure> reference_errors(const sim::Case& c, const std::string& run_dir);
+
+}  // namespace surge::cli

@@ -1,0 +1,496 @@
+// `surge bench STUDY.toml`: a parameter study. Every case of the study runs once per point of
+// its grid (the full cartesian product of the grid's value lists, each applied like --set),
+// without sinks, so the wall time is the solver's and not the renderer's. Each run is then
+// measured against its case's reference (cli/bench_reference.hpp) and the study is summed up
+// in results.csv, results.md and pareto.png (wall time vs |error|).
+//
+// The study file:
+//   name = "default"                       # optional; default out dir is out/bench/<name>
+//   cases = ["cases/dam_break"]            # relative to the study file, a folder above it
+//   [grid]                                 #   (so the project root works), or the cwd
+//   "particles.l0" = [0.0017859375, 0.00127]
+//   [[group]]                              # optional: cases with a grid of their own; the
+//   cases = ["cases/hydrostatic"]          #   top-level [grid] applies too, the group's keys
+//   grid = { "time.end" = [1.0] }          #   override it
+//
+// Everything (study, case paths, grid keys, every case with every grid point) is checked
+// before the first run, so a typo costs no simulation. A run that goes unstable is a result,
+// recorded as such, not a failure of the study.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <limits>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <toml++/toml.h>
+#include <variant>
+
+#include "cli/bench_reference.hpp"
+#include "cli/cli_util.hpp"
+#include "cli/commands.hpp"
+#include "cli/pareto_plot.hpp"
+#include "sim/case_file.hpp"
+#include "sim/run.hpp"
+
+namespace fs = std::filesystem;
+
+namespace surge::cli {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+class StudyError : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+
+// An ordered grid: (parameter key, its values as --set text).
+using Grid = std::vector<std::pair<std::string, std::vector<std::string>>>;
+
+struct Group {
+    std::vector<fs::path> cases;
+    Grid grid;
+};
+
+struct Study {
+    std::string name;
+    fs::path file;
+    std::vector<Group> groups;
+    std::vector<std::string> grid_keys;  // every grid key of the study, in first-seen order
+};
+
+struct PlannedRun {
+    std::string name;  // <case>-<k>, its folder under runs/
+    sim::Case c;
+    std::vector<std::string> sets;
+    std::map<std::string, std::string> grid_values;
+};
+
+struct Row {
+    const PlannedRun* run = nullptr;
+    std::string status;  // completed, unstable, error
+    std::string note;
+    double particles = kNaN, steps = kNaN, simulated_s = kNaN, wall_s = kNaN;
+    double particle_steps_per_s = kNaN, ppe_iterations_mean = kNaN;
+    std::string error_name;
+    double error = kNaN;
+    bool pareto = false;
+};
+
+std::string where(const Study& s, const toml::node& n) {
+    std::ostringstream os;
+    os << s.file.string();
+    if (n.source().begin.line) os << ":" << n.source().begin.line;
+    return os.str();
+}
+
+// A grid value as --set text: reals in their shortest exact form, so "1e-08" reads back as
+// the same double the study file holds.
+std::string value_text(const Study& s, const toml::node& n) {
+    if (auto v = n.value_exact<double>()) return shortest(*v);
+    if (auto v = n.value_exact<std::int64_t>()) return std::to_string(*v);
+    if (auto v = n.value_exact<bool>()) return *v ? "true" : "false";
+    if (auto v = n.value_exact<std::string>()) return *v;
+    throw StudyError(where(s, n) + ": grid values must be numbers, booleans or strings");
+}
+
+fs::path resolve_case(const Study& s, const toml::node& n) {
+    const auto text = n.value_exact<std::string>();
+    if (!text) throw StudyError(where(s, n) + ": cases: expected path strings");
+    const fs::path p(*text);
+    if (p.is_absolute()) {
+        if (fs::exists(p)) return p;
+    } else {
+        // The study's folder and every folder above it, so both "../dam_break" and
+        // "cases/dam_break" (from the project root) work for a study in cases/bench/; then
+        // the working directory.
+        fs::path d = fs::absolute(s.file).parent_path();
+        for (;;) {
+            if (fs::exists(d / p)) return fs::proximate((d / p).lexically_normal());
+            if (d == d.parent_path()) break;
+            d = d.parent_path();
+        }
+        if (fs::exists(p)) return p;
+    }
+    throw StudyError(where(s, n) + ": case '" + *text +
+                     "' not found (looked next to the study file, in every folder above it "
+                     "and in the working directory)");
+}
+
+Grid parse_grid(Study& s, const toml::node& node) {
+    const toml::table* t = node.as_table();
+    if (!t) throw StudyError(where(s, node) + ": grid: expected a table of key = [values]");
+    Grid grid;
+    for (auto&& [k, v] : *t) {
+        const std::string key(k.str());
+        const sim::ParamSpec* spec = sim::find_param(key);
+        if (!spec || key.find("[]") != std::string::npos)
+            throw StudyError(where(s, v) + ": grid: unknown parameter '" + key +
+                             "' (see `surge params`)");
+        std::vector<std::string> values;
+        if (const toml::array* a = v.as_array()) {
+            for (const auto& el : *a) values.push_back(value_text(s, el));
+        } else {
+            values.push_back(value_text(s, v));  // a single value is a grid of one
+        }
+        if (values.empty()) throw StudyError(where(s, v) + ": grid: '" + key + "' has no values");
+        grid.emplace_back(key, std::move(values));
+        if (std::find(s.grid_keys.begin(), s.grid_keys.end(), key) == s.grid_keys.end())
+            s.grid_keys.push_back(key);
+    }
+    return grid;
+}
+
+// The group's own keys replace the shared grid's.
+Grid merge(const Grid& base, const Grid& own) {
+    Grid out;
+    for (const auto& e : base) {
+        bool overridden = false;
+        for (const auto& o : own) overridden = overridden || o.first == e.first;
+        if (!overridden) out.push_back(e);
+    }
+    out.insert(out.end(), own.begin(), own.end());
+    return out;
+}
+
+std::vector<fs::path> parse_cases(const Study& s, const toml::node& node) {
+    const toml::array* a = node.as_array();
+    if (!a || a->empty())
+        throw StudyError(where(s, node) + ": cases: expected a non-empty list of case paths");
+    std::vector<fs::path> out;
+    for (const auto& el : *a) out.push_back(resolve_case(s, el));
+    return out;
+}
+
+Study parse_study(const std::string& path) {
+    Study s;
+    s.file = path;
+    if (!fs::is_regular_file(s.file)) throw StudyError(path + ": no such study file");
+    toml::table tbl;
+    try {
+        tbl = toml::parse_file(path);
+    } catch (const toml::parse_error& e) {
+        std::ostringstream os;
+        os << path << ":" << e.source().begin.line << ":" << e.source().begin.column
+           << ": TOML syntax error: " << e.description();
+        throw StudyError(os.str());
+    }
+    for (auto&& [k, v] : tbl) {
+        const std::string key(k.str());
+        if (key != "name" && key != "description" && key != "cases" && key != "grid" &&
+            key != "group")
+            throw StudyError(where(s, v) + ": unknown key '" + key +
+                             "' (expected name, description, cases, grid, [[group]])");
+    }
+    s.name = tbl["name"].value_or(s.file.stem().string());
+    Grid shared;
+    if (const toml::node* g = tbl.get("grid")) shared = parse_grid(s, *g);
+    if (const toml::node* c = tbl.get("cases")) s.groups.push_back({parse_cases(s, *c), shared});
+    if (const toml::node* groups = tbl.get("group")) {
+        const toml::array* a = groups->as_array();
+        if (!a || !a->is_array_of_tables())
+            throw StudyError(where(s, *groups) + ": group: expected [[group]] tables");
+        for (const auto& el : *a) {
+            const toml::table& gt = *el.as_table();
+            for (auto&& [k, v] : gt) {
+                const std::string key(k.str());
+                if (key != "cases" && key != "grid")
+                    throw StudyError(where(s, v) + ": [[group]]: unknown key '" + key +
+                                     "' (expected cases, grid)");
+            }
+            const toml::node* c = gt.get("cases");
+            if (!c) throw StudyError(where(s, el) + ": [[group]]: needs cases = [...]");
+            Grid own;
+            if (const toml::node* g = gt.get("grid")) own = parse_grid(s, *g);
+            s.groups.push_back({parse_cases(s, *c), merge(shared, own)});
+        }
+    }
+    if (s.groups.empty())
+        throw StudyError(path + ": the study has no cases (cases = [...] or [[group]])");
+    return s;
+}
+
+// Every case at every grid point, loaded and validated now so a bad value stops the study
+// before its first run. The first grid key varies slowest.
+std::vector<PlannedRun> plan(const Study& s) {
+    std::vector<PlannedRun> runs;
+    std::map<std::string, int> per_case;
+    for (const Group& g : s.groups) {
+        std::size_t points = 1;
+        for (const auto& e : g.grid) points *= e.second.size();
+        for (const fs::path& case_path : g.cases) {
+            for (std::size_t p = 0; p < points; ++p) {
+                PlannedRun r;
+                std::size_t rest = p;
+                for (std::size_t k = g.grid.size(); k-- > 0;) {
+                    const auto& [key, values] = g.grid[k];
+                    const std::string& v = values[rest % values.size()];
+                    rest /= values.size();
+                    r.grid_values[key] = v;
+                }
+                for (const auto& e : g.grid)
+                    r.sets.push_back(e.first + "=" + r.grid_values[e.first]);
+                try {
+                    r.c = sim::load_case(case_path.string(), r.sets);
+                } catch (const sim::CaseError& e) {
+                    throw StudyError(s.file.string() + ": " + case_path.string() + ": " + e.what());
+                }
+                r.name = r.c.name + "-" + std::to_string(per_case[r.c.name]++);
+                runs.push_back(std::move(r));
+            }
+        }
+    }
+    return runs;
+}
+
+std::string param_text(const sim::Case& c, const std::string& key) {
+    const auto& values = c.params.values();
+    const auto it = values.find(key);
+    if (it == values.end()) return "";
+    return std::visit(
+        [](const auto& x) -> std::string {
+            using T = std::decay_t<decltype(x)>;
+            if constexpr (std::is_same_v<T, double>)
+                return shortest(x);
+            else if constexpr (std::is_same_v<T, bool>)
+                return x ? "true" : "false";
+            else if constexpr (std::is_same_v<T, std::string>)
+                return x;
+            else
+                return std::to_string(x);
+        },
+        it->second);
+}
+
+// The value a run used: what the grid set, else the case's own (so a column shared by two
+// groups is filled for both).
+std::string grid_cell(const PlannedRun& r, const std::string& key) {
+    const auto it = r.grid_values.find(key);
+    return it != r.grid_values.end() ? it->second : param_text(r.c, key);
+}
+
+std::string num(double v, int digits = 6) { return std::isfinite(v) ? sig(v, digits) : ""; }
+
+std::string csv_cell(const std::string& s) {
+    if (s.find_first_of(",\"\n") == std::string::npos) return s;
+    std::string q = "\"";
+    for (char ch : s) q += ch == '"' ? std::string("\"\"") : std::string(1, ch == '\n' ? ' ' : ch);
+    return q + "\"";
+}
+
+std::string md_cell(const std::string& s) {
+    std::string out;
+    for (char ch : s) out += ch == '|' ? std::string("\\|") : std::string(1, ch == '\n' ? ' ' : ch);
+    return out;
+}
+
+std::vector<std::string> header(const Study& s) {
+    std::vector<std::string> h = {"run", "case"};
+    h.insert(h.end(), s.grid_keys.begin(), s.grid_keys.end());
+    for (const char* c :
+         {"particles", "steps", "simulated_time_s", "wall_time_s", "particle_steps_per_second",
+          "ppe_iterations_mean", "error_name", "error", "status", "pareto_front", "note"})
+        h.emplace_back(c);
+    return h;
+}
+
+std::vector<std::string> cells(const Study& s, const Row& r, int digits) {
+    std::vector<std::string> v = {r.run->name, r.run->c.name};
+    for (const auto& k : s.grid_keys) v.push_back(grid_cell(*r.run, k));
+    v.push_back(num(r.particles, 12));
+    v.push_back(num(r.steps, 12));
+    v.push_back(num(r.simulated_s, digits));
+    v.push_back(num(r.wall_s, digits));
+    v.push_back(num(r.particle_steps_per_s, digits));
+    v.push_back(num(r.ppe_iterations_mean, digits));
+    v.push_back(r.error_name);
+    v.push_back(num(r.error, digits));
+    v.push_back(r.status);
+    v.push_back(r.pareto ? "yes" : "");
+    v.push_back(r.note);
+    return v;
+}
+
+void mark_front(std::vector<Row>& rows) {
+    std::vector<ParetoPoint> pts;
+    std::vector<std::size_t> index;
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+        const Row& r = rows[i];
+        if (r.status != "completed" || r.error_name.empty() || !std::isfinite(r.error)) continue;
+        pts.push_back({r.run->c.name + ": " + r.error_name, r.wall_s, std::abs(r.error), false});
+        index.push_back(i);
+    }
+    mark_pareto_front(pts);
+    for (std::size_t k = 0; k < pts.size(); ++k) rows[index[k]].pareto = pts[k].on_front;
+}
+
+void write_results(const Study& s, const fs::path& out, const std::vector<Row>& rows, int threads,
+                   std::size_t planned) {
+    const auto h = header(s);
+    std::ostringstream csv;
+    for (std::size_t k = 0; k < h.size(); ++k) csv << (k ? "," : "") << csv_cell(h[k]);
+    csv << "\n";
+    for (const Row& r : rows) {
+        const auto v = cells(s, r, 9);
+        for (std::size_t k = 0; k < v.size(); ++k) csv << (k ? "," : "") << csv_cell(v[k]);
+        csv << "\n";
+    }
+    sim::write_file_atomic((out / "results.csv").string(), csv.str());
+
+    std::ostringstream md;
+    std::size_t done = 0;
+    for (std::size_t i = 0; i < rows.size(); ++i)
+        if (i == 0 || rows[i].run != rows[i - 1].run) ++done;
+    md << "# Study " << s.name << "\n\n"
+       << done << " of " << planned << " runs from `" << s.file.string() << "`, " << threads
+       << " thread(s), no rendering. One row per run and error measure; errors are against "
+       << "each case's reference (relative errors signed, (ours - reference) / reference; "
+       << "front_Z_rms: RMS of Z against Martin & Moyce 1952). `pareto_front`: no run of the "
+       << "same case and measure is both faster and more accurate.\n\n"
+       << "![wall time vs |error|](pareto.png)\n\n";
+    for (std::size_t k = 0; k < h.size(); ++k) md << "| " << md_cell(h[k]) << " ";
+    md << "|\n";
+    for (std::size_t k = 0; k < h.size(); ++k) md << "|---";
+    md << "|\n";
+    for (const Row& r : rows) {
+        for (const auto& c : cells(s, r, 4)) md << "| " << md_cell(c) << " ";
+        md << "|\n";
+    }
+    sim::write_file_atomic((out / "results.md").string(), md.str());
+}
+
+std::vector<Row> run_one(const PlannedRun& p, const fs::path& dir, int threads) {
+    Row base;
+    base.run = &p;
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    sim::RunResult r;
+    if (ec) {
+        base.status = "error";
+        base.note = dir.string() + ": " + ec.message();
+    } else {
+        fs::remove(dir / "summary.json", ec);  // a failed run must not report an older one's
+        sim::RunOptions opts;
+        opts.out_dir = dir.string();
+        opts.threads = threads;
+        try {
+            r = sim::run_case(p.c, opts, {});
+            base.status = r.completed ? "completed" : "unstable";
+            if (!r.completed || !r.outputs_ok) base.note = r.message;
+        } catch (const std::exception& e) {
+            base.status = "error";
+            base.note = e.what();
+        }
+    }
+    try {
+        const auto j = nlohmann::json::parse(read_file(dir / "summary.json"));
+        const auto& parts = j.at("particles");
+        base.particles = parts.value("fluid", 0.0) + parts.value("rigid", 0.0);
+        base.steps = j.value("steps", kNaN);
+        base.simulated_s = j.value("simulated_time_s", kNaN);
+        base.wall_s = j.value("wall_time_s", kNaN);
+        base.particle_steps_per_s = j.value("particle_steps_per_second", kNaN);
+        if (j.contains("solver"))
+            base.ppe_iterations_mean = j["solver"].value("ppe_iterations_mean", kNaN);
+    } catch (const std::exception& e) {
+        if (base.note.empty()) base.note = std::string("summary.json: ") + e.what();
+    }
+
+    std::vector<Row> rows;
+    for (const ErrorMeasure& m : reference_errors(p.c, dir.string())) {
+        Row row = base;
+        row.error_name = m.name;
+        // An unstable run stopped early: its partial record is no measure of accuracy.
+        row.error = base.status == "completed" ? m.value : kNaN;
+        if (row.note.empty()) row.note = m.note;
+        rows.push_back(row);
+    }
+    if (rows.empty()) rows.push_back(base);  // no reference for this case: error left empty
+    return rows;
+}
+
+int bench(const BenchArgs& a) {
+    Study study;
+    std::vector<PlannedRun> runs;
+    try {
+        study = parse_study(a.study);
+        runs = plan(study);
+    } catch (const std::exception& e) {
+        std::cerr << "surge bench: " << e.what() << "\n";
+        return kExitBadInput;
+    }
+    const fs::path out = a.out.empty() ? fs::path("out") / "bench" / study.name : fs::path(a.out);
+    if (const std::string err = prepare_out_dir(out / "runs"); !err.empty()) {
+        std::cerr << "surge bench: " << err << "\n";
+        return kExitBadInput;
+    }
+    std::cerr << "surge bench: study " << study.name << ": " << runs.size() << " runs -> "
+              << out.string() << "\n";
+
+    const auto start = std::chrono::steady_clock::now();
+    std::vector<Row> rows;
+    int unstable = 0;
+    for (std::size_t i = 0; i < runs.size(); ++i) {
+        const PlannedRun& p = runs[i];
+        std::string sets;
+        for (const auto& s : p.sets) sets += (sets.empty() ? "" : " ") + s;
+        std::cerr << "surge bench: [" << i + 1 << "/" << runs.size() << "] " << p.name << " ("
+                  << sets << ") ..." << std::flush;
+        auto r = run_one(p, out / "runs" / p.name, a.threads);
+        if (r.front().status != "completed") ++unstable;
+        std::cerr << " " << r.front().status << ", " << sig(r.front().wall_s, 3) << " s";
+        for (const Row& row : r)
+            if (!row.error_name.empty())
+                std::cerr << ", " << row.error_name << " = " << sig(row.error);
+        std::cerr << "\n";
+        rows.insert(rows.end(), r.begin(), r.end());
+        mark_front(rows);
+        try {
+            // After every run, so an interrupted study keeps what it has measured.
+            write_results(study, out, rows, a.threads, runs.size());
+        } catch (const std::exception& e) {
+            std::cerr << "surge bench: " << e.what() << "\n";
+            return kExitOutputFailed;
+        }
+    }
+
+    int rc = kExitOk;
+    std::vector<ParetoPoint> pts;
+    for (const Row& r : rows)
+        if (r.status == "completed" && !r.error_name.empty())
+            pts.push_back(
+                {r.run->c.name + ": " + r.error_name, r.wall_s, std::abs(r.error), r.pareto});
+    try {
+        write_pareto_plot((out / "pareto.png").string(), pts, "study " + study.name);
+    } catch (const std::exception& e) {
+        std::cerr << "surge bench: pareto.png: " << e.what() << "\n";
+        rc = kExitOutputFailed;
+    }
+    const double total =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::cerr << "surge bench: " << runs.size() << " runs in " << sig(total, 3) << " s";
+    if (unstable) std::cerr << " (" << unstable << " unstable or failed, recorded)";
+    std::cerr << "; results in " << (out / "results.csv").string() << "\n";
+    return rc;
+}
+
+}  // namespace
+
+int run_bench(const BenchArgs& args) { return bench(args); }
+
+void add_bench_command(CLI::App& app, int& exit_code) {
+    auto args = std::make_shared<BenchArgs>();
+    auto* cmd = app.add_subcommand(
+        "bench", "Run a parameter study (cases x grid), measure errors against the references");
+    cmd->add_option("study", args->study, "Study file (TOML: name, cases, [grid])")->required();
+    cmd->add_option("--out", args->out, "Output directory (default out/bench/<study name>)");
+    cmd->add_option("--threads", args->threads, "OpenMP threads per run (default 1)")
+        ->check(CLI::Range(1, 256));
+    cmd->callback([args, &exit_code] { exit_code = run_bench(*args); });
+}
+
+}  // namespace surge::cli

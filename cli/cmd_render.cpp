@@ -1,0 +1,248 @@
+// `surge render RUN_DIR`: re-renders a finished run from its particle files (particles.pvd and
+// particles/*.vtp, written when the case had output.vtp = true) without simulating: a different
+// camera, colouring or size costs seconds instead of a run.
+//
+// The look is the run's own: the parameters saved in summary.json are loaded back into a Case
+// and the renderer is built by the same make_sinks() as `surge run`'s, so colours, camera window,
+// contact-sheet times, reference markers and video settings match; the options here override
+// only what they name. load.csv and summary.json's impact time go into the RunRecord so load.png
+// and the contact sheet's times relative to the impact come out as in the run.
+#include <algorithm>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <regex>
+
+#include "cli/cli_util.hpp"
+#include "cli/commands.hpp"
+#include "cli/csv_table.hpp"
+#include "cli/sinks.hpp"
+
+#ifdef SURGE_HAVE_RENDER
+#include "render/particle_renderer.hpp"
+#include "render/vtp_writer.hpp"
+#endif
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace surge::cli {
+namespace {
+
+struct PvdEntry {
+    double time = 0.0;
+    fs::path file;
+};
+
+// The DataSet entries of a .pvd collection in time order. Only what VtpSink writes (and
+// ParaView reads) is needed: a timestep and a file attribute per DataSet, in any order.
+std::vector<PvdEntry> read_pvd(const fs::path& pvd) {
+    const std::string text = read_file(pvd);
+    static const std::regex dataset(R"(<DataSet\b[^>]*>)");
+    static const std::regex timestep(R"re(\btimestep\s*=\s*"([^"]*)")re");
+    static const std::regex file(R"re(\bfile\s*=\s*"([^"]*)")re");
+    std::vector<PvdEntry> out;
+    for (auto it = std::sregex_iterator(text.begin(), text.end(), dataset);
+         it != std::sregex_iterator(); ++it) {
+        const std::string tag = it->str();
+        std::smatch t, f;
+        if (!std::regex_search(tag, f, file))
+            throw std::runtime_error(pvd.string() + ": a DataSet without a file attribute");
+        PvdEntry e;
+        e.file = pvd.parent_path() / f[1].str();
+        e.time = std::regex_search(tag, t, timestep) ? std::stod(t[1].str()) : 0.0;
+        out.push_back(std::move(e));
+    }
+    std::stable_sort(out.begin(), out.end(),
+                     [](const PvdEntry& a, const PvdEntry& b) { return a.time < b.time; });
+    return out;
+}
+
+// The run's parameters back into Params, checked like a case file's. Keys this surge does not
+// know (a newer or older version wrote the summary) are skipped and counted.
+void load_parameters(const json& params, sim::Params& p, const std::string& source, int& skipped) {
+    for (auto it = params.begin(); it != params.end(); ++it) {
+        const sim::ParamSpec* spec = sim::find_param(it.key());
+        if (!spec || it.key().find("[]") != std::string::npos) {
+            ++skipped;
+            continue;
+        }
+        const json& v = it.value();
+        sim::ParamValue value;
+        switch (spec->type) {
+            case sim::ParamType::Real:
+                if (!v.is_number())
+                    throw sim::ParamError(source + ": " + it.key() + ": not a number");
+                value = v.get<double>();
+                break;
+            case sim::ParamType::Int:
+                if (!v.is_number_integer())
+                    throw sim::ParamError(source + ": " + it.key() + ": not an integer");
+                value = v.get<std::int64_t>();
+                break;
+            case sim::ParamType::Bool:
+                if (!v.is_boolean())
+                    throw sim::ParamError(source + ": " + it.key() + ": not a boolean");
+                value = v.get<bool>();
+                break;
+            case sim::ParamType::String:
+                if (!v.is_string())
+                    throw sim::ParamError(source + ": " + it.key() + ": not a string");
+                value = v.get<std::string>();
+                break;
+        }
+        p.set(it.key(), value, source);
+    }
+}
+
+// load.csv as the run's record; missing columns leave the plot empty rather than failing.
+sim::RunRecord load_record(const fs::path& dir, const json& summary) {
+    sim::RunRecord rec;
+    rec.completed = summary.value("status", std::string("completed")) == "completed";
+    if (summary.contains("load") && summary["load"].is_object())
+        rec.impact_time = summary["load"].value("impact_time_s", -1.0);
+    const fs::path csv = dir / "load.csv";
+    if (!fs::is_regular_file(csv)) {
+        std::cerr << "surge render: " << csv.string() << ": missing; load.png will be empty\n";
+        return rec;
+    }
+    const CsvTable t = read_csv(csv.string());
+    const auto* ts = t.column("t_s");
+    const auto* load = t.column("load_N");
+    const auto* avg = t.column("load_avg_N");
+    if (ts && load && avg) {
+        rec.t = *ts;
+        rec.load = *load;
+        rec.load_avg = *avg;
+    } else {
+        std::cerr << "surge render: " << csv.string()
+                  << ": expected columns t_s,load_N,load_avg_N; load.png will be empty\n";
+    }
+    return rec;
+}
+
+int render(const RenderArgs& a) {
+#ifndef SURGE_HAVE_RENDER
+    (void)a;
+    std::cerr << "surge render: this surge was built without render/ (SURGE_BUILD_RENDER=OFF)\n";
+    return kExitBadInput;
+#else
+    const fs::path dir(a.run_dir);
+    if (!fs::is_directory(dir)) {
+        std::cerr << "surge render: " << dir.string() << ": no such run directory\n";
+        return kExitBadInput;
+    }
+    const fs::path pvd = dir / "particles.pvd";
+    if (!fs::is_regular_file(pvd)) {
+        std::cerr << "surge render: " << dir.string()
+                  << ": no particles.pvd, so the run saved no particle files to render from; "
+                     "run the case again with --set output.vtp=true\n";
+        return kExitBadInput;
+    }
+
+    // Everything is read and checked before the first file is written.
+    std::vector<PvdEntry> frames;
+    json summary = json::object();
+    sim::Case c;
+    sim::SceneInfo scene;
+    sim::RunRecord record;
+    Sinks sinks;
+    const fs::path out = a.out.empty() ? dir : fs::path(a.out);
+    std::string camera = a.camera;
+    try {
+        frames = read_pvd(pvd);
+        if (frames.empty()) throw std::runtime_error(pvd.string() + ": lists no particle files");
+        for (const auto& f : frames)
+            if (!fs::is_regular_file(f.file))
+                throw std::runtime_error(f.file.string() + ": listed in particles.pvd but missing");
+        scene = render::read_vtp_scene(frames.front().file.string());
+
+        const fs::path summary_path = dir / "summary.json";
+        if (fs::is_regular_file(summary_path)) {
+            summary = json::parse(read_file(summary_path));
+        } else {
+            std::cerr << "surge render: " << summary_path.string()
+                      << ": missing; using default render settings and no impact time\n";
+        }
+        c.file = summary_path.string();
+        c.dir = dir.string();
+        c.name = summary.value("case",
+                               scene.case_name.empty() ? dir.filename().string() : scene.case_name);
+        int skipped = 0;
+        if (summary.contains("parameters") && summary["parameters"].is_object())
+            load_parameters(summary["parameters"], c.params, c.file, skipped);
+        if (skipped > 0)
+            std::cerr << "surge render: ignoring " << skipped
+                      << " parameter(s) in summary.json that this surge does not know\n";
+        // Rendering only: the particle files being read must not be written again.
+        const std::string src = "surge render";
+        c.params.set("output.vtp", false, src);
+        c.params.set("render.enabled", true, src);
+        if (a.width > 0) c.params.set("render.width", std::int64_t{a.width}, src);
+        if (a.height > 0) c.params.set("render.height", std::int64_t{a.height}, src);
+        if (!a.color_by.empty()) c.params.set("render.color_by", a.color_by, src);
+        if (camera.empty()) camera = c.params.str("render.camera");
+        if (camera == "auto") camera = render::default_camera(scene);
+        sinks = make_sinks(c, scene, out.string(), true, camera);
+        record = load_record(dir, summary);
+    } catch (const std::exception& e) {
+        std::cerr << "surge render: " << e.what() << "\n";
+        return kExitBadInput;
+    }
+    if (const std::string err = prepare_out_dir(out); !err.empty()) {
+        std::cerr << "surge render: " << err << "\n";
+        return kExitBadInput;
+    }
+
+    for (auto* s : sinks.list()) s->begin(scene);
+    // The renderer works on its own thread, so reading the next file overlaps drawing this one.
+    for (const auto& f : frames) {
+        try {
+            auto frame =
+                std::make_shared<const sim::Frame>(render::read_vtp_frame(f.file.string()));
+            for (auto* s : sinks.list()) s->consume(frame);
+        } catch (const std::exception& e) {
+            std::cerr << "surge render: " << e.what() << "\n";
+            return kExitOutputFailed;  // the sinks' destructors stop the render thread
+        }
+    }
+    bool ok = true;
+    for (auto* s : sinks.list()) {
+        if (!s->finish(record)) {
+            std::cerr << "surge render: " << s->name() << ": " << s->error() << "\n";
+            ok = false;
+        }
+    }
+    if (!ok) return kExitOutputFailed;
+    std::cerr << "surge render: " << frames.size() << " frames of " << c.name << " (camera "
+              << camera << ", colour by " << c.params.str("render.color_by") << ", "
+              << c.params.integer("render.width") << "x" << c.params.integer("render.height")
+              << ") -> " << out.string() << "\n";
+    return kExitOk;
+#endif
+}
+
+}  // namespace
+
+int render_run(const RenderArgs& args) { return render(args); }
+
+void add_render_command(CLI::App& app, int& exit_code) {
+    auto args = std::make_shared<RenderArgs>();
+    auto* cmd = app.add_subcommand(
+        "render", "Re-render a finished run from its particle files (output.vtp = true)");
+    cmd->add_option("run_dir", args->run_dir, "Folder of the run (holds particles.pvd)")
+        ->required();
+    cmd->add_option("--camera", args->camera, "highspeed, overview or follow (default: the run's)")
+        ->check(CLI::IsMember({"highspeed", "overview", "follow"}));
+    cmd->add_option("--color-by", args->color_by, "kind, velocity or pressure (default: the run's)")
+        ->check(CLI::IsMember({"kind", "velocity", "pressure"}));
+    cmd->add_option("--width", args->width, "Frame width in pixels, even (default: the run's)")
+        ->check(CLI::Range(16, 8192));
+    cmd->add_option("--height", args->height, "Frame height in pixels, even (default: the run's)")
+        ->check(CLI::Range(16, 8192));
+    cmd->add_option("--out", args->out, "Output directory (default RUN_DIR, overwriting images)");
+    cmd->callback([args, &exit_code] { exit_code = render_run(*args); });
+}
+
+}  // namespace surge::cli

@@ -1,0 +1,421 @@
+// `surge report [RUN_ROOT]`: one page comparing every finished run with the paper. It reads only
+// the output contract (RUN_ROOT/<case>/summary.json, load.png, contact_sheet.png, <case>.mp4),
+// so it works on runs made by any surge version that keeps the contract, and writes
+//   DIR/index.html  self-contained: images embedded as base64 data: URIs, so the file can be
+//                   mailed or archived alone; videos are linked (too large to embed)
+//   DIR/README.md   the same content for a repository browser, images linked by relative path
+// The paper's figures come from each summary's optional "paper" object; absent ones show "—".
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <limits>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "cli/base64.hpp"
+#include "cli/cli_util.hpp"
+#include "cli/commands.hpp"
+#include "sim/run.hpp"
+
+namespace fs = std::filesystem;
+// ordered_json: the summary's own key order (particles fluid, rigid, wall, ...) is kept.
+using json = nlohmann::ordered_json;
+
+namespace surge::cli {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr const char* kMissing = "—";
+
+struct Metric {
+    const char* key;
+    const char* label;
+    const char* section;  // summary.json object holding our value
+    bool is_time;         // < 0 means "did not happen" (no impact, no peak)
+};
+
+// The load figures of the output contract, then the surge-front figures where a case has them.
+constexpr Metric kMetrics[] = {
+    {"impact_time_s", "impact time [s]", "load", true},
+    {"peak_load_N", "peak load [N]", "load", false},
+    {"peak_time_after_impact_s", "peak time after impact [s]", "load", true},
+    {"final_load_N", "final load [N]", "load", false},
+    {"rise_time_s", "rise time [s]", "load", true},
+    {"front_body_share", "front body share", "surge", false},
+    {"front_depth_m", "front depth [m]", "surge", false},
+};
+// The paper reports these for its load figures; their columns are always shown.
+bool paper_always(const Metric& m) {
+    const std::string k = m.key;
+    return k == "peak_load_N" || k == "peak_time_after_impact_s" || k == "final_load_N";
+}
+
+struct CaseRun {
+    std::string name;
+    fs::path dir;
+    json summary;
+};
+
+double number(const json& j, const char* section, const char* key) {
+    if (!j.is_object() || !j.contains(section)) return kNaN;
+    const json& s = j[section];
+    if (!s.is_object() || !s.contains(key) || !s[key].is_number()) return kNaN;
+    return s[key].get<double>();
+}
+
+std::string show(double v, const Metric& m) {
+    if (!std::isfinite(v) || (m.is_time && v < 0)) return kMissing;
+    return sig(v, 4);
+}
+
+std::string plain(double v) { return std::isfinite(v) ? sig(v, 4) : kMissing; }
+
+// "(+12 %)" of ours against the paper, or "" when either is missing.
+std::string deviation(double ours, double paper, const Metric& m) {
+    if (show(ours, m) == kMissing || show(paper, m) == kMissing || paper == 0) return "";
+    const double d = 100.0 * (ours - paper) / std::abs(paper);
+    char buf[32];
+    std::snprintf(buf, sizeof buf, std::abs(d) < 10 ? "(%+.1f %%)" : "(%+.0f %%)", d);
+    return buf;
+}
+
+std::string html(const std::string& s) {
+    std::string out;
+    for (char c : s) {
+        switch (c) {
+            case '&':
+                out += "&amp;";
+                break;
+            case '<':
+                out += "&lt;";
+                break;
+            case '>':
+                out += "&gt;";
+                break;
+            case '"':
+                out += "&quot;";
+                break;
+            default:
+                out += c;
+        }
+    }
+    return out;
+}
+
+std::string md(const std::string& s) {
+    std::string out;
+    for (char c : s) out += c == '|' ? std::string("\\|") : std::string(1, c == '\n' ? ' ' : c);
+    return out;
+}
+
+std::string scalar_text(const json& v) {
+    if (v.is_string()) return v.get<std::string>();
+    if (v.is_null()) return kMissing;
+    return v.dump();
+}
+
+std::string str(const json& j, const char* key, const std::string& fallback = "") {
+    return j.is_object() && j.contains(key) && j[key].is_string() ? j[key].get<std::string>()
+                                                                  : fallback;
+}
+
+std::string description(const CaseRun& r) {
+    const json& p = r.summary.value("parameters", json::object());
+    return p.is_object() ? str(p, "case.description") : "";
+}
+
+std::string particles_text(const json& s) {
+    const json p = s.value("particles", json::object());
+    if (!p.is_object()) return kMissing;
+    std::ostringstream os;
+    os << scalar_text(p.value("fluid", json())) << " + " << scalar_text(p.value("rigid", json()));
+    return os.str();
+}
+
+std::string particles_detail(const json& s) {
+    const json p = s.value("particles", json::object());
+    if (!p.is_object()) return kMissing;
+    std::string out;
+    for (auto it = p.begin(); it != p.end(); ++it)
+        out += (out.empty() ? "" : ", ") + it.key() + " " + scalar_text(it.value());
+    return out;
+}
+
+fs::path find_video(const CaseRun& r) {
+    const fs::path named = r.dir / (r.name + ".mp4");
+    if (fs::is_regular_file(named)) return named;
+    std::vector<fs::path> found;
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(r.dir, ec))
+        if (e.is_regular_file() && e.path().extension() == ".mp4") found.push_back(e.path());
+    std::sort(found.begin(), found.end());
+    return found.empty() ? fs::path() : found.front();
+}
+
+std::vector<CaseRun> find_runs(const fs::path& root) {
+    std::vector<fs::path> dirs;
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(root, ec))
+        if (e.is_directory() && fs::is_regular_file(e.path() / "summary.json"))
+            dirs.push_back(e.path());
+    std::sort(dirs.begin(), dirs.end());
+    // RUN_ROOT may also be a single run's folder.
+    if (fs::is_regular_file(root / "summary.json")) dirs.insert(dirs.begin(), root);
+    std::vector<CaseRun> runs;
+    for (const auto& d : dirs) {
+        try {
+            CaseRun r;
+            r.dir = d;
+            r.summary = json::parse(read_file(d / "summary.json"));
+            if (!r.summary.is_object()) throw std::runtime_error("not a JSON object");
+            r.name = str(r.summary, "case", d.filename().string());
+            runs.push_back(std::move(r));
+        } catch (const std::exception& e) {
+            std::cerr << "surge report: skipping " << (d / "summary.json").string() << ": "
+                      << e.what() << "\n";
+        }
+    }
+    return runs;
+}
+
+// Which metric columns the table has: the paper's load figures always, the rest where at least
+// one run (or paper object) has a value.
+struct Columns {
+    std::vector<const Metric*> metrics;
+    std::vector<bool> paper;
+};
+
+Columns columns(const std::vector<CaseRun>& runs) {
+    Columns c;
+    for (const Metric& m : kMetrics) {
+        bool ours = std::string(m.section) == "load", paper = paper_always(m);
+        for (const auto& r : runs) {
+            ours = ours || std::isfinite(number(r.summary, m.section, m.key));
+            paper = paper || std::isfinite(number(r.summary, "paper", m.key));
+        }
+        if (!ours && !paper) continue;
+        c.metrics.push_back(&m);
+        c.paper.push_back(paper);
+    }
+    return c;
+}
+
+const char* kStyle = R"(body{font-family:sans-serif;margin:2em auto;max-width:1400px;color:#222}
+table{border-collapse:collapse;margin:1em 0}th,td{border:1px solid #bbb;padding:3px 8px}
+th{background:#eef}td.n{text-align:right;font-variant-numeric:tabular-nums}
+td.paper{background:#f7f3e8}span.d{color:#666;font-size:85%}
+img{max-width:100%;border:1px solid #ccc}figure{margin:1em 0}
+section{border-top:2px solid #ccd;margin-top:2em}details{margin:1em 0}.bad{color:#b00}
+)";
+
+std::string html_report(const std::vector<CaseRun>& runs, const Columns& cols, const fs::path& root,
+                        const fs::path& out) {
+    std::ostringstream h;
+    h << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
+      << "<title>surge report</title>\n<style>\n"
+      << kStyle << "</style>\n</head>\n<body>\n"
+      << "<h1>surge report</h1>\n<p>" << runs.size() << " run(s) from <code>" << html(root.string())
+      << "</code>, written by surge " << SURGE_VERSION
+      << ". Our figures (from the 11-sample moving average of the wall load) next to the "
+      << "paper's (Beppu et al. 2011), where the case states them.</p>\n";
+
+    // The comparison table: one row per case, paper columns shaded.
+    h << "<table>\n<tr><th rowspan=\"2\">case</th><th rowspan=\"2\">status</th>";
+    for (std::size_t k = 0; k < cols.metrics.size(); ++k)
+        h << "<th" << (cols.paper[k] ? " colspan=\"2\"" : " rowspan=\"2\"") << ">"
+          << html(cols.metrics[k]->label) << "</th>";
+    h << "<th rowspan=\"2\">particles<br>fluid + rigid</th><th rowspan=\"2\">wall time [s]</th>"
+      << "</tr>\n<tr>";
+    for (std::size_t k = 0; k < cols.metrics.size(); ++k)
+        if (cols.paper[k]) h << "<th>ours</th><th>paper</th>";
+    h << "</tr>\n";
+    for (const auto& r : runs) {
+        const std::string status = str(r.summary, "status", kMissing);
+        h << "<tr><td><a href=\"#case-" << html(r.name) << "\">" << html(r.name) << "</a></td>"
+          << "<td" << (status == "completed" ? "" : " class=\"bad\"") << ">" << html(status)
+          << "</td>";
+        for (std::size_t k = 0; k < cols.metrics.size(); ++k) {
+            const Metric& m = *cols.metrics[k];
+            const double ours = number(r.summary, m.section, m.key);
+            h << "<td class=\"n\">" << show(ours, m);
+            if (cols.paper[k]) {
+                const double paper = number(r.summary, "paper", m.key);
+                const std::string d = deviation(ours, paper, m);
+                if (!d.empty()) h << " <span class=\"d\">" << d << "</span>";
+                h << "</td><td class=\"n paper\">" << show(paper, m);
+            }
+            h << "</td>";
+        }
+        h << "<td class=\"n\">" << html(particles_text(r.summary)) << "</td><td class=\"n\">"
+          << plain(r.summary.value("wall_time_s", kNaN)) << "</td></tr>\n";
+    }
+    h << "</table>\n";
+
+    for (const auto& r : runs) {
+        const json& s = r.summary;
+        h << "<section id=\"case-" << html(r.name) << "\">\n<h2>" << html(r.name) << "</h2>\n";
+        if (const std::string d = description(r); !d.empty()) h << "<p>" << html(d) << "</p>\n";
+        h << "<p>Status <b>" << html(str(s, "status", kMissing)) << "</b>; simulated "
+          << plain(s.value("simulated_time_s", kNaN)) << " s of "
+          << plain(s.value("end_time_s", kNaN)) << " s in " << scalar_text(s.value("steps", json()))
+          << " steps; wall time " << plain(s.value("wall_time_s", kNaN)) << " s on "
+          << scalar_text(s.value("threads", json()))
+          << " thread(s). Particles: " << html(particles_detail(s)) << ". Folder <code>"
+          << html(relative_link(r.dir, out)) << "</code>.</p>\n";
+        if (s.contains("stability") && s["stability"].is_object()) {
+            const json ev = s["stability"].value("events", json::array());
+            for (const auto& e : ev) h << "<p class=\"bad\">" << html(scalar_text(e)) << "</p>\n";
+        }
+        if (s.contains("paper") && s["paper"].is_object() && s["paper"].contains("notes"))
+            h << "<p>Paper: " << html(scalar_text(s["paper"]["notes"])) << "</p>\n";
+        for (const char* img : {"load.png", "contact_sheet.png"}) {
+            const fs::path p = r.dir / img;
+            if (!fs::is_regular_file(p)) {
+                h << "<p>No " << img << " (the run was made without rendering).</p>\n";
+                continue;
+            }
+            try {
+                h << "<figure><img alt=\"" << html(r.name) << " " << img
+                  << "\" src=\"data:image/png;base64," << base64_encode(read_file(p))
+                  << "\"><figcaption>" << img << "</figcaption></figure>\n";
+            } catch (const std::exception& e) {
+                h << "<p class=\"bad\">" << html(e.what()) << "</p>\n";
+            }
+        }
+        if (const fs::path v = find_video(r); !v.empty()) {
+            const std::string link = html(relative_link(v, out));
+            h << "<p>Video: <a href=\"" << link << "\">" << html(v.filename().string())
+              << "</a></p>\n<video controls preload=\"metadata\" width=\"960\" src=\"" << link
+              << "\"></video>\n";
+        }
+        const json params = s.value("parameters", json::object());
+        if (params.is_object() && !params.empty()) {
+            h << "<details><summary>Parameters (" << params.size()
+              << ")</summary>\n<table>\n<tr><th>parameter</th><th>value</th></tr>\n";
+            for (auto it = params.begin(); it != params.end(); ++it)
+                h << "<tr><td><code>" << html(it.key()) << "</code></td><td>"
+                  << html(scalar_text(it.value())) << "</td></tr>\n";
+            h << "</table>\n</details>\n";
+        }
+        h << "</section>\n";
+    }
+    h << "</body>\n</html>\n";
+    return h.str();
+}
+
+std::string markdown_report(const std::vector<CaseRun>& runs, const Columns& cols,
+                            const fs::path& root, const fs::path& out) {
+    std::ostringstream m;
+    m << "# surge report\n\n"
+      << runs.size() << " run(s) from `" << root.string() << "`, written by surge " << SURGE_VERSION
+      << " (`surge report`). Our figures (11-sample moving average of the "
+      << "wall load) next to the paper's (Beppu et al. 2011) where the case states them; "
+      << "`index.html` has the same content with the images embedded.\n\n";
+    m << "| case | status |";
+    for (std::size_t k = 0; k < cols.metrics.size(); ++k) {
+        m << " " << md(cols.metrics[k]->label) << " |";
+        if (cols.paper[k]) m << " paper |";
+    }
+    m << " particles (fluid + rigid) | wall time [s] |\n|---|---|";
+    for (std::size_t k = 0; k < cols.metrics.size(); ++k)
+        m << (cols.paper[k] ? "--:|--:|" : "--:|");
+    m << "--:|--:|\n";
+    for (const auto& r : runs) {
+        m << "| [" << md(r.name) << "](#" << md(r.name) << ") | "
+          << md(str(r.summary, "status", kMissing)) << " |";
+        for (std::size_t k = 0; k < cols.metrics.size(); ++k) {
+            const Metric& mt = *cols.metrics[k];
+            const double ours = number(r.summary, mt.section, mt.key);
+            m << " " << show(ours, mt);
+            if (cols.paper[k]) {
+                const double paper = number(r.summary, "paper", mt.key);
+                if (const std::string d = deviation(ours, paper, mt); !d.empty()) m << " " << d;
+                m << " | " << show(paper, mt);
+            }
+            m << " |";
+        }
+        m << " " << md(particles_text(r.summary)) << " | "
+          << plain(r.summary.value("wall_time_s", kNaN)) << " |\n";
+    }
+    for (const auto& r : runs) {
+        const json& s = r.summary;
+        m << "\n## " << r.name << "\n\n";
+        if (const std::string d = description(r); !d.empty()) m << md(d) << "\n\n";
+        m << "Status **" << md(str(s, "status", kMissing)) << "**; simulated "
+          << plain(s.value("simulated_time_s", kNaN)) << " s of "
+          << plain(s.value("end_time_s", kNaN)) << " s in " << scalar_text(s.value("steps", json()))
+          << " steps; wall time " << plain(s.value("wall_time_s", kNaN)) << " s on "
+          << scalar_text(s.value("threads", json()))
+          << " thread(s). Particles: " << md(particles_detail(s)) << ". Folder `"
+          << relative_link(r.dir, out) << "`.\n\n";
+        if (s.contains("stability") && s["stability"].is_object())
+            for (const auto& e : s["stability"].value("events", json::array()))
+                m << "> " << md(scalar_text(e)) << "\n\n";
+        if (s.contains("paper") && s["paper"].is_object() && s["paper"].contains("notes"))
+            m << "Paper: " << md(scalar_text(s["paper"]["notes"])) << "\n\n";
+        for (const char* img : {"load.png", "contact_sheet.png"})
+            if (fs::is_regular_file(r.dir / img))
+                m << "![" << r.name << " " << img << "](" << relative_link(r.dir / img, out)
+                  << ")\n\n";
+        if (const fs::path v = find_video(r); !v.empty())
+            m << "Video: [" << v.filename().string() << "](" << relative_link(v, out) << ")\n\n";
+        const json params = s.value("parameters", json::object());
+        if (params.is_object() && !params.empty()) {
+            // GitHub renders Markdown inside <details> only with blank lines around it.
+            m << "<details><summary>Parameters (" << params.size() << ")</summary>\n\n"
+              << "| parameter | value |\n|---|---|\n";
+            for (auto it = params.begin(); it != params.end(); ++it)
+                m << "| `" << it.key() << "` | " << md(scalar_text(it.value())) << " |\n";
+            m << "\n</details>\n";
+        }
+    }
+    return m.str();
+}
+
+}  // namespace
+
+int write_report(const ReportArgs& a) {
+    const fs::path root(a.run_root);
+    if (!fs::is_directory(root)) {
+        std::cerr << "surge report: " << root.string()
+                  << ": no such directory (give the folder that holds the runs, default out/)\n";
+        return kExitBadInput;
+    }
+    const std::vector<CaseRun> runs = find_runs(root);
+    if (runs.empty()) {
+        std::cerr << "surge report: " << root.string()
+                  << ": no <case>/summary.json found (run `surge run CASE` first)\n";
+        return kExitBadInput;
+    }
+    const fs::path out(a.out);
+    if (const std::string err = prepare_out_dir(out); !err.empty()) {
+        std::cerr << "surge report: " << err << "\n";
+        return kExitBadInput;
+    }
+    const Columns cols = columns(runs);
+    try {
+        sim::write_file_atomic((out / "index.html").string(), html_report(runs, cols, root, out));
+        sim::write_file_atomic((out / "README.md").string(),
+                               markdown_report(runs, cols, root, out));
+    } catch (const std::exception& e) {
+        std::cerr << "surge report: " << e.what() << "\n";
+        return kExitOutputFailed;
+    }
+    std::cerr << "surge report: " << runs.size() << " run(s) -> " << (out / "index.html").string()
+              << ", " << (out / "README.md").string() << "\n";
+    return kExitOk;
+}
+
+void add_report_command(CLI::App& app, int& exit_code) {
+    auto args = std::make_shared<ReportArgs>();
+    auto* cmd = app.add_subcommand(
+        "report", "Write index.html and README.md comparing every run with the paper");
+    cmd->add_option("run_root", args->run_root, "Folder holding <case>/summary.json (default out)");
+    cmd->add_option("--out", args->out, "Output directory (default report)");
+    cmd->callback([args, &exit_code] { exit_code = write_report(*args); });
+}
+
+}  // namespace surge::cli

@@ -1,0 +1,226 @@
+// surge bench: the error measures against their oracles (hydrostatics, Martin & Moyce 1952)
+// on hand-made run folders, the quick study end to end, and bad studies stopped before any run.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "cli/bench_reference.hpp"
+#include "cli/commands.hpp"
+#include "cli/csv_table.hpp"
+#include "cli_test_util.hpp"
+#include "sim/case_file.hpp"
+
+#ifdef SURGE_HAVE_RENDER
+#include "render/png_writer.hpp"
+#endif
+
+namespace surge::cli {
+namespace {
+
+namespace fs = std::filesystem;
+const fs::path kSource = SURGE_SOURCE_DIR;
+
+const ErrorMeasure* find(const std::vector<ErrorMeasure>& m, const std::string& name) {
+    for (const auto& e : m)
+        if (e.name == name) return &e;
+    return nullptr;
+}
+
+// probes.csv / load.csv of a hydrostatic tank: garbage in the first half (the measures must
+// ignore the settling), `factor` times the exact value in the second.
+void write_hydrostatic_run(const fs::path& dir, double factor) {
+    const double rho = 1000.0, g = 9.81, H = 0.2, y = 0.02, width = 0.1;
+    std::string probes = "t_s,bottom_Pa\n", load = "t_s,load_N,load_avg_N\n";
+    for (int i = 0; i <= 20; ++i) {
+        const double t = 0.1 * i;
+        const bool settled = t >= 1.0;
+        const double p = settled ? factor * rho * g * (H - y) : 5.0e4;
+        const double l = settled ? factor * 0.5 * rho * g * H * H * width : 900.0;
+        probes += std::to_string(t) + "," + std::to_string(p) + "\n";
+        load += std::to_string(t) + "," + std::to_string(l) + "," + std::to_string(l) + "\n";
+    }
+    test::write_text(dir / "probes.csv", probes);
+    test::write_text(dir / "load.csv", load);
+}
+
+TEST(BenchReference, HydrostaticPressureAndWallLoad) {
+    const auto dir = test::fresh_dir();
+    const sim::Case c = sim::load_case((kSource / "cases/hydrostatic").string());
+    write_hydrostatic_run(dir / "exact", 1.0);
+    write_hydrostatic_run(dir / "high", 1.05);
+    const auto exact = reference_errors(c, (dir / "exact").string());
+    const auto high = reference_errors(c, (dir / "high").string());
+    for (const char* name : {"p_bottom_rel", "wall_load_rel"}) {
+        ASSERT_NE(find(exact, name), nullptr) << name;
+        ASSERT_NE(find(high, name), nullptr) << name;
+        EXPECT_NEAR(find(exact, name)->value, 0.0, 1e-6) << name;
+        EXPECT_NEAR(find(high, name)->value, 0.05, 1e-6) << name;
+    }
+}
+
+TEST(BenchReference, DamBreakRmsAgainstMartinMoyce) {
+    const auto dir = test::fresh_dir();
+    const sim::Case c = sim::load_case((kSource / "cases/dam_break").string());
+    const double a = 0.05715, g = 9.81;
+    const CsvTable ref =
+        read_csv((kSource / "cases/dam_break/reference/martin_moyce_1952.csv").string());
+    const auto& T = *ref.column("T");
+    const auto& Z = *ref.column("Z");
+    // A front exactly 0.1 a ahead of every reference point -> RMS 0.1; one that stops at
+    // T = 1.0 is compared only at the two points it reached.
+    std::string full = "t_s,front_m\n0,0.05\n", part = full;
+    for (std::size_t i = 0; i < T.size(); ++i) {
+        const double t = T[i] / std::sqrt(2 * g / a);
+        const std::string line = std::to_string(t) + "," + std::to_string((Z[i] + 0.1) * a) + "\n";
+        full += line;
+        if (T[i] < 1.0) part += line;
+    }
+    part += std::to_string(1.0 / std::sqrt(2 * g / a)) + ",0.07\n";
+    test::write_text(dir / "full/probes.csv", full);
+    test::write_text(dir / "part/probes.csv", part);
+    const auto f = reference_errors(c, (dir / "full").string());
+    const auto p = reference_errors(c, (dir / "part").string());
+    ASSERT_EQ(f.size(), 1u);
+    EXPECT_EQ(f[0].name, "front_Z_rms");
+    EXPECT_NEAR(f[0].value, 0.1, 1e-4);
+    ASSERT_EQ(p.size(), 1u);
+    EXPECT_NEAR(p[0].value, 0.1, 1e-4);
+    EXPECT_NE(p[0].note.find("2 of 14"), std::string::npos) << p[0].note;
+
+    test::write_text(dir / "early/probes.csv", "t_s,front_m\n0,0.05\n0.01,0.051\n");
+    const auto e = reference_errors(c, (dir / "early").string());
+    ASSERT_EQ(e.size(), 1u);
+    EXPECT_TRUE(std::isnan(e[0].value));
+}
+
+TEST(BenchReference, WaterSlopeFinalLoadAndCasesWithoutReference) {
+    const auto dir = test::fresh_dir();
+    const sim::Case c = sim::load_case((kSource / "cases/water_slope").string());
+    const double ref = 0.5 * 1000 * 9.81 * std::cos(8.0 * M_PI / 180) * 0.15 * 0.15 * 0.1;
+    test::write_text(dir / "summary.json",
+                     nlohmann::json{{"load", {{"final_load_N", 0.9 * ref}}}}.dump());
+    const auto m = reference_errors(c, dir.string());
+    ASSERT_EQ(m.size(), 1u);
+    EXPECT_EQ(m[0].name, "final_load_rel");
+    EXPECT_NEAR(m[0].value, -0.1, 1e-9);
+
+    const sim::Case other = sim::load_case((kSource / "cases/debris_20").string());
+    EXPECT_TRUE(reference_errors(other, dir.string()).empty());
+}
+
+std::vector<std::string> split(const std::string& line) {
+    std::vector<std::string> out;
+    std::stringstream ss(line);
+    std::string cell;
+    while (std::getline(ss, cell, ',')) out.push_back(cell);
+    if (!line.empty() && line.back() == ',') out.emplace_back();
+    return out;
+}
+
+TEST(Bench, QuickStudyWritesResultsAndPareto) {
+    const auto dir = test::fresh_dir();
+    BenchArgs args;
+    args.study = (kSource / "cases/bench/quick.toml").string();
+    args.out = (dir / "bench").string();
+    ASSERT_EQ(run_bench(args), kExitOk);
+
+    std::ifstream in(dir / "bench/results.csv");
+    std::string line;
+    ASSERT_TRUE(std::getline(in, line));
+    const auto header = split(line);
+    for (const char* col :
+         {"run", "case", "particles.l0", "time.end", "particles", "steps", "wall_time_s",
+          "particle_steps_per_second", "ppe_iterations_mean", "error_name", "error", "status"})
+        EXPECT_NE(std::find(header.begin(), header.end(), col), header.end()) << col;
+    auto col = [&](const char* name) {
+        return std::find(header.begin(), header.end(), name) - header.begin();
+    };
+    std::vector<std::vector<std::string>> rows;
+    while (std::getline(in, line)) rows.push_back(split(line));
+    ASSERT_EQ(rows.size(), 2u);
+    const char* l0[] = {"0.003571875", "0.00238125"};
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+        const auto& r = rows[i];
+        ASSERT_EQ(r.size(), header.size()) << line;
+        EXPECT_EQ(r[col("case")], "dam_break");
+        EXPECT_EQ(r[col("particles.l0")], l0[i]);
+        EXPECT_EQ(r[col("time.end")], "0.05");
+        EXPECT_EQ(r[col("status")], "completed");
+        EXPECT_EQ(r[col("error_name")], "front_Z_rms");
+        // Martin & Moyce's first two points: a sane solver is within a few tenths of a in Z.
+        const double err = std::stod(r[col("error")]);
+        EXPECT_GT(err, 0.0);
+        EXPECT_LT(err, 0.5);
+        EXPECT_GT(std::stod(r[col("steps")]), 0);
+        EXPECT_TRUE(fs::is_regular_file(dir / "bench/runs" / r[col("run")] / "summary.json"));
+    }
+    // a / 24 has (16/24)^-2 = 2.25 times the fluid particles of a / 16: 512 -> 1152.
+    EXPECT_EQ(rows[0][col("particles")], "512");
+    EXPECT_EQ(rows[1][col("particles")], "1152");
+    EXPECT_NE(test::slurp(dir / "bench/results.md").find("| dam_break-1 | dam_break |"),
+              std::string::npos);
+#ifdef SURGE_HAVE_RENDER
+    const render::Image png = render::read_png((dir / "bench/pareto.png").string());
+    EXPECT_EQ(png.width, 1200);
+    EXPECT_EQ(png.height, 700);
+#endif
+}
+
+int bench_study(const fs::path& dir, const std::string& toml) {
+    test::write_text(dir / "study.toml", toml);
+    BenchArgs args;
+    args.study = (dir / "study.toml").string();
+    args.out = (dir / "out").string();
+    return run_bench(args);
+}
+
+TEST(Bench, BadStudiesStopBeforeAnyRun) {
+    const auto dir = test::fresh_dir();
+    const std::string dam = "cases = [\"" + (kSource / "cases/dam_break").string() + "\"]\n";
+    EXPECT_EQ(bench_study(dir, dam + "[grid]\n\"particles.lo\" = [0.005]\n"), kExitBadInput);
+    EXPECT_EQ(bench_study(dir, dam + "[grid]\n\"particles.l0\" = [-0.005]\n"), kExitBadInput);
+    EXPECT_EQ(bench_study(dir, dam + "[grid]\n\"particles.l0\" = [\n"), kExitBadInput);
+    EXPECT_EQ(bench_study(dir, dam + "grids = 1\n"), kExitBadInput);
+    EXPECT_EQ(bench_study(dir, "cases = [\"no/such/case\"]\n"), kExitBadInput);
+    EXPECT_EQ(bench_study(dir, "name = \"empty\"\n"), kExitBadInput);
+    EXPECT_FALSE(fs::exists(dir / "out"));
+    BenchArgs missing;
+    missing.study = (dir / "missing.toml").string();
+    missing.out = (dir / "out").string();
+    EXPECT_EQ(run_bench(missing), kExitBadInput);
+    // The same through the executable: exit code 2 and a message naming the key.
+    const auto r = test::run_surge("bench study.toml --out out", dir);
+    EXPECT_EQ(r.code, kExitBadInput);
+    EXPECT_NE(r.output.find("no cases"), std::string::npos) << r.output;
+}
+
+TEST(Bench, GroupsGiveCasesTheirOwnGrid) {
+    const auto dir = test::fresh_dir();
+    const std::string shared = "name = \"g\"\n[grid]\n\"time.end\" = [0.01]\n";
+    const std::string dam = "[[group]]\ncases = [\"" + (kSource / "cases/dam_break").string() +
+                            "\"]\ngrid = { \"particles.l0\" = [0.005715] }\n";
+    const std::string hydro =
+        "[[group]]\ncases = [\"" + (kSource / "cases/hydrostatic").string() + "\"]\n";
+    // A bad key in the second group is found before the first group runs.
+    EXPECT_EQ(bench_study(dir, shared + dam + hydro + "grid = { \"ppe.tolerances\" = [1e-6] }\n"),
+              kExitBadInput);
+    EXPECT_FALSE(fs::exists(dir / "out"));
+
+    ASSERT_EQ(bench_study(dir, shared + dam + hydro + "grid = { \"particles.l0\" = [0.01] }\n"),
+              kExitOk);
+    std::ifstream in(dir / "out/results.csv");
+    std::string line;
+    std::vector<std::string> lines;
+    while (std::getline(in, line)) lines.push_back(line);
+    // The header, one dam-break row, two hydrostatic rows (pressure and wall load).
+    ASSERT_EQ(lines.size(), 4u);
+    EXPECT_EQ(lines[0].rfind("run,case,time.end,particles.l0,", 0), 0u) << lines[0];
+    EXPECT_EQ(lines[1].rfind("dam_break-0,dam_break,0.01,0.005715,", 0), 0u) << lines[1];
+    EXPECT_EQ(lines[2].rfind("hydrostatic-0,hydrostatic,0.01,0.01,", 0), 0u) << lines[2];
+    EXPECT_NE(lines[2].find("p_bottom_rel"), std::string::npos) << lines[2];
+    EXPECT_NE(lines[3].find("wall_load_rel"), std::string::npos) << lines[3];
+}
+
+}  // namespace
+}  // namespace surge::cli

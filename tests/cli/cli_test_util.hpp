@@ -1,0 +1,56 @@
+#pragma once
+// Shared by the cli tests: a fresh folder per test and the `surge` executable run as a user
+// would run it (exit code and everything it printed).
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace surge::cli::test {
+
+namespace fs = std::filesystem;
+
+// SURGE_TEST_OUTPUT_DIR/<suite>.<test>, emptied; one per test, so `ctest -j` is safe.
+inline fs::path fresh_dir() {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    const fs::path dir = fs::path(SURGE_TEST_OUTPUT_DIR) /
+                         (std::string(info->test_suite_name()) + "." + info->name());
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    return dir;
+}
+
+inline std::string slurp(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+inline void write_text(const fs::path& p, const std::string& text) {
+    fs::create_directories(p.parent_path());
+    std::ofstream(p, std::ios::binary) << text;
+}
+
+struct Ran {
+    int code = -1;       // the exit code
+    std::string output;  // stdout and stderr
+};
+
+// Runs `surge ARGS` in `cwd`; ARGS is passed to the shell as written.
+inline Ran run_surge(const std::string& args, const fs::path& cwd) {
+    const fs::path log = cwd / "surge-output.log";
+    const std::string cmd = "cd '" + cwd.string() + "' && '" + SURGE_EXE + "' " + args + " > '" +
+                            log.string() + "' 2>&1";
+    const int status = std::system(cmd.c_str());
+    Ran r;
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.output = slurp(log);
+    return r;
+}
+
+}  // namespace surge::cli::test

@@ -1,0 +1,118 @@
+// surge render on a tiny run made here through the executable: 0.02 s of the dam break with
+// particle files and no images, then re-rendered with the run's look and with other options.
+#include <gtest/gtest.h>
+
+#include "cli/commands.hpp"
+#include "cli_test_util.hpp"
+
+#ifdef SURGE_HAVE_RENDER
+#include "render/png_writer.hpp"
+#endif
+
+namespace surge::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::size_t count(const fs::path& dir, const std::string& ext) {
+    std::size_t n = 0;
+    if (!fs::is_directory(dir)) return 0;
+    for (const auto& e : fs::directory_iterator(dir)) n += e.path().extension() == ext;
+    return n;
+}
+
+// A finished run with particles.pvd + particles/*.vtp, with or without its own images.
+fs::path make_run(const fs::path& dir, bool images = false) {
+    const auto r =
+        test::run_surge(std::string("run '") + SURGE_SOURCE_DIR +
+                            "/cases/dam_break' --end-time 0.02 " + (images ? "" : "--no-render ") +
+                            "--set output.vtp=true --set render.width=320 "
+                            "--set render.height=180 --out run",
+                        dir);
+    EXPECT_EQ(r.code, 0) << r.output;
+    EXPECT_TRUE(fs::is_regular_file(dir / "run/particles.pvd")) << r.output;
+    EXPECT_EQ(fs::exists(dir / "run/frames"), images);
+    return dir / "run";
+}
+
+#ifdef SURGE_HAVE_RENDER
+
+// The oracle for "the same look" is the run's own rendering: re-rendered from the particle
+// files, every picture must come out byte for byte as `surge run` drew it live.
+TEST(Render, ReproducesTheRunsOwnImages) {
+    const auto dir = test::fresh_dir();
+    const fs::path run = make_run(dir, true);
+    const std::size_t vtp = count(run / "particles", ".vtp");
+    ASSERT_GE(vtp, 2u);
+    ASSERT_EQ(count(run / "frames", ".png"), vtp);
+    fs::rename(run / "frames", dir / "live_frames");
+    fs::rename(run / "load.png", dir / "live_load.png");
+    fs::rename(run / "contact_sheet.png", dir / "live_contact_sheet.png");
+    fs::remove(run / "dam_break.mp4");
+
+    const auto r = test::run_surge("render run", dir);
+    ASSERT_EQ(r.code, 0) << r.output;
+    EXPECT_EQ(count(run / "frames", ".png"), vtp);
+    EXPECT_TRUE(fs::is_regular_file(run / "dam_break.mp4"));
+    for (const auto& e : fs::directory_iterator(dir / "live_frames"))
+        EXPECT_TRUE(test::slurp(e.path()) == test::slurp(run / "frames" / e.path().filename()))
+            << e.path().filename();
+    EXPECT_TRUE(test::slurp(dir / "live_load.png") == test::slurp(run / "load.png"));
+    EXPECT_TRUE(test::slurp(dir / "live_contact_sheet.png") ==
+                test::slurp(run / "contact_sheet.png"));
+    // The run's own size, from its saved parameters.
+    const render::Image frame = render::read_png((run / "frames/frame_00000.png").string());
+    EXPECT_EQ(frame.width, 320);
+    EXPECT_EQ(frame.height, 180);
+}
+
+TEST(Render, OptionsOverrideTheRunsLook) {
+    const auto dir = test::fresh_dir();
+    const fs::path run = make_run(dir);
+    const auto r = test::run_surge(
+        "render run --camera overview --color-by velocity --width 160 --height 90 --out again",
+        dir);
+    ASSERT_EQ(r.code, 0) << r.output;
+    EXPECT_EQ(count(dir / "again/frames", ".png"), count(run / "particles", ".vtp"));
+    const render::Image frame = render::read_png((dir / "again/frames/frame_00001.png").string());
+    EXPECT_EQ(frame.width, 160);
+    EXPECT_EQ(frame.height, 90);
+    EXPECT_FALSE(fs::exists(run / "frames"));  // --out: the run's folder is left alone
+}
+
+#endif
+
+TEST(Render, BadInputExitsTwoBeforeWriting) {
+    const auto dir = test::fresh_dir();
+    auto r = test::run_surge("render no_such_run", dir);
+    EXPECT_EQ(r.code, kExitBadInput) << r.output;
+
+    // A run folder without particle files says how to get them.
+    test::write_text(dir / "plain/summary.json", "{}");
+    r = test::run_surge("render plain", dir);
+    EXPECT_EQ(r.code, kExitBadInput) << r.output;
+    EXPECT_NE(r.output.find("--set output.vtp=true"), std::string::npos) << r.output;
+
+    r = test::run_surge("render plain --camera fisheye --out out1", dir);
+    EXPECT_EQ(r.code, kExitBadInput) << r.output;
+    EXPECT_NE(r.output.find("fisheye"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(dir / "out1"));
+
+#ifdef SURGE_HAVE_RENDER
+    const fs::path run = make_run(dir);
+    // An odd width is refused by the renderer's own check (H.264 needs even sizes).
+    r = test::run_surge("render run --width 161 --out out2", dir);
+    EXPECT_EQ(r.code, kExitBadInput) << r.output;
+    EXPECT_NE(r.output.find("even"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(dir / "out2"));
+    // A particle file listed in particles.pvd but gone.
+    fs::remove(run / "particles/particles_00001.vtp");
+    r = test::run_surge("render run --out out3", dir);
+    EXPECT_EQ(r.code, kExitBadInput) << r.output;
+    EXPECT_NE(r.output.find("particles_00001.vtp"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(dir / "out3"));
+#endif
+}
+
+}  // namespace
+}  // namespace surge::cli

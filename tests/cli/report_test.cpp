@@ -1,0 +1,110 @@
+// surge report on a RUN_ROOT made here: two runs, one with pictures, a video and the paper's
+// figures, one with only its summary, plus a broken summary that must be skipped.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "cli/base64.hpp"
+#include "cli/commands.hpp"
+#include "cli_test_util.hpp"
+
+namespace surge::cli {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+// The smallest valid PNG: 1x1 RGB. The report embeds bytes, it does not decode them.
+const unsigned char kPng[] = {
+    0x89, 0x50, 0x4e, 0x47, 0x0d, 0x0a, 0x1a, 0x0a, 0x00, 0x00, 0x00, 0x0d, 0x49, 0x48,
+    0x44, 0x52, 0x00, 0x00, 0x00, 0x01, 0x00, 0x00, 0x00, 0x01, 0x08, 0x02, 0x00, 0x00,
+    0x00, 0x90, 0x77, 0x53, 0xde, 0x00, 0x00, 0x00, 0x0c, 0x49, 0x44, 0x41, 0x54, 0x08,
+    0xd7, 0x63, 0xf8, 0xcf, 0xc0, 0x00, 0x00, 0x03, 0x01, 0x01, 0x00, 0x18, 0xdd, 0x8d,
+    0xb0, 0x00, 0x00, 0x00, 0x00, 0x49, 0x45, 0x4e, 0x44, 0xae, 0x42, 0x60, 0x82};
+
+json summary(const std::string& name, double peak) {
+    return {{"case", name},
+            {"status", "completed"},
+            {"particles", {{"fluid", 1200}, {"rigid", 100}, {"wall", 300}, {"total", 1600}}},
+            {"steps", 5000},
+            {"simulated_time_s", 8.0},
+            {"end_time_s", 8.0},
+            {"wall_time_s", 321.5},
+            {"threads", 2},
+            {"load",
+             {{"impact_time_s", 3.25},
+              {"peak_load_N", peak},
+              {"peak_time_after_impact_s", 0.4},
+              {"final_load_N", 11.0},
+              {"rise_time_s", 0.12}}},
+            {"parameters", {{"case.description", "a <test> case"}, {"particles.l0", 0.007}}}};
+}
+
+TEST(Report, TwoRunsSideBySideWithEmbeddedImages) {
+    const auto dir = test::fresh_dir();
+    const std::string png(reinterpret_cast<const char*>(kPng), sizeof kPng);
+    json a = summary("case_a", 17.2);
+    a["paper"] = {{"peak_load_N", 16.0}, {"final_load_N", 10.0}, {"notes", "Fig. 12"}};
+    a["surge"] = {{"front_body_share", 0.42}, {"front_depth_m", 0.051}};
+    test::write_text(dir / "runs/case_a/summary.json", a.dump(2));
+    test::write_text(dir / "runs/case_a/load.png", png);
+    test::write_text(dir / "runs/case_a/contact_sheet.png", png);
+    test::write_text(dir / "runs/case_a/case_a.mp4", "not really a video");
+    json b = summary("case_b", 3.5);
+    b["load"]["impact_time_s"] = -1.0;  // never reached the wall
+    test::write_text(dir / "runs/case_b/summary.json", b.dump(2));
+    test::write_text(dir / "runs/broken/summary.json", "{ not json");
+
+    ReportArgs args;
+    args.run_root = (dir / "runs").string();
+    args.out = (dir / "report").string();
+    ASSERT_EQ(write_report(args), kExitOk);
+
+    const std::string html = test::slurp(dir / "report/index.html");
+    EXPECT_NE(html.find("case_a"), std::string::npos);
+    EXPECT_NE(html.find("case_b"), std::string::npos);
+    EXPECT_EQ(html.find("broken"), std::string::npos);
+    EXPECT_NE(html.find("data:image/png;base64," + base64_encode(png)), std::string::npos);
+    EXPECT_NE(html.find("href=\"../runs/case_a/case_a.mp4\""), std::string::npos);
+    EXPECT_NE(html.find("<details>"), std::string::npos);
+    EXPECT_NE(html.find("a &lt;test&gt; case"), std::string::npos);  // escaped
+    EXPECT_NE(html.find(">17.2 <span class=\"d\">(+7.5 %)</span>"), std::string::npos);
+    EXPECT_NE(html.find("front body share"), std::string::npos);
+    EXPECT_NE(html.find("Fig. 12"), std::string::npos);
+    // Every image is inside the page.
+    int images = 0;
+    for (auto at = html.find("<img"); at != std::string::npos; at = html.find("<img", at + 1)) {
+        ++images;
+        const auto tag = html.substr(at, html.find('>', at) - at);
+        EXPECT_NE(tag.find("src=\"data:image/png;base64,"), std::string::npos) << tag;
+    }
+    EXPECT_EQ(images, 2);  // case_a's load.png and contact_sheet.png
+
+    const std::string md = test::slurp(dir / "report/README.md");
+    EXPECT_NE(md.find("| [case_a](#case_a) | completed |"), std::string::npos) << md;
+    EXPECT_NE(md.find("![case_a load.png](../runs/case_a/load.png)"), std::string::npos);
+    EXPECT_NE(md.find("[case_a.mp4](../runs/case_a/case_a.mp4)"), std::string::npos);
+    // case_b: no impact and no paper figures.
+    const auto from_b = md.substr(md.find("| [case_b]"));
+    const auto row_b = from_b.substr(0, from_b.find('\n'));
+    EXPECT_EQ(row_b.rfind("| [case_b](#case_b) | completed | — | 3.5 | — |", 0), 0u) << row_b;
+}
+
+TEST(Report, NoRunsIsBadInput) {
+    const auto dir = test::fresh_dir();
+    fs::create_directories(dir / "empty/not_a_run");
+    ReportArgs args;
+    args.run_root = (dir / "empty").string();
+    args.out = (dir / "report").string();
+    EXPECT_EQ(write_report(args), kExitBadInput);
+    args.run_root = (dir / "missing").string();
+    EXPECT_EQ(write_report(args), kExitBadInput);
+    EXPECT_FALSE(fs::exists(dir / "report"));
+    const auto r = test::run_surge("report empty --out report", dir);
+    EXPECT_EQ(r.code, kExitBadInput);
+    EXPECT_NE(r.output.find("summary.json"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(dir / "report"));
+}
+
+}  // namespace
+}  // namespace surge::cli
