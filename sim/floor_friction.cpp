@@ -48,6 +48,7 @@ void FloorContacts::accumulate(const MemberState& s, double h, BodyLoads& loads)
     const double radius = 0.5 * l0_;
     for (std::size_t k = 0; k < s.x.size(); ++k) {
         for (std::size_t q = 0; q < np; ++q) {
+            if (q == 0 && !params_.bed) continue;
             const Plane& pl = planes_[q];
             Vec& shear = shear_[k * np + q];
             const double gap = (s.x[k] - pl.point).dot(pl.normal);  // centre height over surface

@@ -226,6 +226,11 @@ std::vector<ParamSpec> make_table() {
                  "Adaptive sub-step = this fraction of pi sqrt(m_eff / k) (0.01 keeps the "
                  "restitution within 1.4 %).",
                  1.0),
+        flag("floor.end_walls", "true",
+             "Bodies also meet the end walls (x = 0 and x = flume.length) through the floor's "
+             "spring-dashpot, frictionless (the paper's meter wall is a frictionless boundary). "
+             "Without it, 10 G-capped bodies were pushed through the end wall "
+             "(debris_collision, t = 3.05 s)."),
         real("floor.k", "1000.0", "N/m", "Bed spring (paper: 1 N/mm).", 0.0),
         real("floor.mu", "10.0", "", "Bed friction coefficient (paper: 10.0).", 0.0),
         real("floor.restitution", "0.2", "", "Restitution against the bed.", 0.0, 1.0, true),

@@ -51,6 +51,11 @@ SolverConfig SolverConfig::from(const Params& p, int threads) {
     c.dem.fixed_substeps = static_cast<int>(p.integer("dem.fixed_substeps"));
     c.dem.critical_fraction = p.real("dem.critical_fraction");
     c.dem.mps_moved_bodies = true;  // bodies were moved by the MPS step before the DEM
+    if (!c.dem.body_floor && !c.floor.end_walls.empty()) {
+        // f_fric off, but bodies still meet the (frictionless) end walls.
+        c.floor.bed = false;
+        c.dem.body_floor = true;
+    }
     c.threads = std::max(1, threads);
     return c;
 }

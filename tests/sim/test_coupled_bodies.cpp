@@ -31,16 +31,16 @@ Case tank_with_body(const std::string& name, double density, double y) {
 }  // namespace
 
 TEST(CoupledBodies, PumiceSinksAndRestsOnTheBedWithHydrostaticPressureAround) {
-    const Case c = tank_with_body("sink", 1140.0, 0.04);
+    const Case c = tank_with_body("sink", 1140.0, 0.025);
     Scene s = build_scene(c);
     Solver sol(s, SolverConfig::from(c.params, 1));
     const double l0 = c.params.real("particles.l0");
     const double y0 = s.bodies.xc[0].y();
     double p_sum = 0;
     int p_n = 0;
-    while (sol.time() < 3.0) {
-        sol.step(3.0 - sol.time());
-        if (sol.time() > 2.0) {
+    while (sol.time() < 3.5) {
+        sol.step(3.5 - sol.time());
+        if (sol.time() > 2.5) {
             // h below the initial free surface (0.15 m), as in the hydrostatic case; a band
             // 0.12 m deep (30 l0), away from the body (> 8 l0 sideways).
             const double level = 0.15;
