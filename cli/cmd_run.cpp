@@ -7,6 +7,7 @@
 #include <iostream>
 #include <memory>
 
+#include "cli/cli_util.hpp"
 #include "cli/commands.hpp"
 #include "sim/case_file.hpp"
 #include "cli/sinks.hpp"
@@ -27,20 +28,6 @@ struct RunArgs {
     bool no_render = false;
     bool fresh = false;
 };
-
-// Creates the directory if needed and proves it writable; "" or the reason.
-std::string prepare_out_dir(const fs::path& dir) {
-    std::error_code ec;
-    fs::create_directories(dir, ec);
-    if (ec) return dir.string() + ": cannot create the output directory: " + ec.message();
-    const fs::path probe = dir / ".surge-write-test";
-    {
-        std::ofstream f(probe);
-        if (!f) return dir.string() + ": output directory is not writable";
-    }
-    fs::remove(probe, ec);
-    return "";
-}
 
 int run(const RunArgs& a) {
     sim::Case c;
