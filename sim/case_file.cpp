@@ -388,12 +388,6 @@ void validate_case(const Case& c) {
     }
     // Overlap: the blocks' areas may touch but not share area. Checked on the particle lattice,
     // which is what would otherwise be generated twice.
-    auto inside = [](const FluidBlock& b, double x, double y) {
-        if (x < b.x0 || x > b.x1 || y < b.y0) return false;
-        if (b.shape == "rect") return y < b.y1;
-        const double s = (x - b.x0) / (b.x1 - b.x0);
-        return y < b.y0 + b.depth_upstream + s * (b.depth_downstream - b.depth_upstream);
-    };
     for (std::size_t i = 0; i < c.fluid.size(); ++i)
         for (std::size_t j = i + 1; j < c.fluid.size(); ++j) {
             const auto& a = c.fluid[i];
@@ -401,7 +395,7 @@ void validate_case(const Case& c) {
             const double x0 = std::max(a.x0, b.x0), x1 = std::min(a.x1, b.x1);
             for (double x = x0 + 0.5 * l0; x < x1; x += l0)
                 for (double y = 0.5 * l0; y < H; y += l0)
-                    if (inside(a, x, y) && inside(b, x, y))
+                    if (a.contains(x, y) && b.contains(x, y))
                         throw CaseError(b.where + ": overlaps " + a.where +
                                         ": expected fluid blocks that do not share area");
         }

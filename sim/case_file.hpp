@@ -16,6 +16,13 @@ struct FluidBlock {
     double x0 = 0, x1 = 0, y0 = 0, y1 = 0;
     double depth_upstream = 0, depth_downstream = 0;  // triangle: depth at x0 and x1
     std::string where;  // "case.toml: [[fluid]] #2", for messages
+    // Whether the point (flume frame) lies in the block.
+    bool contains(double x, double y) const {
+        if (x < x0 || x > x1 || y < y0) return false;
+        if (shape == "rect") return y < y1;
+        const double s = (x - x0) / (x1 - x0);
+        return y < y0 + depth_upstream + s * (depth_downstream - depth_upstream);
+    }
 };
 
 struct ProbeSpec {

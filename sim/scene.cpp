@@ -18,13 +18,6 @@ int Scene::wall_index(const std::string& name) const {
 
 namespace {
 
-bool in_block(const FluidBlock& b, double x, double y) {
-    if (x < b.x0 || x > b.x1 || y < b.y0) return false;
-    if (b.shape == "rect") return y < b.y1;
-    const double s = (x - b.x0) / (b.x1 - b.x0);
-    return y < b.y0 + b.depth_upstream + s * (b.depth_downstream - b.depth_upstream);
-}
-
 struct PlacedBody {
     Vec centre;
     double angle;
@@ -131,7 +124,7 @@ Scene build_scene(const Case& c) {
             const double x = (i + 0.5) * l0, y = (j + 0.5) * l0;
             if (!body_pts.empty() && covered(Vec(x, y))) continue;
             for (const auto& b : c.fluid)
-                if (in_block(b, x, y)) {
+                if (b.contains(x, y)) {
                     p.add(Vec(x, y), Kind::Fluid);
                     break;
                 }
@@ -163,7 +156,7 @@ Scene build_scene(const Case& c) {
             for (int j = 0; j < ny; ++j) {
                 const double x = (i + 0.5) * l0, y = (j + 0.5) * l0;
                 bool fluid_here = false;
-                for (const auto& b : c.fluid) fluid_here |= in_block(b, x, y);
+                for (const auto& b : c.fluid) fluid_here |= b.contains(x, y);
                 if (fluid_here) continue;
                 const int d = i - g + 1;
                 const auto id = static_cast<std::uint32_t>(p.size());
