@@ -1,5 +1,5 @@
-// The chart follows render/load_plot.cpp: a vtkChartXY in a vtkContextActor on a plain renderer
-// of the OSMesa-backed window, never a vtkContextView (it would create an X render window).
+// The chart follows render/load_plot.cpp: a vtkChartXY on a render::ChartCanvas
+// (which keeps to the OSMesa-backed window; see chart_canvas.hpp).
 #include "cli/pareto_plot.hpp"
 
 #include <algorithm>
@@ -26,8 +26,7 @@
 #include <vtkTable.h>
 #include <vtkTextProperty.h>
 
-#include "render/offscreen_context.hpp"
-#include "render/png_writer.hpp"
+#include "render/chart_canvas.hpp"
 
 // surge_render registers VTK's OpenGL object factories from its own files, but a static
 // library only contributes the objects an executable references: one that draws this chart
@@ -151,14 +150,8 @@ void write_pareto_plot(const std::string& path, const std::vector<ParetoPoint>& 
         emax = 1;
     }
 
-    render::OffscreenContext context(width, height);
-    auto renderer = vtkSmartPointer<vtkRenderer>::New();
-    renderer->SetBackground(1.0, 1.0, 1.0);
-    auto actor = vtkSmartPointer<vtkContextActor>::New();
-    renderer->AddActor(actor);
-    context.window()->AddRenderer(renderer);
-    auto chart = vtkSmartPointer<vtkChartXY>::New();
-    actor->GetScene()->AddItem(chart);
+    render::ChartCanvas canvas(width, height);
+    vtkChartXY* chart = canvas.chart();
     chart->SetTitle(by_series.empty() ? title + " (no finite errors)" : title);
     chart->GetTitleProperties()->SetFontSize(22);
     chart->GetTitleProperties()->SetFontFamilyToTimes();
@@ -218,11 +211,7 @@ void write_pareto_plot(const std::string& path, const std::vector<ParetoPoint>& 
     log_axis(chart->GetAxis(vtkAxis::BOTTOM), "wall time [s]", tmin, tmax);
     log_axis(chart->GetAxis(vtkAxis::LEFT), "|error|", emin, emax);
 
-    context.render();
-    render::Image image;
-    context.read_rgb(image);
-    render::write_png(path, image, render::PngSpeed::Small);
-    context.window()->RemoveRenderer(renderer);
+    canvas.write(path);
 }
 
 #else

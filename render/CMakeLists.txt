@@ -10,6 +10,7 @@ pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET libavcodec libavformat libswsca
 find_package(PNG REQUIRED)
 
 set(SURGE_RENDER_SOURCES
+  chart_canvas.cpp
   contact_sheet.cpp
   load_plot.cpp
   offscreen_context.cpp

@@ -1,7 +1,5 @@
-// Load plot with vtkChartXY, drawn by a vtkContextActor in a plain renderer on the OSMesa-backed
-// generic window. Not vtkContextView: its constructor makes a default render window, which on
-// this VTK is an X window object, and the process must never create one (the GLX shim answers
-// GLX calls as if no X existed).
+// Load plot with vtkChartXY on an off-screen ChartCanvas (see chart_canvas.hpp for why not
+// vtkContextView).
 #include "render/load_plot.hpp"
 
 #include <cmath>
@@ -24,8 +22,7 @@
 #include <algorithm>
 #include <stdexcept>
 
-#include "render/offscreen_context.hpp"
-#include "render/png_writer.hpp"
+#include "render/chart_canvas.hpp"
 
 namespace surge::render {
 
@@ -70,15 +67,9 @@ void write_load_plot(const std::string& path, const sim::RunRecord& record,
     std::vector<double> t(record.t.size());
     for (std::size_t i = 0; i < t.size(); ++i) t[i] = record.t[i] - t0;
 
-    OffscreenContext context(options.width, options.height);
     {
-        auto renderer = vtkSmartPointer<vtkRenderer>::New();
-        renderer->SetBackground(1.0, 1.0, 1.0);
-        auto actor = vtkSmartPointer<vtkContextActor>::New();
-        renderer->AddActor(actor);
-        context.window()->AddRenderer(renderer);
-        auto chart = vtkSmartPointer<vtkChartXY>::New();
-        actor->GetScene()->AddItem(chart);
+        ChartCanvas canvas(options.width, options.height);
+        vtkChartXY* chart = canvas.chart();
         // Text scales with the plot height (1 at 700 px) but stays legible in small plots.
         const double scale = std::max(options.height / 700.0, 0.6);
         if (!options.title.empty()) {
@@ -128,8 +119,8 @@ void write_load_plot(const std::string& path, const sim::RunRecord& record,
             const ReferencePoint& r = options.markers[k];
             auto* points = vtkPlotPoints::SafeDownCast(chart->AddPlot(vtkChart::POINTS));
             // NaN time: "at the end of the run" (a final value known before the run's impact).
-            const double t = std::isnan(r.t) && !record.t.empty() ? record.t.back() - t0 : r.t;
-            points->SetInputData(make_table({t}, {r.value}, "marker"), 0, 1);
+            const double t_mark = std::isnan(r.t) && !record.t.empty() ? record.t.back() - t0 : r.t;
+            points->SetInputData(make_table({t_mark}, {r.value}, "marker"), 0, 1);
             const unsigned char* c = palette[k % 5];
             points->SetColor(c[0], c[1], c[2], 255);
             points->SetMarkerStyle(markers[k % 5]);
@@ -137,11 +128,7 @@ void write_load_plot(const std::string& path, const sim::RunRecord& record,
             points->SetWidth(2.0f);
             points->SetLabel(r.label);
         }
-        context.render();
-        Image image;
-        context.read_rgb(image);
-        write_png(path, image, PngSpeed::Small);
-        context.window()->RemoveRenderer(renderer);
+        canvas.write(path);
     }
 }
 

@@ -1,0 +1,29 @@
+#include "render/chart_canvas.hpp"
+
+#include <vtkContextScene.h>
+#include <vtkGenericOpenGLRenderWindow.h>
+
+#include "render/png_writer.hpp"
+
+namespace surge::render {
+
+ChartCanvas::ChartCanvas(int width, int height) : context_(width, height) {
+    renderer_ = vtkSmartPointer<vtkRenderer>::New();
+    renderer_->SetBackground(1.0, 1.0, 1.0);
+    actor_ = vtkSmartPointer<vtkContextActor>::New();
+    renderer_->AddActor(actor_);
+    context_.window()->AddRenderer(renderer_);
+    chart_ = vtkSmartPointer<vtkChartXY>::New();
+    actor_->GetScene()->AddItem(chart_);
+}
+
+ChartCanvas::~ChartCanvas() { context_.window()->RemoveRenderer(renderer_); }
+
+void ChartCanvas::write(const std::string& path) {
+    context_.render();
+    Image image;
+    context_.read_rgb(image);
+    write_png(path, image, PngSpeed::Small);
+}
+
+}  // namespace surge::render
