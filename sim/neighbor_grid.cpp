@@ -73,4 +73,35 @@ void NeighborList::build(const std::vector<Vec>& x, const std::vector<std::uint3
     }
 }
 
+void PairList::build(const std::vector<Vec>& x, const NeighborList& nl,
+                     const std::vector<std::uint32_t>& ids, double radius, int threads) {
+    radius_ = radius;
+    const std::size_t n = x.size();
+    start_.assign(n, 0);
+    count_.assign(n, 0);
+    j_.resize(nl.pairs());
+    w_.resize(nl.pairs());
+    d_.resize(nl.pairs());
+    const double r2 = radius * radius;
+    const auto m = static_cast<std::ptrdiff_t>(ids.size());
+    // Each particle writes into its own slots of the NeighborList's range: no second pass.
+#pragma omp parallel for schedule(static) num_threads(threads)
+    for (std::ptrdiff_t k = 0; k < m; ++k) {
+        const std::uint32_t i = ids[k];
+        std::uint32_t w = nl.begin(i);
+        start_[i] = w;
+        for (auto q = nl.begin(i); q < nl.end(i); ++q) {
+            const std::uint32_t jj = nl[q];
+            const double dd2 = (x[jj] - x[i]).squaredNorm();
+            if (dd2 >= r2 || dd2 == 0.0) continue;
+            const double dd = std::sqrt(dd2);
+            j_[w] = jj;
+            d_[w] = dd;
+            w_[w] = radius / dd - 1.0;
+            ++w;
+        }
+        count_[i] = w - start_[i];
+    }
+}
+
 }  // namespace surge::sim

@@ -63,6 +63,29 @@ private:
     std::vector<std::uint32_t> count_;  // scratch
 };
 
+// The pairs of a NeighborList that are closer than `radius` at the current positions, with the
+// distance and the MPS weight w(r, radius). The Solver builds it once per step at the
+// predicted positions x*, where the PND, the PPE source and matrix and the pressure gradient are
+// all evaluated, so that no stage recomputes distances and weights. Pairs of particle i are
+// q = begin(i) .. end(i).
+class PairList {
+public:
+    void build(const std::vector<Vec>& x, const NeighborList& nl,
+               const std::vector<std::uint32_t>& ids, double radius, int threads);
+    std::uint32_t begin(std::size_t i) const { return start_[i]; }
+    std::uint32_t end(std::size_t i) const { return start_[i] + count_[i]; }
+    std::uint32_t j(std::uint32_t q) const { return j_[q]; }
+    double w(std::uint32_t q) const { return w_[q]; }  // w(r_ij, radius)
+    double d(std::uint32_t q) const { return d_[q]; }  // |r_ij|
+    double radius() const { return radius_; }
+
+private:
+    double radius_ = 0.0;
+    std::vector<std::uint32_t> start_, count_;  // per particle; slots follow the NeighborList's
+    std::vector<std::uint32_t> j_;
+    std::vector<double> w_, d_;
+};
+
 template <class F>
 void CellGrid::for_each_candidate(const Vec& p, double radius, F&& f) const {
     if (sorted_.empty()) return;

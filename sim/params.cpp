@@ -108,9 +108,13 @@ std::vector<ParamSpec> make_table() {
              "of it.",
              0.0, 5.0),
         // ---- pressure solve
-        text("ppe.preconditioner", "jacobi",
-             "Conjugate-gradient preconditioner: 'jacobi' or 'ic' (incomplete Cholesky).",
-             {"jacobi", "ic"}),
+        text("ppe.preconditioner", "twolevel",
+             "Conjugate-gradient preconditioner: 'jacobi', 'ic' (incomplete Cholesky) or "
+             "'twolevel' (Jacobi smoothing plus a coarse-grid correction over square aggregates "
+             "of side ppe.coarse_cell; sim/ppe_twolevel.hpp).",
+             {"jacobi", "ic", "twolevel"}),
+        real("ppe.coarse_cell", "3.0", "l0",
+             "Aggregate side of the 'twolevel' preconditioner.", 1.0, 100.0),
         positive("ppe.tolerance", "1.0e-8", "", "Relative residual |r|/|b| at which CG stops.",
                  1e-1),
         integer("ppe.max_iterations", "2000", "", "CG iteration limit per step.", 1, 1e6),

@@ -5,8 +5,9 @@
 //   A_ii = sum_j a_ij (+ rho alpha / dt^2),  A_ij = -a_ij,  a_ij = 2d/(lambda n0) w(r_ij, re_lap)
 // over the PPE particles (fluid, rigid and wall particles that are not on the free surface).
 // Free-surface neighbours are Dirichlet (p = 0): they add to the diagonal only. Dummy particles
-// are outside the system. Solved with Eigen's conjugate gradient, Jacobi or incomplete-Cholesky
-// preconditioned, warm-started from the previous pressure. Units: p [Pa], b [Pa/m^2].
+// are outside the system. Solved by preconditioned conjugate gradient, warm-started from the
+// previous pressure: Jacobi or the two-level preconditioner (sim/ppe_twolevel.hpp) in the
+// project's own fused CG loop, or Eigen's CG with incomplete Cholesky. Units: p [Pa], b [Pa/m^2].
 #include <Eigen/Sparse>
 #include <cstdint>
 #include <string>
@@ -14,11 +15,13 @@
 
 #include "sim/neighbor_grid.hpp"
 #include "sim/particles.hpp"
+#include "sim/ppe_twolevel.hpp"
 
 namespace surge::sim {
 
 struct PpeSettings {
-    std::string preconditioner = "jacobi";  // "jacobi" or "ic"
+    std::string preconditioner = "twolevel";  // "jacobi", "ic" or "twolevel"
+    double coarse_cell = 0.021;             // aggregate side of "twolevel" [m]
     double tolerance = 1e-8;                // relative residual
     int max_iterations = 2000;
     bool warm_start = true;
@@ -30,6 +33,7 @@ struct PpeStats {
     int iterations = 0;
     double residual = 0;  // relative, as Eigen reports it
     bool converged = true;
+    int coarse_unknowns = 0;  // "twolevel": aggregates in the coarse system (0: fell back)
 };
 
 // Role of a particle in the PPE: its row, or one of these.
@@ -40,10 +44,11 @@ class PressurePoisson {
 public:
     explicit PressurePoisson(PpeSettings s) : s_(std::move(s)) {}
 
-    // rows[k] = particle of row k; role[i] = row of particle i or kPpe*. b has one entry per row.
+    // pairs: each particle's neighbours within at least re with their distance (weights are
+    // taken from it when its radius is re). rows[k] = particle of row k; role[i] = row of particle i or kPpe*. b has one entry per row.
     // diag_extra is added to every diagonal (artificial compressibility). On return p holds the
     // new pressure for rows and 0 for Dirichlet particles.
-    PpeStats solve(const std::vector<Vec>& x, const NeighborList& nl,
+    PpeStats solve(const std::vector<Vec>& x, const PairList& pairs,
                    const std::vector<std::uint32_t>& rows, const std::vector<std::int32_t>& role,
                    const Eigen::VectorXd& b, double lap_coef, double re, double diag_extra,
                    std::vector<double>& p, int threads);
@@ -51,10 +56,15 @@ public:
     const Eigen::SparseMatrix<double, Eigen::RowMajor>& matrix() const { return A_; }
 
 private:
+    void pcg(const Eigen::VectorXd& b, bool twolevel, int threads, PpeStats& st);
+
     PpeSettings s_;
     Eigen::SparseMatrix<double, Eigen::RowMajor> A_;
     std::vector<std::int32_t> row_nnz_;
     Eigen::VectorXd x0_, sol_;
+    Eigen::VectorXd diag_, inv_diag_, r_, z_, q_, d_;  // CG work vectors, kept between steps
+    std::vector<Vec> pos_;
+    TwoLevelPreconditioner two_level_;
 };
 
 }  // namespace surge::sim

@@ -30,6 +30,7 @@ SolverConfig SolverConfig::from(const Params& p, int threads) {
     c.collision_restitution = p.real("mps.collision_restitution");
     c.skin = p.real("mps.neighbor_skin");
     c.ppe.preconditioner = p.str("ppe.preconditioner");
+    c.ppe.coarse_cell = p.real("ppe.coarse_cell") * c.l0;
     c.ppe.tolerance = p.real("ppe.tolerance");
     c.ppe.max_iterations = static_cast<int>(p.integer("ppe.max_iterations"));
     c.ppe.warm_start = p.flag("ppe.warm_start");
@@ -273,8 +274,13 @@ void Solver::collision_model(double dt) {
 // surface (p = 0). Wall particles enter the PPE only when a mobile particle is within re_lap.
 void Solver::number_density() {
     Particles& P = scene_.particles;
+    // Pairs at x*, shared by this stage, the PPE and the gradient (all evaluated at x*).
+    pair_ids_.clear();
+    for (auto i : active_)
+        if (P.kind[i] != Kind::Dummy) pair_ids_.push_back(i);
+    pairs_.build(P.x, nl_, pair_ids_, std::max(cfg_.re_pnd, cfg_.re_lap), cfg_.threads);
     const auto n = static_cast<std::ptrdiff_t>(active_.size());
-    const double re = cfg_.re_pnd, re2 = re * re, rl2 = cfg_.re_lap * cfg_.re_lap;
+    const double re = cfg_.re_pnd, rl = cfg_.re_lap;
     const double n0 = k_pnd_.n0, thr = cfg_.beta * n0;
     int surface = 0;
 #pragma omp parallel for schedule(static) num_threads(cfg_.threads) reduction(+ : surface)
@@ -289,20 +295,20 @@ void Solver::number_density() {
         Vec asym = Vec::Zero();
         bool near_mobile = is_mobile(ki);
         int lap_neighbours = 0;  // PPE couplings; none (a particle pushed among dummies) -> p = 0
-        for (auto q = nl_.begin(i); q < nl_.end(i); ++q) {
-            const std::uint32_t j = nl_[q];
-            const Vec r = P.x[j] - P.x[i];
-            const double d2 = r.squaredNorm();
-            if (d2 < re2) {
-                const double d = std::sqrt(d2);
-                const double w = weight(d, re);
+        for (auto q = pairs_.begin(i); q < pairs_.end(i); ++q) {
+            const std::uint32_t j = pairs_.j(q);
+            const double d = pairs_.d(q);
+            if (d < re) {
+                const double w = pair_weight(q, re);
                 nd += w;
-                if (cfg_.surface_distribution && d > 0) asym += (w / d) * r;
+                if (cfg_.surface_distribution) asym += (w / d) * (P.x[j] - P.x[i]);
             }
-            if (!near_mobile && d2 < rl2 && is_mobile(P.kind[j])) near_mobile = true;
-            if (d2 < rl2 && P.kind[j] != Kind::Dummy) ++lap_neighbours;
+            if (d < rl) {
+                if (!near_mobile && is_mobile(P.kind[j])) near_mobile = true;
+                if (P.kind[j] != Kind::Dummy) ++lap_neighbours;
+            }
         }
-        P.n[i] = nd;
+    P.n[i] = nd;
         bool surf = nd < thr || lap_neighbours == 0;
         if (!surf && cfg_.surface_distribution && is_mobile(ki))
             surf = asym.norm() / n0 > cfg_.surface_asymmetry;
@@ -332,19 +338,18 @@ void Solver::pressure_poisson(double dt) {
     rhs_.resize(n);
     const double n0 = k_pnd_.n0, rho = cfg_.density;
     const double a_pnd = (cfg_.mixed_source ? cfg_.mixed_gamma : cfg_.relaxation) * rho / (dt * dt);
-    const double div_coef = kDim / k_lap_.n0, re = cfg_.re_lap, re2 = re * re;
+    const double div_coef = kDim / k_lap_.n0, re = cfg_.re_lap;
 #pragma omp parallel for schedule(static) num_threads(cfg_.threads)
     for (std::ptrdiff_t k = 0; k < n; ++k) {
         const std::uint32_t i = rows_[k];
         double b = a_pnd * (P.n[i] - n0) / n0;
         if (cfg_.mixed_source) {
             double div = 0;
-            for (auto q = nl_.begin(i); q < nl_.end(i); ++q) {
-                const std::uint32_t j = nl_[q];
-                const Vec r = P.x[j] - P.x[i];
-                const double d2 = r.squaredNorm();
-                if (d2 >= re2 || d2 == 0) continue;
-                div += (P.v[j] - P.v[i]).dot(r) / d2 * weight(std::sqrt(d2), re);
+            for (auto q = pairs_.begin(i); q < pairs_.end(i); ++q) {
+                const double d = pairs_.d(q);
+                if (d >= re) continue;
+                const std::uint32_t j = pairs_.j(q);
+                div += (P.v[j] - P.v[i]).dot(P.x[j] - P.x[i]) / (d * d) * pair_weight(q, re);
             }
             b -= rho / dt * div_coef * div;
         }
@@ -352,7 +357,7 @@ void Solver::pressure_poisson(double dt) {
     }
     const double lap_coef = 2.0 * kDim / (k_lap_.lambda * k_lap_.n0);
     const double diag_extra = rho * cfg_.compressibility / (dt * dt);
-    const PpeStats st = ppe_.solve(P.x, nl_, rows_, role_, rhs_, lap_coef, cfg_.re_lap,
+    const PpeStats st = ppe_.solve(P.x, pairs_, rows_, role_, rhs_, lap_coef, cfg_.re_lap,
                                    diag_extra, P.p, cfg_.threads);
     stats_.ppe_iterations += st.iterations;
     stats_.ppe_iterations_max = std::max(stats_.ppe_iterations_max, st.iterations);
@@ -370,24 +375,21 @@ void Solver::pressure_poisson(double dt) {
 void Solver::pressure_gradient(double dt) {
     Particles& P = scene_.particles;
     const auto n = static_cast<std::ptrdiff_t>(mobile_.size());
-    const double coef = kDim / k_grad_.n0, re = cfg_.re_grad, re2 = re * re;
+    const double coef = kDim / k_grad_.n0, re = cfg_.re_grad;
 #pragma omp parallel for schedule(static) num_threads(cfg_.threads)
     for (std::ptrdiff_t k = 0; k < n; ++k) {
         const std::uint32_t i = mobile_[k];
         double pmin = std::max(P.p[i], 0.0);
-        for (auto q = nl_.begin(i); q < nl_.end(i); ++q) {
-            const std::uint32_t j = nl_[q];
-            if (role_[j] == kPpeOutside) continue;
-            if ((P.x[j] - P.x[i]).squaredNorm() < re2) pmin = std::min(pmin, std::max(P.p[j], 0.0));
+        for (auto q = pairs_.begin(i); q < pairs_.end(i); ++q) {
+            const std::uint32_t j = pairs_.j(q);
+            if (role_[j] != kPpeOutside && pairs_.d(q) < re) pmin = std::min(pmin, std::max(P.p[j], 0.0));
         }
         Vec grad = Vec::Zero();
-        for (auto q = nl_.begin(i); q < nl_.end(i); ++q) {
-            const std::uint32_t j = nl_[q];
-            if (role_[j] == kPpeOutside) continue;
-            const Vec r = P.x[j] - P.x[i];
-            const double d2 = r.squaredNorm();
-            if (d2 >= re2 || d2 == 0) continue;
-            grad += (std::max(P.p[j], 0.0) - pmin) / d2 * weight(std::sqrt(d2), re) * r;
+        for (auto q = pairs_.begin(i); q < pairs_.end(i); ++q) {
+            const std::uint32_t j = pairs_.j(q);
+            const double d = pairs_.d(q);
+            if (role_[j] == kPpeOutside || d >= re) continue;
+            grad += (std::max(P.p[j], 0.0) - pmin) / (d * d) * pair_weight(q, re) * (P.x[j] - P.x[i]);
         }
         scratch_[i] = -(coef * dt / rho_[i]) * grad;
     }

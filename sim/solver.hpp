@@ -107,6 +107,12 @@ private:
     double time_ = 0.0;
 
     NeighborList nl_;
+    PairList pairs_;  // pairs within max(re_pnd, re_lap) at x*, built in number_density()
+    std::vector<std::uint32_t> pair_ids_;
+    // w(r, re) of pair q: the stored weight when re is the pair list's radius.
+    double pair_weight(std::uint32_t q, double re) const {
+        return re == pairs_.radius() ? pairs_.w(q) : weight(pairs_.d(q), re);
+    }
     std::vector<std::uint32_t> active_;  // particles in the grid this step
     std::vector<std::uint32_t> mobile_;  // fluid + rigid
     std::vector<Vec> x_at_build_;        // mobile positions at the last list build

@@ -36,11 +36,14 @@ TEST(CoupledBodies, PumiceSinksAndRestsOnTheBedWithHydrostaticPressureAround) {
     Solver sol(s, SolverConfig::from(c.params, 1));
     const double l0 = c.params.real("particles.l0");
     const double y0 = s.bodies.xc[0].y();
-    double p_sum = 0;
-    int p_n = 0;
+    double p_sum = 0, y_sum = 0;
+    int p_n = 0, y_n = 0;
     while (sol.time() < 3.5) {
         sol.step(3.5 - sol.time());
         if (sol.time() > 2.5) {
+            // The resting body bobs by ~0.1 l0 on the MPS pressure noise: average its height.
+            y_sum += s.bodies.xc[0].y();
+            ++y_n;
             // h below the initial free surface (0.15 m), as in the hydrostatic case; a band
             // 0.12 m deep (30 l0), away from the body (> 8 l0 sideways).
             const double level = 0.15;
@@ -57,8 +60,9 @@ TEST(CoupledBodies, PumiceSinksAndRestsOnTheBedWithHydrostaticPressureAround) {
     }
     // The plus shape's lowest particle rests on the bed surface (centre at 1.5 l0), within one
     // particle diameter: MPS keeps about a particle's width of water film under it.
-    EXPECT_LT(s.bodies.xc[0].y(), y0 - 0.5 * (y0 - 1.5 * l0));
-    EXPECT_NEAR(s.bodies.xc[0].y(), 1.5 * l0, 1.0 * l0);
+    const double y_rest = y_sum / y_n;
+    EXPECT_LT(y_rest, y0 - 0.5 * (y0 - 1.5 * l0));
+    EXPECT_NEAR(y_rest, 1.5 * l0, 1.0 * l0);
     EXPECT_LT(s.bodies.vc[0].norm(), 0.05);
     ASSERT_GT(p_n, 100);
     // Target 2 %; measured 2.1 % low at this coarse l0 = 4 mm (README: what is still short).

@@ -15,6 +15,7 @@ struct Patch {
     std::vector<std::int32_t> role;
     std::vector<std::uint32_t> rows;
     NeighborList nl;
+    PairList pairs;
 };
 Patch make_patch(int n, double l0, double re) {
     Patch P;
@@ -32,6 +33,7 @@ Patch make_patch(int n, double l0, double re) {
     std::vector<std::uint32_t> ids(P.x.size());
     for (std::uint32_t i = 0; i < ids.size(); ++i) ids[i] = i;
     P.nl.build(P.x, ids, re, 1);
+    P.pairs.build(P.x, P.nl, ids, re, 1);
     return P;
 }
 }  // namespace
@@ -51,14 +53,14 @@ TEST_P(PpeSolve, RecoversKnownSolution) {
     // First call only assembles A (b = 0 gives p = 0); then b = A p_true.
     std::vector<double> p(P.x.size(), 0.0);
     Eigen::VectorXd b = Eigen::VectorXd::Zero(P.rows.size());
-    ppe.solve(P.x, P.nl, P.rows, P.role, b, coef, re, 0.0, p, 1);
+    ppe.solve(P.x, P.pairs, P.rows, P.role, b, coef, re, 0.0, p, 1);
     Eigen::VectorXd truth(P.rows.size());
     for (std::size_t r = 0; r < P.rows.size(); ++r) {
         const Vec& x = P.x[P.rows[r]];
         truth[r] = 1000.0 * std::sin(7 * x.x()) * std::cos(5 * x.y()) + 500.0;
     }
     b = ppe.matrix() * truth;
-    const PpeStats st = ppe.solve(P.x, P.nl, P.rows, P.role, b, coef, re, 0.0, p, 1);
+    const PpeStats st = ppe.solve(P.x, P.pairs, P.rows, P.role, b, coef, re, 0.0, p, 1);
     EXPECT_TRUE(st.converged);
     EXPECT_GT(st.iterations, 0);
     double err = 0;
@@ -70,8 +72,46 @@ TEST_P(PpeSolve, RecoversKnownSolution) {
     EXPECT_LT((A - Eigen::SparseMatrix<double>(A.transpose())).norm(), 1e-9 * A.norm());
     for (int r = 0; r < A.rows(); ++r) EXPECT_GT(A.coeff(r, r), 0.0);
     // Dirichlet particles carry p = 0.
-    for (std::size_t i = 0; i < P.x.size(); ++i)
-        if (P.role[i] < 0) EXPECT_EQ(p[i], 0.0);
+    for (std::size_t i = 0; i < P.x.size(); ++i) {
+        if (P.role[i] < 0) {
+            EXPECT_EQ(p[i], 0.0);
+        }
+    }
 }
 
-INSTANTIATE_TEST_SUITE_P(Preconditioners, PpeSolve, ::testing::Values("jacobi", "ic"));
+INSTANTIATE_TEST_SUITE_P(Preconditioners, PpeSolve,
+                         ::testing::Values("jacobi", "ic", "twolevel"));
+
+// The coarse-grid correction is what makes "twolevel" worth its cost: on a larger patch it must
+// need several times fewer CG iterations than Jacobi for the same tolerance, and give the same
+// pressure.
+TEST(PpeTwoLevel, FewerIterationsThanJacobiSameSolution) {
+    const double l0 = 0.01, re = 3.1 * l0;
+    const auto k = lattice_constants(l0, re);
+    const double coef = 2.0 * kDim / (k.lambda * k.n0);
+    Patch P = make_patch(60, l0, re);
+    Eigen::VectorXd b(P.rows.size());
+    for (std::size_t r = 0; r < P.rows.size(); ++r) b[r] = 1e6;  // uniform source, like gravity
+    auto solve = [&](const std::string& pc, std::vector<double>& p) {
+        PpeSettings s;
+        s.preconditioner = pc;
+        s.tolerance = 1e-10;
+        s.warm_start = false;
+        s.coarse_cell = 3 * l0;
+        PressurePoisson ppe(s);
+        p.assign(P.x.size(), 0.0);
+        return ppe.solve(P.x, P.pairs, P.rows, P.role, b, coef, re, 0.0, p, 1);
+    };
+    std::vector<double> pj, pt;
+    const PpeStats sj = solve("jacobi", pj), st = solve("twolevel", pt);
+    EXPECT_TRUE(sj.converged);
+    EXPECT_TRUE(st.converged);
+    EXPECT_GT(st.coarse_unknowns, 100);  // 56 x 56 rows in cells of 3 l0: ~19 x 19 aggregates
+    EXPECT_LT(st.iterations * 3, sj.iterations) << st.iterations << " vs " << sj.iterations;
+    double diff = 0, scale = 0;
+    for (std::size_t i = 0; i < pj.size(); ++i) {
+        diff = std::max(diff, std::abs(pj[i] - pt[i]));
+        scale = std::max(scale, std::abs(pj[i]));
+    }
+    EXPECT_LT(diff, 1e-7 * scale);
+}
