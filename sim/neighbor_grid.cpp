@@ -45,24 +45,45 @@ void CellGrid::build(const std::vector<Vec>& x, const std::vector<std::uint32_t>
 void NeighborList::build(const std::vector<Vec>& x, const std::vector<std::uint32_t>& ids,
                          double radius, int threads) {
     radius_ = radius;
-    grid_.build(x, ids, radius);
+    // Cells of half the radius: the 5 x 5 cells searched cover 30 % less area than 3 x 3 cells
+    // of the full radius, so fewer candidates are tested.
+    grid_.build(x, ids, 0.5 * radius);
     const std::size_t n = x.size();
     const double r2 = radius * radius;
-    count_.assign(n, 0);
     const auto m = static_cast<std::ptrdiff_t>(ids.size());
-    // Two passes (count, then fill) keep the list contiguous without per-particle vectors.
-#pragma omp parallel for schedule(static) num_threads(threads)
+    // One distance pass: each particle writes its neighbours into a fixed-size slot of a scratch
+    // buffer (room for several times the lattice's neighbour count); the slots are then packed
+    // into the CSR list. A particle with more neighbours than its slot (a crushed cluster) makes
+    // the build fall back to counting first.
+    const auto slot = static_cast<std::uint32_t>(8.0 * r2 / (0.5 * radius * 0.5 * radius)) + 16;
+    count_.assign(n, 0);
+    scratch_.resize(static_cast<std::size_t>(m) * slot);
+    bool overflow = false;
+#pragma omp parallel for schedule(static) num_threads(threads) reduction(|| : overflow)
     for (std::ptrdiff_t k = 0; k < m; ++k) {
         const std::uint32_t i = ids[k];
+        std::uint32_t* out = scratch_.data() + static_cast<std::size_t>(k) * slot;
         std::uint32_t c = 0;
         grid_.for_each_candidate(x[i], radius, [&](std::uint32_t j) {
-            if (j != i && (x[j] - x[i]).squaredNorm() < r2) ++c;
+            if (j == i || (x[j] - x[i]).squaredNorm() >= r2) return;
+            if (c < slot) out[c] = j;
+            ++c;
         });
         count_[i] = c;
+        if (c > slot) overflow = true;
     }
     off_.assign(n + 1, 0);
     for (std::size_t i = 0; i < n; ++i) off_[i + 1] = off_[i] + count_[i];
     idx_.resize(off_[n]);
+    if (!overflow) {
+#pragma omp parallel for schedule(static) num_threads(threads)
+        for (std::ptrdiff_t k = 0; k < m; ++k) {
+            const std::uint32_t i = ids[k];
+            std::copy_n(scratch_.data() + static_cast<std::size_t>(k) * slot, count_[i],
+                        idx_.data() + off_[i]);
+        }
+        return;
+    }
 #pragma omp parallel for schedule(static) num_threads(threads)
     for (std::ptrdiff_t k = 0; k < m; ++k) {
         const std::uint32_t i = ids[k];

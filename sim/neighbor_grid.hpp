@@ -44,7 +44,7 @@ private:
 // idx[off[i] .. off[i+1]). Only particles given to build() have entries; the rest are empty.
 class NeighborList {
 public:
-    // All pairs closer than `radius` among `ids`, using a grid of cell size `radius`.
+    // All pairs closer than `radius` among `ids`, using a grid of cell size radius / 2.
     void build(const std::vector<Vec>& x, const std::vector<std::uint32_t>& ids, double radius,
                int threads);
 
@@ -60,7 +60,8 @@ private:
     CellGrid grid_;
     std::vector<std::uint32_t> off_;
     std::vector<std::uint32_t> idx_;
-    std::vector<std::uint32_t> count_;  // scratch
+    std::vector<std::uint32_t> count_;    // scratch
+    std::vector<std::uint32_t> scratch_;  // per-particle slots of the one-pass build
 };
 
 // The pairs of a NeighborList that are closer than `radius` at the current positions, with the

@@ -115,7 +115,7 @@ std::vector<ParamSpec> make_table() {
              {"jacobi", "ic", "twolevel"}),
         real("ppe.coarse_cell", "3.0", "l0",
              "Aggregate side of the 'twolevel' preconditioner.", 1.0, 100.0),
-        positive("ppe.tolerance", "1.0e-8", "", "Relative residual |r|/|b| at which CG stops.",
+        positive("ppe.tolerance", "1.0e-6", "", "Relative residual |r|/|b| at which CG stops.",
                  1e-1),
         integer("ppe.max_iterations", "2000", "", "CG iteration limit per step.", 1, 1e6),
         flag("ppe.warm_start", "true", "Start CG from the previous step's pressure."),

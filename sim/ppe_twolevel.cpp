@@ -6,9 +6,7 @@
 namespace surge::sim {
 
 bool TwoLevelPreconditioner::setup(const Mat& A, const Eigen::VectorXd& diag,
-                                   const std::vector<Vec>& pos, double cell, int threads) {
-    A_ = &A;
-    threads_ = threads;
+                                   const std::vector<Vec>& pos, double cell) {
     const auto n = static_cast<std::int32_t>(A.rows());
     inv_diag_ = diag.cwiseInverse();
 
@@ -75,40 +73,20 @@ bool TwoLevelPreconditioner::setup(const Mat& A, const Eigen::VectorXd& diag,
     if (ldlt_.info() != Eigen::Success) return false;
     const Eigen::VectorXd d = ldlt_.vectorD();
     if (!(d.minCoeff() > 1e-12 * d.cwiseAbs().maxCoeff())) return false;  // singular: no surface
-    t_.resize(n);
     rc_.resize(nc_);
     return true;
 }
 
-// out = r - A z
-void TwoLevelPreconditioner::residual(const Eigen::VectorXd& r, const Eigen::VectorXd& z,
-                                      Eigen::VectorXd& out) const {
-    const auto* outer = A_->outerIndexPtr();
-    const auto* inner = A_->innerIndexPtr();
-    const auto* val = A_->valuePtr();
-    const auto n = static_cast<std::ptrdiff_t>(A_->rows());
-#pragma omp parallel for schedule(static) num_threads(threads_) if (n > 4000)
-    for (std::ptrdiff_t i = 0; i < n; ++i) {
-        double s = 0;
-        for (auto q = outer[i]; q < outer[i + 1]; ++q) s += val[q] * z[inner[q]];
-        out[i] = r[i] - s;
-    }
-}
-
 void TwoLevelPreconditioner::apply(const Eigen::VectorXd& r, Eigen::VectorXd& z) const {
     const auto n = static_cast<std::ptrdiff_t>(r.size());
-    z.resize(n);
-    for (std::ptrdiff_t i = 0; i < n; ++i) z[i] = omega_ * inv_diag_[i] * r[i];  // pre-smooth
-    residual(r, z, t_);
     for (int I = 0; I < nc_; ++I) {  // restrict: sum over each aggregate
         double s = 0;
-        for (auto a = agg_start_[I]; a < agg_start_[I + 1]; ++a) s += t_[agg_rows_[a]];
+        for (auto a = agg_start_[I]; a < agg_start_[I + 1]; ++a) s += r[agg_rows_[a]];
         rc_[I] = s;
     }
     ec_ = ldlt_.solve(rc_);
-    for (std::ptrdiff_t i = 0; i < n; ++i) z[i] += ec_[agg_[i]];  // prolong
-    residual(r, z, t_);
-    for (std::ptrdiff_t i = 0; i < n; ++i) z[i] += omega_ * inv_diag_[i] * t_[i];  // post-smooth
+    z.resize(n);
+    for (std::ptrdiff_t i = 0; i < n; ++i) z[i] = inv_diag_[i] * r[i] + ec_[agg_[i]];  // prolong
 }
 
 }  // namespace surge::sim

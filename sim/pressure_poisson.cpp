@@ -204,7 +204,7 @@ PpeStats PressurePoisson::solve(const std::vector<Vec>& x, const PairList& pairs
         if (twolevel) {
             pos_.resize(n);
             for (std::ptrdiff_t k = 0; k < n; ++k) pos_[k] = x[rows[k]];
-            twolevel = two_level_.setup(A_, diag_, pos_, s_.coarse_cell, threads);
+            twolevel = two_level_.setup(A_, diag_, pos_, s_.coarse_cell);
             st.coarse_unknowns = twolevel ? two_level_.coarse_size() : 0;
         }
         sol_ = x0_;

@@ -22,7 +22,7 @@ namespace surge::sim {
 struct PpeSettings {
     std::string preconditioner = "twolevel";  // "jacobi", "ic" or "twolevel"
     double coarse_cell = 0.021;             // aggregate side of "twolevel" [m]
-    double tolerance = 1e-8;                // relative residual
+    double tolerance = 1e-6;                // relative residual
     int max_iterations = 2000;
     bool warm_start = true;
 };

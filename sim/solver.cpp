@@ -379,18 +379,21 @@ void Solver::pressure_gradient(double dt) {
 #pragma omp parallel for schedule(static) num_threads(cfg_.threads)
     for (std::ptrdiff_t k = 0; k < n; ++k) {
         const std::uint32_t i = mobile_[k];
+        // sum_j (p_j - pmin) c_ij = sum_j p_j c_ij - pmin sum_j c_ij with c_ij = w r_ij/|r_ij|^2:
+        // one pass gives both sums and the minimum.
         double pmin = std::max(P.p[i], 0.0);
-        for (auto q = pairs_.begin(i); q < pairs_.end(i); ++q) {
-            const std::uint32_t j = pairs_.j(q);
-            if (role_[j] != kPpeOutside && pairs_.d(q) < re) pmin = std::min(pmin, std::max(P.p[j], 0.0));
-        }
-        Vec grad = Vec::Zero();
+        Vec sum_p = Vec::Zero(), sum_c = Vec::Zero();
         for (auto q = pairs_.begin(i); q < pairs_.end(i); ++q) {
             const std::uint32_t j = pairs_.j(q);
             const double d = pairs_.d(q);
             if (role_[j] == kPpeOutside || d >= re) continue;
-            grad += (std::max(P.p[j], 0.0) - pmin) / (d * d) * pair_weight(q, re) * (P.x[j] - P.x[i]);
+            const double pj = std::max(P.p[j], 0.0);
+            pmin = std::min(pmin, pj);
+            const Vec c = (pair_weight(q, re) / (d * d)) * (P.x[j] - P.x[i]);
+            sum_p += pj * c;
+            sum_c += c;
         }
+        const Vec grad = sum_p - pmin * sum_c;
         scratch_[i] = -(coef * dt / rho_[i]) * grad;
     }
 #pragma omp parallel for schedule(static) num_threads(cfg_.threads)

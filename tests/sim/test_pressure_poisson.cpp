@@ -17,13 +17,16 @@ struct Patch {
     NeighborList nl;
     PairList pairs;
 };
-Patch make_patch(int n, double l0, double re) {
+// An n x m lattice; the two outer rows are Dirichlet all round (ring) or only at the top, like
+// a free surface over a flow bed (the other sides then have no neighbours: zero flux).
+Patch make_patch(int n, int m, double l0, double re, bool ring = true) {
     Patch P;
     for (int i = 0; i < n; ++i)
-        for (int j = 0; j < n; ++j) {
+        for (int j = 0; j < m; ++j) {
             P.x.push_back(Vec(i * l0, j * l0));
-            const bool ring = i < 2 || j < 2 || i >= n - 2 || j >= n - 2;
-            P.role.push_back(ring ? kPpeDirichlet : 0);
+            const bool top = j >= m - 2;
+            const bool dirichlet = top || (ring && (i < 2 || j < 2 || i >= n - 2));
+            P.role.push_back(dirichlet ? kPpeDirichlet : 0);
         }
     for (std::uint32_t i = 0; i < P.x.size(); ++i)
         if (P.role[i] >= 0) {
@@ -43,7 +46,7 @@ class PpeSolve : public ::testing::TestWithParam<std::string> {};
 TEST_P(PpeSolve, RecoversKnownSolution) {
     const double l0 = 0.01, re = 3.1 * l0;
     const auto k = lattice_constants(l0, re);
-    Patch P = make_patch(30, l0, re);
+    Patch P = make_patch(30, 30, l0, re);
     PpeSettings s;
     s.preconditioner = GetParam();
     s.tolerance = 1e-12;
@@ -82,14 +85,14 @@ TEST_P(PpeSolve, RecoversKnownSolution) {
 INSTANTIATE_TEST_SUITE_P(Preconditioners, PpeSolve,
                          ::testing::Values("jacobi", "ic", "twolevel"));
 
-// The coarse-grid correction is what makes "twolevel" worth its cost: on a larger patch it must
-// need several times fewer CG iterations than Jacobi for the same tolerance, and give the same
-// pressure.
+// The coarse-grid correction is what makes "twolevel" worth its cost: on a shallow layer under a
+// free surface (the flume's case) it must need several times fewer CG iterations than Jacobi
+// for the same tolerance, and give the same pressure.
 TEST(PpeTwoLevel, FewerIterationsThanJacobiSameSolution) {
     const double l0 = 0.01, re = 3.1 * l0;
     const auto k = lattice_constants(l0, re);
     const double coef = 2.0 * kDim / (k.lambda * k.n0);
-    Patch P = make_patch(60, l0, re);
+    Patch P = make_patch(150, 30, l0, re, false);
     Eigen::VectorXd b(P.rows.size());
     for (std::size_t r = 0; r < P.rows.size(); ++r) b[r] = 1e6;  // uniform source, like gravity
     auto solve = [&](const std::string& pc, std::vector<double>& p) {
@@ -106,7 +109,7 @@ TEST(PpeTwoLevel, FewerIterationsThanJacobiSameSolution) {
     const PpeStats sj = solve("jacobi", pj), st = solve("twolevel", pt);
     EXPECT_TRUE(sj.converged);
     EXPECT_TRUE(st.converged);
-    EXPECT_GT(st.coarse_unknowns, 100);  // 56 x 56 rows in cells of 3 l0: ~19 x 19 aggregates
+    EXPECT_GT(st.coarse_unknowns, 400);  // 150 x 28 rows in cells of 3 l0: 50 x 10 aggregates
     EXPECT_LT(st.iterations * 3, sj.iterations) << st.iterations << " vs " << sj.iterations;
     double diff = 0, scale = 0;
     for (std::size_t i = 0; i < pj.size(); ++i) {
