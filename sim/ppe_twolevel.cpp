@@ -9,26 +9,42 @@ bool TwoLevelPreconditioner::setup(const Mat& A, const Eigen::VectorXd& diag,
                                    const std::vector<Vec>& pos, double cell) {
     const auto n = static_cast<std::int32_t>(A.rows());
     inv_diag_ = diag.cwiseInverse();
+    key_.resize(n);
 
-    // Aggregates: the occupied cells of a square grid of side `cell`, numbered in cell order.
-    Vec lo = pos.empty() ? Vec::Zero() : pos[0];
-    for (const Vec& x : pos) lo = lo.cwiseMin(x);
-    std::vector<std::int64_t> key(n);
-    std::int64_t nx = 1;
-    for (const Vec& x : pos) nx = std::max<std::int64_t>(nx, std::int64_t((x.x() - lo.x()) / cell) + 1);
-    for (std::int32_t k = 0; k < n; ++k) {
-        const auto ix = std::int64_t((pos[k].x() - lo.x()) / cell);
-        const auto iy = std::int64_t((pos[k].y() - lo.y()) / cell);
-        key[k] = iy * nx + ix;
+    // Aggregates: the occupied cells of a square grid of side `cell` fixed in space (so that
+    // the coarse pattern, and with it the LDL^T analysis, stays the same from step to step while
+    // particles stay in their cells), numbered row by row.
+    Vec lo = pos.empty() ? Vec::Zero() : pos[0], hi = lo;
+    for (const Vec& x : pos) {
+        lo = lo.cwiseMin(x);
+        hi = hi.cwiseMax(x);
     }
-    std::vector<std::int64_t> cells(key);
-    std::sort(cells.begin(), cells.end());
-    cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
-    nc_ = static_cast<int>(cells.size());
+    const auto cx0 = static_cast<std::int64_t>(std::floor(lo.x() / cell));
+    const auto cy0 = static_cast<std::int64_t>(std::floor(lo.y() / cell));
+    const std::int64_t nx = static_cast<std::int64_t>(std::floor(hi.x() / cell)) - cx0 + 1;
+    const std::int64_t ny = static_cast<std::int64_t>(std::floor(hi.y() / cell)) - cy0 + 1;
     agg_.resize(n);
-    for (std::int32_t k = 0; k < n; ++k)
-        agg_[k] = static_cast<std::int32_t>(std::lower_bound(cells.begin(), cells.end(), key[k]) -
-                                            cells.begin());
+    for (std::int32_t k = 0; k < n; ++k) {
+        const auto ix = static_cast<std::int64_t>(std::floor(pos[k].x() / cell)) - cx0;
+        const auto iy = static_cast<std::int64_t>(std::floor(pos[k].y() / cell)) - cy0;
+        key_[k] = iy * nx + ix;
+    }
+    if (nx * ny <= 4 * static_cast<std::int64_t>(n) + 4096) {  // dense cell table
+        cell_id_.assign(static_cast<std::size_t>(nx * ny), -1);
+        for (std::int32_t k = 0; k < n; ++k) cell_id_[key_[k]] = 0;
+        nc_ = 0;
+        for (auto& c : cell_id_)
+            if (c == 0) c = nc_++;
+        for (std::int32_t k = 0; k < n; ++k) agg_[k] = cell_id_[key_[k]];
+    } else {  // sparse: a flume seen by a few particles far apart
+        std::vector<std::int64_t> cells(key_.begin(), key_.begin() + n);
+        std::sort(cells.begin(), cells.end());
+        cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
+        nc_ = static_cast<int>(cells.size());
+        for (std::int32_t k = 0; k < n; ++k)
+            agg_[k] = static_cast<std::int32_t>(
+                std::lower_bound(cells.begin(), cells.end(), key_[k]) - cells.begin());
+    }
     agg_start_.assign(nc_ + 1, 0);
     for (std::int32_t k = 0; k < n; ++k) ++agg_start_[agg_[k] + 1];
     for (int I = 0; I < nc_; ++I) agg_start_[I + 1] += agg_start_[I];
@@ -69,8 +85,25 @@ bool TwoLevelPreconditioner::setup(const Mat& A, const Eigen::VectorXd& diag,
     }
     Ac_.resize(nc_, nc_);
     Ac_.setFromTriplets(trip.begin(), trip.end());
-    ldlt_.compute(Ac_);
-    if (ldlt_.info() != Eigen::Success) return false;
+    // The ordering and symbolic analysis are redone only when the coarse pattern changed.
+    const auto* co = Ac_.outerIndexPtr();
+    const auto* ci = Ac_.innerIndexPtr();
+    const bool same = analysed_ && pattern_outer_.size() == static_cast<std::size_t>(nc_ + 1) &&
+                      std::equal(co, co + nc_ + 1, pattern_outer_.begin()) &&
+                      pattern_inner_.size() == static_cast<std::size_t>(co[nc_]) &&
+                      std::equal(ci, ci + co[nc_], pattern_inner_.begin());
+    if (!same) {
+        ldlt_.analyzePattern(Ac_);
+        pattern_outer_.assign(co, co + nc_ + 1);
+        pattern_inner_.assign(ci, ci + co[nc_]);
+        analysed_ = true;
+        ++analyses_;
+    }
+    ldlt_.factorize(Ac_);
+    if (ldlt_.info() != Eigen::Success) {
+        analysed_ = false;
+        return false;
+    }
     const Eigen::VectorXd d = ldlt_.vectorD();
     if (!(d.minCoeff() > 1e-12 * d.cwiseAbs().maxCoeff())) return false;  // singular: no surface
     rc_.resize(nc_);

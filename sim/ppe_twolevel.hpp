@@ -33,6 +33,7 @@ public:
     // z = M^-1 r. z must not alias r.
     void apply(const Eigen::VectorXd& r, Eigen::VectorXd& z) const;
     int coarse_size() const { return nc_; }
+    long analyses() const { return analyses_; }  // symbolic analyses of Ac so far
 
 private:
     int nc_ = 0;
@@ -43,6 +44,11 @@ private:
     Eigen::SparseMatrix<double> Ac_;
     Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower> ldlt_;
     mutable Eigen::VectorXd rc_, ec_;
+    std::vector<std::int64_t> key_;      // row -> cell
+    std::vector<std::int32_t> cell_id_;  // dense cell table -> aggregate
+    std::vector<int> pattern_outer_, pattern_inner_;  // Ac pattern of the last analysis
+    bool analysed_ = false;
+    long analyses_ = 0;
 };
 
 }  // namespace surge::sim
