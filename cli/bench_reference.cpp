@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "cli/cli_util.hpp"
 #include "cli/csv_table.hpp"
@@ -84,18 +85,38 @@ ErrorMeasure dam_break(const sim::Case& c, const fs::path& dir) {
         if (!T || !Z) throw std::runtime_error(ref_path.string() + ": no T or Z column");
         if (!ts || !front) throw std::runtime_error("probes.csv: no t_s or front_m column");
         const double t_per_T = 1.0 / std::sqrt(2.0 * g / a);
-        double sum = 0.0;
+        // RMS of Z over the reference points, the run's time shifted by dT (in T units).
+        auto rms = [&](double dT, int& used) {
+            double sum = 0.0;
+            used = 0;
+            for (std::size_t i = 0; i < T->size(); ++i) {
+                const double x = interpolate(*ts, *front, ((*T)[i] - dT) * t_per_T);
+                if (!std::isfinite(x)) continue;  // the run ended before this reference point
+                const double d = x / a - (*Z)[i];
+                sum += d * d;
+                ++used;
+            }
+            return used ? std::sqrt(sum / used) : kNaN;
+        };
         int used = 0;
-        for (std::size_t i = 0; i < T->size(); ++i) {
-            const double x = interpolate(*ts, *front, (*T)[i] * t_per_T);
-            if (!std::isfinite(x)) continue;  // the run ended before this reference point
-            const double d = x / a - (*Z)[i];
-            sum += d * d;
-            ++used;
-        }
+        const double err = rms(0.0, used);
         if (used == 0) return failed(name, "the run ended before the first reference point");
-        return {name, std::sqrt(sum / used),
-                std::to_string(used) + " of " + std::to_string(T->size()) + " reference points"};
+        // Diagnostic only, in the note: the experiment's time origin is uncertain (the gate
+        // removal), so the best shift dT in [0, 0.5] tells an offset from a wrong front speed.
+        double best = err, best_dT = 0.0;
+        for (int k = 1; k <= 50; ++k) {
+            int u = 0;
+            const double e = rms(0.01 * k, u);
+            if (u == used && e < best) {
+                best = e;
+                best_dT = 0.01 * k;
+            }
+        }
+        std::ostringstream note;
+        note.precision(3);
+        note << used << " of " << T->size() << " reference points; shifted by the best dT = "
+             << best_dT << " (T units): " << best;
+        return {name, err, note.str()};
     } catch (const std::exception& e) {
         return failed(name, e.what());
     }

@@ -76,6 +76,9 @@ struct Row {
     std::string note;
     double particles = kNaN, steps = kNaN, simulated_s = kNaN, wall_s = kNaN;
     double particle_steps_per_s = kNaN, ppe_iterations_mean = kNaN;
+    double active = kNaN;                  // particles in the grid at the last step
+    double step_wall_s = kNaN;             // wall time less a deposit settled for the run
+    std::map<std::string, double> stage_ms;  // solver stage -> ms per step
     std::string error_name;
     double error = kNaN;
     bool pareto = false;
@@ -288,13 +291,19 @@ std::string md_cell(const std::string& s) {
     return out;
 }
 
+// Solver stages whose time per step goes into the table (summary.json "stages_s"): where the
+// time goes, and what a skipped stage saved.
+const char* const kStageColumns[] = {"neighbours", "explicit", "pnd", "ppe", "gradient", "dem"};
+
 std::vector<std::string> header(const Study& s) {
     std::vector<std::string> h = {"run", "case"};
     h.insert(h.end(), s.grid_keys.begin(), s.grid_keys.end());
-    for (const char* c :
-         {"particles", "steps", "simulated_time_s", "wall_time_s", "particle_steps_per_second",
-          "ppe_iterations_mean", "error_name", "error", "status", "pareto_front", "note"})
+    for (const char* c : {"particles", "active_particles", "steps", "simulated_time_s",
+                          "wall_time_s", "ms_per_step", "particle_steps_per_second",
+                          "ppe_iterations_mean"})
         h.emplace_back(c);
+    for (const char* st : kStageColumns) h.push_back(std::string("ms_") + st);
+    for (const char* c : {"error_name", "error", "status", "pareto_front", "note"}) h.emplace_back(c);
     return h;
 }
 
@@ -302,11 +311,17 @@ std::vector<std::string> cells(const Study& s, const Row& r, int digits) {
     std::vector<std::string> v = {r.run->name, r.run->c.name};
     for (const auto& k : s.grid_keys) v.push_back(grid_cell(*r.run, k));
     v.push_back(num(r.particles, 12));
+    v.push_back(num(r.active, 12));
     v.push_back(num(r.steps, 12));
     v.push_back(num(r.simulated_s, digits));
     v.push_back(num(r.wall_s, digits));
+    v.push_back(num(r.steps > 0 ? 1000.0 * r.step_wall_s / r.steps : kNaN, digits));
     v.push_back(num(r.particle_steps_per_s, digits));
     v.push_back(num(r.ppe_iterations_mean, digits));
+    for (const char* st : kStageColumns) {
+        const auto it = r.stage_ms.find(st);
+        v.push_back(num(it == r.stage_ms.end() ? kNaN : it->second, digits));
+    }
     v.push_back(r.error_name);
     v.push_back(num(r.error, digits));
     v.push_back(r.status);
@@ -393,9 +408,18 @@ std::vector<Row> run_one(const PlannedRun& p, const fs::path& dir, int threads) 
         base.steps = j.value("steps", kNaN);
         base.simulated_s = j.value("simulated_time_s", kNaN);
         base.wall_s = j.value("wall_time_s", kNaN);
+        // A deposit settled for this run is not part of its steps: ms_per_step leaves it out.
+        double settle_s = 0;
+        if (j.contains("deposit")) settle_s = j["deposit"].value("settle_wall_time_s", 0.0);
+        base.step_wall_s = base.wall_s - settle_s;
         base.particle_steps_per_s = j.value("particle_steps_per_second", kNaN);
-        if (j.contains("solver"))
+        if (j.contains("solver")) {
             base.ppe_iterations_mean = j["solver"].value("ppe_iterations_mean", kNaN);
+            base.active = j["solver"].value("active_particles_last", kNaN);
+        }
+        if (j.contains("stages_s") && base.steps > 0)
+            for (const auto& [stage, sec] : j["stages_s"].items())
+                if (sec.is_number()) base.stage_ms[stage] = 1000.0 * sec.get<double>() / base.steps;
     } catch (const std::exception& e) {
         if (base.note.empty()) base.note = std::string("summary.json: ") + e.what();
     }
