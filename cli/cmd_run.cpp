@@ -64,8 +64,15 @@ int run(const RunArgs& a) {
     if (!r.completed) {
         std::cerr << "surge run: " << r.message << "\n"
                   << "surge run: outputs so far are in " << out.string() << "\n";
+        if (!r.checkpoint_path.empty())
+            std::cerr << "surge run: the state at the last output frame before it is in "
+                      << r.checkpoint_path << "\n";
         return kExitUnstable;
     }
+    if (r.retries > 0)
+        std::cerr << "surge run: went unstable " << r.retries << " time(s) and was retried from "
+                  << "a checkpoint with a smaller time step (dt x " << r.dt_scale
+                  << " from then on); see \"stability\" in summary.json\n";
     if (!r.outputs_ok) {
         std::cerr << "surge run: the simulation finished but an output failed: " << r.message
                   << "\n";

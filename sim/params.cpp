@@ -177,6 +177,20 @@ std::vector<ParamSpec> make_table() {
                  "A particle moving more than this in one step stops the run.", 100.0),
         flag("stability.check_energy", "true",
              "Stop when the kinetic energy exceeds what gravity can supply (exploding run)."),
+        integer("stability.ppe_not_converged_steps", "5", "steps",
+                "This many consecutive steps whose pressure solve stopped at ppe.max_iterations "
+                "without converging stop the run (0: only count them in summary.json).",
+                0, 1e6),
+        text("stability.on_instability", "stop",
+             "What an instability does: 'stop' (diagnostic, outputs so far, checkpoint/last.csv "
+             "with the state at the last output frame, exit code 3) or 'reduce_dt' (go back to "
+             "that checkpoint, halve the time step and go on; at most stability.max_retries "
+             "times, listed in summary.json).",
+             {"stop", "reduce_dt"}),
+        integer("stability.max_retries", "4", "",
+                "With on_instability = 'reduce_dt': retries allowed in one run (each halves dt "
+                "again), after which the run stops as with 'stop'.",
+                0, 30),
         // ---- rigid bodies (paper Sec. 2.2, 4.1)
         integer("bodies.count", "0", "",
                 "Bodies generated at random (seeded) in the bodies.region_* box, without "

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <deque>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -35,7 +36,7 @@ namespace {
 
 class Progress {
 public:
-    Progress(bool on, double t_end) : on_(on && isatty(2)), t_end_(t_end) {}
+    Progress(bool on, double t_end) : on_(on && isatty(2)), shown_(on), t_end_(t_end) {}
     void update(double t) {
         if (!on_) return;
         const auto now = std::chrono::steady_clock::now();
@@ -53,9 +54,15 @@ public:
     void done() {
         if (on_) std::fprintf(stderr, "\n");
     }
+    // A line of its own (below the bar, which the next update() draws again).
+    void note(const std::string& line) {
+        if (!shown_) return;
+        std::fprintf(stderr, "%s%s\n", on_ ? "\n" : "", line.c_str());
+    }
 
 private:
-    bool on_;
+    bool on_;     // the bar (a terminal)
+    bool shown_;  // notes (also when stderr is a file)
     double t_end_;
     std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now(), last_{};
 };
@@ -77,6 +84,29 @@ std::string fmt(double v) {
     std::ostringstream os;
     os << std::setprecision(9) << v;
     return os.str();
+}
+
+// The checkpoint's particle state as CSV (id, kind, body, position, velocity, pressure), and
+// the bodies' state when there are any: for looking at the last good state of a run that went
+// unstable (ParaView: CSV reader + Table To Points).
+void write_checkpoint(const fs::path& dir, const SolverSnapshot& s) {
+    fs::create_directories(dir);
+    std::ostringstream csv;
+    csv << "id,kind,body,x_m,y_m,vx_m_s,vy_m_s,p_Pa\n";
+    const Particles& P = s.particles;
+    for (std::size_t i = 0; i < P.size(); ++i)
+        csv << i << "," << kind_name(P.kind[i]) << "," << P.body[i] << "," << fmt(P.x[i].x()) << ","
+            << fmt(P.x[i].y()) << "," << fmt(P.v[i].x()) << "," << fmt(P.v[i].y()) << ","
+            << fmt(P.p[i]) << "\n";
+    write_file_atomic((dir / "last.csv").string(), csv.str());
+    if (s.bodies.count() == 0) return;
+    std::ostringstream b;
+    b << "body,xc_m,yc_m,vx_m_s,vy_m_s,angle_rad,omega_rad_s\n";
+    for (std::size_t k = 0; k < s.bodies.count(); ++k)
+        b << k << "," << fmt(s.bodies.xc[k].x()) << "," << fmt(s.bodies.xc[k].y()) << ","
+          << fmt(s.bodies.vc[k].x()) << "," << fmt(s.bodies.vc[k].y()) << ","
+          << fmt(s.bodies.angle[k]) << "," << fmt(s.bodies.omega[k]) << "\n";
+    write_file_atomic((dir / "last_bodies.csv").string(), b.str());
 }
 
 }  // namespace
@@ -127,8 +157,14 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
             probe_values[k].push_back(probes[k].sample(scene.particles));
     };
     int frame_index = 0;
+    int frames_sent = 0;  // frames the sinks have had; a retry does not send them again
     auto emit_frame = [&]() {
         if (sinks.empty()) return;
+        if (frame_index < frames_sent) {  // sent before a retry went back past it
+            ++frame_index;
+            return;
+        }
+        frames_sent = frame_index + 1;
         auto t = out_timer.scope(Stage::Output);
         auto f = make_frame(scene.particles, solver.stats().steps, frame_index++, solver.time());
         f->load = rec.load.empty() ? 0 : rec.load.back();
@@ -137,35 +173,118 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
         for (auto* s : sinks) s->consume(f);
     };
 
+    // A checkpoint: the whole state at an output frame, taken right after that frame went to the
+    // sinks, with how far the records had got. The last two are kept and a retry goes back to
+    // the older one: the state one frame before the instability was often already on its way
+    // there (dam break at a fixed dt = 1e-3 s: from the last frame, dt / 2 and dt / 4 failed
+    // again; from the one before, dt / 4 got through). The frame between the two was sent
+    // before the retry and is not sent again, so the sinks see every frame once, in order.
+    struct Checkpoint {
+        SolverSnapshot state;
+        std::size_t samples = 0;  // records (load, probes) up to and including its time
+        long n_sample = 0, n_frame = 0;
+        int frame_index = 0;
+        double impact_time = -1;
+        SurgeMeasures surge;
+    };
+    // One instability survived by going back to the checkpoint with a smaller time step.
+    struct Retry {
+        double time;  // when the instability was detected [s]
+        std::int64_t step;
+        std::string quantity, message;
+        double restart_time;           // the checkpoint's time [s]
+        std::int64_t steps_discarded;  // steps between the checkpoint and the instability
+        double dt_scale;               // time-step factor from then on
+    };
+    const bool reduce_dt = P.str("stability.on_instability") == "reduce_dt";
+    const auto max_retries = static_cast<std::size_t>(P.integer("stability.max_retries"));
+    std::deque<Checkpoint> checkpoints;  // oldest first, at most two
+    std::vector<Retry> retries;
+    std::vector<std::string> events;  // every instability message, survived or not
+    std::string failed_quantity;
+    long n_sample = 0, n_frame = 0;
+    auto take_checkpoint = [&]() {
+        if (checkpoints.size() == 2) checkpoints.pop_front();
+        Checkpoint& cp = checkpoints.emplace_back();
+        cp.state = solver.snapshot();
+        cp.samples = rec.t.size();
+        cp.n_sample = n_sample;
+        cp.n_frame = n_frame;
+        cp.frame_index = frame_index;
+        cp.impact_time = impact_time;
+        cp.surge = surge;
+    };
+    // Restores the older checkpoint and drops the newer one (it lies after the restored time).
+    auto go_back_to_checkpoint = [&]() {
+        checkpoints.resize(1);
+        const Checkpoint& checkpoint = checkpoints.front();
+        solver.restore(checkpoint.state);
+        rec.t.resize(checkpoint.samples);
+        rec.load.resize(checkpoint.samples);
+        rec.load_avg.resize(checkpoint.samples);
+        for (auto& v : probe_values) v.resize(checkpoint.samples);
+        n_sample = checkpoint.n_sample;
+        n_frame = checkpoint.n_frame;
+        frame_index = checkpoint.frame_index;
+        impact_time = checkpoint.impact_time;
+        surge = checkpoint.surge;
+    };
+
     // Sample and frame times are exact multiples of their intervals: the step is shortened to
     // land on the next one.
-    long n_sample = 0, n_frame = 0;
     sample();
     emit_frame();
-    try {
-        while (solver.time() < t_end - 1e-12) {
-            const double t_next_sample = (n_sample + 1) * sample_dt;
-            const double t_next_frame = (n_frame + 1) * frame_dt;
-            const double target = std::min({t_next_sample, t_next_frame, t_end});
-            solver.step(target - solver.time());
-            if (solver.time() >= t_next_sample - 1e-12) {
-                n_sample = std::lround(solver.time() / sample_dt);
-                sample();
+    take_checkpoint();
+    for (;;) {
+        try {
+            while (solver.time() < t_end - 1e-12) {
+                const double t_next_sample = (n_sample + 1) * sample_dt;
+                const double t_next_frame = (n_frame + 1) * frame_dt;
+                const double target = std::min({t_next_sample, t_next_frame, t_end});
+                solver.step(target - solver.time());
+                if (solver.time() >= t_next_sample - 1e-12) {
+                    n_sample = std::lround(solver.time() / sample_dt);
+                    sample();
+                }
+                if (solver.time() >= t_next_frame - 1e-12) {
+                    n_frame = std::lround(solver.time() / frame_dt);
+                    emit_frame();
+                    take_checkpoint();
+                }
+                progress.update(solver.time());
             }
-            if (solver.time() >= t_next_frame - 1e-12) {
-                n_frame = std::lround(solver.time() / frame_dt);
-                emit_frame();
+            result.completed = true;
+            break;
+        } catch (const InstabilityError& e) {
+            events.push_back(e.what());
+            if (!reduce_dt || retries.size() >= max_retries) {
+                result.completed = false;
+                failed_quantity = e.quantity();
+                result.message = e.what();
+                if (!retries.empty())
+                    result.message += " (after " + std::to_string(retries.size()) +
+                                      " retries with a smaller time step, dt x " +
+                                      fmt(solver.dt_scale()) + ")";
+                emit_frame();  // the last state, for whoever looks at what went wrong
+                break;
             }
-            progress.update(solver.time());
+            // reduce_dt: back to the older checkpoint with half the time step.
+            const std::int64_t discarded = e.step() - 1 - checkpoints.front().state.stats.steps;
+            go_back_to_checkpoint();
+            solver.scale_dt(0.5);
+            retries.push_back({e.time(), e.step(), e.quantity(), e.what(), solver.time(), discarded,
+                               solver.dt_scale()});
+            progress.note("surge: " + std::string(e.what()));
+            progress.note("surge: retry " + std::to_string(retries.size()) + " of " +
+                          std::to_string(max_retries) +
+                          ": back to the checkpoint at t = " + fmt(solver.time()) +
+                          " s with the time step halved (dt x " + fmt(solver.dt_scale()) + ")");
         }
-        result.completed = true;
-    } catch (const InstabilityError& e) {
-        result.completed = false;
-        result.message = e.what();
-        emit_frame();  // the last state, for whoever looks at what went wrong
     }
     progress.done();
     rec.completed = result.completed;
+    result.retries = static_cast<int>(retries.size());
+    result.dt_scale = solver.dt_scale();
 
     // Centred average for the files and the figures; the live frames used the trailing one.
     rec.load_avg = moving_average(rec.load, window);
@@ -202,6 +321,25 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
         }
     } catch (const std::exception& e) {
         sink_errors.push_back(e.what());
+    }
+
+    // ---- checkpoint/last.csv: written when the run stopped unstable; a stale one from an
+    // earlier run in the same folder is removed when this one completes.
+    const fs::path checkpoint_dir = out / "checkpoint";
+    try {
+        if (!result.completed) {
+            write_checkpoint(checkpoint_dir, checkpoints.back().state);
+            result.checkpoint_path = (checkpoint_dir / "last.csv").string();
+            outputs.push_back("checkpoint/last.csv");
+            if (scene.bodies.count() > 0) outputs.push_back("checkpoint/last_bodies.csv");
+        } else {
+            std::error_code ec;
+            fs::remove(checkpoint_dir / "last.csv", ec);
+            fs::remove(checkpoint_dir / "last_bodies.csv", ec);
+            fs::remove(checkpoint_dir, ec);  // only when empty
+        }
+    } catch (const std::exception& e) {
+        sink_errors.push_back(std::string("checkpoint: ") + e.what());
     }
 
     // ---- summary.json
@@ -297,8 +435,37 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
                         {"settle_wall_time_s", deposit.wall_time},
                         {"ke_per_body_J", deposit.ke_per_body}, {"key", deposit.key},
                         {"file", deposit.file}};
-    j["stability"] = {{"events", result.completed ? nlohmann::json::array()
-                                                  : nlohmann::json::array({result.message})}};
+    {
+        nlohmann::ordered_json stab;
+        stab["on_instability"] = P.str("stability.on_instability");
+        stab["max_retries"] = max_retries;
+        stab["outcome"] = std::string(result.completed ? "completed" : "stopped") +
+                          (retries.empty() ? "" : "_after_retries");
+        stab["dt_scale"] = solver.dt_scale();
+        nlohmann::ordered_json list = nlohmann::ordered_json::array();
+        for (const Retry& r : retries)
+            list.push_back({{"time_s", r.time},
+                            {"step", r.step},
+                            {"quantity", r.quantity},
+                            {"restart_time_s", r.restart_time},
+                            {"steps_discarded", r.steps_discarded},
+                            {"dt_scale", r.dt_scale},
+                            {"message", r.message}});
+        stab["retries"] = list;
+        if (!result.completed) {
+            stab["quantity"] = failed_quantity;
+            stab["checkpoint"] = {
+                {"file", result.checkpoint_path.empty() ? nlohmann::json()
+                                                        : nlohmann::json("checkpoint/last.csv")},
+                {"bodies_file", scene.bodies.count() > 0
+                                    ? nlohmann::json("checkpoint/last_bodies.csv")
+                                    : nlohmann::json()},
+                {"time_s", checkpoints.back().state.time},
+                {"step", checkpoints.back().state.stats.steps}};
+        }
+        stab["events"] = events;
+        j["stability"] = stab;
+    }
     j["load"] = {{"wall", P.str("load.wall")},
                  {"samples", rec.t.size()},
                  {"average_window", window},

@@ -1,6 +1,12 @@
 #pragma once
 // The run loop: case -> scene -> solver steps -> every output interval an immutable Frame to the
 // sinks -> at the end load.csv, probes.csv and summary.json (the output contract in DESIGN.md).
+// At every output frame the loop keeps an in-memory checkpoint of the whole state (and of how
+// far the records had got). When the solver reports an instability, the run either stops and
+// writes that checkpoint to checkpoint/last.csv (stability.on_instability = "stop"), or goes
+// back to it, halves the time step and goes on ("reduce_dt", at most stability.max_retries
+// times); the records after the checkpoint are dropped, so load.csv and probes.csv keep
+// strictly increasing times and no frame is sent to the sinks twice.
 #include <functional>
 #include <memory>
 #include <string>
@@ -24,6 +30,9 @@ struct RunResult {
     bool outputs_ok = true;   // every requested output written
     std::string message;      // instability diagnostic or output failure
     std::string summary_path;
+    int retries = 0;              // instabilities survived by going back with a smaller dt
+    double dt_scale = 1.0;        // the time-step factor at the end (0.5^retries)
+    std::string checkpoint_path;  // checkpoint/last.csv when the run stopped unstable
 };
 
 // Runs the case. Writes load.csv, probes.csv (when the case has probes) and summary.json into

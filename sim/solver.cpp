@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <stdexcept>
 
 namespace surge::sim {
 
@@ -41,6 +42,7 @@ SolverConfig SolverConfig::from(const Params& p, int threads) {
     c.diffusion_number = p.real("time.diffusion_number");
     c.max_step_displacement = p.real("stability.max_step_displacement");
     c.check_energy = p.flag("stability.check_energy");
+    c.ppe_fail_steps = static_cast<int>(p.integer("stability.ppe_not_converged_steps"));
     c.accel_cap = p.real("mps.accel_cap");
     c.accel_cap_fluid = p.str("mps.accel_cap_applies") == "all";
     c.contact = contact_params(p);
@@ -106,13 +108,13 @@ double Solver::body_kinetic_energy() const {
 }
 
 double Solver::next_dt() const {
-    if (!cfg_.adaptive_dt) return cfg_.dt_fixed;
+    if (!cfg_.adaptive_dt) return cfg_.dt_fixed * dt_scale_;
     double dt = cfg_.dt_max;
     const double umax = stats_.max_speed;
     if (umax > 0) dt = std::min(dt, cfg_.courant * cfg_.l0 / umax);
     if (cfg_.viscosity > 0)
         dt = std::min(dt, cfg_.diffusion_number * cfg_.l0 * cfg_.l0 / cfg_.viscosity);
-    return dt;
+    return dt * dt_scale_;
 }
 
 // ----------------------------------------------------------------------------------------------
@@ -436,28 +438,32 @@ void Solver::check_stability(double dt) {
     const Vec hi = info.domain_max + Vec::Constant(margin) +
                    Vec::UnitY() * 20.0 * (info.domain_max.y() - info.domain_min.y());
     const double m = cfg_.l0 * cfg_.l0 * cfg_.thickness;
-    double ke = 0, work = 0, umax2 = 0;
-    auto fail = [&](std::uint32_t i, const std::string& what, const std::string& remedy) {
+    double ke = 0, ke_rigid = 0, work = 0, umax2 = 0;
+    auto fail = [&](std::uint32_t i, const char* quantity, const std::string& what,
+                    const std::string& remedy) {
         std::ostringstream os;
         os.precision(6);
         os << "unstable at step " << stats_.steps + 1 << ", t = " << time_ + dt << " s, dt = " << dt
-           << " s: particle " << i << " (" << kind_name(P.kind[i]) << ") at (" << P.x[i].x()
-           << ", " << P.x[i].y() << ") m, velocity (" << P.v[i].x() << ", " << P.v[i].y()
+           << " s: particle " << i << " (" << kind_name(P.kind[i]) << ") at (" << P.x[i].x() << ", "
+           << P.x[i].y() << ") m, velocity (" << P.v[i].x() << ", " << P.v[i].y()
            << ") m/s, pressure " << P.p[i] << " Pa: " << what << ". Try: " << remedy;
-        throw InstabilityError(os.str());
+        throw InstabilityError(os.str(), quantity, stats_.steps + 1, time_ + dt);
     };
     for (auto i : mobile_) {
         const Vec& x = P.x[i];
         if (!x.allFinite() || !P.v[i].allFinite() || !std::isfinite(P.p[i]))
-            fail(i, "position, velocity or pressure is not finite",
+            fail(i, "non_finite", "position, velocity or pressure is not finite",
                  "a smaller time.courant or time.dt_max");
         if ((x - x_start_[i]).squaredNorm() > lim2)
-            fail(i, "moved more than stability.max_step_displacement l0 in one step",
-                 "a smaller time.courant (or time.dt in fixed mode)");
+            fail(i, "displacement",
+                 "moved more than stability.max_step_displacement l0 in one step",
+                 dem_remedy(dt) + "a smaller time.courant (or time.dt in fixed mode)");
         if ((x.array() < lo.array()).any() || (x.array() > hi.array()).any())
-            fail(i, "left the domain", "a smaller time step, or more wall layers");
+            fail(i, "left_domain", "left the domain", "a smaller time step, or more wall layers");
         umax2 = std::max(umax2, P.v[i].squaredNorm());
-        ke += 0.5 * rho_[i] * m * P.v[i].squaredNorm();
+        const double ke_i = 0.5 * rho_[i] * m * P.v[i].squaredNorm();
+        ke += ke_i;
+        if (P.kind[i] == Kind::Rigid) ke_rigid += ke_i;
     }
     stats_.max_speed = std::sqrt(umax2);
     if (cfg_.check_energy) {
@@ -466,23 +472,109 @@ void Solver::check_stability(double dt) {
         for (auto i : mobile_) work += rho_[i] * m * g_.dot(P.x[i] - x_initial_[i]);
         const double slack = mass_total_ * cfg_.gravity * cfg_.l0;
         if (ke > 2.0 * (energy0_ + std::max(work, 0.0)) + slack) {
+            // The remedy names what was seen: a DEM sub-step too long for the springs, bodies
+            // held back by the acceleration cap (a capped body pushes the water without being
+            // slowed by it: bodies dropped into water, docs/stability.md).
+            std::string remedy = dem_remedy(dt);
+            if (has_bodies() && cfg_.accel_cap > 0 && stats_.capped_last > 0)
+                remedy += "a larger mps.accel_cap (" + std::to_string(stats_.capped_last) +
+                          " rigid particles were capped this step: a capped body is not slowed "
+                          "by the water it pushes), or ";
+            remedy += "a smaller time.courant, or ppe.tolerance";
             std::ostringstream os;
             os << "unstable at step " << stats_.steps + 1 << ", t = " << time_ + dt
-               << " s: kinetic energy " << ke << " J exceeds twice the initial energy plus the "
-               << "work of gravity (" << energy0_ + std::max(work, 0.0)
-               << " J): the run is gaining energy. Try: a smaller time.courant, or "
-                  "ppe.tolerance";
-            throw InstabilityError(os.str());
+               << " s: kinetic energy " << ke << " J (bodies " << ke_rigid
+               << " J) exceeds twice the initial energy plus the work of gravity ("
+               << energy0_ + std::max(work, 0.0)
+               << " J): the run is gaining energy. Try: " << remedy;
+            throw InstabilityError(os.str(), "energy", stats_.steps + 1, time_ + dt);
         }
     }
+    // The PPE solve counts its failures (CG at ppe.max_iterations); one now and then is harmless,
+    // a run of them means the pressure is garbage.
+    ppe_fail_streak_ = stats_.ppe_not_converged > ppe_fail_seen_ ? ppe_fail_streak_ + 1 : 0;
+    ppe_fail_seen_ = stats_.ppe_not_converged;
+    if (cfg_.ppe_fail_steps > 0 && ppe_fail_streak_ >= cfg_.ppe_fail_steps) {
+        std::ostringstream os;
+        os << "unstable at step " << stats_.steps + 1 << ", t = " << time_ + dt << " s, dt = " << dt
+           << " s: the pressure solve did not converge for " << ppe_fail_streak_
+           << " consecutive steps (CG stopped at ppe.max_iterations = " << cfg_.ppe.max_iterations
+           << " with relative residual " << stats_.residual_last << ", tolerance "
+           << cfg_.ppe.tolerance
+           << "). Try: a smaller time.courant or time.dt, a larger "
+              "ppe.max_iterations, or ppe.preconditioner = \"ic\"";
+        throw InstabilityError(os.str(), "ppe_not_converged", stats_.steps + 1, time_ + dt);
+    }
+}
+
+// A sub-step longer than half the contact time t_c = pi sqrt(m_eff / k) of the stiffest contact
+// is past the stability limit of the explicit contact integration (h < 2 / omega = 0.64 t_c
+// undamped; measured with 10 plus-bodies at k = 1000 N/mm: 4 sub-steps of 1 ms stable, 3 not).
+std::string Solver::dem_remedy(double dt) const {
+    if (!dem_ || dem_->options().mode != "fixed") return "";
+    DemOptions one_per_contact = dem_->options();
+    one_per_contact.mode = "adaptive";
+    one_per_contact.critical_fraction = 1.0;  // substeps_for() then gives ceil(dt / t_c)
+    const DemSubstepper probe(cfg_.contact, cfg_.floor, one_per_contact, cfg_.l0);
+    const int per_contact = probe.substeps_for(dt, scene_.bodies);
+    if (dem_->options().fixed_substeps >= 2 * per_contact) return "";
+    std::ostringstream os;
+    os << "more DEM sub-steps (" << dem_->options().fixed_substeps
+       << " per step leave less than 2 per contact time pi sqrt(m/k); dem.substep_mode = "
+          "\"adaptive\", a larger dem.fixed_substeps, or softer dem.k_n / floor.k), or ";
+    return os.str();
+}
+
+// ----------------------------------------------------------------------------------------------
+// Checkpoints. The neighbour list is not copied: it is rebuilt after a restore, and forced to be
+// rebuilt after a snapshot as well, so both runs continue from a freshly built list (the same
+// pairs in the same order) and take bit-identical steps.
+SolverSnapshot Solver::snapshot() {
+    rebuild_ = true;
+    SolverSnapshot s;
+    s.particles = scene_.particles;
+    s.walls = scene_.walls;
+    s.bodies = scene_.bodies;
+    s.time = time_;
+    s.stats = stats_;
+    s.dem = dem_;
+    s.ppe_fail_streak = ppe_fail_streak_;
+    s.ppe_fail_seen = ppe_fail_seen_;
+    return s;
+}
+
+void Solver::restore(const SolverSnapshot& s) {
+    if (s.particles.size() != scene_.particles.size() ||
+        s.bodies.count() != scene_.bodies.count() || s.walls.size() != scene_.walls.size() ||
+        s.dem.has_value() != dem_.has_value())
+        throw std::invalid_argument("Solver::restore: the snapshot is of another scene");
+    scene_.particles = s.particles;
+    scene_.walls = s.walls;
+    scene_.bodies = s.bodies;
+    time_ = s.time;
+    stats_ = s.stats;
+    dem_ = s.dem;
+    ppe_fail_streak_ = s.ppe_fail_streak;
+    ppe_fail_seen_ = s.ppe_fail_seen;
+    rebuild_ = true;
+}
+
+void Solver::scale_dt(double factor) {
+    if (!(factor > 0) || !std::isfinite(factor))
+        throw std::invalid_argument("Solver::scale_dt: factor must be positive and finite");
+    dt_scale_ *= factor;
 }
 
 const char* kind_name(Kind k) {
     switch (k) {
-        case Kind::Fluid: return "fluid";
-        case Kind::Wall: return "wall";
-        case Kind::Dummy: return "dummy";
-        case Kind::Rigid: return "rigid";
+        case Kind::Fluid:
+            return "fluid";
+        case Kind::Wall:
+            return "wall";
+        case Kind::Dummy:
+            return "dummy";
+        case Kind::Rigid:
+            return "rigid";
     }
     return "?";
 }

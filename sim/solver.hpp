@@ -6,6 +6,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "sim/dem_substep.hpp"
@@ -34,6 +35,7 @@ struct SolverConfig {
     double dt_fixed = 1e-4, dt_max = 1e-3, courant = 0.2, diffusion_number = 0.2;
     double max_step_displacement = 1.0;  // [l0]
     bool check_energy = true;
+    int ppe_fail_steps = 5;  // consecutive non-converged PPE solves that stop the run, 0 = never
     double accel_cap = 10.0;  // [g], 0 = off
     bool accel_cap_fluid = false;  // the cap also limits fluid particles
     DemContactParams contact;
@@ -60,10 +62,36 @@ struct SolverStats {
     int capped_last = 0;
 };
 
-// Thrown when the run goes unstable: the message says what, where and what to try.
+// Thrown when the run goes unstable: the message says what, where and what to try. quantity()
+// names what failed in one word ("non_finite", "displacement", "left_domain", "energy",
+// "ppe_not_converged"), for summary.json; step() and time() say when.
 class InstabilityError : public std::runtime_error {
 public:
-    using std::runtime_error::runtime_error;
+    InstabilityError(const std::string& message, std::string quantity, std::int64_t step,
+                     double time)
+        : std::runtime_error(message), quantity_(std::move(quantity)), step_(step), time_(time) {}
+    const std::string& quantity() const { return quantity_; }
+    std::int64_t step() const { return step_; }
+    double time() const { return time_; }
+
+private:
+    std::string quantity_;
+    std::int64_t step_;
+    double time_;
+};
+
+// The whole state a run needs to go on from one moment as if it had never stopped: the scene's
+// particles, walls (gates) and bodies, the solver's time, statistics and stability counters, and
+// the DEM contact history (shear springs, sub-stepper state). Neighbour lists and PPE work
+// arrays are not kept: they are rebuilt from the positions (see Solver::snapshot).
+struct SolverSnapshot {
+    Particles particles;
+    std::vector<Wall> walls;
+    RigidBodies bodies;
+    double time = 0;
+    SolverStats stats;
+    std::optional<DemSubstepper> dem;
+    int ppe_fail_streak = 0, ppe_fail_seen = 0;
 };
 
 class Solver {
@@ -87,6 +115,19 @@ public:
     double body_kinetic_energy() const;
     // Walls (gates) are opened by time only while this is true (settling keeps the gate shut).
     void set_gates_enabled(bool on) { gates_enabled_ = on; }
+
+    // Checkpoints (the run loop's, sim/run.cpp: kept at every output frame, written on an
+    // instability, restored with stability.on_instability = "reduce_dt"). snapshot() copies the
+    // state and makes the next step rebuild its neighbour list, so that a run restored from the
+    // snapshot (which must rebuild it) takes exactly the same steps as the run that took it.
+    SolverSnapshot snapshot();
+    // Puts the state of a snapshot of this solver's scene back (throws std::invalid_argument
+    // when the particle or body count differs). The time-step scale is kept.
+    void restore(const SolverSnapshot& s);
+    // Multiplies every time step from now on by `factor` (0 < factor; cumulative): fixed dt,
+    // and the adaptive dt after its Courant, diffusion and dt_max limits.
+    void scale_dt(double factor);
+    double dt_scale() const { return dt_scale_; }
 
 private:
     double activation_radius() const;
@@ -137,6 +178,13 @@ private:
     double energy0_ = 0, mass_total_ = 0;
     SolverStats stats_;
     StageTimer timer_;
+
+    // "" or what to change in the DEM when its fixed sub-step is too long for the stiffest
+    // contact (part of an instability's remedy).
+    std::string dem_remedy(double dt) const;
+    double dt_scale_ = 1.0;    // scale_dt(): reduced after an instability
+    int ppe_fail_streak_ = 0;  // consecutive steps whose PPE did not converge
+    int ppe_fail_seen_ = 0;    // stats_.ppe_not_converged at the previous check
 };
 
 }  // namespace surge::sim
