@@ -464,6 +464,15 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
                 {"step", checkpoints.back().state.stats.steps}};
         }
         stab["events"] = events;
+        // Rigidity at the end: largest distance of a member from where the body's centre and
+        // angle put it (0 up to round-off: the shape is restored every step, paper eq. 13).
+        const RigidBodies& B = scene.bodies;
+        double shape_err = 0;
+        for (std::size_t b = 0; b < B.count(); ++b)
+            for (auto k = B.member_off[b]; k < B.member_off[b + 1]; ++k)
+                shape_err = std::max(shape_err, (scene.particles.x[B.members[k]] -
+                                                 member_position(B, b, k)).norm());
+        stab["body_shape_error_max_over_l0"] = shape_err / P.real("particles.l0");
         j["stability"] = stab;
     }
     j["load"] = {{"wall", P.str("load.wall")},

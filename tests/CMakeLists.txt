@@ -8,11 +8,14 @@ target_link_libraries(surge_sim_tests PRIVATE surge_sim GTest::gtest_main)
 target_compile_definitions(surge_sim_tests PRIVATE
   SURGE_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
 # The stability stress sweeps (tests/sim/test_stress.cpp, suites Stress*) are labelled "stress"
-# instead (`ctest -L stress`; ./test.sh leaves them out); the rest of the binary is "sim".
-gtest_discover_tests(surge_sim_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-Stress*"
+# and the debris cases on a short flume (test_paper_cases.cpp, PaperDebris*) "slow"
+# (`ctest -L stress`, `ctest -L slow`; ./test.sh leaves both out); the rest is "sim".
+gtest_discover_tests(surge_sim_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-Stress*:PaperDebris*"
   PROPERTIES LABELS "sim")
 gtest_discover_tests(surge_sim_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "Stress*"
   PROPERTIES LABELS "stress" TIMEOUT 3600)
+gtest_discover_tests(surge_sim_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "PaperDebris*"
+  PROPERTIES LABELS "slow" TIMEOUT 3600)
 
 if(SURGE_BUILD_RENDER AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/render/CMakeLists.txt)
   add_subdirectory(render)
