@@ -122,6 +122,29 @@ ErrorMeasure dam_break(const sim::Case& c, const fs::path& dir) {
     }
 }
 
+// Two bodies meeting head-on: e = -(relative velocity after) / (relative velocity before), from
+// the first and last samples of the probes b0 and b1 (body_vx), against the input dem.restitution.
+ErrorMeasure restitution(const sim::Case& c, const fs::path& dir) {
+    const char* name = "restitution_rel";
+    try {
+        const CsvTable run = read_csv((dir / "probes.csv").string());
+        const auto* b0 = run.column("b0_m_s");
+        const auto* b1 = run.column("b1_m_s");
+        if (!b0 || !b1 || b0->size() < 2)
+            throw std::runtime_error("probes.csv: no b0_m_s and b1_m_s columns (body_vx probes)");
+        const double before = b0->front() - b1->front(), after = b0->back() - b1->back();
+        if (before <= 0) throw std::runtime_error("the bodies do not approach each other");
+        const double e_in = c.params.real("dem.restitution");
+        const double e = -after / before;
+        std::ostringstream note;
+        note.precision(4);
+        note << "e = " << e << " for input " << e_in;
+        return {name, e / e_in - 1.0, note.str()};
+    } catch (const std::exception& e) {
+        return failed(name, e.what());
+    }
+}
+
 ErrorMeasure water_slope(const sim::Case& c, const fs::path& dir) {
     const char* name = "final_load_rel";
     const sim::FluidBlock* tri = nullptr;
@@ -150,6 +173,7 @@ std::vector<ErrorMeasure> reference_errors(const sim::Case& c, const std::string
     if (is("hydrostatic")) return hydrostatic(c, dir);
     if (is("dam_break")) return {dam_break(c, dir)};
     if (is("water_slope")) return {water_slope(c, dir)};
+    if (is("restitution")) return {restitution(c, dir)};
     return {};
 }
 

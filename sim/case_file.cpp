@@ -297,6 +297,11 @@ Case load_case(const std::string& path, const std::vector<std::string>& override
         p.y = block_real(b, "probe[].y", p.kind == "pressure");
         p.radius = block_real(b, "probe[].radius", false);
         p.origin = block_real(b, "probe[].origin", false);
+        const double body = block_real(b, "probe[].body", false);
+        if (body != std::floor(body))
+            throw CaseError(b.where + ": probe body = " + std::to_string(body) +
+                            ": expected a whole body number");
+        p.body = static_cast<int>(body);
         c.probes.push_back(p);
     }
     for (const auto& b : raw.blocks["body"]) {
@@ -348,6 +353,12 @@ std::vector<Vec> case_body_shape(const Case& c) {
 }
 
 void validate_case(const Case& c) {
+    const long n_bodies = static_cast<long>(c.bodies.size()) + c.params.integer("bodies.count");
+    for (const auto& p : c.probes)
+        if (p.kind == "body_vx" && p.body >= n_bodies)
+            throw CaseError(p.where + ": probe '" + p.name + "': body = " + std::to_string(p.body) +
+                            ": the case has " + std::to_string(n_bodies) +
+                            " bodies (numbered from 0)");
     const Params& P = c.params;
     const std::string& f = c.file;
     const double L = P.real("flume.length"), H = P.real("flume.height");
@@ -367,7 +378,9 @@ void validate_case(const Case& c) {
                         "flume.gate_open_time > 0");
     if (P.real("output.interval") > P.real("time.end"))
         throw CaseError(f + ": output.interval: expected at most time.end");
-    if (c.fluid.empty()) throw CaseError(f + ": no [[fluid_block]] block: expected at least one");
+    if (c.fluid.empty() && n_bodies == 0)  // bodies alone (DEM in air) are a case too
+        throw CaseError(f + ": no [[fluid_block]] block and no bodies: expected at least one "
+                            "fluid block, [[body]] block or bodies.count > 0");
     const double eps = 1e-12;
     for (const auto& b : c.fluid) {
         if (!(b.x1 > b.x0)) throw CaseError(b.where + ": x1: expected x1 > x0");

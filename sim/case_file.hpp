@@ -26,9 +26,10 @@ struct FluidBlock {
 };
 
 struct ProbeSpec {
-    std::string kind;  // "front" or "pressure"
+    std::string kind;  // "front", "pressure" or "body_vx"
     std::string name;
     double x = 0, y = 0, radius = 0.01, origin = 0;
+    int body = 0;  // body_vx: which body
     std::string where;
 };
 

@@ -280,13 +280,19 @@ std::vector<ParamSpec> make_table() {
         real("body[].vx", "0.0", "m/s", "Initial velocity along the bed."),
         real("body[].vy", "0.0", "m/s", "Initial velocity normal to the bed."),
         // ---- block keys: [[probe]]
-        text("probe[].kind", "", "'front' (surge-front position) or 'pressure' (point pressure).",
-             {"front", "pressure"}),
+        text("probe[].kind", "",
+             "'front' (surge-front position), 'pressure' (point pressure) or 'body_vx' (a "
+             "body's centre velocity along the bed).",
+             {"front", "pressure", "body_vx"}),
         text("probe[].name", "", "Column name in probes.csv (a front probe's contains 'front')."),
         real("probe[].x", "0.0", "m", "Pressure probe position along the bed."),
         real("probe[].y", "0.0", "m", "Pressure probe height above the bed."),
         positive("probe[].radius", "0.01", "m",
                  "Pressure probe: mean over fluid particles within this radius."),
+        real("probe[].body", "0", "",
+             "Body of a 'body_vx' probe: 0-based, [[body]] blocks in file order first, then the "
+             "bodies.count generated ones.",
+             0.0, 1e6),
         real("probe[].origin", "0.0", "m",
              "Front probe: distance is measured from this x (the upstream wall face)."),
     };

@@ -19,6 +19,16 @@ double PointProbe::sample(const Particles& p) const {
             if (p.kind[i] == Kind::Fluid) xmax = std::max(xmax, p.x[i].x());
         return std::isfinite(xmax) ? xmax - spec.origin : 0.0;
     }
+    if (spec.kind == "body_vx") {  // mean member velocity = the centre's (rigid motion)
+        double sum = 0;
+        int n = 0;
+        for (std::size_t i = 0; i < p.size(); ++i)
+            if (p.kind[i] == Kind::Rigid && p.body[i] == spec.body) {
+                sum += p.v[i].x();
+                ++n;
+            }
+        return n ? sum / n : 0.0;
+    }
     const Vec c(spec.x, spec.y);
     const double r2 = spec.radius * spec.radius;
     double sum = 0;

@@ -309,7 +309,8 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
             std::ostringstream pc;
             pc << "t_s";
             for (const auto& p : probes)
-                pc << "," << p.spec.name << (p.spec.kind == "front" ? "_m" : "_Pa");
+                pc << "," << p.spec.name
+                   << (p.spec.kind == "front" ? "_m" : p.spec.kind == "body_vx" ? "_m_s" : "_Pa");
             pc << "\n";
             for (std::size_t i = 0; i < rec.t.size(); ++i) {
                 pc << fmt(rec.t[i]);

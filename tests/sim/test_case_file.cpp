@@ -179,3 +179,18 @@ TEST(CaseFileBodies, RegionThatCannotHoldTheBodies) {
                           "region_y0 = 0.0\nregion_y1 = 0.1\n";
     expect_mentions(error_of("region", t), {"bodies.count", "region"});
 }
+
+TEST(CaseFileBodies, BodyProbeNeedsAnExistingWholeBodyNumber) {
+    const std::string b = std::string(kTank) + "[[body]]\nx = 0.3\ny = 0.1\n";
+    const std::string probe = "[[probe]]\nkind = \"body_vx\"\nname = \"b\"\n";
+    EXPECT_EQ(error_of("bodyprobe_ok", b + probe + "body = 0\n"), "");
+    expect_mentions(error_of("bodyprobe_range", b + probe + "body = 1\n"),
+                    {"probe 'b'", "body = 1", "1 bodies"});
+    expect_mentions(error_of("bodyprobe_whole", b + probe + "body = 0.5\n"), {"whole body number"});
+}
+
+TEST(CaseFileBodies, NoFluidAndNoBodiesIsRefused) {
+    const std::string t = "[particles]\nl0 = 0.01\n[flume]\nlength = 1.0\nheight = 0.5\n";
+    expect_mentions(error_of("empty", t), {"[[fluid_block]]", "[[body]]"});
+    EXPECT_EQ(error_of("bodies_only", t + "[[body]]\nx = 0.3\ny = 0.1\n"), "");
+}

@@ -126,3 +126,33 @@ TEST(PaperDebris, ContactModelsAndBodyCountsOnAShortFlume) {
     say("original model's peak near 20 N (within 30 %)", original_near_20);
     say("peak load: 80 bodies > 20 > 100", count_order);
 }
+
+// DEM restitution in isolation (cases/restitution): two bodies meeting head-on in air return
+// -e times their approach velocity; oracle the input e of the spring-dashpot (paper eq. 25).
+TEST(PaperRestitution, HeadOnContactReturnsTheInputRestitution) {
+    for (const char* e : {"0.2", "0.9"}) {
+        const fs::path out = fs::temp_directory_path() / "surge-paper-cases" / "restitution";
+        fs::remove_all(out);
+        fs::create_directories(out);
+        const Case c = load_case(std::string(SURGE_SOURCE_DIR) + "/cases/restitution",
+                                 {std::string("dem.restitution=") + e});
+        RunOptions opts;
+        opts.out_dir = out.string();
+        ASSERT_TRUE(run_case(c, opts, {}).completed);
+        std::ifstream f(out / "probes.csv");
+        std::string line, first, last;
+        std::getline(f, line);  // header t_s,b0_m_s,b1_m_s
+        while (std::getline(f, line))
+            if (!line.empty()) (first.empty() ? first : last) = line;
+        auto rel = [](const std::string& row) {
+            std::stringstream ss(row);
+            std::string t, a, b;
+            std::getline(ss, t, ',');
+            std::getline(ss, a, ',');
+            std::getline(ss, b, ',');
+            return std::stod(a) - std::stod(b);
+        };
+        const double measured = -rel(last) / rel(first);
+        EXPECT_NEAR(measured, std::stod(e), 0.01 * std::stod(e)) << "input e = " << e;
+    }
+}
