@@ -17,6 +17,7 @@
 
 #include "sim/case_file.hpp"
 #include "sim/run.hpp"
+#include "tests/sim/run_files.hpp"
 
 namespace fs = std::filesystem;
 using namespace surge::sim;
@@ -33,8 +34,7 @@ nlohmann::json run_and_read(const std::string& case_dir, const std::string& name
     opts.out_dir = out.string();
     const RunResult r = run_case(c, opts, {});
     EXPECT_TRUE(r.completed) << case_dir << ": " << r.message;
-    std::ifstream f(out / "summary.json");
-    return nlohmann::json::parse(f);
+    return surge::test::read_json(out / "summary.json");
 }
 
 }  // namespace
@@ -139,20 +139,10 @@ TEST(PaperRestitution, HeadOnContactReturnsTheInputRestitution) {
         RunOptions opts;
         opts.out_dir = out.string();
         ASSERT_TRUE(run_case(c, opts, {}).completed);
-        std::ifstream f(out / "probes.csv");
-        std::string line, first, last;
-        std::getline(f, line);  // header t_s,b0_m_s,b1_m_s
-        while (std::getline(f, line))
-            if (!line.empty()) (first.empty() ? first : last) = line;
-        auto rel = [](const std::string& row) {
-            std::stringstream ss(row);
-            std::string t, a, b;
-            std::getline(ss, t, ',');
-            std::getline(ss, a, ',');
-            std::getline(ss, b, ',');
-            return std::stod(a) - std::stod(b);
-        };
-        const double measured = -rel(last) / rel(first);
+        const auto rows = surge::test::read_csv(out / "probes.csv", nullptr);  // t_s,b0,b1 [m/s]
+        ASSERT_GE(rows.size(), 2u);
+        auto rel = [](const std::vector<double>& row) { return row[1] - row[2]; };
+        const double measured = -rel(rows.back()) / rel(rows.front());
         EXPECT_NEAR(measured, std::stod(e), 0.01 * std::stod(e)) << "input e = " << e;
     }
 }

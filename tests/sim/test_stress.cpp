@@ -23,6 +23,7 @@
 
 #include "sim/case_file.hpp"
 #include "sim/run.hpp"
+#include "tests/sim/run_files.hpp"
 #include "sim/scene.hpp"
 #include "sim/solver.hpp"
 
@@ -144,33 +145,12 @@ void check_bodies_run(const std::vector<std::string>& sets, const Case& c, const
     expect_bodies_in_pool(o, c, join(sets));
 }
 
-// ---- CSV files of a run
+// ---- CSV files of a run (read with tests/sim/run_files.hpp)
 
-std::vector<std::vector<double>> read_csv(const fs::path& p, std::vector<std::string>* header) {
-    std::ifstream f(p);
-    std::string line;
-    std::vector<std::vector<double>> rows;
-    while (std::getline(f, line)) {
-        if (line.empty() || line[0] == '#') continue;
-        std::stringstream ss(line);
-        std::string cell;
-        std::vector<std::string> cells;
-        while (std::getline(ss, cell, ',')) cells.push_back(cell);
-        if (!std::isdigit(static_cast<unsigned char>(cells[0][0])) && cells[0][0] != '-') {
-            if (header) *header = cells;
-            continue;
-        }
-        std::vector<double> r;
-        for (auto& c : cells) r.push_back(std::stod(c));
-        rows.push_back(r);
-    }
-    return rows;
-}
+using surge::test::read_csv;
+using surge::test::read_json;
 
-nlohmann::json read_json(const fs::path& p) {
-    std::ifstream f(p);
-    return nlohmann::json::parse(f);
-}
+
 
 fs::path out_dir(const std::string& name) {
     fs::path d = fs::temp_directory_path() / "surge-stress" / name;

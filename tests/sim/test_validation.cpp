@@ -12,32 +12,15 @@
 
 #include "sim/case_file.hpp"
 #include "sim/run.hpp"
+#include "tests/sim/run_files.hpp"
 
 namespace fs = std::filesystem;
 using namespace surge::sim;
 
 namespace {
 
-std::vector<std::vector<double>> read_csv(const fs::path& p, std::vector<std::string>* header) {
-    std::ifstream f(p);
-    std::string line;
-    std::vector<std::vector<double>> rows;
-    while (std::getline(f, line)) {
-        if (line.empty() || line[0] == '#') continue;
-        std::stringstream ss(line);
-        std::string cell;
-        std::vector<std::string> cells;
-        while (std::getline(ss, cell, ',')) cells.push_back(cell);
-        if (!std::isdigit(static_cast<unsigned char>(cells[0][0])) && cells[0][0] != '-') {
-            if (header) *header = cells;
-            continue;
-        }
-        std::vector<double> r;
-        for (auto& c : cells) r.push_back(std::stod(c));
-        rows.push_back(r);
-    }
-    return rows;
-}
+using surge::test::read_csv;
+
 
 // Keeps the first and the last frame: enough to see the free surface drift.
 class FirstLastSink : public FrameSink {
