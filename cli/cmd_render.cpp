@@ -37,7 +37,7 @@ struct PvdEntry {
 
 // The DataSet entries of a .pvd collection in time order. Only what VtpSink writes (and
 // ParaView reads) is needed: a timestep and a file attribute per DataSet, in any order.
-std::vector<PvdEntry> read_pvd(const fs::path& pvd) {
+[[maybe_unused]] std::vector<PvdEntry> read_pvd(const fs::path& pvd) {
     const std::string text = read_file(pvd);
     static const std::regex dataset(R"(<DataSet\b[^>]*>)");
     static const std::regex timestep(R"re(\btimestep\s*=\s*"([^"]*)")re");
@@ -61,7 +61,9 @@ std::vector<PvdEntry> read_pvd(const fs::path& pvd) {
 
 // The run's parameters back into Params, checked like a case file's. Keys this surge does not
 // know (a newer or older version wrote the summary) are skipped and counted.
-void load_parameters(const json& params, sim::Params& p, const std::string& source, int& skipped) {
+// [[maybe_unused]]: without render/ (SURGE_BUILD_RENDER=OFF) only the stub below is compiled.
+[[maybe_unused]] void load_parameters(const json& params, sim::Params& p,
+                                      const std::string& source, int& skipped) {
     for (auto it = params.begin(); it != params.end(); ++it) {
         const sim::ParamSpec* spec = sim::find_param(it.key());
         if (!spec || it.key().find("[]") != std::string::npos) {
@@ -97,7 +99,7 @@ void load_parameters(const json& params, sim::Params& p, const std::string& sour
 }
 
 // load.csv as the run's record; missing columns leave the plot empty rather than failing.
-sim::RunRecord load_record(const fs::path& dir, const json& summary) {
+[[maybe_unused]] sim::RunRecord load_record(const fs::path& dir, const json& summary) {
     sim::RunRecord rec;
     rec.completed = summary.value("status", std::string("completed")) == "completed";
     if (summary.contains("load") && summary["load"].is_object())

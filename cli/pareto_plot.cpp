@@ -40,7 +40,7 @@ VTK_MODULE_INIT(vtkRenderingFreeType);
 namespace surge::cli {
 namespace {
 
-bool plottable(const ParetoPoint& p) {
+[[maybe_unused]] bool plottable(const ParetoPoint& p) {
     return std::isfinite(p.wall_time_s) && p.wall_time_s > 0 && std::isfinite(p.error) &&
            p.error > 0;
 }

@@ -14,7 +14,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::size_t count(const fs::path& dir, const std::string& ext) {
+[[maybe_unused]] std::size_t count(const fs::path& dir, const std::string& ext) {
     std::size_t n = 0;
     if (!fs::is_directory(dir)) return 0;
     for (const auto& e : fs::directory_iterator(dir)) n += e.path().extension() == ext;
@@ -22,7 +22,7 @@ std::size_t count(const fs::path& dir, const std::string& ext) {
 }
 
 // A finished run with particles.pvd + particles/*.vtp, with or without its own images.
-fs::path make_run(const fs::path& dir, bool images = false) {
+[[maybe_unused]] fs::path make_run(const fs::path& dir, bool images = false) {
     const auto r =
         test::run_surge(std::string("run '") + SURGE_SOURCE_DIR +
                             "/cases/dam_break' --end-time 0.02 " + (images ? "" : "--no-render ") +
