@@ -103,6 +103,11 @@ std::vector<ParamSpec> make_table() {
              "Koshizuka's collision model acts on pairs closer than this.", 0.0, 1.0),
         real("mps.collision_restitution", "0.2", "",
              "Restitution of the particle collision model.", 0.0, 1.0),
+        flag("mps.wall_no_penetration", "true",
+             "Keep fluid particle centres inside the walls' faces (bed y >= 0, upstream x >= 0, "
+             "end x <= flume.length), removing the velocity into the wall. Without it a thin film "
+             "sinks into the notches of the bed's particle lattice, where the collision model "
+             "locks it: 15 % of water_slope's water stayed on the bed."),
         real("mps.neighbor_skin", "0.5", "l0",
              "Extra radius of the neighbour list; it is rebuilt when a particle has moved half "
              "of it.",

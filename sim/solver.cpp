@@ -30,6 +30,9 @@ SolverConfig SolverConfig::from(const Params& p, int threads) {
     c.collision_distance = p.real("mps.collision_distance");
     c.collision_restitution = p.real("mps.collision_restitution");
     c.skin = p.real("mps.neighbor_skin");
+    c.wall_no_penetration = p.flag("mps.wall_no_penetration");
+    if (p.flag("flume.upstream_wall")) c.x_lo = 0.0;
+    if (p.flag("flume.end_wall")) c.x_hi = p.real("flume.length");
     c.ppe.preconditioner = p.str("ppe.preconditioner");
     c.ppe.coarse_cell = p.real("ppe.coarse_cell") * c.l0;
     c.ppe.tolerance = p.real("ppe.tolerance");
@@ -134,7 +137,7 @@ void Solver::step(double dt_limit) {
     { auto t = timer_.scope(Stage::Collision); collision_model(dt); }  // 3. too-close pairs
     { auto t = timer_.scope(Stage::Pnd); number_density(); }      // 4. PND, free surface
     { auto t = timer_.scope(Stage::PpeAssembleSolve); pressure_poisson(dt); }  // 5. PPE
-    { auto t = timer_.scope(Stage::Gradient); pressure_gradient(dt); }  // 6. correction
+    { auto t = timer_.scope(Stage::Gradient); pressure_gradient(dt); wall_no_penetration(dt); }  // 6. correction
     if (cfg_.accel_cap > 0 && (has_bodies() || cfg_.accel_cap_fluid))
         acceleration_cap(dt);                                      // 7. 10 G cap (paper)
     if (has_bodies()) {
@@ -404,6 +407,30 @@ void Solver::pressure_gradient(double dt) {
         P.v[i] += scratch_[i];
         P.x[i] += dt * scratch_[i];
     }
+}
+
+// The wall particles' lattice is bumpy at the scale l0, and a wall particle with only a thin film
+// over it is a free-surface particle (p = 0) that does not push back: a film particle sinks into
+// the notch between two face particles, where the collision model (0.5 l0) holds it for good.
+// The walls' faces are planes of the flume frame, so a fluid centre that crossed one is put back
+// on it and its velocity into the wall removed (x = x^n + dt u still holds for the new u only
+// in the tangential direction; the normal move is the wall's).
+void Solver::wall_no_penetration(double dt) {
+    if (!cfg_.wall_no_penetration) return;
+    (void)dt;
+    Particles& P = scene_.particles;
+    std::int64_t count = 0;
+    for (auto i : mobile_) {
+        if (P.kind[i] != Kind::Fluid) continue;
+        Vec& x = P.x[i];
+        Vec& v = P.v[i];
+        bool hit = false;
+        if (x.y() < 0.0) { x.y() = 0.0; v.y() = std::max(v.y(), 0.0); hit = true; }
+        if (x.x() < cfg_.x_lo) { x.x() = cfg_.x_lo; v.x() = std::max(v.x(), 0.0); hit = true; }
+        if (x.x() > cfg_.x_hi) { x.x() = cfg_.x_hi; v.x() = std::min(v.x(), 0.0); hit = true; }
+        count += hit;
+    }
+    stats_.wall_penetrations += count;
 }
 
 // Paper Sec. 2.3: high-frequency spikes (MPS pressure oscillation, DEM) are limited by capping

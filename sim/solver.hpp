@@ -30,6 +30,10 @@ struct SolverConfig {
     double relaxation = 1.0, mixed_gamma = 0.01, compressibility = 0.0;
     double collision_distance = 0.5, collision_restitution = 0.2;  // [l0], [-]
     double skin = 0.5;                                             // [l0]
+    // Fluid centres stay within the wall faces: y >= 0 (bed), x_lo <= x <= x_hi (end walls;
+    // +-infinity where the flume has none).
+    bool wall_no_penetration = true;
+    double x_lo = -1e300, x_hi = 1e300;
     PpeSettings ppe;
     bool adaptive_dt = true;
     double dt_fixed = 1e-4, dt_max = 1e-3, courant = 0.2, diffusion_number = 0.2;
@@ -54,6 +58,7 @@ struct SolverStats {
     int ppe_not_converged = 0;
     std::int64_t neighbour_rebuilds = 0;
     std::int64_t collisions = 0;  // pairs corrected by the collision model
+    std::int64_t wall_penetrations = 0;  // fluid particle-steps put back on a wall face
     double dt_min = 1e300, dt_max = 0, dt_last = 0;
     int active_last = 0, unknowns_last = 0, surface_last = 0;
     double max_speed = 0;
@@ -138,6 +143,7 @@ private:
     void number_density();
     void pressure_poisson(double dt);
     void pressure_gradient(double dt);
+    void wall_no_penetration(double dt);
     void acceleration_cap(double dt);
     void check_stability(double dt);
 

@@ -1,0 +1,80 @@
+// Walls hold the fluid out (mps.wall_no_penetration): a film one particle thick on the paper's
+// 8-degree bed must run down the slope instead of sinking into the notches of the bed's particle
+// lattice. Oracle: a gravity-driven laminar film of depth h with no slip at the bed has the mean
+// speed u = g sin(th) h^2 / (3 nu) (Nusselt); for h = l0 = 7 mm and nu = 5e-5 m^2/s, 0.45 m/s.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "sim/case_file.hpp"
+#include "sim/scene.hpp"
+#include "sim/solver.hpp"
+
+namespace fs = std::filesystem;
+using namespace surge::sim;
+
+namespace {
+
+struct FilmResult {
+    double mean_advance = 0;  // mean x displacement of the fluid [m]
+    double stuck_share = 0;   // share of fluid particles that moved less than l0
+    double min_y = 0;         // lowest fluid centre over the run [m]
+};
+
+FilmResult run_film(bool no_penetration) {
+    const fs::path dir = fs::temp_directory_path() / "surge-walls" /
+                         (no_penetration ? "on" : "off");
+    fs::create_directories(dir);
+    std::ofstream(dir / "case.toml")
+        << "[physics]\nslope_deg = 8.0\n[particles]\nl0 = 0.007\n"
+           "[fluid]\nviscosity = 5.0e-5\n[flume]\nlength = 2.0\nheight = 0.1\n"
+           "[mps]\nwall_no_penetration = "
+        << (no_penetration ? "true" : "false")
+        << "\n[time]\nend = 1.0\n"
+           "[[fluid_block]]\nshape = \"rect\"\nx0 = 0.1\nx1 = 0.8\ny0 = 0.0\ny1 = 0.007\n";
+    const Case c = load_case(dir.string());
+    Scene s = build_scene(c);
+    Solver sol(s, SolverConfig::from(c.params, 1));
+    std::vector<Vec> x0;
+    for (std::size_t i = 0; i < s.particles.size(); ++i)
+        if (s.particles.kind[i] == Kind::Fluid) x0.push_back(s.particles.x[i]);
+    FilmResult r;
+    r.min_y = 1e9;
+    while (sol.time() < 1.0) {
+        sol.step(1.0 - sol.time());
+        for (std::size_t i = 0; i < s.particles.size(); ++i)
+            if (s.particles.kind[i] == Kind::Fluid) r.min_y = std::min(r.min_y, s.particles.x[i].y());
+    }
+    std::size_t k = 0;
+    int stuck = 0;
+    for (std::size_t i = 0; i < s.particles.size(); ++i)
+        if (s.particles.kind[i] == Kind::Fluid) {
+            const double dx = s.particles.x[i].x() - x0[k++].x();
+            r.mean_advance += dx;
+            if (dx < c.params.real("particles.l0")) ++stuck;
+        }
+    r.mean_advance /= static_cast<double>(k);
+    r.stuck_share = static_cast<double>(stuck) / static_cast<double>(k);
+    return r;
+}
+
+}  // namespace
+
+TEST(WallNoPenetration, ThinFilmRunsDownTheSlope) {
+    const FilmResult on = run_film(true);
+    const FilmResult off = run_film(false);
+    const double nusselt = 9.81 * std::sin(8.0 * M_PI / 180.0) * 0.007 * 0.007 / (3 * 5.0e-5);
+    std::printf("film 1 l0 thick, 1 s: mean advance %.3f m (Nusselt film %.3f m), %.0f %% moved "
+                "< l0, lowest centre %+.4f m; without the condition %.3f m, %.0f %% stuck, "
+                "lowest %+.4f m\n",
+                on.mean_advance, nusselt, 100 * on.stuck_share, on.min_y, off.mean_advance,
+                100 * off.stuck_share, off.min_y);
+    EXPECT_GE(on.min_y, 0.0) << "no fluid centre below the bed face";
+    EXPECT_LT(on.stuck_share, 0.05);
+    // The film is one particle thick, so the Nusselt speed is a scale, not a tight oracle: the
+    // film must move at least a third of it and not faster than free fall along the bed would.
+    EXPECT_GT(on.mean_advance, nusselt / 3);
+    EXPECT_LT(on.mean_advance, 0.5 * 9.81 * std::sin(8.0 * M_PI / 180.0));
+}
