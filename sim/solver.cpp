@@ -137,7 +137,7 @@ void Solver::step(double dt_limit) {
     { auto t = timer_.scope(Stage::Collision); collision_model(dt); }  // 3. too-close pairs
     { auto t = timer_.scope(Stage::Pnd); number_density(); }      // 4. PND, free surface
     { auto t = timer_.scope(Stage::PpeAssembleSolve); pressure_poisson(dt); }  // 5. PPE
-    { auto t = timer_.scope(Stage::Gradient); pressure_gradient(dt); wall_no_penetration(dt); }  // 6. correction
+    { auto t = timer_.scope(Stage::Gradient); pressure_gradient(dt); wall_no_penetration(); }  // 6. correction
     if (cfg_.accel_cap > 0 && (has_bodies() || cfg_.accel_cap_fluid))
         acceleration_cap(dt);                                      // 7. 10 G cap (paper)
     if (has_bodies()) {
@@ -413,11 +413,10 @@ void Solver::pressure_gradient(double dt) {
 // over it is a free-surface particle (p = 0) that does not push back: a film particle sinks into
 // the notch between two face particles, where the collision model (0.5 l0) holds it for good.
 // The walls' faces are planes of the flume frame, so a fluid centre that crossed one is put back
-// on it and its velocity into the wall removed (x = x^n + dt u still holds for the new u only
-// in the tangential direction; the normal move is the wall's).
-void Solver::wall_no_penetration(double dt) {
+// on it and its velocity into the wall removed (an inelastic contact; the tangential velocity is
+// kept, the viscous term already gives the wall's drag).
+void Solver::wall_no_penetration() {
     if (!cfg_.wall_no_penetration) return;
-    (void)dt;
     Particles& P = scene_.particles;
     std::int64_t count = 0;
     for (auto i : mobile_) {

@@ -143,7 +143,7 @@ private:
     void number_density();
     void pressure_poisson(double dt);
     void pressure_gradient(double dt);
-    void wall_no_penetration(double dt);
+    void wall_no_penetration();
     void acceleration_cap(double dt);
     void check_stability(double dt);
 
