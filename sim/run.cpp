@@ -67,16 +67,28 @@ private:
     std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now(), last_{};
 };
 
-std::shared_ptr<Frame> make_frame(const Particles& P, std::int64_t step, int index, double t) {
+// The particles as the renderer and the particle files see them: a removed gate's particles take
+// part in nothing and are left out, so no gate is drawn after it has opened.
+std::shared_ptr<Frame> make_frame(const Scene& scene, std::int64_t step, int index, double t) {
+    const Particles& P = scene.particles;
     auto f = std::make_shared<Frame>();
     f->step = step;
     f->index = index;
     f->time = t;
-    f->x = P.x;
-    f->v = P.v;
-    f->p.assign(P.p.begin(), P.p.end());
-    f->kind = P.kind;
-    f->body = P.body;
+    const std::size_t n = P.size();
+    f->x.reserve(n);
+    f->v.reserve(n);
+    f->p.reserve(n);
+    f->kind.reserve(n);
+    f->body.reserve(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        if (P.wall[i] >= 0 && scene.walls[P.wall[i]].open) continue;
+        f->x.push_back(P.x[i]);
+        f->v.push_back(P.v[i]);
+        f->p.push_back(static_cast<float>(P.p[i]));
+        f->kind.push_back(P.kind[i]);
+        f->body.push_back(P.body[i]);
+    }
     return f;
 }
 
@@ -166,7 +178,7 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
         }
         frames_sent = frame_index + 1;
         auto t = out_timer.scope(Stage::Output);
-        auto f = make_frame(scene.particles, solver.stats().steps, frame_index++, solver.time());
+        auto f = make_frame(scene, solver.stats().steps, frame_index++, solver.time());
         f->load = rec.load.empty() ? 0 : rec.load.back();
         f->load_avg = rec.load_avg.empty() ? 0 : rec.load_avg.back();
         f->impact_time = impact_time;

@@ -1,3 +1,4 @@
+// Frames (renderer, particle files) leave out a gate once it has been removed.
 // Walls hold the fluid out (mps.wall_no_penetration): a film one particle thick on the paper's
 // 8-degree bed must run down the slope instead of sinking into the notches of the bed's particle
 // lattice. Oracle: a gravity-driven laminar film of depth h with no slip at the bed has the mean
@@ -9,6 +10,7 @@
 #include <fstream>
 
 #include "sim/case_file.hpp"
+#include "sim/run.hpp"
 #include "sim/scene.hpp"
 #include "sim/solver.hpp"
 
@@ -62,7 +64,7 @@ FilmResult run_film(bool no_penetration) {
 
 }  // namespace
 
-TEST(WallNoPenetration, ThinFilmRunsDownTheSlope) {
+TEST(Walls, ThinFilmRunsDownTheSlope) {
     const FilmResult on = run_film(true);
     const FilmResult off = run_film(false);
     const double nusselt = 9.81 * std::sin(8.0 * M_PI / 180.0) * 0.007 * 0.007 / (3 * 5.0e-5);
@@ -77,4 +79,42 @@ TEST(WallNoPenetration, ThinFilmRunsDownTheSlope) {
     // film must move at least a third of it and not faster than free fall along the bed would.
     EXPECT_GT(on.mean_advance, nusselt / 3);
     EXPECT_LT(on.mean_advance, 0.5 * 9.81 * std::sin(8.0 * M_PI / 180.0));
+}
+
+namespace {
+class GateFrames : public FrameSink {
+public:
+    double gate_x = 0;
+    int first_in_gate = -1, last_in_gate = -1;
+    std::string name() const override { return "test"; }
+    void begin(const SceneInfo&) override {}
+    void consume(std::shared_ptr<const Frame> f) override {
+        int n = 0;  // wall/dummy particles in the gate's columns (downstream face at gate_x)
+        for (std::size_t i = 0; i < f->x.size(); ++i)
+            if ((f->kind[i] == Kind::Wall || f->kind[i] == Kind::Dummy) && f->x[i].y() > 0 &&
+                f->x[i].x() > gate_x && f->x[i].x() < gate_x + 0.05)
+                ++n;
+        if (first_in_gate < 0) first_in_gate = n;
+        last_in_gate = n;
+    }
+    bool finish(const RunRecord&) override { return true; }
+};
+}  // namespace
+
+TEST(Walls, OpenedGateIsLeftOutOfTheFrames) {
+    const fs::path dir = fs::temp_directory_path() / "surge-walls" / "gate";
+    fs::create_directories(dir);
+    std::ofstream(dir / "case.toml")
+        << "[particles]\nl0 = 0.01\n[flume]\nlength = 0.6\nheight = 0.2\ngate_x = 0.2\n"
+           "gate_open_time = 0.05\n[time]\nend = 0.1\n[output]\ninterval = 0.02\n"
+           "[[fluid_block]]\nshape = \"rect\"\nx0 = 0.0\nx1 = 0.2\ny1 = 0.1\n";
+    const Case c = load_case(dir.string());
+    RunOptions o;
+    o.out_dir = (dir / "out").string();
+    GateFrames sink;
+    sink.gate_x = 0.2;
+    const RunResult r = run_case(c, o, {&sink});
+    ASSERT_TRUE(r.completed) << r.message;
+    EXPECT_GT(sink.first_in_gate, 20) << "the closed gate is in the first frame";
+    EXPECT_EQ(sink.last_in_gate, 0) << "the removed gate is not drawn";
 }
