@@ -58,9 +58,10 @@ std::vector<ParamSpec> make_table() {
         flag("flume.upstream_wall", "true", "Wall at x = 0 (closed upstream end)."),
         flag("flume.end_wall", "true",
              "Wall at x = flume.length (the force meter in the paper's flume). Frictionless."),
-        integer("flume.wall_layers", "2", "layers",
-                "Layers of wall particles (in the PPE). 2 lets the gradient (re = 2.1 l0) see "
-                "wall pressures.", 1, 6),
+        integer("flume.wall_layers", "3", "layers",
+                "Layers of wall particles (in the PPE). 3 covers the gradient radius (3.1 l0), so "
+                "a particle on the bed sees every wall pressure within reach (with 2 a sinking "
+                "body rested on two layers of water).", 1, 6),
         integer("flume.dummy_layers", "3", "layers",
                 "Layers of dummy particles behind the wall layers (PND only), so wall particles "
                 "have a full PND.", 0, 8),
@@ -72,7 +73,11 @@ std::vector<ParamSpec> make_table() {
         positive("mps.re_pnd", "3.1", "l0", "Influence radius of the particle number density.",
                  10.0),
         positive("mps.re_lap", "3.1", "l0", "Influence radius of the Laplacian model.", 10.0),
-        positive("mps.re_grad", "2.1", "l0", "Influence radius of the pressure gradient.", 10.0),
+        positive("mps.re_grad", "3.1", "l0",
+                 "Influence radius of the pressure gradient. 3.1, not the customary 2.1, by a "
+                 "measured study (docs/validation.md): still-water pressure scatter 1.3 % vs 3.6 % "
+                 "at l0 = 5 mm and 1.2 % vs 49 % at 2.5 mm; water_slope final load 9.8 vs 9.1 N.",
+                 10.0),
         real("mps.beta", "0.95", "",
              "Free-surface threshold: particles with PND < beta n0 get p = 0 (0.97 is customary "
              "with the PND source; 0.95 measured steadier with the mixed source).",

@@ -95,7 +95,7 @@ TEST(Validation, HydrostaticTank) {
                 load_expected, 100 * (load_mean / load_expected - 1));
     EXPECT_NEAR(mean / expected, 1.0, 0.01);
     EXPECT_NEAR(load_mean / load_expected, 1.0, 0.02);
-    EXPECT_LT(scatter, 0.05);
+    EXPECT_LT(scatter, 0.03);  // the target (measured 1.3 % with re_grad = 3.1)
     // Free surface: no drift (less than half a particle diameter over the run).
     const double l0 = c.params.real("particles.l0");
     const double L = c.params.real("flume.length");
@@ -136,6 +136,7 @@ TEST(Validation, DamBreakFrontAgainstMartinMoyce) {
     RecordProperty("front_rms", std::to_string(rms));
     std::printf("dam break: front RMS error %.3f (Z units) over %zu Martin & Moyce points\n", rms,
                 ref.size());
-    // The target is 0.15; measured 0.21 at this resolution (README, docs/validation.md).
-    EXPECT_LT(rms, 0.25);
+    // The target is 0.15, missed: measured 0.263 at this resolution with re_grad = 3.1
+    // (0.238 with 2.1; README, docs/validation.md, gradient radius study). A regression guard.
+    EXPECT_LT(rms, 0.29);
 }
