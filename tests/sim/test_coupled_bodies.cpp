@@ -3,6 +3,7 @@
 //   rises and floats; the pressure away from the resting body stays hydrostatic.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -65,8 +66,10 @@ TEST(CoupledBodies, PumiceSinksAndRestsOnTheBedWithHydrostaticPressureAround) {
     EXPECT_NEAR(y_rest, 1.5 * l0, 1.0 * l0);
     EXPECT_LT(s.bodies.vc[0].norm(), 0.05);
     ASSERT_GT(p_n, 100);
-    // Target 2 %; measured 2.1 % low at this coarse l0 = 4 mm (README: what is still short).
-    EXPECT_NEAR(p_sum / p_n, 1.0, 0.03) << "pressure / (rho g h) away from the body";
+    std::printf("pumice at rest: centre %.1f mm above the bed, pressure away from it %.2f %% of "
+                "rho g h\n", 1000 * y_rest, 100 * (p_sum / p_n - 1));
+    // Target 2 %; measured 1.75 % low at this coarse l0 = 4 mm (2.1 % with re_grad = 2.1).
+    EXPECT_NEAR(p_sum / p_n, 1.0, 0.02) << "pressure / (rho g h) away from the body";
 }
 
 TEST(CoupledBodies, LightBodyRisesAndFloats) {
