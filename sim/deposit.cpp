@@ -97,7 +97,7 @@ bool load(const std::string& file, Scene& s, DepositInfo& info) {
 
 std::string deposit_key(const Case& c) {
     std::ostringstream os;
-    os << SURGE_VERSION << "\n";
+    os << SURGE_VERSION << "\nsettled with the default time stepping\n";
     for (const auto& [k, v] : c.params.values())
         if (!downstream_only(k)) os << k << "=" << format_value(v) << "\n";
     os.precision(17);
@@ -123,7 +123,14 @@ DepositInfo prepare_deposit(const Case& c, Scene& scene, int threads, bool fresh
         return info;
     }
     const auto start = std::chrono::steady_clock::now();
-    SolverConfig cfg = SolverConfig::from(P, threads);
+    // One deposit is shared by every case with the same key, and the key leaves out time.*; so
+    // the settling uses the table's default time stepping, not the case's (debris_floor_friction
+    // runs with a smaller dt_max, and whichever case settled first used to decide the deposit).
+    Params settle_params = P;
+    const Params defaults;
+    for (const auto& [k, v] : defaults.values())
+        if (k.rfind("time.", 0) == 0) settle_params.set(k, v, "deposit settling");
+    SolverConfig cfg = SolverConfig::from(settle_params, threads);
     cfg.dem.body_body = cfg.dem.body_floor = true;
     cfg.dem.mode = "adaptive";
     Solver solver(scene, cfg);

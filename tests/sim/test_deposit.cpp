@@ -57,3 +57,20 @@ TEST(Deposit, SettlesOnceThenReusesTheCheckpoint) {
     Scene f = build_scene(c);
     EXPECT_FALSE(prepare_deposit(c, f, 1, true).reused);  // --fresh
 }
+
+// The key leaves out time.*, so the settled state must not depend on it either: a case with a
+// smaller dt_max (debris_floor_friction) settles exactly the deposit its base case settles.
+TEST(Deposit, SettlingIgnoresTheCasesTimeStepping) {
+    const fs::path cache = fs::temp_directory_path() / "surge-deposit" / "cache";
+    fs::remove_all(cache);
+    const Case c = load_case(deposit_case().string());
+    Scene a = build_scene(c);
+    ASSERT_FALSE(prepare_deposit(c, a, 1, true).reused);
+    fs::remove_all(cache);
+    const Case d = load_case(deposit_case().string(), {"time.dt_max=5e-4", "time.courant=0.15"});
+    EXPECT_EQ(deposit_key(c), deposit_key(d));
+    Scene b = build_scene(d);
+    ASSERT_FALSE(prepare_deposit(d, b, 1, true).reused);
+    for (std::size_t i = 0; i < a.particles.size(); ++i)
+        ASSERT_EQ(a.particles.x[i], b.particles.x[i]) << "particle " << i;
+}
