@@ -137,7 +137,11 @@ void Solver::step(double dt_limit) {
     { auto t = timer_.scope(Stage::Collision); collision_model(dt); }  // 3. too-close pairs
     { auto t = timer_.scope(Stage::Pnd); number_density(); }      // 4. PND, free surface
     { auto t = timer_.scope(Stage::PpeAssembleSolve); pressure_poisson(dt); }  // 5. PPE
-    { auto t = timer_.scope(Stage::Gradient); pressure_gradient(dt); wall_no_penetration(); }  // 6. correction
+    {                                                              // 6. correction
+        auto t = timer_.scope(Stage::Gradient);
+        pressure_gradient(dt);
+        wall_no_penetration();  // fluid centres back inside the wall faces
+    }
     if (cfg_.accel_cap > 0 && (has_bodies() || cfg_.accel_cap_fluid))
         acceleration_cap(dt);                                      // 7. 10 G cap (paper)
     if (has_bodies()) {
