@@ -136,7 +136,7 @@ TEST(Validation, DamBreakFrontAgainstMartinMoyce) {
     RecordProperty("front_rms", std::to_string(rms));
     std::printf("dam break: front RMS error %.3f (Z units) over %zu Martin & Moyce points\n", rms,
                 ref.size());
-    // The target is 0.15, missed: measured 0.263 at this resolution with re_grad = 3.1
+    // The target is 0.15, missed: measured 0.270 at this resolution with re_grad = 3.1
     // (0.238 with 2.1; README, docs/validation.md, gradient radius study). A regression guard.
     EXPECT_LT(rms, 0.29);
 }

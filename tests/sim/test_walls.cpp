@@ -89,7 +89,7 @@ public:
     std::string name() const override { return "test"; }
     void begin(const SceneInfo&) override {}
     void consume(std::shared_ptr<const Frame> f) override {
-        int n = 0;  // wall/dummy particles in the gate's columns (downstream face at gate_x)
+        int n = 0;  // wall/dummy particles in the gate's columns (upstream face at gate_x)
         for (std::size_t i = 0; i < f->x.size(); ++i)
             if ((f->kind[i] == Kind::Wall || f->kind[i] == Kind::Dummy) && f->x[i].y() > 0 &&
                 f->x[i].x() > gate_x && f->x[i].x() < gate_x + 0.05)
