@@ -43,14 +43,14 @@ void CellGrid::build(const std::vector<Vec>& x, const std::vector<std::uint32_t>
 }
 
 void NeighborList::build(const std::vector<Vec>& x, const std::vector<std::uint32_t>& ids,
-                         double radius, int threads) {
+                         const std::vector<std::uint32_t>& owners, double radius, int threads) {
     radius_ = radius;
     // Cells of half the radius: the 5 x 5 cells searched cover 30 % less area than 3 x 3 cells
     // of the full radius, so fewer candidates are tested.
     grid_.build(x, ids, 0.5 * radius);
     const std::size_t n = x.size();
     const double r2 = radius * radius;
-    const auto m = static_cast<std::ptrdiff_t>(ids.size());
+    const auto m = static_cast<std::ptrdiff_t>(owners.size());
     // One distance pass: each particle writes its neighbours into a fixed-size slot of a scratch
     // buffer (room for several times the lattice's neighbour count); the slots are then packed
     // into the CSR list. A particle with more neighbours than its slot (a crushed cluster) makes
@@ -61,7 +61,7 @@ void NeighborList::build(const std::vector<Vec>& x, const std::vector<std::uint3
     bool overflow = false;
 #pragma omp parallel for schedule(static) num_threads(threads) reduction(|| : overflow)
     for (std::ptrdiff_t k = 0; k < m; ++k) {
-        const std::uint32_t i = ids[k];
+        const std::uint32_t i = owners[k];
         std::uint32_t* out = scratch_.data() + static_cast<std::size_t>(k) * slot;
         std::uint32_t c = 0;
         grid_.for_each_candidate(x[i], radius, [&](std::uint32_t j) {
@@ -78,7 +78,7 @@ void NeighborList::build(const std::vector<Vec>& x, const std::vector<std::uint3
     if (!overflow) {
 #pragma omp parallel for schedule(static) num_threads(threads)
         for (std::ptrdiff_t k = 0; k < m; ++k) {
-            const std::uint32_t i = ids[k];
+            const std::uint32_t i = owners[k];
             std::copy_n(scratch_.data() + static_cast<std::size_t>(k) * slot, count_[i],
                         idx_.data() + off_[i]);
         }
@@ -86,7 +86,7 @@ void NeighborList::build(const std::vector<Vec>& x, const std::vector<std::uint3
     }
 #pragma omp parallel for schedule(static) num_threads(threads)
     for (std::ptrdiff_t k = 0; k < m; ++k) {
-        const std::uint32_t i = ids[k];
+        const std::uint32_t i = owners[k];
         std::uint32_t w = off_[i];
         grid_.for_each_candidate(x[i], radius, [&](std::uint32_t j) {
             if (j != i && (x[j] - x[i]).squaredNorm() < r2) idx_[w++] = j;
@@ -94,35 +94,22 @@ void NeighborList::build(const std::vector<Vec>& x, const std::vector<std::uint3
     }
 }
 
-void PairList::build(const std::vector<Vec>& x, const NeighborList& nl,
-                     const std::vector<std::uint32_t>& ids, double radius, int threads) {
+void PairList::prepare(std::size_t n, const NeighborList& nl, double radius) {
     radius_ = radius;
-    const std::size_t n = x.size();
     start_.assign(n, 0);
     count_.assign(n, 0);
     j_.resize(nl.pairs());
     w_.resize(nl.pairs());
     d_.resize(nl.pairs());
-    const double r2 = radius * radius;
+}
+
+void PairList::build(const std::vector<Vec>& x, const NeighborList& nl,
+                     const std::vector<std::uint32_t>& ids, double radius, int threads) {
+    prepare(x.size(), nl, radius);
     const auto m = static_cast<std::ptrdiff_t>(ids.size());
     // Each particle writes into its own slots of the NeighborList's range: no second pass.
 #pragma omp parallel for schedule(static) num_threads(threads)
-    for (std::ptrdiff_t k = 0; k < m; ++k) {
-        const std::uint32_t i = ids[k];
-        std::uint32_t w = nl.begin(i);
-        start_[i] = w;
-        for (auto q = nl.begin(i); q < nl.end(i); ++q) {
-            const std::uint32_t jj = nl[q];
-            const double dd2 = (x[jj] - x[i]).squaredNorm();
-            if (dd2 >= r2 || dd2 == 0.0) continue;
-            const double dd = std::sqrt(dd2);
-            j_[w] = jj;
-            d_[w] = dd;
-            w_[w] = radius / dd - 1.0;
-            ++w;
-        }
-        count_[i] = w - start_[i];
-    }
+    for (std::ptrdiff_t k = 0; k < m; ++k) add_row(x, nl, ids[k]);
 }
 
 }  // namespace surge::sim

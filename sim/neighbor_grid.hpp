@@ -46,7 +46,13 @@ class NeighborList {
 public:
     // All pairs closer than `radius` among `ids`, using a grid of cell size radius / 2.
     void build(const std::vector<Vec>& x, const std::vector<std::uint32_t>& ids, double radius,
-               int threads);
+               int threads) {
+        build(x, ids, ids, radius, threads);
+    }
+    // Lists for the `owners` only (a subset of `ids`), each holding the particles of `ids`
+    // closer than `radius`: particles that are only ever neighbours (dummies) get no list.
+    void build(const std::vector<Vec>& x, const std::vector<std::uint32_t>& ids,
+               const std::vector<std::uint32_t>& owners, double radius, int threads);
 
     std::uint32_t begin(std::size_t i) const { return off_[i]; }
     std::uint32_t end(std::size_t i) const { return off_[i + 1]; }
@@ -73,6 +79,25 @@ class PairList {
 public:
     void build(const std::vector<Vec>& x, const NeighborList& nl,
                const std::vector<std::uint32_t>& ids, double radius, int threads);
+    // The same in two parts, for a caller that fuses the rows into a loop of its own: size
+    // the storage once, then fill the rows of particles i (any order, any thread).
+    void prepare(std::size_t n, const NeighborList& nl, double radius);
+    void add_row(const std::vector<Vec>& x, const NeighborList& nl, std::uint32_t i) {
+        const double r2 = radius_ * radius_;
+        std::uint32_t w = nl.begin(i);
+        start_[i] = w;
+        for (auto q = nl.begin(i); q < nl.end(i); ++q) {
+            const std::uint32_t jj = nl[q];
+            const double dd2 = (x[jj] - x[i]).squaredNorm();
+            if (dd2 >= r2 || dd2 == 0.0) continue;
+            const double dd = std::sqrt(dd2);
+            j_[w] = jj;
+            d_[w] = dd;
+            w_[w] = radius_ / dd - 1.0;
+            ++w;
+        }
+        count_[i] = w - start_[i];
+    }
     std::uint32_t begin(std::size_t i) const { return start_[i]; }
     std::uint32_t end(std::size_t i) const { return start_[i] + count_[i]; }
     std::uint32_t j(std::uint32_t q) const { return j_[q]; }

@@ -202,7 +202,12 @@ void Solver::neighbours() {
             }
         });
     std::sort(active_.begin() + first_static, active_.end());  // deterministic order
-    nl_.build(P.x, active_, radius, cfg_.threads);
+    // Dummies only serve as neighbours (the PND of the walls): they are in the grid but own no
+    // list, so neither the list nor the per-step pair list spends time on them.
+    owners_.clear();
+    for (auto i : active_)
+        if (P.kind[i] != Kind::Dummy) owners_.push_back(i);
+    nl_.build(P.x, active_, owners_, radius, cfg_.threads);
     x_at_build_.resize(mobile_.size());
     for (std::size_t k = 0; k < mobile_.size(); ++k) x_at_build_[k] = P.x[mobile_[k]];
     for (auto& r : role_) r = kPpeOutside;
@@ -233,7 +238,7 @@ void Solver::explicit_part(double dt) {
         }
         scratch_[i] = P.v[i] + dt * acc;
     }
-#pragma omp parallel for schedule(static) num_threads(cfg_.threads)
+    // The updates are a few microseconds: serial, as a parallel region costs more to start.
     for (std::ptrdiff_t k = 0; k < n; ++k) {
         const std::uint32_t i = mobile_[k];
         P.v[i] = scratch_[i];
@@ -271,8 +276,7 @@ void Solver::collision_model(double dt) {
     }
     if (count == 0) return;
     stats_.collisions += count;
-#pragma omp parallel for schedule(static) num_threads(cfg_.threads)
-    for (std::ptrdiff_t k = 0; k < n; ++k) {
+    for (std::ptrdiff_t k = 0; k < n; ++k) {  // serial: see explicit_part
         const std::uint32_t i = mobile_[k];
         P.v[i] += scratch_[i];
         P.x[i] += dt * scratch_[i];
@@ -284,10 +288,8 @@ void Solver::collision_model(double dt) {
 void Solver::number_density() {
     Particles& P = scene_.particles;
     // Pairs at x*, shared by this stage, the PPE and the gradient (all evaluated at x*).
-    pair_ids_.clear();
-    for (auto i : active_)
-        if (P.kind[i] != Kind::Dummy) pair_ids_.push_back(i);
-    pairs_.build(P.x, nl_, pair_ids_, std::max(cfg_.re_pnd, cfg_.re_lap), cfg_.threads);
+    // The rows are filled inside the PND loop below, each just before it is summed.
+    pairs_.prepare(P.size(), nl_, std::max(cfg_.re_pnd, cfg_.re_lap));
     const auto n = static_cast<std::ptrdiff_t>(active_.size());
     const double re = cfg_.re_pnd, rl = cfg_.re_lap;
     const double n0 = k_pnd_.n0, thr = cfg_.beta * n0;
@@ -300,6 +302,7 @@ void Solver::number_density() {
             role_[i] = kPpeOutside;
             continue;
         }
+        pairs_.add_row(P.x, nl_, i);
         double nd = 0;
         Vec asym = Vec::Zero();
         bool near_mobile = is_mobile(ki);
@@ -348,7 +351,8 @@ void Solver::pressure_poisson(double dt) {
     const double n0 = k_pnd_.n0, rho = cfg_.density;
     const double a_pnd = (cfg_.mixed_source ? cfg_.mixed_gamma : cfg_.relaxation) * rho / (dt * dt);
     const double div_coef = kDim / k_lap_.n0, re = cfg_.re_lap;
-#pragma omp parallel for schedule(static) num_threads(cfg_.threads)
+    // The PND source is one line per row: parallel only with the divergence term.
+#pragma omp parallel for schedule(static) num_threads(cfg_.threads) if (cfg_.mixed_source)
     for (std::ptrdiff_t k = 0; k < n; ++k) {
         const std::uint32_t i = rows_[k];
         double b = a_pnd * (P.n[i] - n0) / n0;
@@ -405,8 +409,7 @@ void Solver::pressure_gradient(double dt) {
         const Vec grad = sum_p - pmin * sum_c;
         scratch_[i] = -(coef * dt / rho_[i]) * grad;
     }
-#pragma omp parallel for schedule(static) num_threads(cfg_.threads)
-    for (std::ptrdiff_t k = 0; k < n; ++k) {
+    for (std::ptrdiff_t k = 0; k < n; ++k) {  // serial: see explicit_part
         const std::uint32_t i = mobile_[k];
         P.v[i] += scratch_[i];
         P.x[i] += dt * scratch_[i];

@@ -155,7 +155,7 @@ private:
 
     NeighborList nl_;
     PairList pairs_;  // pairs within max(re_pnd, re_lap) at x*, built in number_density()
-    std::vector<std::uint32_t> pair_ids_;
+    std::vector<std::uint32_t> owners_;  // active particles with a neighbour list: not dummies
     // w(r, re) of pair q: the stored weight when re is the pair list's radius.
     double pair_weight(std::uint32_t q, double re) const {
         return re == pairs_.radius() ? pairs_.w(q) : weight(pairs_.d(q), re);
