@@ -22,6 +22,11 @@ public:
     template <class F>
     void for_each_candidate(const Vec& p, double radius, F&& f) const;
 
+    // True as soon as pred(j) holds for a binned particle j in the cells within `radius` of p;
+    // a point farther than `radius` outside the grid's box has no candidates at all.
+    template <class F>
+    bool any_candidate(const Vec& p, double radius, F&& pred) const;
+
     double cell_size() const { return cell_; }
     bool empty() const { return sorted_.empty(); }
 
@@ -125,6 +130,24 @@ void CellGrid::for_each_candidate(const Vec& p, double radius, F&& f) const {
         // cells x0..x1 of one row are contiguous in sorted_
         for (std::uint32_t k = start_[row + x0]; k < start_[row + x1 + 1]; ++k) f(sorted_[k]);
     }
+}
+
+template <class F>
+bool CellGrid::any_candidate(const Vec& p, double radius, F&& pred) const {
+    if (sorted_.empty()) return false;
+    static_assert(kDim == 2, "any_candidate: add the z loop for 3D");
+    // Cell range of [p - radius, p + radius], not clamped first: a far point gets an empty one.
+    const auto lo = [&](int a) { return static_cast<int>(std::floor((p[a] - radius - origin_[a]) / cell_)); };
+    const auto hi = [&](int a) { return static_cast<int>(std::floor((p[a] + radius - origin_[a]) / cell_)); };
+    const int x0 = std::max(lo(0), 0), x1 = std::min(hi(0), dims_[0] - 1);
+    const int y0 = std::max(lo(1), 0), y1 = std::min(hi(1), dims_[1] - 1);
+    if (x0 > x1 || y0 > y1) return false;
+    for (int y = y0; y <= y1; ++y) {
+        const std::uint32_t row = static_cast<std::uint32_t>(y) * dims_[0];
+        for (std::uint32_t k = start_[row + x0]; k < start_[row + x1 + 1]; ++k)
+            if (pred(sorted_[k])) return true;
+    }
+    return false;
 }
 
 }  // namespace surge::sim

@@ -58,33 +58,35 @@ bool TwoLevelPreconditioner::setup(const Mat& A, const Eigen::VectorXd& diag,
     const auto* outer = A.outerIndexPtr();
     const auto* inner = A.innerIndexPtr();
     const auto* val = A.valuePtr();
-    std::vector<Eigen::Triplet<double>> trip;
-    trip.reserve(static_cast<std::size_t>(nc_) * 6);
-    std::vector<double> acc(nc_, 0.0);
-    std::vector<std::int32_t> touched;
-    std::vector<char> seen(nc_, 0);
+    // Built column by column in place (no triplet sort): the entries of a column are the
+    // touched aggregates J >= I, sorted.
+    Ac_.resize(nc_, nc_);
+    Ac_.reserve(static_cast<Eigen::Index>(nc_) * 8);
+    acc_.assign(nc_, 0.0);
+    seen_.assign(nc_, 0);
     for (int I = 0; I < nc_; ++I) {
-        touched.clear();
+        touched_.clear();
         for (auto a = agg_start_[I]; a < agg_start_[I + 1]; ++a) {
             const std::int32_t i = agg_rows_[a];
             for (auto q = outer[i]; q < outer[i + 1]; ++q) {
                 const std::int32_t J = agg_[inner[q]];
                 if (J < I) continue;
-                if (!seen[J]) {
-                    seen[J] = 1;
-                    touched.push_back(J);
+                if (!seen_[J]) {
+                    seen_[J] = 1;
+                    touched_.push_back(J);
                 }
-                acc[J] += val[q];
+                acc_[J] += val[q];
             }
         }
-        for (auto J : touched) {
-            trip.emplace_back(J, I, acc[J]);
-            acc[J] = 0.0;
-            seen[J] = 0;
+        std::sort(touched_.begin(), touched_.end());
+        Ac_.startVec(I);
+        for (auto J : touched_) {
+            Ac_.insertBack(J, I) = acc_[J];
+            acc_[J] = 0.0;
+            seen_[J] = 0;
         }
     }
-    Ac_.resize(nc_, nc_);
-    Ac_.setFromTriplets(trip.begin(), trip.end());
+    Ac_.finalize();
     // The ordering and symbolic analysis are redone only when the coarse pattern changed.
     const auto* co = Ac_.outerIndexPtr();
     const auto* ci = Ac_.innerIndexPtr();

@@ -47,6 +47,9 @@ private:
     std::vector<std::int64_t> key_;      // row -> cell
     std::vector<std::int32_t> cell_id_;  // dense cell table -> aggregate
     std::vector<int> pattern_outer_, pattern_inner_;  // Ac pattern of the last analysis
+    std::vector<double> acc_;              // scratch of the coarse product, kept between steps
+    std::vector<char> seen_;
+    std::vector<std::int32_t> touched_;
     bool analysed_ = false;
     long analyses_ = 0;
 };

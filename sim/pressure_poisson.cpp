@@ -210,8 +210,6 @@ PpeStats PressurePoisson::solve(const std::vector<Vec>& x, const PairList& pairs
         sol_ = x0_;
         pcg(b, twolevel, threads, st);
     }
-    for (std::size_t i = 0; i < p.size(); ++i)
-        if (role[i] < 0) p[i] = 0.0;
     for (std::ptrdiff_t k = 0; k < n; ++k) p[rows[k]] = sol_[k];
     return st;
 }

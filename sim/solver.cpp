@@ -89,7 +89,6 @@ Solver::Solver(Scene& scene, SolverConfig cfg)
         else
             static_ids_.push_back(i);
     }
-    static_grid_.build(P.x, static_ids_, activation_radius());
     const double m = cfg_.l0 * cfg_.l0 * cfg_.thickness;
     for (auto i : mobile_) {
         mass_total_ += rho_[i] * m;
@@ -190,18 +189,28 @@ void Solver::neighbours() {
     const double radius = std::max(cfg_.re_pnd, cfg_.re_lap) + cfg_.skin * cfg_.l0;
     const double reach = activation_radius(), r2 = reach * reach;
     ++stamp_now_;
+    left_.clear();  // walls and dummies active until now
+    for (auto i : active_)
+        if (!is_mobile(P.kind[i])) left_.push_back(i);
     active_ = mobile_;
-    const std::size_t first_static = active_.size();
-    for (auto i : mobile_)
-        static_grid_.for_each_candidate(P.x[i], reach, [&](std::uint32_t j) {
-            if (stamp_[j] == stamp_now_) return;
-            if (scene_.walls[P.wall[j]].open) return;
-            if ((P.x[j] - P.x[i]).squaredNorm() < r2) {
-                stamp_[j] = stamp_now_;
-                active_.push_back(j);
-            }
-        });
-    std::sort(active_.begin() + first_static, active_.end());  // deterministic order
+    // A wall or dummy particle is active when some mobile particle is within reach: searched
+    // from the static side in a grid of the mobile particles, stopping at the first one found;
+    // static particles far from all of them fall outside that grid and cost one test. In index
+    // order (static_ids_ is ascending), so the result is deterministic.
+    mobile_grid_.build(P.x, mobile_, 0.5 * reach);
+    for (auto j : static_ids_) {
+        if (scene_.walls[P.wall[j]].open) continue;
+        const Vec xj = P.x[j];
+        if (mobile_grid_.any_candidate(xj, reach, [&](std::uint32_t i) {
+                return (P.x[i] - xj).squaredNorm() < r2;
+            })) {
+            stamp_[j] = stamp_now_;
+            active_.push_back(j);
+        }
+    }
+    // Those that dropped out keep no pressure (the wall load sums it).
+    for (auto i : left_)
+        if (stamp_[i] != stamp_now_) P.p[i] = 0.0;
     // Dummies only serve as neighbours (the PND of the walls): they are in the grid but own no
     // list, so neither the list nor the per-step pair list spends time on them.
     owners_.clear();
@@ -377,9 +386,10 @@ void Solver::pressure_poisson(double dt) {
     stats_.unknowns_last = st.unknowns;
     stats_.residual_last = st.residual;
     if (!st.converged) ++stats_.ppe_not_converged;
-    // Particles outside the PPE this step (dummy, far walls) carry no pressure.
+    // Free-surface particles and those outside the PPE this step (dummy, far walls) carry no
+    // pressure; walls that left the active set were zeroed at the list rebuild.
     for (auto i : active_)
-        if (role_[i] == kPpeOutside) P.p[i] = 0.0;
+        if (role_[i] < 0) P.p[i] = 0.0;
 }
 
 // grad p_i = d/n0 sum_j (p_j - p^_i) r_ij/|r_ij|^2 w(r_ij, re_grad), p^_i = min over the

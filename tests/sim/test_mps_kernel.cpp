@@ -91,3 +91,64 @@ TEST(NeighborList, FindsExactlyThePairsWithinRadius) {
         EXPECT_EQ(got, want) << "particle " << i;
     }
 }
+
+TEST(NeighborList, OwnersGetListsOfAllGriddedParticles) {
+    std::vector<Vec> x;
+    for (int a = 0; a < 20; ++a)
+        for (int b = 0; b < 10; ++b) x.push_back(Vec(0.01 * a, 0.01 * b));
+    std::vector<std::uint32_t> ids, owners;
+    for (std::uint32_t k = 0; k < x.size(); ++k) {
+        ids.push_back(k);
+        if (k % 3 == 0) owners.push_back(k);
+    }
+    NeighborList all, some;
+    all.build(x, ids, 0.031, 1);
+    some.build(x, ids, owners, 0.031, 2);
+    for (std::uint32_t i = 0; i < x.size(); ++i) {
+        if (i % 3 != 0) {
+            EXPECT_EQ(some.begin(i), some.end(i)) << "non-owner " << i << " has a list";
+            continue;
+        }
+        std::vector<std::uint32_t> a, s;
+        for (auto q = all.begin(i); q < all.end(i); ++q) a.push_back(all[q]);
+        for (auto q = some.begin(i); q < some.end(i); ++q) s.push_back(some[q]);
+        EXPECT_EQ(a, s) << "owner " << i;
+    }
+}
+
+TEST(CellGrid, AnyCandidateMatchesBruteForceAndSkipsFarPoints) {
+    std::vector<Vec> x;
+    std::uint32_t seed = 777;
+    auto rnd = [&] {
+        seed = seed * 1664525u + 1013904223u;
+        return (seed >> 8) / double(1 << 24);
+    };
+    for (int k = 0; k < 300; ++k) x.push_back(Vec(0.3 + 0.4 * rnd(), 0.2 * rnd()));
+    std::vector<std::uint32_t> ids;
+    for (std::uint32_t k = 0; k < x.size(); ++k) ids.push_back(k);
+    const double r = 0.05;
+    CellGrid g;
+    g.build(x, ids, 0.5 * r);
+    int tests = 0, hits = 0;
+    for (double px = -0.2; px <= 1.2; px += 0.013)
+        for (double py = -0.3; py <= 0.5; py += 0.011) {
+            const Vec p(px, py);
+            bool want = false;
+            for (const Vec& q : x) want = want || (q - p).norm() < r;
+            int tested = 0;
+            const bool got = g.any_candidate(p, r, [&](std::uint32_t j) {
+                ++tested;
+                return (x[j] - p).norm() < r;
+            });
+            EXPECT_EQ(got, want) << "at (" << px << ", " << py << ")";
+            // Points farther than r + one cell outside the particles' box test no candidate.
+            const double m = 1.5 * r + 1e-9;
+            if (px < 0.3 - m || px > 0.7 + m || py < -m || py > 0.2 + m) {
+                EXPECT_EQ(tested, 0) << "at (" << px << ", " << py << ")";
+            }
+            ++tests;
+            hits += got;
+        }
+    EXPECT_GT(hits, 100);
+    EXPECT_GT(tests - hits, 100);
+}
