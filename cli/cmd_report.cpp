@@ -3,7 +3,9 @@
 // so it works on runs made by any surge version that keeps the contract, and writes
 //   DIR/index.html  self-contained: images embedded as base64 data: URIs, so the file can be
 //                   mailed or archived alone; videos are linked (too large to embed)
-//   DIR/README.md   the same content for a repository browser, images linked by relative path
+//   DIR/README.md   the same content for a repository browser; its images are copied beside it
+//                   (DIR/<case>/load.png, contact_sheet.png) so the folder can be committed or
+//                   moved whole; videos are linked in their run folders
 // The paper's figures come from each summary's optional "paper" object; absent ones show "—".
 #include <algorithm>
 #include <cmath>
@@ -357,11 +359,16 @@ std::string markdown_report(const std::vector<CaseRun>& runs, const Columns& col
         if (s.contains("paper") && s["paper"].is_object() && s["paper"].contains("notes"))
             m << "Paper: " << md(scalar_text(s["paper"]["notes"])) << "\n\n";
         for (const char* img : {"load.png", "contact_sheet.png"})
-            if (fs::is_regular_file(r.dir / img))
-                m << "![" << r.name << " " << img << "](" << relative_link(r.dir / img, out)
-                  << ")\n\n";
-        if (const fs::path v = find_video(r); !v.empty())
-            m << "Video: [" << v.filename().string() << "](" << relative_link(v, out) << ")\n\n";
+            if (fs::is_regular_file(r.dir / img))  // copied by write_report
+                m << "![" << r.name << " " << img << "](" << r.name << "/" << img << ")\n\n";
+        if (const fs::path v = find_video(r); !v.empty()) {
+            std::error_code ec;
+            const auto bytes = fs::file_size(v, ec);
+            m << "Video: [" << v.filename().string() << "](" << relative_link(v, out)
+              << ") (in the run folder";
+            if (!ec) m << ", " << plain(std::round(bytes / 1e5) / 10.0) << " MB";
+            m << "; not copied into the report)\n\n";
+        }
         const json params = s.value("parameters", json::object());
         if (params.is_object() && !params.empty()) {
             // GitHub renders Markdown inside <details> only with blank lines around it.
@@ -397,6 +404,14 @@ int write_report(const ReportArgs& a) {
     }
     const Columns cols = columns(runs);
     try {
+        // README.md's images, beside it (index.html embeds its own).
+        for (const auto& r : runs)
+            for (const char* img : {"load.png", "contact_sheet.png"})
+                if (fs::is_regular_file(r.dir / img)) {
+                    fs::create_directories(out / r.name);
+                    const fs::path to = out / r.name / img;
+                    sim::write_file_atomic(to.string(), read_file(r.dir / img));
+                }
         sim::write_file_atomic((out / "index.html").string(), html_report(runs, cols, root, out));
         sim::write_file_atomic((out / "README.md").string(),
                                markdown_report(runs, cols, root, out));

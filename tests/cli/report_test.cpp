@@ -82,8 +82,14 @@ TEST(Report, TwoRunsSideBySideWithEmbeddedImages) {
 
     const std::string md = test::slurp(dir / "report/README.md");
     EXPECT_NE(md.find("| [case_a](#case_a) | completed |"), std::string::npos) << md;
-    EXPECT_NE(md.find("![case_a load.png](../runs/case_a/load.png)"), std::string::npos);
-    EXPECT_NE(md.find("[case_a.mp4](../runs/case_a/case_a.mp4)"), std::string::npos);
+    // README.md's images are copied beside it, so the report folder stands alone.
+    EXPECT_NE(md.find("![case_a load.png](case_a/load.png)"), std::string::npos) << md;
+    EXPECT_NE(md.find("![case_a contact_sheet.png](case_a/contact_sheet.png)"), std::string::npos);
+    EXPECT_EQ(test::slurp(dir / "report/case_a/load.png"), png);
+    EXPECT_EQ(test::slurp(dir / "report/case_a/contact_sheet.png"), png);
+    EXPECT_FALSE(fs::exists(dir / "report/case_b"));  // no images, no folder
+    EXPECT_NE(md.find("[case_a.mp4](../runs/case_a/case_a.mp4) (in the run folder"),
+              std::string::npos);
     // case_b: no impact and no paper figures.
     const auto from_b = md.substr(md.find("| [case_b]"));
     const auto row_b = from_b.substr(0, from_b.find('\n'));
