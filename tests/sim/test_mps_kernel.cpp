@@ -10,6 +10,16 @@
 using namespace surge::sim;
 
 namespace {
+
+// Reproducible uniform numbers in [0, 1) (a linear congruential generator).
+struct Uniform {
+    std::uint32_t seed;
+    explicit Uniform(std::uint32_t s) : seed(s) {}
+    double operator()() {
+        seed = seed * 1664525u + 1013904223u;
+        return (seed >> 8) / double(1 << 24);
+    }
+};
 struct Lattice {
     std::vector<Vec> x;
     std::uint32_t centre = 0;
@@ -72,11 +82,7 @@ TEST(MpsKernel, PndEqualsN0AndOperatorsExactOnLattice) {
 
 TEST(NeighborList, FindsExactlyThePairsWithinRadius) {
     std::vector<Vec> x;
-    std::uint32_t seed = 12345;
-    auto rnd = [&] {
-        seed = seed * 1664525u + 1013904223u;
-        return (seed >> 8) / double(1 << 24);
-    };
+    Uniform rnd(12345);
     for (int k = 0; k < 400; ++k) x.push_back(Vec(rnd(), 0.5 * rnd()));
     std::vector<std::uint32_t> ids;
     for (std::uint32_t k = 0; k < x.size(); k += 1) ids.push_back(k);
@@ -118,11 +124,7 @@ TEST(NeighborList, OwnersGetListsOfAllGriddedParticles) {
 
 TEST(CellGrid, AnyCandidateMatchesBruteForceAndSkipsFarPoints) {
     std::vector<Vec> x;
-    std::uint32_t seed = 777;
-    auto rnd = [&] {
-        seed = seed * 1664525u + 1013904223u;
-        return (seed >> 8) / double(1 << 24);
-    };
+    Uniform rnd(777);
     for (int k = 0; k < 300; ++k) x.push_back(Vec(0.3 + 0.4 * rnd(), 0.2 * rnd()));
     std::vector<std::uint32_t> ids;
     for (std::uint32_t k = 0; k < x.size(); ++k) ids.push_back(k);
