@@ -137,8 +137,11 @@ bool CellGrid::any_candidate(const Vec& p, double radius, F&& pred) const {
     if (sorted_.empty()) return false;
     static_assert(kDim == 2, "any_candidate: add the z loop for 3D");
     // Cell range of [p - radius, p + radius], not clamped first: a far point gets an empty one.
-    const auto lo = [&](int a) { return static_cast<int>(std::floor((p[a] - radius - origin_[a]) / cell_)); };
-    const auto hi = [&](int a) { return static_cast<int>(std::floor((p[a] + radius - origin_[a]) / cell_)); };
+    const auto cell_at = [&](double v, int a) {
+        return static_cast<int>(std::floor((v - origin_[a]) / cell_));
+    };
+    const auto lo = [&](int a) { return cell_at(p[a] - radius, a); };
+    const auto hi = [&](int a) { return cell_at(p[a] + radius, a); };
     const int x0 = std::max(lo(0), 0), x1 = std::min(hi(0), dims_[0] - 1);
     const int y0 = std::max(lo(1), 0), y1 = std::min(hi(1), dims_[1] - 1);
     if (x0 > x1 || y0 > y1) return false;
