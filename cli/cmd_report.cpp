@@ -31,6 +31,7 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr const char* kMissing = "—";
+constexpr const char* kImages[] = {"load.png", "contact_sheet.png"};  // of each run, if present
 
 struct Metric {
     const char* key;
@@ -273,7 +274,7 @@ std::string html_report(const std::vector<CaseRun>& runs, const Columns& cols, c
         }
         if (s.contains("paper") && s["paper"].is_object() && s["paper"].contains("notes"))
             h << "<p>Paper: " << html(scalar_text(s["paper"]["notes"])) << "</p>\n";
-        for (const char* img : {"load.png", "contact_sheet.png"}) {
+        for (const char* img : kImages) {
             const fs::path p = r.dir / img;
             if (!fs::is_regular_file(p)) {
                 h << "<p>No " << img << " (the run was made without rendering).</p>\n";
@@ -358,7 +359,7 @@ std::string markdown_report(const std::vector<CaseRun>& runs, const Columns& col
                 m << "> " << md(scalar_text(e)) << "\n\n";
         if (s.contains("paper") && s["paper"].is_object() && s["paper"].contains("notes"))
             m << "Paper: " << md(scalar_text(s["paper"]["notes"])) << "\n\n";
-        for (const char* img : {"load.png", "contact_sheet.png"})
+        for (const char* img : kImages)
             if (fs::is_regular_file(r.dir / img))  // copied by write_report
                 m << "![" << r.name << " " << img << "](" << r.name << "/" << img << ")\n\n";
         if (const fs::path v = find_video(r); !v.empty()) {
@@ -406,7 +407,7 @@ int write_report(const ReportArgs& a) {
     try {
         // README.md's images, beside it (index.html embeds its own).
         for (const auto& r : runs)
-            for (const char* img : {"load.png", "contact_sheet.png"})
+            for (const char* img : kImages)
                 if (fs::is_regular_file(r.dir / img)) {
                     fs::create_directories(out / r.name);
                     const fs::path to = out / r.name / img;

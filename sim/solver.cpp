@@ -189,9 +189,7 @@ void Solver::neighbours() {
     const double radius = std::max(cfg_.re_pnd, cfg_.re_lap) + cfg_.skin * cfg_.l0;
     const double reach = activation_radius(), r2 = reach * reach;
     ++stamp_now_;
-    left_.clear();  // walls and dummies active until now
-    for (auto i : active_)
-        if (!is_mobile(P.kind[i])) left_.push_back(i);
+    left_.swap(active_);  // the particles active until now
     active_ = mobile_;
     // A wall or dummy particle is active when some mobile particle is within reach: searched
     // from the static side in a grid of the mobile particles, stopping at the first one found;
@@ -210,7 +208,7 @@ void Solver::neighbours() {
     }
     // Those that dropped out keep no pressure (the wall load sums it).
     for (auto i : left_)
-        if (stamp_[i] != stamp_now_) P.p[i] = 0.0;
+        if (!is_mobile(P.kind[i]) && stamp_[i] != stamp_now_) P.p[i] = 0.0;
     // Dummies only serve as neighbours (the PND of the walls): they are in the grid but own no
     // list, so neither the list nor the per-step pair list spends time on them.
     owners_.clear();

@@ -161,7 +161,7 @@ private:
         return re == pairs_.radius() ? pairs_.w(q) : weight(pairs_.d(q), re);
     }
     std::vector<std::uint32_t> active_;  // particles in the grid this step
-    std::vector<std::uint32_t> left_;    // scratch: walls/dummies active before the rebuild
+    std::vector<std::uint32_t> left_;    // scratch: the active set before the rebuild
     std::vector<std::uint32_t> mobile_;  // fluid + rigid
     std::vector<Vec> x_at_build_;        // mobile positions at the last list build
     bool rebuild_ = true;
