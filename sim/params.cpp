@@ -113,6 +113,11 @@ std::vector<ParamSpec> make_table() {
              "end x <= flume.length), removing the velocity into the wall. Without it a thin film "
              "sinks into the notches of the bed's particle lattice, where the collision model "
              "locks it: 15 % of water_slope's water stayed on the bed."),
+        text("mps.wall_slip", "no_slip",
+             "Wall condition of the viscosity term: 'no_slip' (wall and dummy particles enter "
+             "the Laplacian with u = 0, so the bed drags the flow) or 'free_slip' (they are left "
+             "out of it: no shear stress from the walls). The paper does not say which it used.",
+             {"no_slip", "free_slip"}),
         real("mps.neighbor_skin", "0.5", "l0",
              "Extra radius of the neighbour list; it is rebuilt when a particle has moved half "
              "of it.",

@@ -31,6 +31,7 @@ SolverConfig SolverConfig::from(const Params& p, int threads) {
     c.collision_restitution = p.real("mps.collision_restitution");
     c.skin = p.real("mps.neighbor_skin");
     c.wall_no_penetration = p.flag("mps.wall_no_penetration");
+    c.wall_free_slip = p.str("mps.wall_slip") == "free_slip";
     if (p.flag("flume.upstream_wall")) c.x_lo = 0.0;
     if (p.flag("flume.end_wall")) c.x_hi = p.real("flume.length");
     c.ppe.preconditioner = p.str("ppe.preconditioner");
@@ -221,7 +222,8 @@ void Solver::neighbours() {
     stats_.active_last = static_cast<int>(active_.size());
 }
 
-// u* = u + dt (nu lap u + g), x* = x + dt u*   (paper eq. 3). Walls have u = 0 (no slip).
+// u* = u + dt (nu lap u + g), x* = x + dt u*   (paper eq. 3). Walls have u = 0 (no slip), or
+// are left out of the Laplacian (mps.wall_slip = free_slip).
 void Solver::explicit_part(double dt) {
     Particles& P = scene_.particles;
     const auto n = static_cast<std::ptrdiff_t>(mobile_.size());
@@ -229,6 +231,7 @@ void Solver::explicit_part(double dt) {
     const bool visc = cfg_.viscosity > 0;  // nu = 0: no viscosity pass at all
     const double coef = 2.0 * kDim / (k_lap_.lambda * k_lap_.n0) * cfg_.viscosity;
     const double re = cfg_.re_lap, re2 = re * re;
+    const bool free_slip = cfg_.wall_free_slip;
 #pragma omp parallel for schedule(static) num_threads(cfg_.threads)
     for (std::ptrdiff_t k = 0; k < n; ++k) {
         const std::uint32_t i = mobile_[k];
@@ -237,6 +240,7 @@ void Solver::explicit_part(double dt) {
             Vec lap = Vec::Zero();
             for (auto q = nl_.begin(i); q < nl_.end(i); ++q) {
                 const std::uint32_t j = nl_[q];
+                if (free_slip && !is_mobile(P.kind[j])) continue;
                 const double d2 = (P.x[j] - P.x[i]).squaredNorm();
                 if (d2 >= re2) continue;
                 lap += (P.v[j] - P.v[i]) * weight(std::sqrt(d2), re);

@@ -33,6 +33,7 @@ struct SolverConfig {
     // Fluid centres stay within the wall faces: y >= 0 (bed), x_lo <= x <= x_hi (end walls;
     // +-infinity where the flume has none).
     bool wall_no_penetration = true;
+    bool wall_free_slip = false;  // viscosity ignores wall/dummy neighbours
     double x_lo = -1e300, x_hi = 1e300;
     PpeSettings ppe;
     bool adaptive_dt = true;

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <string>
 
 #include "sim/case_file.hpp"
 #include "sim/run.hpp"
@@ -25,16 +26,16 @@ struct FilmResult {
     double min_y = 0;         // lowest fluid centre over the run [m]
 };
 
-FilmResult run_film(bool no_penetration) {
+FilmResult run_film(bool no_penetration, const char* slip = "no_slip", const char* extra = "") {
     const fs::path dir = fs::temp_directory_path() / "surge-walls" /
-                         (no_penetration ? "on" : "off");
+                         (std::string(no_penetration ? "on-" : "off-") + slip);
     fs::create_directories(dir);
     std::ofstream(dir / "case.toml")
         << "[physics]\nslope_deg = 8.0\n[particles]\nl0 = 0.007\n"
            "[fluid]\nviscosity = 5.0e-5\n[flume]\nlength = 2.0\nheight = 0.1\n"
            "[mps]\nwall_no_penetration = "
-        << (no_penetration ? "true" : "false")
-        << "\n[time]\nend = 1.0\n"
+        << (no_penetration ? "true" : "false") << "\nwall_slip = \"" << slip
+        << "\"\n" << extra << "\n[time]\nend = 1.0\n"
            "[[fluid_block]]\nshape = \"rect\"\nx0 = 0.1\nx1 = 0.8\ny0 = 0.0\ny1 = 0.007\n";
     const Case c = load_case(dir.string());
     Scene s = build_scene(c);
@@ -79,6 +80,25 @@ TEST(Walls, ThinFilmRunsDownTheSlope) {
     // film must move at least a third of it and not faster than free fall along the bed would.
     EXPECT_GT(on.mean_advance, nusselt / 3);
     EXPECT_LT(on.mean_advance, 0.5 * 9.81 * std::sin(8.0 * M_PI / 180.0));
+}
+
+// mps.wall_slip = free_slip leaves the walls out of the viscosity term, so nothing but the
+// pressure acts on the film along the bed. Oracle: a block sliding without friction down the
+// 8-degree bed advances g sin(th) t^2 / 2 = 0.683 m in 1 s. The wall particles' pressure still
+// pushes on the film over the bumps of the bed's lattice: measured 0.58 m (re_grad 3.1; 0.54 m
+// with 2.1; the collision model and the acceleration cap make no difference), so the bound is
+// 80-100 % of the frictionless slide.
+TEST(Walls, FreeSlipFilmSlidesWithoutFriction) {
+    const FilmResult free = run_film(true, "free_slip");
+    const FilmResult drag = run_film(true, "no_slip");
+    const double frictionless = 0.5 * 9.81 * std::sin(8.0 * M_PI / 180.0);
+    std::printf("film 1 l0 thick, 1 s: free slip advances %.3f m (frictionless slide %.3f m), no "
+                "slip %.3f m; lowest centre %+.4f m\n",
+                free.mean_advance, frictionless, drag.mean_advance, free.min_y);
+    EXPECT_GT(free.mean_advance, 0.8 * frictionless);
+    EXPECT_LT(free.mean_advance, frictionless);
+    EXPECT_LT(drag.mean_advance, 0.8 * free.mean_advance) << "the no-slip bed drags the film";
+    EXPECT_GE(free.min_y, 0.0);
 }
 
 namespace {
