@@ -331,7 +331,7 @@ void Solver::number_density() {
                 if (P.kind[j] != Kind::Dummy) ++lap_neighbours;
             }
         }
-    P.n[i] = nd;
+        P.n[i] = nd;
         bool surf = nd < thr || lap_neighbours == 0;
         if (!surf && cfg_.surface_distribution && is_mobile(ki))
             surf = asym.norm() / n0 > cfg_.surface_asymmetry;
