@@ -12,13 +12,19 @@
 //   [[group]]                              # optional: cases with a grid of their own; the
 //   cases = ["cases/hydrostatic"]          #   top-level [grid] applies too, the group's keys
 //   grid = { "time.end" = [1.0] }          #   override it
+//   spread_over = "bodies.seed"            # optional, a grid key: results.md adds the mean,
+//                                          #   spread and range of the load figures over its
+//                                          #   values (an ensemble of deposits, say)
 //
 // Everything (study, case paths, grid keys, every case with every grid point) is checked
 // before the first run, so a typo costs no simulation. A run that goes unstable is a result,
-// recorded as such, not a failure of the study.
+// recorded as such, not a failure of the study. With --jobs N the runs go N at a time, each as
+// a child `surge run --no-render` process writing into its folder under runs/.
 #include <algorithm>
 #include <chrono>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <iostream>
 #include <limits>
@@ -28,6 +34,11 @@
 #include <sstream>
 #include <toml++/toml.h>
 #include <variant>
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include "cli/bench_reference.hpp"
 #include "cli/cli_util.hpp"
@@ -61,10 +72,12 @@ struct Study {
     fs::path file;
     std::vector<Group> groups;
     std::vector<std::string> grid_keys;  // every grid key of the study, in first-seen order
+    std::string spread_over;             // a grid key, or ""
 };
 
 struct PlannedRun {
     std::string name;  // <case>-<k>, its folder under runs/
+    fs::path case_path;
     sim::Case c;
     std::vector<std::string> sets;
     std::map<std::string, std::string> grid_values;
@@ -79,6 +92,7 @@ struct Row {
     double active = kNaN;                  // particles in the grid at the last step
     double step_wall_s = kNaN;             // wall time less a deposit settled for the run
     std::map<std::string, double> stage_ms;  // solver stage -> ms per step
+    std::map<std::string, double> load;      // load figures (kLoadColumns) where the case has them
     std::string error_name;
     double error = kNaN;
     bool pareto = false;
@@ -185,9 +199,10 @@ Study parse_study(const std::string& path) {
     for (auto&& [k, v] : tbl) {
         const std::string key(k.str());
         if (key != "name" && key != "description" && key != "cases" && key != "grid" &&
-            key != "group")
+            key != "group" && key != "spread_over")
             throw StudyError(where(s, v) + ": unknown key '" + key +
-                             "' (expected name, description, cases, grid, [[group]])");
+                             "' (expected name, description, cases, grid, [[group]], "
+                             "spread_over)");
     }
     s.name = tbl["name"].value_or(s.file.stem().string());
     Grid shared;
@@ -214,6 +229,13 @@ Study parse_study(const std::string& path) {
     }
     if (s.groups.empty())
         throw StudyError(path + ": the study has no cases (cases = [...] or [[group]])");
+    if (const toml::node* so = tbl.get("spread_over")) {
+        const auto key = so->value_exact<std::string>();
+        if (!key || std::find(s.grid_keys.begin(), s.grid_keys.end(), *key) == s.grid_keys.end())
+            throw StudyError(where(s, *so) + ": spread_over: expected one of the study's grid "
+                             "keys (a parameter the grid varies)");
+        s.spread_over = *key;
+    }
     return s;
 }
 
@@ -228,6 +250,7 @@ std::vector<PlannedRun> plan(const Study& s) {
         for (const fs::path& case_path : g.cases) {
             for (std::size_t p = 0; p < points; ++p) {
                 PlannedRun r;
+                r.case_path = case_path;
                 std::size_t rest = p;
                 for (std::size_t k = g.grid.size(); k-- > 0;) {
                     const auto& [key, values] = g.grid[k];
@@ -295,6 +318,20 @@ std::string md_cell(const std::string& s) {
 // time goes, and what a skipped stage saved.
 const char* const kStageColumns[] = {"neighbours", "explicit", "pnd", "ppe", "gradient", "dem"};
 
+// Load figures from summary.json ("load" and, for cases with bodies, "surge"): the paper's
+// comparison, so a study over deposits or contact parameters can be read without the runs.
+struct LoadColumn {
+    const char* column;
+    const char* section;
+    const char* key;
+};
+const LoadColumn kLoadColumns[] = {{"impact_s", "load", "impact_time_s"},
+                                   {"peak_N", "load", "peak_load_N"},
+                                   {"peak_after_impact_s", "load", "peak_time_after_impact_s"},
+                                   {"final_N", "load", "final_load_N"},
+                                   {"rise_s", "load", "rise_time_s"},
+                                   {"front_body_share", "surge", "front_body_share"}};
+
 std::vector<std::string> header(const Study& s) {
     std::vector<std::string> h = {"run", "case"};
     h.insert(h.end(), s.grid_keys.begin(), s.grid_keys.end());
@@ -303,6 +340,7 @@ std::vector<std::string> header(const Study& s) {
                           "ppe_iterations_mean"})
         h.emplace_back(c);
     for (const char* st : kStageColumns) h.push_back(std::string("ms_") + st);
+    for (const auto& lc : kLoadColumns) h.emplace_back(lc.column);
     for (const char* c : {"error_name", "error", "status", "pareto_front", "note"}) h.emplace_back(c);
     return h;
 }
@@ -321,6 +359,10 @@ std::vector<std::string> cells(const Study& s, const Row& r, int digits) {
     for (const char* st : kStageColumns) {
         const auto it = r.stage_ms.find(st);
         v.push_back(num(it == r.stage_ms.end() ? kNaN : it->second, digits));
+    }
+    for (const auto& lc : kLoadColumns) {
+        const auto it = r.load.find(lc.column);
+        v.push_back(num(it == r.load.end() ? kNaN : it->second, digits));
     }
     v.push_back(r.error_name);
     v.push_back(num(r.error, digits));
@@ -341,6 +383,57 @@ void mark_front(std::vector<Row>& rows) {
     }
     mark_pareto_front(pts);
     for (std::size_t k = 0; k < pts.size(); ++k) rows[index[k]].pareto = pts[k].on_front;
+}
+
+// Mean, standard deviation and range of each load figure over the values of `spread_over`,
+// for each case and each point of the other grid keys; completed runs only.
+void write_spread(const Study& s, const std::vector<Row>& rows, std::ostringstream& md) {
+    std::vector<std::string> others;
+    for (const auto& k : s.grid_keys)
+        if (k != s.spread_over) others.push_back(k);
+    std::vector<std::pair<std::string, std::vector<const Row*>>> groups;  // in first-seen order
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+        const Row& r = rows[i];
+        if (i > 0 && rows[i - 1].run == r.run) continue;  // one row per run, not per measure
+        if (r.status != "completed" || r.load.empty()) continue;
+        std::string label = r.run->c.name;
+        for (const auto& k : others) label += ", " + k + " = " + grid_cell(*r.run, k);
+        auto it = std::find_if(groups.begin(), groups.end(),
+                               [&](const auto& g) { return g.first == label; });
+        if (it == groups.end()) it = groups.insert(groups.end(), {label, {}});
+        it->second.push_back(&r);
+    }
+    md << "\n## Spread over " << s.spread_over << "\n\n"
+       << "Each cell: mean +- standard deviation (min - max) over the completed runs.\n\n"
+       << "| case | runs |";
+    for (const auto& lc : kLoadColumns) md << " " << lc.column << " |";
+    md << "\n|---|---|";
+    for (std::size_t k = 0; k < std::size(kLoadColumns); ++k) md << "---|";
+    md << "\n";
+    for (const auto& [label, members] : groups) {
+        md << "| " << md_cell(label) << " | " << members.size() << " |";
+        for (const auto& lc : kLoadColumns) {
+            std::vector<double> v;
+            for (const Row* r : members) {
+                const auto it = r->load.find(lc.column);
+                if (it != r->load.end() && std::isfinite(it->second)) v.push_back(it->second);
+            }
+            if (v.empty()) {
+                md << " |";
+                continue;
+            }
+            double mean = 0;
+            for (double x : v) mean += x;
+            mean /= static_cast<double>(v.size());
+            double var = 0;
+            for (double x : v) var += (x - mean) * (x - mean);
+            const double sd = v.size() > 1 ? std::sqrt(var / static_cast<double>(v.size() - 1)) : 0;
+            const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
+            md << " " << sig(mean, 3) << " +- " << sig(sd, 2) << " (" << sig(*lo, 3) << " - "
+               << sig(*hi, 3) << ") |";
+        }
+        md << "\n";
+    }
 }
 
 void write_results(const Study& s, const fs::path& out, const std::vector<Row>& rows, int threads,
@@ -375,32 +468,97 @@ void write_results(const Study& s, const fs::path& out, const std::vector<Row>& 
         for (const auto& c : cells(s, r, 4)) md << "| " << md_cell(c) << " ";
         md << "|\n";
     }
+    if (!s.spread_over.empty()) write_spread(s, rows, md);
     sim::write_file_atomic((out / "results.md").string(), md.str());
 }
 
-std::vector<Row> run_one(const PlannedRun& p, const fs::path& dir, int threads) {
-    Row base;
-    base.run = &p;
+struct Outcome {
+    std::string status;  // completed, unstable, error
+    std::string note;
+};
+
+// The run's folder, emptied of an older run's summary; "" or what went wrong.
+std::string prepare_run_dir(const fs::path& dir) {
     std::error_code ec;
     fs::create_directories(dir, ec);
-    sim::RunResult r;
-    if (ec) {
-        base.status = "error";
-        base.note = dir.string() + ": " + ec.message();
-    } else {
-        fs::remove(dir / "summary.json", ec);  // a failed run must not report an older one's
-        sim::RunOptions opts;
-        opts.out_dir = dir.string();
-        opts.threads = threads;
-        try {
-            r = sim::run_case(p.c, opts, {});
-            base.status = r.completed ? "completed" : "unstable";
-            if (!r.completed || !r.outputs_ok) base.note = r.message;
-        } catch (const std::exception& e) {
-            base.status = "error";
-            base.note = e.what();
-        }
+    if (ec) return dir.string() + ": " + ec.message();
+    fs::remove(dir / "summary.json", ec);  // a failed run must not report an older one's
+    return "";
+}
+
+Outcome run_in_process(const PlannedRun& p, const fs::path& dir, int threads) {
+    if (std::string err = prepare_run_dir(dir); !err.empty()) return {"error", err};
+    sim::RunOptions opts;
+    opts.out_dir = dir.string();
+    opts.threads = threads;
+    try {
+        const sim::RunResult r = sim::run_case(p.c, opts, {});
+        Outcome o{r.completed ? "completed" : "unstable", ""};
+        if (!r.completed || !r.outputs_ok) o.note = r.message;
+        return o;
+    } catch (const std::exception& e) {
+        return {"error", e.what()};
     }
+}
+
+// `surge run CASE --out DIR --no-render --threads T --set ...` as a child process, its stdout
+// and stderr in DIR/run.log. Returns the child's pid, or -1 with `err` set.
+pid_t spawn_run(const std::string& exe, const PlannedRun& p, const fs::path& dir, int threads,
+                std::string& err) {
+    err = prepare_run_dir(dir);
+    if (!err.empty()) return -1;
+    std::vector<std::string> args = {exe,          "run",          p.case_path.string(),
+                                     "--out",      dir.string(),   "--no-render",
+                                     "--threads",  std::to_string(threads)};
+    for (const auto& set : p.sets) {
+        args.emplace_back("--set");
+        args.push_back(set);
+    }
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    const std::string log = (dir / "run.log").string();
+    posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_adddup2(&fa, 1, 2);
+    pid_t pid = -1;
+    const int rc = posix_spawn(&pid, exe.c_str(), &fa, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&fa);
+    if (rc != 0) {
+        err = exe + ": cannot start: " + std::strerror(rc);
+        return -1;
+    }
+    return pid;
+}
+
+// A finished child: its exit status as the run's outcome (kExitOk, kExitUnstable, ...), the
+// last line of its log as the note when it did not complete.
+Outcome child_outcome(int wstatus, const fs::path& dir) {
+    Outcome o;
+    const int code = WIFEXITED(wstatus) ? WEXITSTATUS(wstatus) : -1;
+    o.status = code == kExitOk || code == kExitOutputFailed ? "completed"
+               : code == kExitUnstable                     ? "unstable"
+                                                           : "error";
+    if (code != kExitOk) {
+        std::string last;
+        try {
+            std::istringstream in(read_file(dir / "run.log"));
+            for (std::string line; std::getline(in, line);)
+                if (!line.empty()) last = line;
+        } catch (const std::exception&) {
+        }
+        o.note = WIFEXITED(wstatus) ? last : "killed by signal " + std::to_string(WTERMSIG(wstatus));
+    }
+    return o;
+}
+
+// The rows of one finished run: its summary.json against the case's references.
+std::vector<Row> measure(const PlannedRun& p, const fs::path& dir, const Outcome& o) {
+    Row base;
+    base.run = &p;
+    base.status = o.status;
+    base.note = o.note;
     try {
         const auto j = nlohmann::json::parse(read_file(dir / "summary.json"));
         const auto& parts = j.at("particles");
@@ -420,6 +578,10 @@ std::vector<Row> run_one(const PlannedRun& p, const fs::path& dir, int threads) 
         if (j.contains("stages_s") && base.steps > 0)
             for (const auto& [stage, sec] : j["stages_s"].items())
                 if (sec.is_number()) base.stage_ms[stage] = 1000.0 * sec.get<double>() / base.steps;
+        for (const auto& lc : kLoadColumns)
+            if (j.contains(lc.section) && j[lc.section].contains(lc.key) &&
+                j[lc.section][lc.key].is_number())
+                base.load[lc.column] = j[lc.section][lc.key].get<double>();
     } catch (const std::exception& e) {
         if (base.note.empty()) base.note = std::string("summary.json: ") + e.what();
     }
@@ -456,30 +618,74 @@ int bench(const BenchArgs& a) {
               << out.string() << "\n";
 
     const auto start = std::chrono::steady_clock::now();
-    std::vector<Row> rows;
+    // Rows of each finished run, by plan index; gathered in plan order for the results.
+    std::vector<std::vector<Row>> done(runs.size());
     int unstable = 0;
-    for (std::size_t i = 0; i < runs.size(); ++i) {
-        const PlannedRun& p = runs[i];
+    auto describe = [&](std::size_t i) {
         std::string sets;
-        for (const auto& s : p.sets) sets += (sets.empty() ? "" : " ") + s;
-        std::cerr << "surge bench: [" << i + 1 << "/" << runs.size() << "] " << p.name << " ("
-                  << sets << ") ..." << std::flush;
-        auto r = run_one(p, out / "runs" / p.name, a.threads);
+        for (const auto& s : runs[i].sets) sets += (sets.empty() ? "" : " ") + s;
+        std::ostringstream os;
+        os << "[" << i + 1 << "/" << runs.size() << "] " << runs[i].name << " (" << sets << ")";
+        return os.str();
+    };
+    auto finish = [&](std::size_t i, std::vector<Row> r) {
         if (r.front().status != "completed") ++unstable;
+        if (a.jobs > 1) std::cerr << "surge bench: " << describe(i) << ":";
         std::cerr << " " << r.front().status << ", " << sig(r.front().wall_s, 3) << " s";
         for (const Row& row : r)
             if (!row.error_name.empty())
                 std::cerr << ", " << row.error_name << " = " << sig(row.error);
         std::cerr << "\n";
-        rows.insert(rows.end(), r.begin(), r.end());
+        done[i] = std::move(r);
+        std::vector<Row> rows;
+        for (const auto& d : done) rows.insert(rows.end(), d.begin(), d.end());
         mark_front(rows);
-        try {
-            // After every run, so an interrupted study keeps what it has measured.
-            write_results(study, out, rows, a.threads, runs.size());
-        } catch (const std::exception& e) {
-            std::cerr << "surge bench: " << e.what() << "\n";
-            return kExitOutputFailed;
+        // After every run, so an interrupted study keeps what it has measured.
+        write_results(study, out, rows, a.threads, runs.size());
+        return rows;
+    };
+    std::vector<Row> rows;
+    try {
+        if (a.jobs <= 1) {
+            for (std::size_t i = 0; i < runs.size(); ++i) {
+                std::cerr << "surge bench: " << describe(i) << " ..." << std::flush;
+                const fs::path dir = out / "runs" / runs[i].name;
+                rows = finish(i, measure(runs[i], dir, run_in_process(runs[i], dir, a.threads)));
+            }
+        } else {
+            std::map<pid_t, std::size_t> running;
+            std::size_t next = 0;
+            while (next < runs.size() || !running.empty()) {
+                while (next < runs.size() && static_cast<int>(running.size()) < a.jobs) {
+                    const fs::path dir = out / "runs" / runs[next].name;
+                    std::string err;
+                    const pid_t pid = spawn_run(a.exe, runs[next], dir, a.threads, err);
+                    if (pid < 0) {
+                        rows = finish(next, measure(runs[next], dir, {"error", err}));
+                    } else {
+                        std::cerr << "surge bench: " << describe(next) << " started\n";
+                        running[pid] = next;
+                    }
+                    ++next;
+                }
+                if (running.empty()) continue;
+                int wstatus = 0;
+                const pid_t pid = ::waitpid(-1, &wstatus, 0);
+                if (pid < 0) {
+                    if (errno == EINTR) continue;
+                    throw std::runtime_error(std::string("waitpid: ") + std::strerror(errno));
+                }
+                const auto it = running.find(pid);
+                if (it == running.end()) continue;
+                const std::size_t i = it->second;
+                running.erase(it);
+                const fs::path dir = out / "runs" / runs[i].name;
+                rows = finish(i, measure(runs[i], dir, child_outcome(wstatus, dir)));
+            }
         }
+    } catch (const std::exception& e) {
+        std::cerr << "surge bench: " << e.what() << "\n";
+        return kExitOutputFailed;
     }
 
     int rc = kExitOk;
@@ -514,7 +720,21 @@ void add_bench_command(CLI::App& app, int& exit_code) {
     cmd->add_option("--out", args->out, "Output directory (default out/bench/<study name>)");
     cmd->add_option("--threads", args->threads, "OpenMP threads per run (default 1)")
         ->check(CLI::Range(1, 256));
-    cmd->callback([args, &exit_code] { exit_code = run_bench(*args); });
+    cmd->add_option("--jobs", args->jobs,
+                    "Runs at once, each a child `surge run` process (default 1: one after the "
+                    "other, in this process; wall times are only comparable within one setting)")
+        ->check(CLI::Range(1, 64));
+    cmd->callback([args, &exit_code] {
+        std::error_code ec;
+        args->exe = fs::read_symlink("/proc/self/exe", ec).string();
+        if (ec && args->jobs > 1) {
+            std::cerr << "surge bench: --jobs: cannot find the surge binary (/proc/self/exe: "
+                      << ec.message() << ")\n";
+            exit_code = kExitBadInput;
+            return;
+        }
+        exit_code = run_bench(*args);
+    });
 }
 
 }  // namespace surge::cli

@@ -45,6 +45,8 @@ struct BenchArgs {
     std::string study;
     std::string out;  // "": out/bench/<study name>
     int threads = 1;
+    int jobs = 1;      // > 1: that many runs at once, each a child `surge run` process
+    std::string exe;   // the surge binary the children run (the CLI sets /proc/self/exe)
 };
 int run_bench(const BenchArgs& args);
 

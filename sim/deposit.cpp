@@ -5,6 +5,9 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string>
+
+#include <unistd.h>
 
 #include "sim/solver.hpp"
 
@@ -36,7 +39,9 @@ std::uint64_t fnv1a(const std::string& s) {
 constexpr std::uint32_t kMagic = 0x53524750;  // "SRGP"
 
 void save(const std::string& file, const Scene& s, const DepositInfo& info) {
-    const std::string tmp = file + ".tmp";
+    // A name of this process's own: two runs settling the same deposit at once (a bench with
+    // several jobs) each write their copy, and the rename keeps one whole file.
+    const std::string tmp = file + "." + std::to_string(::getpid()) + ".tmp";
     std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
     const Particles& p = s.particles;
     const RigidBodies& b = s.bodies;
@@ -58,7 +63,10 @@ void save(const std::string& file, const Scene& s, const DepositInfo& info) {
     put(&info.ke_per_body, sizeof(double));
     put(&info.wall_time, sizeof(double));
     f.close();
-    if (f) fs::rename(tmp, file);
+    std::error_code ec;
+    if (f)
+        fs::rename(tmp, file, ec);
+    if (!f || ec) fs::remove(tmp, ec);  // the cache is an optimisation: a failed write is no error
 }
 
 bool load(const std::string& file, Scene& s, DepositInfo& info) {

@@ -222,5 +222,73 @@ TEST(Bench, GroupsGiveCasesTheirOwnGrid) {
     EXPECT_NE(lines[3].find("wall_load_rel"), std::string::npos) << lines[3];
 }
 
+
+namespace {
+std::vector<std::vector<std::string>> read_rows(const fs::path& csv) {
+    std::ifstream in(csv);
+    std::vector<std::vector<std::string>> rows;
+    for (std::string line; std::getline(in, line);) rows.push_back(split(line));
+    return rows;
+}
+}  // namespace
+
+// --jobs 2 runs each point as a child `surge run`; the results must be those of the same study
+// run one after the other in this process (same binary, fixed thread count: deterministic), and
+// spread_over sums the load figures up over the values of its key.
+TEST(Bench, JobsGiveTheSameResultsAndSpreadSumsUpTheLoad) {
+    const auto dir = test::fresh_dir();
+    const std::string study =
+        "name = \"spread\"\ncases = [\"" + (kSource / "cases/hydrostatic").string() +
+        "\"]\nspread_over = \"time.end\"\n[grid]\n\"particles.l0\" = [0.01]\n"
+        "\"time.end\" = [0.1, 0.15, 0.2]\n";
+    test::write_text(dir / "study.toml", study);
+    BenchArgs serial;
+    serial.study = (dir / "study.toml").string();
+    serial.out = (dir / "serial").string();
+    ASSERT_EQ(run_bench(serial), kExitOk);
+    const auto r = test::run_surge("bench study.toml --out parallel --jobs 2", dir);
+    ASSERT_EQ(r.code, kExitOk) << r.output;
+    EXPECT_NE(r.output.find("started"), std::string::npos) << r.output;
+    EXPECT_TRUE(fs::is_regular_file(dir / "parallel/runs/hydrostatic-0/run.log"));
+
+    const auto a = read_rows(dir / "serial/results.csv");
+    const auto b = read_rows(dir / "parallel/results.csv");
+    ASSERT_EQ(a.size(), 7u);  // header + 3 runs x 2 measures (bottom pressure, wall load)
+    ASSERT_EQ(b.size(), a.size());
+    const auto& h = a[0];
+    auto col = [&](const char* name) {
+        return static_cast<std::size_t>(std::find(h.begin(), h.end(), name) - h.begin());
+    };
+    for (const char* c : {"peak_N", "final_N", "impact_s", "rise_s"})
+        ASSERT_LT(col(c), h.size()) << c;
+    double sum_final = 0;
+    for (std::size_t i = 1; i < a.size(); ++i) {
+        EXPECT_EQ(b[i][col("status")], "completed");
+        for (const char* c : {"run", "time.end", "steps", "peak_N", "final_N", "error"})
+            EXPECT_EQ(a[i][col(c)], b[i][col(c)]) << c << " of row " << i;
+        if (i % 2 == 1) sum_final += std::stod(a[i][col("final_N")]);
+    }
+    // The still-water load 0.5 rho g H^2 x 0.1 m = 19.62 N, reached once the start transient
+    // is over: a coarse run's final load is within 10 % of it.
+    EXPECT_NEAR(sum_final / 3, 19.62, 2.0);
+
+    const std::string md = test::slurp(dir / "parallel/results.md");
+    EXPECT_NE(md.find("## Spread over time.end"), std::string::npos) << md;
+    const auto row = md.find("| hydrostatic, particles.l0 = 0.01 | 3 |");
+    ASSERT_NE(row, std::string::npos) << md;
+    // final_N is the 4th load column: its mean matches the CSV's.
+    std::string cells = md.substr(row, md.find('\n', row) - row);
+    std::vector<std::string> parts;
+    for (std::size_t p = 0, q; (q = cells.find('|', p + 1)) != std::string::npos; p = q)
+        parts.push_back(cells.substr(p + 1, q - p - 1));
+    ASSERT_GE(parts.size(), 6u);
+    EXPECT_NEAR(std::stod(parts[5]), sum_final / 3, 0.01 * sum_final / 3) << cells;
+
+    // spread_over must name a grid key.
+    const std::string bad = "name = \"b\"\ncases = [\"" + (kSource / "cases/hydrostatic").string() +
+                            "\"]\nspread_over = \"bodies.seed\"\n[grid]\n\"time.end\" = [0.1]\n";
+    EXPECT_EQ(bench_study(dir, bad), kExitBadInput);
+}
+
 }  // namespace
 }  // namespace surge::cli
