@@ -458,8 +458,16 @@ void write_results(const Study& s, const fs::path& out, const std::vector<Row>& 
        << " thread(s), no rendering. One row per run and error measure; errors are against "
        << "each case's reference (relative errors signed, (ours - reference) / reference; "
        << "front_Z_rms: RMS of Z against Martin & Moyce 1952). `pareto_front`: no run of the "
-       << "same case and measure is both faster and more accurate.\n\n"
-       << "![wall time vs |error|](pareto.png)\n\n";
+       << "same case and measure is both faster and more accurate.\n\n";
+    const bool any_error = std::any_of(rows.begin(), rows.end(),
+                                       [](const Row& r) {
+                                           return r.status == "completed" && !r.error_name.empty();
+                                       });
+    if (any_error)
+        md << "![wall time vs |error|](pareto.png)\n\n";
+    else
+        md << "No completed run of this study has a reference to measure an error against, so "
+              "there is no Pareto plot.\n\n";
     for (std::size_t k = 0; k < h.size(); ++k) md << "| " << md_cell(h[k]) << " ";
     md << "|\n";
     for (std::size_t k = 0; k < h.size(); ++k) md << "|---";
@@ -695,7 +703,12 @@ int bench(const BenchArgs& a) {
             pts.push_back(
                 {r.run->c.name + ": " + r.error_name, r.wall_s, std::abs(r.error), r.pareto});
     try {
-        write_pareto_plot((out / "pareto.png").string(), pts, "study " + study.name);
+        if (pts.empty()) {
+            std::error_code ec;
+            fs::remove(out / "pareto.png", ec);  // nothing to plot: no blank or stale image
+        } else {
+            write_pareto_plot((out / "pareto.png").string(), pts, "study " + study.name);
+        }
     } catch (const std::exception& e) {
         std::cerr << "surge bench: pareto.png: " << e.what() << "\n";
         rc = kExitOutputFailed;

@@ -290,5 +290,19 @@ TEST(Bench, JobsGiveTheSameResultsAndSpreadSumsUpTheLoad) {
     EXPECT_EQ(bench_study(dir, bad), kExitBadInput);
 }
 
+// A study of cases without references (the debris cases) draws no blank Pareto plot.
+TEST(Bench, NoReferenceNoParetoPlot) {
+    const auto dir = test::fresh_dir();
+    ASSERT_EQ(bench_study(dir, "name = \"n\"\ncases = [\"" +
+                                   (kSource / "cases/debris_20").string() +
+                                   "\"]\n[grid]\n\"time.end\" = [0.002]\n\"output.interval\" = [0.001]\n"
+                                   "\"deposit.settle\" = [false]\n"),
+              kExitOk);
+    EXPECT_FALSE(fs::exists(dir / "out/pareto.png"));
+    const std::string md = test::slurp(dir / "out/results.md");
+    EXPECT_NE(md.find("no Pareto plot"), std::string::npos) << md;
+    EXPECT_EQ(md.find("pareto.png"), std::string::npos) << md;
+}
+
 }  // namespace
 }  // namespace surge::cli
