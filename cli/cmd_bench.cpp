@@ -437,7 +437,7 @@ void write_spread(const Study& s, const std::vector<Row>& rows, std::ostringstre
 }
 
 void write_results(const Study& s, const fs::path& out, const std::vector<Row>& rows, int threads,
-                   std::size_t planned) {
+                   int jobs, std::size_t planned) {
     const auto h = header(s);
     std::ostringstream csv;
     for (std::size_t k = 0; k < h.size(); ++k) csv << (k ? "," : "") << csv_cell(h[k]);
@@ -455,7 +455,9 @@ void write_results(const Study& s, const fs::path& out, const std::vector<Row>& 
         if (i == 0 || rows[i].run != rows[i - 1].run) ++done;
     md << "# Study " << s.name << "\n\n"
        << done << " of " << planned << " runs from `" << s.file.string() << "`, " << threads
-       << " thread(s), no rendering. One row per run and error measure; errors are against "
+       << " thread(s) each"
+       << (jobs > 1 ? ", " + std::to_string(jobs) + " runs at a time" : std::string())
+       << ", no rendering. One row per run and error measure; errors are against "
        << "each case's reference (relative errors signed, (ours - reference) / reference; "
        << "front_Z_rms: RMS of Z against Martin & Moyce 1952). `pareto_front`: no run of the "
        << "same case and measure is both faster and more accurate.\n\n";
@@ -649,7 +651,7 @@ int bench(const BenchArgs& a) {
         for (const auto& d : done) rows.insert(rows.end(), d.begin(), d.end());
         mark_front(rows);
         // After every run, so an interrupted study keeps what it has measured.
-        write_results(study, out, rows, a.threads, runs.size());
+        write_results(study, out, rows, a.threads, a.jobs, runs.size());
         return rows;
     };
     std::vector<Row> rows;
