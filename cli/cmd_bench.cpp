@@ -427,7 +427,8 @@ void write_spread(const Study& s, const std::vector<Row>& rows, std::ostringstre
             mean /= static_cast<double>(v.size());
             double var = 0;
             for (double x : v) var += (x - mean) * (x - mean);
-            const double sd = v.size() > 1 ? std::sqrt(var / static_cast<double>(v.size() - 1)) : 0;
+            double sd = v.size() > 1 ? std::sqrt(var / static_cast<double>(v.size() - 1)) : 0;
+            if (sd <= 1e-12 * std::abs(mean)) sd = 0;  // equal values: no rounding residue
             const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
             md << " " << sig(mean, 3) << " +- " << sig(sd, 2) << " (" << sig(*lo, 3) << " - "
                << sig(*hi, 3) << ") |";
