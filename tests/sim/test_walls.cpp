@@ -26,7 +26,7 @@ struct FilmResult {
     double min_y = 0;         // lowest fluid centre over the run [m]
 };
 
-FilmResult run_film(bool no_penetration, const char* slip = "no_slip", const char* extra = "") {
+FilmResult run_film(bool no_penetration, const char* slip = "no_slip") {
     const fs::path dir = fs::temp_directory_path() / "surge-walls" /
                          (std::string(no_penetration ? "on-" : "off-") + slip);
     fs::create_directories(dir);
@@ -35,7 +35,7 @@ FilmResult run_film(bool no_penetration, const char* slip = "no_slip", const cha
            "[fluid]\nviscosity = 5.0e-5\n[flume]\nlength = 2.0\nheight = 0.1\n"
            "[mps]\nwall_no_penetration = "
         << (no_penetration ? "true" : "false") << "\nwall_slip = \"" << slip
-        << "\"\n" << extra << "\n[time]\nend = 1.0\n"
+        << "\"\n[time]\nend = 1.0\n"
            "[[fluid_block]]\nshape = \"rect\"\nx0 = 0.1\nx1 = 0.8\ny0 = 0.0\ny1 = 0.007\n";
     const Case c = load_case(dir.string());
     Scene s = build_scene(c);
