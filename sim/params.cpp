@@ -185,6 +185,12 @@ std::vector<ParamSpec> make_table() {
                  "Channel width: load = sum over the wall's face particles of p l0 width."),
         integer("load.average_window", "11", "samples",
                 "Centred moving-average window of the load (odd).", 1, 1001),
+        text("load.sampling", "mean",
+             "What one load sample is: 'mean' (the load averaged over the steps since the "
+             "previous sample, as a meter integrating over probes.interval records it) or "
+             "'instant' (the load at the sample time only; a one-step pressure spike then counts "
+             "for a whole interval).",
+             {"mean", "instant"}),
         positive("load.impact_threshold", "0.5", "N",
                  "Impact time = first sample whose averaged load exceeds this."),
         // ---- stability watch

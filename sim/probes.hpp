@@ -18,6 +18,25 @@ struct LoadProbe {
     double sample(const Particles& p) const;
 };
 
+// What one load sample is (load.sampling). 'mean': the time average of the load over the steps
+// since the previous sample, as a meter that integrates over its sampling interval records it;
+// 'instant': the load at the sample time alone. The MPS pressure oscillates from step to step,
+// and with 'instant' a one-step spike caught by a sample counts as if it lasted the interval.
+struct LoadSampler {
+    bool mean = true;
+    double integral = 0, span = 0;  // since the previous sample [N s], [s]
+    void add(double load, double dt) {
+        integral += load * dt;
+        span += dt;
+    }
+    // The sample; `instant` is the load now (used at t = 0, when no step has been taken).
+    double take(double instant) {
+        const double l = mean && span > 0 ? integral / span : instant;
+        integral = span = 0;
+        return l;
+    }
+};
+
 struct PointProbe {
     ProbeSpec spec;
     double sample(const Particles& p) const;

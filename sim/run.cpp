@@ -138,6 +138,8 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
     const int window = static_cast<int>(P.integer("load.average_window"));
 
     LoadProbe load;
+    LoadSampler sampler;  // load.sampling: interval mean or instantaneous (sim/probes.hpp)
+    sampler.mean = P.str("load.sampling") == "mean";
     const int wall = scene.wall_index(P.str("load.wall"));
     if (wall >= 0) load.face = scene.wall_face[wall];
     load.l0 = P.real("particles.l0");
@@ -157,7 +159,7 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
     SurgeMeasures surge;
     auto sample = [&]() {
         auto t = out_timer.scope(Stage::Probes);
-        const double l = load.sample(scene.particles);
+        const double l = sampler.take(load.sample(scene.particles));
         rec.t.push_back(solver.time());
         rec.load.push_back(l);
         rec.load_avg.push_back(trailing_average(rec.load, window));
@@ -197,6 +199,7 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
         long n_sample = 0, n_frame = 0;
         int frame_index = 0;
         double impact_time = -1;
+        LoadSampler sampler;  // the load accumulated since the last sample
         SurgeMeasures surge;
     };
     // One instability survived by going back to the checkpoint with a smaller time step.
@@ -224,6 +227,7 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
         cp.n_frame = n_frame;
         cp.frame_index = frame_index;
         cp.impact_time = impact_time;
+        cp.sampler = sampler;
         cp.surge = surge;
     };
     // Restores the older checkpoint and drops the newer one (it lies after the restored time).
@@ -239,6 +243,7 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
         n_frame = checkpoint.n_frame;
         frame_index = checkpoint.frame_index;
         impact_time = checkpoint.impact_time;
+        sampler = checkpoint.sampler;
         surge = checkpoint.surge;
     };
 
@@ -254,6 +259,10 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
                 const double t_next_frame = (n_frame + 1) * frame_dt;
                 const double target = std::min({t_next_sample, t_next_frame, t_end});
                 solver.step(target - solver.time());
+                if (sampler.mean) {
+                    auto t = out_timer.scope(Stage::Probes);
+                    sampler.add(load.sample(scene.particles), solver.stats().dt_last);
+                }
                 if (solver.time() >= t_next_sample - 1e-12) {
                     n_sample = std::lround(solver.time() / sample_dt);
                     sample();
@@ -491,6 +500,8 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
     }
     j["load"] = {{"wall", P.str("load.wall")},
                  {"samples", rec.t.size()},
+                 {"sampling", P.str("load.sampling")},
+                 {"sample_interval_s", sample_dt},
                  {"average_window", window},
                  {"impact_threshold_N", threshold},
                  {"impact_time_s", lf.impact_time},

@@ -1,0 +1,79 @@
+// Load sampling (load.sampling): a sample is the load averaged over the steps since the
+// previous sample ('mean') or the load at the sample time ('instant').
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <numeric>
+
+#include "sim/case_file.hpp"
+#include "sim/probes.hpp"
+#include "sim/run.hpp"
+#include "tests/sim/run_files.hpp"
+
+namespace fs = std::filesystem;
+using namespace surge::sim;
+
+TEST(LoadSampling, MeanIsTheTimeAverageOverTheInterval) {
+    // Four steps of one interval, the third a one-step spike (as an MPS pressure spike is).
+    LoadSampler mean, instant;
+    instant.mean = false;
+    const double load[] = {10.0, 10.0, 100.0, 10.0};
+    const double dt[] = {0.5e-3, 0.4e-3, 0.3e-3, 0.8e-3};
+    for (int k = 0; k < 4; ++k) {
+        mean.add(load[k], dt[k]);
+        instant.add(load[k], dt[k]);
+    }
+    // (10 * 1.7 ms + 100 * 0.3 ms) / 2 ms
+    EXPECT_NEAR(mean.take(10.0), 23.5, 1e-12);
+    EXPECT_DOUBLE_EQ(instant.take(10.0), 10.0);
+    // Each sample starts a new interval; with no step since the last one, the value now.
+    EXPECT_DOUBLE_EQ(mean.take(7.0), 7.0);
+    mean.add(4.0, 1e-3);
+    EXPECT_DOUBLE_EQ(mean.take(0.0), 4.0);
+}
+
+namespace {
+// load.csv of the still-water tank, 0.1 s at a fixed dt of 0.25 ms.
+std::vector<std::vector<double>> tank_load(const std::string& sampling, double interval) {
+    Case c = load_case(std::string(SURGE_SOURCE_DIR) + "/cases/hydrostatic");
+    c.params.set("load.sampling", sampling, "test");
+    c.params.set("probes.interval", interval, "test");
+    c.params.set("time.dt_mode", std::string("fixed"), "test");
+    c.params.set("time.dt", 2.5e-4, "test");
+    const fs::path out = fs::temp_directory_path() / "surge-load-sampling" /
+                         (sampling + "-" + std::to_string(interval));
+    fs::remove_all(out);
+    fs::create_directories(out);
+    RunOptions o;
+    o.out_dir = out.string();
+    o.threads = 1;
+    o.end_time = 0.1;
+    const RunResult r = run_case(c, o, {});
+    EXPECT_TRUE(r.completed) << r.message;
+    return surge::test::read_csv(out / "load.csv", nullptr);
+}
+}  // namespace
+
+TEST(LoadSampling, MeanSampleIsTheAverageOfTheStepsLoads) {
+    // The same run sampled every step (instant) and every 8 steps (mean): each mean sample is
+    // the average of the 8 steps' loads before it, and it is not the instantaneous load.
+    const auto every_step = tank_load("instant", 2.5e-4);
+    const auto mean = tank_load("mean", 2e-3);
+    const auto instant = tank_load("instant", 2e-3);
+    ASSERT_EQ(every_step.size(), 401u);
+    ASSERT_EQ(mean.size(), 51u);
+    ASSERT_EQ(instant.size(), 51u);
+    double differ = 0;
+    for (std::size_t k = 1; k < mean.size(); ++k) {
+        double avg = 0;
+        for (std::size_t s = 8 * k - 7; s <= 8 * k; ++s) avg += every_step[s][1] / 8;
+        EXPECT_NEAR(mean[k][0], every_step[8 * k][0], 1e-9);
+        EXPECT_NEAR(mean[k][1], avg, 1e-6 * std::abs(avg) + 1e-9) << "sample " << k;
+        EXPECT_NEAR(instant[k][1], every_step[8 * k][1], 1e-6 * std::abs(avg) + 1e-9);
+        differ = std::max(differ, std::abs(mean[k][1] - instant[k][1]));
+    }
+    std::printf("largest difference between the mean and the instantaneous sample: %.3f N\n", differ);
+    // The pressure oscillates from step to step while the water settles.
+    EXPECT_GT(differ, 0.01);
+}
