@@ -24,6 +24,7 @@
 #include <chrono>
 #include <cerrno>
 #include <cmath>
+#include <csignal>
 #include <cstring>
 #include <filesystem>
 #include <iostream>
@@ -656,6 +657,7 @@ int bench(const BenchArgs& a) {
         return rows;
     };
     std::vector<Row> rows;
+    std::map<pid_t, std::size_t> running;  // --jobs: child runs in flight, pid -> run
     try {
         if (a.jobs <= 1) {
             for (std::size_t i = 0; i < runs.size(); ++i) {
@@ -664,7 +666,6 @@ int bench(const BenchArgs& a) {
                 rows = finish(i, measure(runs[i], dir, run_in_process(runs[i], dir, a.threads)));
             }
         } else {
-            std::map<pid_t, std::size_t> running;
             std::size_t next = 0;
             while (next < runs.size() || !running.empty()) {
                 while (next < runs.size() && static_cast<int>(running.size()) < a.jobs) {
@@ -696,6 +697,15 @@ int bench(const BenchArgs& a) {
         }
     } catch (const std::exception& e) {
         std::cerr << "surge bench: " << e.what() << "\n";
+        // No child outlives the study: stop the runs still in flight and reap them.
+        for (const auto& [pid, i] : running) ::kill(pid, SIGTERM);
+        for (const auto& [pid, i] : running) {
+            int wstatus = 0;
+            while (::waitpid(pid, &wstatus, 0) < 0 && errno == EINTR) {
+            }
+        }
+        if (!running.empty())
+            std::cerr << "surge bench: stopped " << running.size() << " run(s) in progress\n";
         return kExitOutputFailed;
     }
 
