@@ -59,6 +59,14 @@ Sinks make_sinks(const sim::Case& c, const sim::SceneInfo& scene, const std::str
         o.video_options.fps = P.real("render.fps");
         o.sheet.times = parse_times(c);
         o.plot.title = c.name;
+        {
+            std::ostringstream lab;
+            lab << "load, " << P.real("probes.interval") * 1e3 << " ms "
+                << (P.str("load.sampling") == "mean" ? "means" : "samples");
+            o.plot.samples_label = lab.str();
+            o.plot.average_label = std::to_string(P.integer("load.average_window")) +
+                                   "-sample average";
+        }
         if (P.real("render.reference_peak_N") > 0)
             o.plot.markers.push_back({"paper: peak", P.real("render.reference_peak_time_s"),
                                       P.real("render.reference_peak_N")});

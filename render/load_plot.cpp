@@ -90,12 +90,12 @@ void write_load_plot(const std::string& path, const sim::RunRecord& record,
             raw->SetInputData(make_table(t, record.load, "load"), 0, 1);
             raw->SetColor(150, 180, 220, 255);
             raw->SetWidth(1.0f);
-            raw->SetLabel("load");
+            raw->SetLabel(options.samples_label);
             vtkPlot* avg = chart->AddPlot(vtkChart::LINE);
             avg->SetInputData(make_table(t, record.load_avg, "load_avg"), 0, 1);
             avg->SetColor(10, 50, 150, 255);
             avg->SetWidth(3.0f);
-            avg->SetLabel("11-sample average");
+            avg->SetLabel(options.average_label);
         }
         if (!options.reference_curve.empty()) {
             std::vector<double> rt, rv;

@@ -25,6 +25,9 @@ struct LoadPlotOptions {
     std::vector<ReferencePoint> markers;
     std::vector<std::pair<double, double>> reference_curve;  // (t [s], load [N]), same time axis
     std::string reference_label = "reference";
+    // Legend entries of the two curves: the load samples and their moving average.
+    std::string samples_label = "load";
+    std::string average_label = "11-sample average";
 };
 
 // Renders the chart off-screen (its own OSMesa context, created and destroyed here, on the
