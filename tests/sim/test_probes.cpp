@@ -4,7 +4,6 @@
 
 #include <cmath>
 #include <filesystem>
-#include <numeric>
 
 #include "sim/case_file.hpp"
 #include "sim/probes.hpp"
