@@ -3,10 +3,14 @@
 #include <algorithm>
 #include <cmath>
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 namespace surge::sim {
 
 bool TwoLevelPreconditioner::setup(const Mat& A, const Eigen::VectorXd& diag,
-                                   const std::vector<Vec>& pos, double cell) {
+                                   const std::vector<Vec>& pos, double cell, int threads) {
     const auto n = static_cast<std::int32_t>(A.rows());
     inv_diag_ = diag.cwiseInverse();
     key_.resize(n);
@@ -54,39 +58,90 @@ bool TwoLevelPreconditioner::setup(const Mat& A, const Eigen::VectorXd& diag,
         for (std::int32_t k = 0; k < n; ++k) agg_rows_[fill[agg_[k]]++] = k;
     }
 
-    // Ac = P^T A P, lower triangle (column I holds the aggregates J >= I it couples to).
+    // Ac = P^T A P, lower triangle (column I holds the aggregates J >= I it couples to, sorted).
+    // Each column is summed on its own (its thread's scratch) into a fixed slot of a buffer,
+    // then the slots are packed into Ac_; a column with more entries than its slot (a very
+    // small aggregate cell) makes the product run again column by column into a growing list.
     const auto* outer = A.outerIndexPtr();
     const auto* inner = A.innerIndexPtr();
     const auto* val = A.valuePtr();
-    // Built column by column in place (no triplet sort): the entries of a column are the
-    // touched aggregates J >= I, sorted.
-    Ac_.resize(nc_, nc_);
-    Ac_.reserve(static_cast<Eigen::Index>(nc_) * 8);
-    acc_.assign(nc_, 0.0);
-    seen_.assign(nc_, 0);
-    for (int I = 0; I < nc_; ++I) {
-        touched_.clear();
+    const int team = (threads > 1 && n >= 1000) ? std::min(threads, 64) : 1;
+    scratch_.resize(team);
+    col_count_.assign(nc_ + 1, 0);
+    col_j_.resize(static_cast<std::size_t>(nc_) * kSlot);
+    col_v_.resize(static_cast<std::size_t>(nc_) * kSlot);
+    bool overflow = false;
+    // Sums column I into (J, value) pairs via the thread's scratch; returns the count.
+    auto column = [&](Scratch& sc, int I, auto&& emit) {
+        sc.touched.clear();
         for (auto a = agg_start_[I]; a < agg_start_[I + 1]; ++a) {
             const std::int32_t i = agg_rows_[a];
             for (auto q = outer[i]; q < outer[i + 1]; ++q) {
                 const std::int32_t J = agg_[inner[q]];
                 if (J < I) continue;
-                if (!seen_[J]) {
-                    seen_[J] = 1;
-                    touched_.push_back(J);
+                if (!sc.seen[J]) {
+                    sc.seen[J] = 1;
+                    sc.touched.push_back(J);
                 }
-                acc_[J] += val[q];
+                sc.acc[J] += val[q];
             }
         }
-        std::sort(touched_.begin(), touched_.end());
-        Ac_.startVec(I);
-        for (auto J : touched_) {
-            Ac_.insertBack(J, I) = acc_[J];
-            acc_[J] = 0.0;
-            seen_[J] = 0;
+        std::sort(sc.touched.begin(), sc.touched.end());
+        for (auto J : sc.touched) {
+            emit(J, sc.acc[J]);
+            sc.acc[J] = 0.0;
+            sc.seen[J] = 0;
+        }
+        return static_cast<int>(sc.touched.size());
+    };
+#pragma omp parallel num_threads(team) if (team > 1) reduction(|| : overflow)
+    {
+        int t = 0;
+#ifdef _OPENMP
+        t = omp_get_thread_num();
+#endif
+        Scratch& sc = scratch_[t];
+        sc.acc.assign(nc_, 0.0);
+        sc.seen.assign(nc_, 0);
+#pragma omp for schedule(static)
+        for (int I = 0; I < nc_; ++I) {
+            const std::size_t base = static_cast<std::size_t>(I) * kSlot;
+            int c = 0;
+            const int m = column(sc, I, [&](std::int32_t J, double v) {
+                if (c < kSlot) {
+                    col_j_[base + c] = J;
+                    col_v_[base + c] = v;
+                }
+                ++c;
+            });
+            col_count_[I + 1] = m;
+            if (m > kSlot) overflow = true;
         }
     }
-    Ac_.finalize();
+    Ac_.resize(nc_, nc_);
+    if (!overflow) {
+        for (int I = 0; I < nc_; ++I) col_count_[I + 1] += col_count_[I];
+        Ac_.resizeNonZeros(col_count_[nc_]);
+        auto* ao = Ac_.outerIndexPtr();
+        auto* ai = Ac_.innerIndexPtr();
+        auto* av = Ac_.valuePtr();
+        std::copy(col_count_.begin(), col_count_.end(), ao);
+#pragma omp parallel for schedule(static) num_threads(team) if (team > 1)
+        for (int I = 0; I < nc_; ++I) {
+            const std::size_t base = static_cast<std::size_t>(I) * kSlot;
+            const int m = ao[I + 1] - ao[I];
+            std::copy_n(col_j_.begin() + static_cast<std::ptrdiff_t>(base), m, ai + ao[I]);
+            std::copy_n(col_v_.begin() + static_cast<std::ptrdiff_t>(base), m, av + ao[I]);
+        }
+    } else {
+        Scratch& sc = scratch_[0];
+        Ac_.reserve(static_cast<Eigen::Index>(nc_) * 16);
+        for (int I = 0; I < nc_; ++I) {
+            Ac_.startVec(I);
+            column(sc, I, [&](std::int32_t J, double v) { Ac_.insertBack(J, I) = v; });
+        }
+        Ac_.finalize();
+    }
     // The ordering and symbolic analysis are redone only when the coarse pattern changed.
     const auto* co = Ac_.outerIndexPtr();
     const auto* ci = Ac_.innerIndexPtr();
@@ -112,16 +167,22 @@ bool TwoLevelPreconditioner::setup(const Mat& A, const Eigen::VectorXd& diag,
     return true;
 }
 
-void TwoLevelPreconditioner::apply(const Eigen::VectorXd& r, Eigen::VectorXd& z) const {
-    const auto n = static_cast<std::ptrdiff_t>(r.size());
+double TwoLevelPreconditioner::apply(const Eigen::VectorXd& r, Eigen::VectorXd& z,
+                                     std::ptrdiff_t lo, std::ptrdiff_t hi) const {
+#pragma omp for schedule(static)
     for (int I = 0; I < nc_; ++I) {  // restrict: sum over each aggregate
         double s = 0;
         for (auto a = agg_start_[I]; a < agg_start_[I + 1]; ++a) s += r[agg_rows_[a]];
         rc_[I] = s;
     }
+#pragma omp single
     ec_ = ldlt_.solve(rc_);
-    z.resize(n);
-    for (std::ptrdiff_t i = 0; i < n; ++i) z[i] = inv_diag_[i] * r[i] + ec_[agg_[i]];  // prolong
+    double rz = 0;
+    for (std::ptrdiff_t i = lo; i < hi; ++i) {  // prolong
+        z[i] = inv_diag_[i] * r[i] + ec_[agg_[i]];
+        rz += r[i] * z[i];
+    }
+    return rz;
 }
 
 }  // namespace surge::sim

@@ -28,10 +28,16 @@ public:
     // diag is A's diagonal, pos[k] the position of row k's particle, cell the aggregate side
     // [m]. Returns false when the coarse matrix cannot be factorised (a part of the fluid with no
     // free surface makes A singular); the caller then falls back to Jacobi.
+    // threads: OpenMP threads for the coarse product.
     bool setup(const Mat& A, const Eigen::VectorXd& diag, const std::vector<Vec>& pos,
-               double cell);
-    // z = M^-1 r. z must not alias r.
-    void apply(const Eigen::VectorXd& r, Eigen::VectorXd& z) const;
+               double cell, int threads = 1);
+    // z = M^-1 r on rows [lo, hi), returning the sum of r_i z_i over them. Called by every
+    // thread of the enclosing OpenMP team, each with its own rows (or by one thread outside a
+    // parallel region, with all rows): the restriction is shared out by aggregate, the coarse
+    // solve runs on one thread, and the threads meet at a barrier after each. z must be sized
+    // and must not alias r.
+    double apply(const Eigen::VectorXd& r, Eigen::VectorXd& z, std::ptrdiff_t lo,
+                 std::ptrdiff_t hi) const;
     int coarse_size() const { return nc_; }
     long analyses() const { return analyses_; }  // symbolic analyses of Ac so far
 
@@ -47,9 +53,16 @@ private:
     std::vector<std::int64_t> key_;      // row -> cell
     std::vector<std::int32_t> cell_id_;  // dense cell table -> aggregate
     std::vector<int> pattern_outer_, pattern_inner_;  // Ac pattern of the last analysis
-    std::vector<double> acc_;              // scratch of the coarse product, kept between steps
-    std::vector<char> seen_;
-    std::vector<std::int32_t> touched_;
+    struct Scratch {  // one thread's scratch of the coarse product, kept between steps
+        std::vector<double> acc;
+        std::vector<char> seen;
+        std::vector<std::int32_t> touched;
+    };
+    static constexpr int kSlot = 32;  // room per coarse column (3 l0 cells couple to <= 13)
+    std::vector<Scratch> scratch_;
+    std::vector<int> col_count_;
+    std::vector<std::int32_t> col_j_;
+    std::vector<double> col_v_;
     bool analysed_ = false;
     long analyses_ = 0;
 };

@@ -2,13 +2,13 @@
 
 #include <Eigen/IterativeLinearSolvers>
 #include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <cstdlib>
+#include <string>
 
 #ifdef _OPENMP
 #include <omp.h>
-#else
-inline int omp_get_thread_num() { return 0; }
-inline int omp_get_num_threads() { return 1; }
 #endif
 
 #include "sim/mps_kernel.hpp"
@@ -16,96 +16,143 @@ inline int omp_get_num_threads() { return 1; }
 namespace surge::sim {
 
 namespace {
-// Deterministic parallel sum: each thread sums a fixed contiguous block, the blocks are added
-// in order, so the result is identical from run to run for a fixed thread count.
-template <class F>
-double block_sum(std::ptrdiff_t n, int threads, F&& term) {
-    if (threads <= 1 || n < 4000) {
-        double s = 0;
-        for (std::ptrdiff_t i = 0; i < n; ++i) s += term(i);
-        return s;
-    }
-    double part[64] = {};
-    const int T = std::min(threads, 64);
-#pragma omp parallel num_threads(T)
-    {
-        const int t = omp_get_thread_num(), nt = omp_get_num_threads();
-        const std::ptrdiff_t lo = n * t / nt, hi = n * (t + 1) / nt;
-        double s = 0;
-        for (std::ptrdiff_t i = lo; i < hi; ++i) s += term(i);
-        part[t] = s;
-    }
-    double s = 0;
-    for (int t = 0; t < T; ++t) s += part[t];
-    return s;
+// Below this many rows the CG runs on one thread: its barriers would cost more than the rows.
+constexpr std::ptrdiff_t kParallelRows = 1000;
+
+// Under OMP_WAIT_POLICY=PASSIVE a waiting thread sleeps, and each of the CG's ~5 barriers per
+// iteration costs a wake-up (microseconds); the CG then runs on one thread.
+bool passive_wait_policy() {
+    const char* p = std::getenv("OMP_WAIT_POLICY");
+    if (p == nullptr) return false;
+    std::string v(p);
+    for (auto& c : v) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    return v == "passive";
 }
 }  // namespace
 
-// Preconditioned conjugate gradient on A_ sol_ = b, from the guess in sol_. The vector updates
-// are fused with the products and dot products they feed (one pass each).
+// Preconditioned conjugate gradient on A_ sol_ = b, from the guess in sol_, in one parallel
+// region: each thread owns a fixed block of rows, and the threads meet at a barrier wherever a
+// dot product or a vector that other threads read must be complete. A dot product is the sum of
+// the threads' partial sums taken in thread order, by every thread alike, so the iterates are
+// the same from run to run for a fixed thread count (and with one thread the same as a plain
+// serial loop). The vector updates are fused with the products and dot products they feed.
 void PressurePoisson::pcg(const Eigen::VectorXd& b, bool twolevel, int threads, PpeStats& st) {
     const auto n = static_cast<std::ptrdiff_t>(b.size());
-    const auto* outer = A_.outerIndexPtr();
-    const auto* inner = A_.innerIndexPtr();
-    const auto* val = A_.valuePtr();
-    auto row_dot = [&](std::ptrdiff_t i, const Eigen::VectorXd& v) {
-        double s = 0;
-        for (auto q = outer[i]; q < outer[i + 1]; ++q) s += val[q] * v[inner[q]];
-        return s;
-    };
+    static const bool passive = passive_wait_policy();
+    const int team = (threads > 1 && n >= kParallelRows && !passive) ? std::min(threads, 64) : 1;
     inv_diag_ = diag_.cwiseInverse();
     r_.resize(n);
     z_.resize(n);
     q_.resize(n);
-    const double bnorm2 = block_sum(n, threads, [&](std::ptrdiff_t i) { return b[i] * b[i]; });
-    if (bnorm2 == 0.0) {
+    d_.resize(n);
+    part_.assign(team, Partial{});
+    enum Slot { kB, kRR, kRZ, kDQ };  // one slot per dot product: a barrier always separates
+                                      // a slot's reads from its next write
+    const double tol2 = s_.tolerance * s_.tolerance;
+    const int max_it = s_.max_iterations;
+    int iterations = 0;
+    double rr_final = 0, bnorm2_final = 0;
+#pragma omp parallel num_threads(team) if (team > 1)
+    {
+        int t = 0, nt = 1;
+#ifdef _OPENMP
+        t = omp_get_thread_num();
+        nt = omp_get_num_threads();
+#endif
+        const std::ptrdiff_t lo = n * t / nt, hi = n * (t + 1) / nt;
+        // Local copies: the loops below then keep them in registers.
+        const int* const outer = A_.outerIndexPtr();
+        const int* const inner = A_.innerIndexPtr();
+        const double* const val = A_.valuePtr();
+        const double* const bv = b.data();
+        const double* const inv_diag = inv_diag_.data();
+        double* const x = sol_.data();
+        double* const r = r_.data();
+        double* const z = z_.data();
+        double* const q = q_.data();
+        double* const d = d_.data();
+        Partial* const part = part_.data();
+        auto row_dot = [outer, inner, val](std::ptrdiff_t i, const double* v) {
+            double s = 0;
+            for (auto k = outer[i]; k < outer[i + 1]; ++k) s += val[k] * v[inner[k]];
+            return s;
+        };
+        auto total = [part, nt](int slot) {
+#pragma omp barrier
+            double s = 0;
+            for (int u = 0; u < nt; ++u) s += part[u].v[slot];
+            return s;
+        };
+        {
+            double sb = 0, sr = 0;
+            for (std::ptrdiff_t i = lo; i < hi; ++i) {
+                sb += bv[i] * bv[i];
+                r[i] = bv[i] - row_dot(i, x);
+                sr += r[i] * r[i];
+            }
+            part[t].v[kB] = sb;
+            part[t].v[kRR] = sr;
+        }
+        const double bnorm2 = total(kB);
+        double rr = 0;
+        for (int u = 0; u < nt; ++u) rr += part[u].v[kRR];
+        const double thr2 = tol2 * bnorm2;
+        auto precondition = [&]() {  // z = M^-1 r on this thread's rows; returns r.z overall
+            double rz = 0;
+            if (twolevel) {
+                rz = two_level_.apply(r_, z_, lo, hi);
+            } else {
+                for (std::ptrdiff_t i = lo; i < hi; ++i) {
+                    z[i] = inv_diag[i] * r[i];
+                    rz += r[i] * z[i];
+                }
+            }
+            part[t].v[kRZ] = rz;
+            return total(kRZ);
+        };
+        int it = 0;
+        if (bnorm2 != 0.0 && rr > thr2) {
+            double rz = precondition();
+            for (std::ptrdiff_t i = lo; i < hi; ++i) d[i] = z[i];
+#pragma omp barrier
+            for (it = 1; it <= max_it; ++it) {
+                double dq = 0;
+                for (std::ptrdiff_t i = lo; i < hi; ++i) {
+                    q[i] = row_dot(i, d);
+                    dq += d[i] * q[i];
+                }
+                part[t].v[kDQ] = dq;
+                const double alpha = rz / total(kDQ);
+                double sr = 0;
+                for (std::ptrdiff_t i = lo; i < hi; ++i) {
+                    x[i] += alpha * d[i];
+                    r[i] -= alpha * q[i];
+                    sr += r[i] * r[i];
+                }
+                part[t].v[kRR] = sr;
+                rr = total(kRR);
+                if (rr <= thr2) break;  // every thread has the same rr
+                const double rz_new = precondition();
+                const double beta = rz_new / rz;
+                rz = rz_new;
+                for (std::ptrdiff_t i = lo; i < hi; ++i) d[i] = z[i] + beta * d[i];
+#pragma omp barrier
+            }
+        }
+        if (t == 0) {
+            iterations = it;
+            rr_final = rr;
+            bnorm2_final = bnorm2;
+        }
+    }
+    if (bnorm2_final == 0.0) {
         sol_.setZero();
         st.residual = 0;
         return;
     }
-    const double thr2 = s_.tolerance * s_.tolerance * bnorm2;
-    double rr = block_sum(n, threads, [&](std::ptrdiff_t i) {
-        r_[i] = b[i] - row_dot(i, sol_);
-        return r_[i] * r_[i];
-    });
-    auto precondition = [&]() {  // z = M^-1 r, returns r.z
-        if (twolevel) {
-            two_level_.apply(r_, z_);
-            return block_sum(n, threads, [&](std::ptrdiff_t i) { return r_[i] * z_[i]; });
-        }
-        return block_sum(n, threads, [&](std::ptrdiff_t i) {
-            z_[i] = inv_diag_[i] * r_[i];
-            return r_[i] * z_[i];
-        });
-    };
-    int it = 0;
-    if (rr > thr2) {
-        double rz = precondition();
-        d_ = z_;
-        for (it = 1; it <= s_.max_iterations; ++it) {
-            const double dq = block_sum(n, threads, [&](std::ptrdiff_t i) {
-                q_[i] = row_dot(i, d_);
-                return d_[i] * q_[i];
-            });
-            const double alpha = rz / dq;
-            rr = block_sum(n, threads, [&](std::ptrdiff_t i) {
-                sol_[i] += alpha * d_[i];
-                r_[i] -= alpha * q_[i];
-                return r_[i] * r_[i];
-            });
-            if (rr <= thr2) break;
-            const double rz_new = precondition();
-            const double beta = rz_new / rz;
-            rz = rz_new;
-            for (std::ptrdiff_t i = 0; i < n; ++i) d_[i] = z_[i] + beta * d_[i];
-        }
-        if (it > s_.max_iterations) {
-            it = s_.max_iterations;
-            st.converged = false;
-        }
-    }
-    st.iterations = it;
-    st.residual = std::sqrt(rr / bnorm2);
+    st.converged = iterations <= max_it;
+    st.iterations = std::min(iterations, max_it);
+    st.residual = std::sqrt(rr_final / bnorm2_final);
 }
 
 PpeStats PressurePoisson::solve(const std::vector<Vec>& x, const PairList& pairs,
@@ -204,7 +251,7 @@ PpeStats PressurePoisson::solve(const std::vector<Vec>& x, const PairList& pairs
         if (twolevel) {
             pos_.resize(n);
             for (std::ptrdiff_t k = 0; k < n; ++k) pos_[k] = x[rows[k]];
-            twolevel = two_level_.setup(A_, diag_, pos_, s_.coarse_cell);
+            twolevel = two_level_.setup(A_, diag_, pos_, s_.coarse_cell, threads);
             st.coarse_unknowns = twolevel ? two_level_.coarse_size() : 0;
         }
         sol_ = x0_;

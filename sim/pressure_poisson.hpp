@@ -63,6 +63,10 @@ private:
     std::vector<std::int32_t> row_nnz_;
     Eigen::VectorXd x0_, sol_;
     Eigen::VectorXd diag_, inv_diag_, r_, z_, q_, d_;  // CG work vectors, kept between steps
+    struct alignas(64) Partial {  // a thread's partial dot products, a cache line of its own
+        double v[8] = {};
+    };
+    std::vector<Partial> part_;
     std::vector<Vec> pos_;
     TwoLevelPreconditioner two_level_;
 };

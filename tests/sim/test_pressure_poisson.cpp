@@ -118,3 +118,54 @@ TEST(PpeTwoLevel, FewerIterationsThanJacobiSameSolution) {
     }
     EXPECT_LT(diff, 1e-7 * scale);
 }
+
+// The CG and the coarse product run in one parallel team from 1,000 rows on: with two threads
+// the pressure must be the one-thread pressure (to the solver's tolerance) and the same bit for
+// bit from one solve to the next. With a Laplacian radius of 6 l0 and a coarse cell of one l0, a
+// coarse column has more entries than its slot (~57 > 32), which takes the column-by-column
+// path; it must give the same pressure too.
+class PpeThreads : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(PpeThreads, TwoThreadsGiveTheOneThreadPressureAndRepeatExactly) {
+    const double l0 = 0.01;
+    for (const double re : {3.1 * l0, 6.0 * l0}) {
+        const auto k = lattice_constants(l0, re);
+        const double coef = 2.0 * kDim / (k.lambda * k.n0);
+        Patch P = make_patch(120, 30, l0, re, false);
+        ASSERT_GT(P.rows.size(), 1000u);
+        Eigen::VectorXd b(P.rows.size());
+        for (std::size_t r = 0; r < P.rows.size(); ++r)
+            b[r] = 1e6 * (1.0 + 0.3 * std::sin(0.05 * static_cast<double>(r)));
+        auto solve = [&](int threads, double cell, std::vector<double>& p) {
+            PpeSettings s;
+            s.preconditioner = GetParam();
+            s.tolerance = 1e-10;
+            s.warm_start = false;
+            s.coarse_cell = cell;
+            PressurePoisson ppe(s);
+            p.assign(P.x.size(), 0.0);
+            return ppe.solve(P.x, P.pairs, P.rows, P.role, b, coef, re, 0.0, p, threads);
+        };
+        std::vector<double> p1, p2, p2again, p_fine;
+        const PpeStats s1 = solve(1, 3 * l0, p1);
+        const PpeStats s2 = solve(2, 3 * l0, p2);
+        solve(2, 3 * l0, p2again);
+        const PpeStats sf = solve(2, 1.0 * l0, p_fine);
+        EXPECT_TRUE(s1.converged);
+        EXPECT_TRUE(s2.converged);
+        EXPECT_TRUE(sf.converged);
+        EXPECT_NEAR(s2.iterations, s1.iterations, 1);
+        EXPECT_EQ(p2, p2again);
+        double d12 = 0, dfine = 0, scale = 0;
+        for (std::size_t i = 0; i < p1.size(); ++i) {
+            d12 = std::max(d12, std::abs(p1[i] - p2[i]));
+            dfine = std::max(dfine, std::abs(p1[i] - p_fine[i]));
+            scale = std::max(scale, std::abs(p1[i]));
+        }
+        EXPECT_GT(scale, 0.0);
+        EXPECT_LT(d12, 1e-7 * scale) << "re = " << re / l0 << " l0";
+        EXPECT_LT(dfine, 1e-7 * scale) << "re = " << re / l0 << " l0";
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(Preconditioners, PpeThreads, ::testing::Values("jacobi", "twolevel"));
