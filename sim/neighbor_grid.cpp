@@ -59,7 +59,7 @@ void NeighborList::build(const std::vector<Vec>& x, const std::vector<std::uint3
     count_.assign(n, 0);
     scratch_.resize(static_cast<std::size_t>(m) * slot);
     bool overflow = false;
-#pragma omp parallel for schedule(static) num_threads(threads) reduction(|| : overflow)
+#pragma omp parallel for schedule(dynamic, 64) num_threads(threads) reduction(|| : overflow)
     for (std::ptrdiff_t k = 0; k < m; ++k) {
         const std::uint32_t i = owners[k];
         std::uint32_t* out = scratch_.data() + static_cast<std::size_t>(k) * slot;
@@ -84,7 +84,7 @@ void NeighborList::build(const std::vector<Vec>& x, const std::vector<std::uint3
         }
         return;
     }
-#pragma omp parallel for schedule(static) num_threads(threads)
+#pragma omp parallel for schedule(dynamic, 64) num_threads(threads)
     for (std::ptrdiff_t k = 0; k < m; ++k) {
         const std::uint32_t i = owners[k];
         std::uint32_t w = off_[i];
@@ -108,7 +108,7 @@ void PairList::build(const std::vector<Vec>& x, const NeighborList& nl,
     prepare(x.size(), nl, radius);
     const auto m = static_cast<std::ptrdiff_t>(ids.size());
     // Each particle writes into its own slots of the NeighborList's range: no second pass.
-#pragma omp parallel for schedule(static) num_threads(threads)
+#pragma omp parallel for schedule(dynamic, 64) num_threads(threads)
     for (std::ptrdiff_t k = 0; k < m; ++k) add_row(x, nl, ids[k]);
 }
 

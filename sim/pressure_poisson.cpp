@@ -59,9 +59,17 @@ void PressurePoisson::pcg(const Eigen::VectorXd& b, bool twolevel, int threads, 
         t = omp_get_thread_num();
         nt = omp_get_num_threads();
 #endif
-        const std::ptrdiff_t lo = n * t / nt, hi = n * (t + 1) / nt;
-        // Local copies: the loops below then keep them in registers.
+        // Each thread's rows hold an equal share of the non-zeros (the mobile particles' rows
+        // come first and are longer than the walls').
         const int* const outer = A_.outerIndexPtr();
+        auto split = [&](int u) {
+            if (u == 0) return std::ptrdiff_t{0};
+            if (u == nt) return n;
+            const auto target = static_cast<std::int64_t>(outer[n]) * u / nt;
+            return static_cast<std::ptrdiff_t>(std::lower_bound(outer, outer + n, target) - outer);
+        };
+        const std::ptrdiff_t lo = split(t), hi = split(t + 1);
+        // Local copies: the loops below then keep them in registers.
         const int* const inner = A_.innerIndexPtr();
         const double* const val = A_.valuePtr();
         const double* const bv = b.data();
@@ -168,7 +176,8 @@ PpeStats PressurePoisson::solve(const std::vector<Vec>& x, const PairList& pairs
 
     // Pass 1: non-zeros per row (diagonal + PPE neighbours within re).
     row_nnz_.assign(n, 0);
-#pragma omp parallel for schedule(static) num_threads(threads)
+    // Dynamic: the mobile particles' rows come first and are longer than the walls'.
+#pragma omp parallel for schedule(dynamic, 64) num_threads(threads)
     for (std::ptrdiff_t k = 0; k < n; ++k) {
         const std::uint32_t i = rows[k];
         std::int32_t c = 1;
@@ -191,7 +200,7 @@ PpeStats PressurePoisson::solve(const std::vector<Vec>& x, const PairList& pairs
     // which needs it; the project's own CG and preconditioners take the diagonal from diag_.
     const bool sort_columns = s_.preconditioner == "ic";
     diag_.resize(n);
-#pragma omp parallel for schedule(static) num_threads(threads)
+#pragma omp parallel for schedule(dynamic, 64) num_threads(threads)
     for (std::ptrdiff_t k = 0; k < n; ++k) {
         const std::uint32_t i = rows[k];
         int w = outer[k];

@@ -305,7 +305,8 @@ void Solver::number_density() {
     const double re = cfg_.re_pnd, rl = cfg_.re_lap;
     const double n0 = k_pnd_.n0, thr = cfg_.beta * n0;
     int surface = 0;
-#pragma omp parallel for schedule(static) num_threads(cfg_.threads) reduction(+ : surface)
+// Dynamic: active_ is the mobile particles, then the walls and dummies (short or no rows).
+#pragma omp parallel for schedule(dynamic, 64) num_threads(cfg_.threads) reduction(+ : surface)
     for (std::ptrdiff_t k = 0; k < n; ++k) {
         const std::uint32_t i = active_[k];
         const Kind ki = P.kind[i];
@@ -363,7 +364,7 @@ void Solver::pressure_poisson(double dt) {
     const double a_pnd = (cfg_.mixed_source ? cfg_.mixed_gamma : cfg_.relaxation) * rho / (dt * dt);
     const double div_coef = kDim / k_lap_.n0, re = cfg_.re_lap;
     // The PND source is one line per row: parallel only with the divergence term.
-#pragma omp parallel for schedule(static) num_threads(cfg_.threads) if (cfg_.mixed_source)
+#pragma omp parallel for schedule(dynamic, 64) num_threads(cfg_.threads) if (cfg_.mixed_source)
     for (std::ptrdiff_t k = 0; k < n; ++k) {
         const std::uint32_t i = rows_[k];
         double b = a_pnd * (P.n[i] - n0) / n0;
