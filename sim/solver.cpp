@@ -194,19 +194,24 @@ void Solver::neighbours() {
     active_ = mobile_;
     // A wall or dummy particle is active when some mobile particle is within reach: searched
     // from the static side in a grid of the mobile particles, stopping at the first one found;
-    // static particles far from all of them fall outside that grid and cost one test. In index
-    // order (static_ids_ is ascending), so the result is deterministic.
+    // static particles far from all of them fall outside that grid and cost one test. Collected
+    // in index order (static_ids_ is ascending), so the result is deterministic.
     mobile_grid_.build(P.x, mobile_, 0.5 * reach);
-    for (auto j : static_ids_) {
+    const auto ns = static_cast<std::ptrdiff_t>(static_ids_.size());
+    near_.assign(static_ids_.size(), 0);
+#pragma omp parallel for schedule(dynamic, 256) num_threads(cfg_.threads)
+    for (std::ptrdiff_t k = 0; k < ns; ++k) {
+        const std::uint32_t j = static_ids_[k];
         if (scene_.walls[P.wall[j]].open) continue;
         const Vec xj = P.x[j];
-        if (mobile_grid_.any_candidate(xj, reach, [&](std::uint32_t i) {
-                return (P.x[i] - xj).squaredNorm() < r2;
-            })) {
-            stamp_[j] = stamp_now_;
-            active_.push_back(j);
-        }
+        near_[k] = mobile_grid_.any_candidate(
+            xj, reach, [&](std::uint32_t i) { return (P.x[i] - xj).squaredNorm() < r2; });
     }
+    for (std::ptrdiff_t k = 0; k < ns; ++k)
+        if (near_[k]) {
+            stamp_[static_ids_[k]] = stamp_now_;
+            active_.push_back(static_ids_[k]);
+        }
     // Those that dropped out keep no pressure (the wall load sums it).
     for (auto i : left_)
         if (!is_mobile(P.kind[i]) && stamp_[i] != stamp_now_) P.p[i] = 0.0;

@@ -170,6 +170,7 @@ private:
     std::vector<std::uint32_t> static_ids_;
     std::vector<std::uint32_t> stamp_;
     std::uint32_t stamp_now_ = 0;
+    std::vector<char> near_;  // neighbours(): static particle k within reach of a mobile one
 
     std::vector<double> rho_;   // particle density [kg/m^3]
     std::vector<Vec> v_start_;  // velocity at step start (acceleration cap, displacement)
