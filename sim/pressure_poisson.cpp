@@ -31,11 +31,11 @@ bool passive_wait_policy() {
 }  // namespace
 
 // Preconditioned conjugate gradient on A_ sol_ = b, from the guess in sol_, in one parallel
-// region: each thread owns a fixed block of rows, and the threads meet at a barrier wherever a
-// dot product or a vector that other threads read must be complete. A dot product is the sum of
-// the threads' partial sums taken in thread order, by every thread alike, so the iterates are
-// the same from run to run for a fixed thread count (and with one thread the same as a plain
-// serial loop). The vector updates are fused with the products and dot products they feed.
+// region: each thread owns a block of rows (an equal share of the non-zeros), and the threads
+// meet at a barrier wherever a dot product or a vector that other threads read must be
+// complete. A dot product is the sum of the threads' partial sums taken in thread order, by
+// every thread alike, so the iterates are the same from run to run for a fixed thread count
+// (and with one thread the same as a plain serial loop). The vector updates are fused with the products and dot products they feed.
 void PressurePoisson::pcg(const Eigen::VectorXd& b, bool twolevel, int threads, PpeStats& st) {
     const auto n = static_cast<std::ptrdiff_t>(b.size());
     static const bool passive = passive_wait_policy();
