@@ -17,7 +17,7 @@ bool TwoLevelPreconditioner::setup(const Mat& A, const Eigen::VectorXd& diag,
 
     // Aggregates: the occupied cells of a square grid of side `cell` fixed in space (so that
     // the coarse pattern, and with it the LDL^T analysis, stays the same from step to step while
-    // particles stay in their cells).
+    // particles stay in their cells), numbered row by row.
     Vec lo = pos.empty() ? Vec::Zero() : pos[0], hi = lo;
     for (const Vec& x : pos) {
         lo = lo.cwiseMin(x);
@@ -27,16 +27,11 @@ bool TwoLevelPreconditioner::setup(const Mat& A, const Eigen::VectorXd& diag,
     const auto cy0 = static_cast<std::int64_t>(std::floor(lo.y() / cell));
     const std::int64_t nx = static_cast<std::int64_t>(std::floor(hi.x() / cell)) - cx0 + 1;
     const std::int64_t ny = static_cast<std::int64_t>(std::floor(hi.y() / cell)) - cy0 + 1;
-    // Numbered along the short side of the box first (across the flow in a flume), so that
-    // coupled aggregates have close numbers: Ac is a narrow band, and its LDL^T in this natural
-    // order has little fill-in and needs no fill-reducing ordering (AMD took longer than the
-    // factorisation whenever the pattern changed).
-    const bool x_major = nx >= ny;
     agg_.resize(n);
     for (std::int32_t k = 0; k < n; ++k) {
         const auto ix = static_cast<std::int64_t>(std::floor(pos[k].x() / cell)) - cx0;
         const auto iy = static_cast<std::int64_t>(std::floor(pos[k].y() / cell)) - cy0;
-        key_[k] = x_major ? ix * ny + iy : iy * nx + ix;
+        key_[k] = iy * nx + ix;
     }
     if (nx * ny <= 4 * static_cast<std::int64_t>(n) + 4096) {  // dense cell table
         cell_id_.assign(static_cast<std::size_t>(nx * ny), -1);
