@@ -65,7 +65,7 @@ bool TwoLevelPreconditioner::setup(const Mat& A, const Eigen::VectorXd& diag,
     const auto* outer = A.outerIndexPtr();
     const auto* inner = A.innerIndexPtr();
     const auto* val = A.valuePtr();
-    const int team = (threads > 1 && n >= 1000) ? std::min(threads, 64) : 1;
+    const int team = std::max(threads, 1);
     scratch_.resize(team);
     col_count_.assign(nc_ + 1, 0);
     col_j_.resize(static_cast<std::size_t>(nc_) * kSlot);

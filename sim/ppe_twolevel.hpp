@@ -28,7 +28,7 @@ public:
     // diag is A's diagonal, pos[k] the position of row k's particle, cell the aggregate side
     // [m]. Returns false when the coarse matrix cannot be factorised (a part of the fluid with no
     // free surface makes A singular); the caller then falls back to Jacobi.
-    // threads: OpenMP threads for the coarse product.
+    // threads: OpenMP threads for the coarse product (the caller decides; 1 is serial).
     bool setup(const Mat& A, const Eigen::VectorXd& diag, const std::vector<Vec>& pos,
                double cell, int threads = 1);
     // z = M^-1 r on rows [lo, hi), returning the sum of r_i z_i over them. Called by every

@@ -16,17 +16,21 @@
 namespace surge::sim {
 
 namespace {
-// Below this many rows the CG runs on one thread: its barriers would cost more than the rows.
-constexpr std::ptrdiff_t kParallelRows = 1000;
-
 // Under OMP_WAIT_POLICY=PASSIVE a waiting thread sleeps, and each of the CG's ~5 barriers per
-// iteration costs a wake-up (microseconds); the CG then runs on one thread.
+// iteration costs a wake-up (microseconds).
 bool passive_wait_policy() {
     const char* p = std::getenv("OMP_WAIT_POLICY");
     if (p == nullptr) return false;
     std::string v(p);
     for (auto& c : v) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
     return v == "passive";
+}
+
+// Threads for the CG and the two-level setup: one below 1,000 rows, where the barriers and the
+// region would cost more than the rows, and one under the passive wait policy.
+int solver_team(int threads, std::ptrdiff_t rows) {
+    static const bool passive = passive_wait_policy();
+    return (threads > 1 && rows >= 1000 && !passive) ? std::min(threads, 64) : 1;
 }
 }  // namespace
 
@@ -35,11 +39,10 @@ bool passive_wait_policy() {
 // meet at a barrier wherever a dot product or a vector that other threads read must be
 // complete. A dot product is the sum of the threads' partial sums taken in thread order, by
 // every thread alike, so the iterates are the same from run to run for a fixed thread count
-// (and with one thread the same as a plain serial loop). The vector updates are fused with the products and dot products they feed.
-void PressurePoisson::pcg(const Eigen::VectorXd& b, bool twolevel, int threads, PpeStats& st) {
+// (and with one thread the same as a plain serial loop). The vector updates are fused with the
+// products and dot products they feed.
+void PressurePoisson::pcg(const Eigen::VectorXd& b, bool twolevel, int team, PpeStats& st) {
     const auto n = static_cast<std::ptrdiff_t>(b.size());
-    static const bool passive = passive_wait_policy();
-    const int team = (threads > 1 && n >= kParallelRows && !passive) ? std::min(threads, 64) : 1;
     inv_diag_ = diag_.cwiseInverse();
     r_.resize(n);
     z_.resize(n);
@@ -256,15 +259,16 @@ PpeStats PressurePoisson::solve(const std::vector<Vec>& x, const PairList& pairs
         st.residual = cg.error();
         st.converged = cg.info() == Eigen::Success;
     } else {
+        const int team = solver_team(threads, n);
         bool twolevel = s_.preconditioner == "twolevel";
         if (twolevel) {
             pos_.resize(n);
             for (std::ptrdiff_t k = 0; k < n; ++k) pos_[k] = x[rows[k]];
-            twolevel = two_level_.setup(A_, diag_, pos_, s_.coarse_cell, threads);
+            twolevel = two_level_.setup(A_, diag_, pos_, s_.coarse_cell, team);
             st.coarse_unknowns = twolevel ? two_level_.coarse_size() : 0;
         }
         sol_ = x0_;
-        pcg(b, twolevel, threads, st);
+        pcg(b, twolevel, team, st);
     }
     for (std::ptrdiff_t k = 0; k < n; ++k) p[rows[k]] = sol_[k];
     return st;

@@ -56,7 +56,8 @@ public:
     const Eigen::SparseMatrix<double, Eigen::RowMajor>& matrix() const { return A_; }
 
 private:
-    void pcg(const Eigen::VectorXd& b, bool twolevel, int threads, PpeStats& st);
+    // team: the threads of its parallel region (1: serial).
+    void pcg(const Eigen::VectorXd& b, bool twolevel, int team, PpeStats& st);
 
     PpeSettings s_;
     Eigen::SparseMatrix<double, Eigen::RowMajor> A_;
