@@ -56,18 +56,23 @@ void NeighborList::build(const std::vector<Vec>& x, const std::vector<std::uint3
     // into the CSR list. A particle with more neighbours than its slot (a crushed cluster) makes
     // the build fall back to counting first.
     const auto slot = static_cast<std::uint32_t>(8.0 * r2 / (0.5 * radius * 0.5 * radius)) + 16;
+    const std::size_t stride = slot + 1;  // + a last entry that takes the writes past the slot
     count_.assign(n, 0);
-    scratch_.resize(static_cast<std::size_t>(m) * slot);
+    scratch_.resize(static_cast<std::size_t>(m) * stride);
     bool overflow = false;
 #pragma omp parallel for schedule(dynamic, 64) num_threads(threads) reduction(|| : overflow)
     for (std::ptrdiff_t k = 0; k < m; ++k) {
         const std::uint32_t i = owners[k];
-        std::uint32_t* out = scratch_.data() + static_cast<std::size_t>(k) * slot;
+        std::uint32_t* out = scratch_.data() + static_cast<std::size_t>(k) * stride;
         std::uint32_t c = 0;
-        grid_.for_each_candidate(x[i], radius, [&](std::uint32_t j) {
-            if (j == i || (x[j] - x[i]).squaredNorm() >= r2) return;
-            if (c < slot) out[c] = j;
-            ++c;
+        // Every candidate is written and only the neighbours advance the count: half of the
+        // candidates of the 5 x 5 cells lie outside the radius, and a test per candidate that
+        // branched would be mispredicted that often.
+        const Vec xi = x[i];
+        grid_.for_each_candidate(xi, radius, [&](std::uint32_t j) {
+            out[std::min(c, slot)] = j;
+            c += static_cast<std::uint32_t>(j != i) &
+                 static_cast<std::uint32_t>((x[j] - xi).squaredNorm() < r2);
         });
         count_[i] = c;
         if (c > slot) overflow = true;
@@ -79,7 +84,7 @@ void NeighborList::build(const std::vector<Vec>& x, const std::vector<std::uint3
 #pragma omp parallel for schedule(static) num_threads(threads)
         for (std::ptrdiff_t k = 0; k < m; ++k) {
             const std::uint32_t i = owners[k];
-            std::copy_n(scratch_.data() + static_cast<std::size_t>(k) * slot, count_[i],
+            std::copy_n(scratch_.data() + static_cast<std::size_t>(k) * stride, count_[i],
                         idx_.data() + off_[i]);
         }
         return;

@@ -87,21 +87,29 @@ public:
     // The same in two parts, for a caller that fuses the rows into a loop of its own: size
     // the storage once, then fill the rows of particles i (any order, any thread).
     void prepare(std::size_t n, const NeighborList& nl, double radius);
+    // In three passes over the row's slots, so that no branch depends on a distance (a
+    // neighbour list holds ~25 % candidates beyond the radius, in no order a predictor could
+    // learn) and the square roots run two or four at a time: squared distances (into w_), the
+    // square roots of all of them (into d_), then the pairs within the radius packed to the
+    // front. The values are the same bit for bit as one pass with a test per candidate.
     void add_row(const std::vector<Vec>& x, const NeighborList& nl, std::uint32_t i) {
         const double r2 = radius_ * radius_;
-        std::uint32_t w = nl.begin(i);
-        start_[i] = w;
-        for (auto q = nl.begin(i); q < nl.end(i); ++q) {
-            const std::uint32_t jj = nl[q];
-            const double dd2 = (x[jj] - x[i]).squaredNorm();
-            if (dd2 >= r2 || dd2 == 0.0) continue;
-            const double dd = std::sqrt(dd2);
-            j_[w] = jj;
-            d_[w] = dd;
-            w_[w] = radius_ / dd - 1.0;
-            ++w;
+        const std::uint32_t b = nl.begin(i), e = nl.end(i);
+        start_[i] = b;
+        const Vec xi = x[i];
+        double* const d2 = w_.data();
+        double* const d = d_.data();
+        for (std::uint32_t q = b; q < e; ++q) d2[q] = (x[nl[q]] - xi).squaredNorm();
+        for (std::uint32_t q = b; q < e; ++q) d[q] = std::sqrt(d2[q]);
+        std::uint32_t w = b;  // w <= q: each slot is read before it is overwritten
+        for (std::uint32_t q = b; q < e; ++q) {
+            const double dd2 = d2[q], dd = d[q];
+            j_[w] = nl[q];
+            d[w] = dd;
+            d2[w] = radius_ / dd - 1.0;  // the weight (d2 and w_ are one array)
+            w += static_cast<std::uint32_t>(dd2 < r2) & static_cast<std::uint32_t>(dd2 != 0.0);
         }
-        count_[i] = w - start_[i];
+        count_[i] = w - b;
     }
     std::uint32_t begin(std::size_t i) const { return start_[i]; }
     std::uint32_t end(std::size_t i) const { return start_[i] + count_[i]; }

@@ -88,6 +88,33 @@ void PressurePoisson::pcg(const Eigen::VectorXd& b, bool twolevel, int team, Ppe
             for (auto k = outer[i]; k < outer[i + 1]; ++k) s += val[k] * v[inner[k]];
             return s;
         };
+        // emit(i, A_i . v) for the rows lo..hi in order, four rows at a time. A row's sum is
+        // one chain of dependent additions (each waits for the last); four rows' chains
+        // interleaved overlap, and each row still adds its terms in the order of a plain loop,
+        // so the result is the same bit for bit.
+        auto rows_dot = [outer, inner, val, &row_dot](std::ptrdiff_t lo_, std::ptrdiff_t hi_,
+                                                      const double* v, auto&& emit) {
+            constexpr int kRows = 4;
+            std::ptrdiff_t i = lo_;
+            for (; i + kRows <= hi_; i += kRows) {
+                int k[kRows], e[kRows];
+                double s[kRows];
+                int m = outer[i + 1] - outer[i];
+                for (int u = 0; u < kRows; ++u) {
+                    k[u] = outer[i + u];
+                    e[u] = outer[i + u + 1];
+                    s[u] = 0;
+                    m = std::min(m, e[u] - k[u]);
+                }
+                for (int c = 0; c < m; ++c)
+                    for (int u = 0; u < kRows; ++u) s[u] += val[k[u] + c] * v[inner[k[u] + c]];
+                for (int u = 0; u < kRows; ++u) {
+                    for (int kk = k[u] + m; kk < e[u]; ++kk) s[u] += val[kk] * v[inner[kk]];
+                    emit(i + u, s[u]);
+                }
+            }
+            for (; i < hi_; ++i) emit(i, row_dot(i, v));
+        };
         auto total = [part, nt](int slot) {
 #pragma omp barrier
             double s = 0;
@@ -96,11 +123,11 @@ void PressurePoisson::pcg(const Eigen::VectorXd& b, bool twolevel, int team, Ppe
         };
         {
             double sb = 0, sr = 0;
-            for (std::ptrdiff_t i = lo; i < hi; ++i) {
+            rows_dot(lo, hi, x, [&](std::ptrdiff_t i, double ax) {
                 sb += bv[i] * bv[i];
-                r[i] = bv[i] - row_dot(i, x);
+                r[i] = bv[i] - ax;
                 sr += r[i] * r[i];
-            }
+            });
             part[t].v[kB] = sb;
             part[t].v[kRR] = sr;
         }
@@ -128,10 +155,10 @@ void PressurePoisson::pcg(const Eigen::VectorXd& b, bool twolevel, int team, Ppe
 #pragma omp barrier
             for (it = 1; it <= max_it; ++it) {
                 double dq = 0;
-                for (std::ptrdiff_t i = lo; i < hi; ++i) {
-                    q[i] = row_dot(i, d);
-                    dq += d[i] * q[i];
-                }
+                rows_dot(lo, hi, d, [&](std::ptrdiff_t i, double ad) {
+                    q[i] = ad;
+                    dq += d[i] * ad;
+                });
                 part[t].v[kDQ] = dq;
                 const double alpha = rz / total(kDQ);
                 double sr = 0;
@@ -185,7 +212,7 @@ PpeStats PressurePoisson::solve(const std::vector<Vec>& x, const PairList& pairs
         const std::uint32_t i = rows[k];
         std::int32_t c = 1;
         for (auto q = pairs.begin(i); q < pairs.end(i); ++q)
-            if (role[pairs.j(q)] >= 0 && pairs.d(q) < re) ++c;
+            c += (role[pairs.j(q)] >= 0) & (pairs.d(q) < re);
         row_nnz_[k] = c;
     }
     // The storage is kept between steps; only its size changes with the neighbourhood.
@@ -208,16 +235,17 @@ PpeStats PressurePoisson::solve(const std::vector<Vec>& x, const PairList& pairs
         const std::uint32_t i = rows[k];
         int w = outer[k];
         double diag = diag_extra;
+        // Without a branch per pair (neighbours on the free surface are Dirichlet, in no order
+        // a predictor could learn): each pair is written at w, and only an unknown advances w.
+        // The row's last slot is the diagonal's, so w never passes it.
         for (auto q = pairs.begin(i); q < pairs.end(i); ++q) {
-            const std::uint32_t j = pairs.j(q);
-            if (role[j] == kPpeOutside || pairs.d(q) >= re) continue;
+            const std::int32_t rj = role[pairs.j(q)];
+            const bool near = pairs.d(q) < re;
             const double a = lap_coef * (stored ? pairs.w(q) : weight(pairs.d(q), re));
-            diag += a;
-            if (role[j] >= 0) {
-                inner[w] = role[j];
-                val[w] = -a;
-                ++w;
-            }
+            diag += (rj != kPpeOutside) & near ? a : 0.0;
+            inner[w] = rj;
+            val[w] = -a;
+            w += (rj >= 0) & near;
         }
         inner[w] = static_cast<int>(k);
         val[w] = diag;

@@ -243,12 +243,30 @@ void Solver::explicit_part(double dt) {
         Vec acc = g_;
         if (visc) {
             Vec lap = Vec::Zero();
-            for (auto q = nl_.begin(i); q < nl_.end(i); ++q) {
-                const std::uint32_t j = nl_[q];
-                if (free_slip && !is_mobile(P.kind[j])) continue;
-                const double d2 = (P.x[j] - P.x[i]).squaredNorm();
-                if (d2 >= re2) continue;
-                lap += (P.v[j] - P.v[i]) * weight(std::sqrt(d2), re);
+            if (free_slip) {
+                for (auto q = nl_.begin(i); q < nl_.end(i); ++q) {
+                    const std::uint32_t j = nl_[q];
+                    if (!is_mobile(P.kind[j])) continue;
+                    const double d2 = (P.x[j] - P.x[i]).squaredNorm();
+                    if (d2 >= re2) continue;
+                    lap += (P.v[j] - P.v[i]) * weight(std::sqrt(d2), re);
+                }
+            } else {
+                // In passes over the row: squared distances, then the weights of all of them
+                // (square roots and divisions two or four at a time, no branch: a quarter of
+                // the list lies beyond re in no order a predictor could learn; those get
+                // w = 0, the same sum bit for bit), then the sum.
+                const auto b = nl_.begin(i), e = nl_.end(i);
+                thread_local std::vector<double> wbuf;
+                if (wbuf.size() < e - b) wbuf.resize(e - b);
+                double* const wq = wbuf.data();
+                for (auto q = b; q < e; ++q) wq[q - b] = (P.x[nl_[q]] - P.x[i]).squaredNorm();
+                for (std::uint32_t q = 0; q < e - b; ++q) {
+                    const double r = std::sqrt(wq[q]);
+                    const double w = re / r - 1.0;
+                    wq[q] = (r < re) & (r > 0.0) ? w : 0.0;
+                }
+                for (auto q = b; q < e; ++q) lap += (P.v[nl_[q]] - P.v[i]) * wq[q - b];
             }
             acc += coef * lap;
         }
