@@ -350,10 +350,11 @@ void Solver::number_density() {
                 nd += w;
                 if (cfg_.surface_distribution) asym += (w / d) * (P.x[j] - P.x[i]);
             }
-            if (d < rl) {
-                if (!near_mobile && is_mobile(P.kind[j])) near_mobile = true;
-                if (P.kind[j] != Kind::Dummy) ++lap_neighbours;
-            }
+            // Without branches: the kinds around a wall particle come in no learnable order.
+            const Kind kj = P.kind[j];
+            const bool in_lap = d < rl;
+            near_mobile |= in_lap & is_mobile(kj);
+            lap_neighbours += in_lap & (kj != Kind::Dummy);
         }
         P.n[i] = nd;
         bool surf = nd < thr || lap_neighbours == 0;
