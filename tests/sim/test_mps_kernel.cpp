@@ -154,3 +154,63 @@ TEST(CellGrid, AnyCandidateMatchesBruteForceAndSkipsFarPoints) {
     EXPECT_GT(hits, 100);
     EXPECT_GT(tests - hits, 100);
 }
+
+// A crushed cluster: more neighbours than a row's slot in the one-pass build (which then counts
+// first), including two particles at the same point (a neighbour at distance 0).
+TEST(NeighborList, CrushedClusterTakesTheCountingPathAndStaysExact) {
+    std::vector<Vec> x;
+    Uniform rnd(777);
+    for (int k = 0; k < 300; ++k) x.push_back(Vec(rnd(), 0.5 * rnd()));
+    for (int k = 0; k < 120; ++k) x.push_back(Vec(0.5 + 0.01 * rnd(), 0.25 + 0.01 * rnd()));
+    x.push_back(x.back());
+    std::vector<std::uint32_t> ids;
+    for (std::uint32_t k = 0; k < x.size(); ++k) ids.push_back(k);
+    NeighborList nl;
+    nl.build(x, ids, 0.07, 2);
+    std::size_t longest = 0;
+    for (std::uint32_t i = 0; i < x.size(); ++i) {
+        std::vector<std::uint32_t> want, got;
+        for (std::uint32_t j = 0; j < x.size(); ++j)
+            if (j != i && (x[j] - x[i]).squaredNorm() < 0.07 * 0.07) want.push_back(j);
+        for (auto q = nl.begin(i); q < nl.end(i); ++q) got.push_back(nl[q]);
+        longest = std::max(longest, got.size());
+        std::sort(got.begin(), got.end());
+        EXPECT_EQ(got, want) << "particle " << i;
+    }
+    EXPECT_GT(longest, 48u);  // past the slot of 8 (r / (r/2))^2 + 16 = 48
+}
+
+// The pair rows keep the list's order, drop what lies at or beyond the radius and what sits at
+// distance 0, and carry |r_ij| and w(|r_ij|, radius) as computed one pair at a time.
+TEST(PairList, RowsAreTheListsNeighboursWithinTheRadiusInOrder) {
+    std::vector<Vec> x;
+    Uniform rnd(4242);
+    for (int k = 0; k < 400; ++k) x.push_back(Vec(rnd(), 0.5 * rnd()));
+    x.push_back(x[17]);  // a twin of particle 17
+    std::vector<std::uint32_t> ids;
+    for (std::uint32_t k = 0; k < x.size(); ++k) ids.push_back(k);
+    NeighborList nl;
+    nl.build(x, ids, 0.08, 2);
+    PairList pairs;
+    const double re = 0.06;
+    pairs.build(x, nl, ids, re, 2);
+    for (std::uint32_t i = 0; i < x.size(); ++i) {
+        std::vector<std::uint32_t> want_j;
+        std::vector<double> want_d, want_w;
+        for (auto q = nl.begin(i); q < nl.end(i); ++q) {
+            const std::uint32_t j = nl[q];
+            const double d2 = (x[j] - x[i]).squaredNorm();
+            if (d2 >= re * re || d2 == 0.0) continue;
+            want_j.push_back(j);
+            want_d.push_back(std::sqrt(d2));
+            want_w.push_back(re / std::sqrt(d2) - 1.0);
+        }
+        ASSERT_EQ(pairs.end(i) - pairs.begin(i), want_j.size()) << "particle " << i;
+        for (std::size_t k = 0; k < want_j.size(); ++k) {
+            const auto q = pairs.begin(i) + static_cast<std::uint32_t>(k);
+            EXPECT_EQ(pairs.j(q), want_j[k]);
+            EXPECT_EQ(pairs.d(q), want_d[k]);  // exactly: the same operations
+            EXPECT_EQ(pairs.w(q), want_w[k]);
+        }
+    }
+}
