@@ -167,8 +167,7 @@ bool TwoLevelPreconditioner::setup(const Mat& A, const Eigen::VectorXd& diag,
     return true;
 }
 
-double TwoLevelPreconditioner::apply(const Eigen::VectorXd& r, Eigen::VectorXd& z,
-                                     std::ptrdiff_t lo, std::ptrdiff_t hi) const {
+void TwoLevelPreconditioner::coarse_correction(const Eigen::VectorXd& r) const {
 #pragma omp for schedule(static)
     for (int I = 0; I < nc_; ++I) {  // restrict: sum over each aggregate
         double s = 0;
@@ -177,12 +176,6 @@ double TwoLevelPreconditioner::apply(const Eigen::VectorXd& r, Eigen::VectorXd& 
     }
 #pragma omp single
     ec_ = ldlt_.solve(rc_);
-    double rz = 0;
-    for (std::ptrdiff_t i = lo; i < hi; ++i) {  // prolong
-        z[i] = inv_diag_[i] * r[i] + ec_[agg_[i]];
-        rz += r[i] * z[i];
-    }
-    return rz;
 }
 
 }  // namespace surge::sim

@@ -31,13 +31,14 @@ public:
     // threads: OpenMP threads for the coarse product (the caller decides; 1 is serial).
     bool setup(const Mat& A, const Eigen::VectorXd& diag, const std::vector<Vec>& pos,
                double cell, int threads = 1);
-    // z = M^-1 r on rows [lo, hi), returning the sum of r_i z_i over them. Called by every
-    // thread of the enclosing OpenMP team, each with its own rows (or by one thread outside a
-    // parallel region, with all rows): the restriction is shared out by aggregate, the coarse
-    // solve runs on one thread, and the threads meet at a barrier after each. z must be sized
-    // and must not alias r.
-    double apply(const Eigen::VectorXd& r, Eigen::VectorXd& z, std::ptrdiff_t lo,
-                 std::ptrdiff_t hi) const;
+    // z = M^-1 r in two parts: coarse_correction(r) solves the coarse system for r (called by
+    // every thread of the enclosing OpenMP team, or by one thread outside a parallel region:
+    // the restriction is shared out by aggregate, the coarse solve runs on one thread, and the
+    // threads meet at a barrier after it); then z_i = prolong(r, i) for any row, on any thread.
+    void coarse_correction(const Eigen::VectorXd& r) const;
+    double prolong(const Eigen::VectorXd& r, std::ptrdiff_t i) const {
+        return inv_diag_[i] * r[i] + ec_[agg_[i]];
+    }
     int coarse_size() const { return nc_; }
     long analyses() const { return analyses_; }  // symbolic analyses of Ac so far
 

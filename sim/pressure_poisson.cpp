@@ -27,20 +27,22 @@ bool passive_wait_policy() {
 }
 
 // Threads for the CG and the two-level setup: one below 1,000 rows, where the barriers and the
-// region would cost more than the rows, and one under the passive wait policy.
+// region would cost more than the rows, and one under the passive wait policy. The result is
+// the same with any team (the CG's sums go block by block); only the speed differs. The policy
+// is read at each solve (one getenv per step), so a test can change it.
 int solver_team(int threads, std::ptrdiff_t rows) {
-    static const bool passive = passive_wait_policy();
-    return (threads > 1 && rows >= 1000 && !passive) ? std::min(threads, 64) : 1;
+    return (threads > 1 && rows >= 1000 && !passive_wait_policy()) ? std::min(threads, 64) : 1;
 }
 }  // namespace
 
 // Preconditioned conjugate gradient on A_ sol_ = b, from the guess in sol_, in one parallel
-// region: each thread owns a block of rows (an equal share of the non-zeros), and the threads
-// meet at a barrier wherever a dot product or a vector that other threads read must be
-// complete. A dot product is the sum of the threads' partial sums taken in thread order, by
-// every thread alike, so the iterates are the same from run to run for a fixed thread count
-// (and with one thread the same as a plain serial loop). The vector updates are fused with the
-// products and dot products they feed.
+// region: each thread owns a range of rows (an equal share of the non-zeros, in whole blocks of
+// kBlock rows), and the threads meet at a barrier wherever a dot product or a vector that other
+// threads read must be complete. A dot product is summed block by block: each block's partial
+// sum over its rows in order, then the blocks' partials in block order, by every thread alike.
+// So the iterates do not depend on the number of threads (one thread gives the same bits as
+// two), nor on the run. The vector updates are fused with the products and dot products they
+// feed.
 void PressurePoisson::pcg(const Eigen::VectorXd& b, bool twolevel, int team, PpeStats& st) {
     const auto n = static_cast<std::ptrdiff_t>(b.size());
     inv_diag_ = diag_.cwiseInverse();
@@ -48,7 +50,8 @@ void PressurePoisson::pcg(const Eigen::VectorXd& b, bool twolevel, int team, Ppe
     z_.resize(n);
     q_.resize(n);
     d_.resize(n);
-    part_.assign(team, Partial{});
+    const std::ptrdiff_t nb = (n + kBlock - 1) / kBlock;
+    part_.assign(static_cast<std::size_t>(nb), Partial{});
     enum Slot { kB, kRR, kRZ, kDQ };  // one slot per dot product: a barrier always separates
                                       // a slot's reads from its next write
     const double tol2 = s_.tolerance * s_.tolerance;
@@ -63,13 +66,14 @@ void PressurePoisson::pcg(const Eigen::VectorXd& b, bool twolevel, int team, Ppe
         nt = omp_get_num_threads();
 #endif
         // Each thread's rows hold an equal share of the non-zeros (the mobile particles' rows
-        // come first and are longer than the walls').
+        // come first and are longer than the walls'), cut at the nearest block boundary.
         const int* const outer = A_.outerIndexPtr();
         auto split = [&](int u) {
             if (u == 0) return std::ptrdiff_t{0};
             if (u == nt) return n;
             const auto target = static_cast<std::int64_t>(outer[n]) * u / nt;
-            return static_cast<std::ptrdiff_t>(std::lower_bound(outer, outer + n, target) - outer);
+            const auto row = std::lower_bound(outer, outer + n, target) - outer;
+            return std::min(n, (row + kBlock / 2) / kBlock * kBlock);
         };
         const std::ptrdiff_t lo = split(t), hi = split(t + 1);
         // Local copies: the loops below then keep them in registers.
@@ -115,37 +119,41 @@ void PressurePoisson::pcg(const Eigen::VectorXd& b, bool twolevel, int team, Ppe
             }
             for (; i < hi_; ++i) emit(i, row_dot(i, v));
         };
-        auto total = [part, nt](int slot) {
+        // f(block, first row, end row) for this thread's blocks, in order.
+        auto blocks = [lo, hi](auto&& f) {
+            for (std::ptrdiff_t r0 = lo; r0 < hi; r0 += kBlock)
+                f(r0 / kBlock, r0, std::min(r0 + kBlock, hi));
+        };
+        auto total = [part, nb](int slot) {
 #pragma omp barrier
             double s = 0;
-            for (int u = 0; u < nt; ++u) s += part[u].v[slot];
+            for (std::ptrdiff_t k = 0; k < nb; ++k) s += part[k].v[slot];
             return s;
         };
-        {
+        blocks([&](std::ptrdiff_t k, std::ptrdiff_t r0, std::ptrdiff_t r1) {
             double sb = 0, sr = 0;
-            rows_dot(lo, hi, x, [&](std::ptrdiff_t i, double ax) {
+            rows_dot(r0, r1, x, [&](std::ptrdiff_t i, double ax) {
                 sb += bv[i] * bv[i];
                 r[i] = bv[i] - ax;
                 sr += r[i] * r[i];
             });
-            part[t].v[kB] = sb;
-            part[t].v[kRR] = sr;
-        }
+            part[k].v[kB] = sb;
+            part[k].v[kRR] = sr;
+        });
         const double bnorm2 = total(kB);
         double rr = 0;
-        for (int u = 0; u < nt; ++u) rr += part[u].v[kRR];
+        for (std::ptrdiff_t k = 0; k < nb; ++k) rr += part[k].v[kRR];
         const double thr2 = tol2 * bnorm2;
         auto precondition = [&]() {  // z = M^-1 r on this thread's rows; returns r.z overall
-            double rz = 0;
-            if (twolevel) {
-                rz = two_level_.apply(r_, z_, lo, hi);
-            } else {
-                for (std::ptrdiff_t i = lo; i < hi; ++i) {
-                    z[i] = inv_diag[i] * r[i];
+            if (twolevel) two_level_.coarse_correction(r_);
+            blocks([&](std::ptrdiff_t k, std::ptrdiff_t r0, std::ptrdiff_t r1) {
+                double rz = 0;
+                for (std::ptrdiff_t i = r0; i < r1; ++i) {
+                    z[i] = twolevel ? two_level_.prolong(r_, i) : inv_diag[i] * r[i];
                     rz += r[i] * z[i];
                 }
-            }
-            part[t].v[kRZ] = rz;
+                part[k].v[kRZ] = rz;
+            });
             return total(kRZ);
         };
         int it = 0;
@@ -154,20 +162,24 @@ void PressurePoisson::pcg(const Eigen::VectorXd& b, bool twolevel, int team, Ppe
             for (std::ptrdiff_t i = lo; i < hi; ++i) d[i] = z[i];
 #pragma omp barrier
             for (it = 1; it <= max_it; ++it) {
-                double dq = 0;
-                rows_dot(lo, hi, d, [&](std::ptrdiff_t i, double ad) {
-                    q[i] = ad;
-                    dq += d[i] * ad;
+                blocks([&](std::ptrdiff_t k, std::ptrdiff_t r0, std::ptrdiff_t r1) {
+                    double dq = 0;
+                    rows_dot(r0, r1, d, [&](std::ptrdiff_t i, double ad) {
+                        q[i] = ad;
+                        dq += d[i] * ad;
+                    });
+                    part[k].v[kDQ] = dq;
                 });
-                part[t].v[kDQ] = dq;
                 const double alpha = rz / total(kDQ);
-                double sr = 0;
-                for (std::ptrdiff_t i = lo; i < hi; ++i) {
-                    x[i] += alpha * d[i];
-                    r[i] -= alpha * q[i];
-                    sr += r[i] * r[i];
-                }
-                part[t].v[kRR] = sr;
+                blocks([&](std::ptrdiff_t k, std::ptrdiff_t r0, std::ptrdiff_t r1) {
+                    double sr = 0;
+                    for (std::ptrdiff_t i = r0; i < r1; ++i) {
+                        x[i] += alpha * d[i];
+                        r[i] -= alpha * q[i];
+                        sr += r[i] * r[i];
+                    }
+                    part[k].v[kRR] = sr;
+                });
                 rr = total(kRR);
                 if (rr <= thr2) break;  // every thread has the same rr
                 const double rz_new = precondition();

@@ -64,7 +64,10 @@ private:
     std::vector<std::int32_t> row_nnz_;
     Eigen::VectorXd x0_, sol_;
     Eigen::VectorXd diag_, inv_diag_, r_, z_, q_, d_;  // CG work vectors, kept between steps
-    struct alignas(64) Partial {  // a thread's partial dot products, a cache line of its own
+    // Rows per block of the CG's dot products: each block's partial sums are taken on their
+    // own and the blocks' added in order, so the sums do not depend on the thread count.
+    static constexpr std::ptrdiff_t kBlock = 64;
+    struct alignas(64) Partial {  // a block's partial dot products, a cache line of its own
         double v[8] = {};
     };
     std::vector<Partial> part_;

@@ -1,6 +1,8 @@
 #pragma once
-// Reading a run's output files in the tests: CSV rows as numbers, summary.json.
+// Helpers of the sim tests: a run's output files (CSV rows as numbers, summary.json), and the
+// OpenMP wait policy lifted for a test that needs the CG's thread team.
 #include <cctype>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -33,6 +35,28 @@ inline std::vector<std::vector<double>> read_csv(const std::filesystem::path& p,
     }
     return rows;
 }
+
+// The CG forms no thread team under OMP_WAIT_POLICY=PASSIVE (the test command sets it, for
+// speed on a shared machine); a test that compares thread counts sets "active" while it runs.
+struct ActiveWaitPolicy {
+    std::string saved;
+    bool had = false;
+    ActiveWaitPolicy() {
+        if (const char* v = std::getenv("OMP_WAIT_POLICY")) {
+            had = true;
+            saved = v;
+        }
+        setenv("OMP_WAIT_POLICY", "active", 1);
+    }
+    ~ActiveWaitPolicy() {
+        if (had)
+            setenv("OMP_WAIT_POLICY", saved.c_str(), 1);
+        else
+            unsetenv("OMP_WAIT_POLICY");
+    }
+    ActiveWaitPolicy(const ActiveWaitPolicy&) = delete;
+    ActiveWaitPolicy& operator=(const ActiveWaitPolicy&) = delete;
+};
 
 inline nlohmann::json read_json(const std::filesystem::path& p) {
     std::ifstream f(p);

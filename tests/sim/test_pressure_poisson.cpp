@@ -6,6 +6,7 @@
 
 #include "sim/mps_kernel.hpp"
 #include "sim/pressure_poisson.hpp"
+#include "tests/sim/run_files.hpp"
 
 using namespace surge::sim;
 
@@ -119,14 +120,17 @@ TEST(PpeTwoLevel, FewerIterationsThanJacobiSameSolution) {
     EXPECT_LT(diff, 1e-7 * scale);
 }
 
-// The CG and the coarse product run in one parallel team from 1,000 rows on: with two threads
-// the pressure must be the one-thread pressure (to the solver's tolerance) and the same bit for
-// bit from one solve to the next. With a Laplacian radius of 6 l0 and a coarse cell of one l0, a
-// coarse column has more entries than its slot (~57 > 32), which takes the column-by-column
-// path; it must give the same pressure too.
+// The CG and the coarse product run in one parallel team from 1,000 rows on. The CG sums its
+// dot products block by block, so two or three threads must give the one-thread pressure bit
+// for bit. With a Laplacian radius of 6 l0 and a coarse cell of one l0, a coarse column has more
+// entries than its slot (~57 > 32), which takes the column-by-column path; it must give the
+// same pressure too (bit for bit across threads, to the tolerance against the 3 l0 cells). The
+// team is not formed under OMP_WAIT_POLICY=PASSIVE (which the test command sets), so the test
+// lifts the policy while it runs.
 class PpeThreads : public ::testing::TestWithParam<std::string> {};
 
-TEST_P(PpeThreads, TwoThreadsGiveTheOneThreadPressureAndRepeatExactly) {
+TEST_P(PpeThreads, AnyThreadCountGivesTheOneThreadPressureBitForBit) {
+    const surge::test::ActiveWaitPolicy active;
     const double l0 = 0.01;
     for (const double re : {3.1 * l0, 6.0 * l0}) {
         const auto k = lattice_constants(l0, re);
@@ -146,24 +150,25 @@ TEST_P(PpeThreads, TwoThreadsGiveTheOneThreadPressureAndRepeatExactly) {
             p.assign(P.x.size(), 0.0);
             return ppe.solve(P.x, P.pairs, P.rows, P.role, b, coef, re, 0.0, p, threads);
         };
-        std::vector<double> p1, p2, p2again, p_fine;
+        std::vector<double> p1, p2, p3, p_fine1, p_fine2;
         const PpeStats s1 = solve(1, 3 * l0, p1);
         const PpeStats s2 = solve(2, 3 * l0, p2);
-        solve(2, 3 * l0, p2again);
-        const PpeStats sf = solve(2, 1.0 * l0, p_fine);
+        const PpeStats s3 = solve(3, 3 * l0, p3);
+        const PpeStats sf = solve(1, 1.0 * l0, p_fine1);
+        solve(2, 1.0 * l0, p_fine2);
         EXPECT_TRUE(s1.converged);
-        EXPECT_TRUE(s2.converged);
         EXPECT_TRUE(sf.converged);
-        EXPECT_NEAR(s2.iterations, s1.iterations, 1);
-        EXPECT_EQ(p2, p2again);
-        double d12 = 0, dfine = 0, scale = 0;
+        EXPECT_EQ(s2.iterations, s1.iterations);
+        EXPECT_EQ(s3.iterations, s1.iterations);
+        EXPECT_EQ(p2, p1) << "re = " << re / l0 << " l0";
+        EXPECT_EQ(p3, p1) << "re = " << re / l0 << " l0";
+        EXPECT_EQ(p_fine2, p_fine1) << "re = " << re / l0 << " l0";
+        double dfine = 0, scale = 0;
         for (std::size_t i = 0; i < p1.size(); ++i) {
-            d12 = std::max(d12, std::abs(p1[i] - p2[i]));
-            dfine = std::max(dfine, std::abs(p1[i] - p_fine[i]));
+            dfine = std::max(dfine, std::abs(p1[i] - p_fine1[i]));
             scale = std::max(scale, std::abs(p1[i]));
         }
         EXPECT_GT(scale, 0.0);
-        EXPECT_LT(d12, 1e-7 * scale) << "re = " << re / l0 << " l0";
         EXPECT_LT(dfine, 1e-7 * scale) << "re = " << re / l0 << " l0";
     }
 }

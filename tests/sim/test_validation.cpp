@@ -140,3 +140,33 @@ TEST(Validation, DamBreakFrontAgainstMartinMoyce) {
     // (0.238 with 2.1; README, docs/validation.md, gradient radius study). A regression guard.
     EXPECT_LT(rms, 0.29);
 }
+
+// Every floating-point sum of the step is taken in an order that does not depend on the
+// threads (per-row loops, and the CG's dot products block by block), so a run gives the same
+// particles bit for bit with 1, 2 or 3 threads: the README's 1-thread figures are what
+// `--threads $(nproc)` gives too. The dam break's PPE has ~2,400 rows, above the 1,000 from
+// which the CG runs on a team.
+TEST(Threads, DamBreakIsTheSameBitForBitWithOneTwoAndThreeThreads) {
+    const surge::test::ActiveWaitPolicy active;
+    const Case c = load_case(std::string(SURGE_SOURCE_DIR) + "/cases/dam_break");
+    std::vector<std::shared_ptr<const Frame>> last;
+    for (const int threads : {1, 2, 3}) {
+        const fs::path out = out_dir("threads" + std::to_string(threads));
+        RunOptions o;
+        o.out_dir = out.string();
+        o.threads = threads;
+        o.end_time = 0.06;
+        FirstLastSink sink;
+        const RunResult r = run_case(c, o, {&sink});
+        ASSERT_TRUE(r.completed) << r.message;
+        const auto summary = surge::test::read_json(out / "summary.json");
+        EXPECT_GT(summary["solver"]["ppe_unknowns_last"].get<int>(), 1000);
+        last.push_back(sink.last);
+    }
+    for (std::size_t k = 1; k < last.size(); ++k) {
+        ASSERT_EQ(last[k]->step, last[0]->step);
+        EXPECT_EQ(last[k]->x, last[0]->x) << k + 1 << " threads";
+        EXPECT_EQ(last[k]->v, last[0]->v) << k + 1 << " threads";
+        EXPECT_EQ(last[k]->p, last[0]->p) << k + 1 << " threads";
+    }
+}
