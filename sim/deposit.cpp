@@ -105,7 +105,10 @@ bool load(const std::string& file, Scene& s, DepositInfo& info) {
 
 std::string deposit_key(const Case& c) {
     std::ostringstream os;
-    os << SURGE_VERSION << "\nsettled with the default time stepping\n";
+    // The second line names the solver's arithmetic: a change that alters a settled deposit's
+    // bits (here the CG's block-by-block sums of 2026-12-17) changes it, so an older cached
+    // deposit is not reused for a run that a fresh clone would settle differently.
+    os << SURGE_VERSION << "\nsettled with the default time stepping; CG sums by block\n";
     for (const auto& [k, v] : c.params.values())
         if (!downstream_only(k)) os << k << "=" << format_value(v) << "\n";
     os.precision(17);
