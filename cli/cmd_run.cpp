@@ -90,7 +90,8 @@ void add_run_command(CLI::App& app, int& exit_code) {
     cmd->add_option("case", args->case_path, "Case folder or case.toml")->required();
     cmd->add_option("--out", args->out, "Output directory (default out/<case name>)");
     cmd->add_option("--set", args->sets, "Override a parameter: key=value (repeatable)");
-    cmd->add_option("--threads", args->threads, "OpenMP threads (default 1)")
+    cmd->add_option("--threads", args->threads,
+                    "OpenMP threads (default 1; the outputs are the same with any number)")
         ->check(CLI::Range(1, 256));
     cmd->add_option("--end-time", args->end_time, "Stop at this simulated time [s]")
         ->check(CLI::PositiveNumber);
