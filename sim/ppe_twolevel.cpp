@@ -9,10 +9,9 @@
 
 namespace surge::sim {
 
-bool TwoLevelPreconditioner::setup(const Mat& A, const Eigen::VectorXd& diag,
-                                   const std::vector<Vec>& pos, double cell, int threads) {
+bool TwoLevelPreconditioner::setup(const Mat& A, const std::vector<Vec>& pos, double cell,
+                                   int threads) {
     const auto n = static_cast<std::int32_t>(A.rows());
-    inv_diag_ = diag.cwiseInverse();
     key_.resize(n);
 
     // Aggregates: the occupied cells of a square grid of side `cell` fixed in space (so that

@@ -25,26 +25,23 @@ class TwoLevelPreconditioner {
 public:
     using Mat = Eigen::SparseMatrix<double, Eigen::RowMajor>;
 
-    // diag is A's diagonal, pos[k] the position of row k's particle, cell the aggregate side
-    // [m]. Returns false when the coarse matrix cannot be factorised (a part of the fluid with no
-    // free surface makes A singular); the caller then falls back to Jacobi.
+    // pos[k] is the position of row k's particle, cell the aggregate side [m]. Returns false
+    // when the coarse matrix cannot be factorised (a part of the fluid with no free surface
+    // makes A singular); the caller then falls back to Jacobi.
     // threads: OpenMP threads for the coarse product (the caller decides; 1 is serial).
-    bool setup(const Mat& A, const Eigen::VectorXd& diag, const std::vector<Vec>& pos,
-               double cell, int threads = 1);
-    // z = M^-1 r in two parts: coarse_correction(r) solves the coarse system for r (called by
-    // every thread of the enclosing OpenMP team, or by one thread outside a parallel region:
-    // the restriction is shared out by aggregate, the coarse solve runs on one thread, and the
-    // threads meet at a barrier after it); then z_i = prolong(r, i) for any row, on any thread.
+    bool setup(const Mat& A, const std::vector<Vec>& pos, double cell, int threads = 1);
+    // z = M^-1 r = D^-1 r + P Ac^-1 P^T r in two parts: coarse_correction(r) solves the coarse
+    // system for r (called by every thread of the enclosing OpenMP team, or by one thread
+    // outside a parallel region: the restriction is shared out by aggregate, the coarse solve
+    // runs on one thread, and the threads meet at a barrier after it); then the caller forms
+    // z_i = r_i / A_ii + correction(i) for any row, on any thread.
     void coarse_correction(const Eigen::VectorXd& r) const;
-    double prolong(const Eigen::VectorXd& r, std::ptrdiff_t i) const {
-        return inv_diag_[i] * r[i] + ec_[agg_[i]];
-    }
+    double correction(std::ptrdiff_t i) const { return ec_[agg_[i]]; }
     int coarse_size() const { return nc_; }
     long analyses() const { return analyses_; }  // symbolic analyses of Ac so far
 
 private:
     int nc_ = 0;
-    Eigen::VectorXd inv_diag_;
     std::vector<std::int32_t> agg_;        // row -> aggregate
     std::vector<std::int32_t> agg_start_;  // rows of aggregate I: agg_rows_[agg_start_[I] ..]
     std::vector<std::int32_t> agg_rows_;

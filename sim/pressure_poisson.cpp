@@ -149,7 +149,8 @@ void PressurePoisson::pcg(const Eigen::VectorXd& b, bool twolevel, int team, Ppe
             blocks([&](std::ptrdiff_t k, std::ptrdiff_t r0, std::ptrdiff_t r1) {
                 double rz = 0;
                 for (std::ptrdiff_t i = r0; i < r1; ++i) {
-                    z[i] = twolevel ? two_level_.prolong(r_, i) : inv_diag[i] * r[i];
+                    z[i] = twolevel ? inv_diag[i] * r[i] + two_level_.correction(i)
+                                  : inv_diag[i] * r[i];
                     rz += r[i] * z[i];
                 }
                 part[k].v[kRZ] = rz;
@@ -304,7 +305,7 @@ PpeStats PressurePoisson::solve(const std::vector<Vec>& x, const PairList& pairs
         if (twolevel) {
             pos_.resize(n);
             for (std::ptrdiff_t k = 0; k < n; ++k) pos_[k] = x[rows[k]];
-            twolevel = two_level_.setup(A_, diag_, pos_, s_.coarse_cell, team);
+            twolevel = two_level_.setup(A_, pos_, s_.coarse_cell, team);
             st.coarse_unknowns = twolevel ? two_level_.coarse_size() : 0;
         }
         sol_ = x0_;
