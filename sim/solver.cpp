@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -235,7 +236,7 @@ void Solver::explicit_part(double dt) {
     scratch_.resize(P.size());
     const bool visc = cfg_.viscosity > 0;  // nu = 0: no viscosity pass at all
     const double coef = 2.0 * kDim / (k_lap_.lambda * k_lap_.n0) * cfg_.viscosity;
-    const double re = cfg_.re_lap, re2 = re * re;
+    const double re = cfg_.re_lap;
     const bool free_slip = cfg_.wall_free_slip;
 #pragma omp parallel for schedule(static) num_threads(cfg_.threads)
     for (std::ptrdiff_t k = 0; k < n; ++k) {
@@ -243,31 +244,27 @@ void Solver::explicit_part(double dt) {
         Vec acc = g_;
         if (visc) {
             Vec lap = Vec::Zero();
-            if (free_slip) {
-                for (auto q = nl_.begin(i); q < nl_.end(i); ++q) {
-                    const std::uint32_t j = nl_[q];
-                    if (!is_mobile(P.kind[j])) continue;
-                    const double d2 = (P.x[j] - P.x[i]).squaredNorm();
-                    if (d2 >= re2) continue;
-                    lap += (P.v[j] - P.v[i]) * weight(std::sqrt(d2), re);
-                }
-            } else {
-                // In passes over the row: squared distances, then the weights of all of them
-                // (square roots and divisions two or four at a time, no branch: a quarter of
-                // the list lies beyond re in no order a predictor could learn; those get
-                // w = 0, the same sum bit for bit), then the sum.
-                const auto b = nl_.begin(i), e = nl_.end(i);
-                thread_local std::vector<double> wbuf;
-                if (wbuf.size() < e - b) wbuf.resize(e - b);
-                double* const wq = wbuf.data();
-                for (auto q = b; q < e; ++q) wq[q - b] = (P.x[nl_[q]] - P.x[i]).squaredNorm();
-                for (std::uint32_t q = 0; q < e - b; ++q) {
-                    const double r = std::sqrt(wq[q]);
-                    const double w = re / r - 1.0;
-                    wq[q] = (r < re) & (r > 0.0) ? w : 0.0;
-                }
-                for (auto q = b; q < e; ++q) lap += (P.v[nl_[q]] - P.v[i]) * wq[q - b];
+            // In passes over the row: squared distances, then the weights of all of them
+            // (square roots and divisions two or four at a time, no branch: a quarter of the
+            // list lies beyond re in no order a predictor could learn; those get w = 0, the
+            // same sum bit for bit), then the sum. Free slip leaves the walls out: their
+            // distance counts as infinite, so their weight is 0 too.
+            const auto b = nl_.begin(i), e = nl_.end(i);
+            thread_local std::vector<double> wbuf;
+            if (wbuf.size() < e - b) wbuf.resize(e - b);
+            double* const wq = wbuf.data();
+            constexpr double kFar = std::numeric_limits<double>::infinity();
+            for (auto q = b; q < e; ++q) {
+                const std::uint32_t j = nl_[q];
+                wq[q - b] = free_slip && !is_mobile(P.kind[j]) ? kFar
+                                                               : (P.x[j] - P.x[i]).squaredNorm();
             }
+            for (std::uint32_t q = 0; q < e - b; ++q) {
+                const double r = std::sqrt(wq[q]);
+                const double w = re / r - 1.0;
+                wq[q] = (r < re) & (r > 0.0) ? w : 0.0;
+            }
+            for (auto q = b; q < e; ++q) lap += (P.v[nl_[q]] - P.v[i]) * wq[q - b];
             acc += coef * lap;
         }
         scratch_[i] = P.v[i] + dt * acc;
