@@ -57,6 +57,7 @@ Sinks make_sinks(const sim::Case& c, const sim::SceneInfo& scene, const std::str
         o.frames_png = P.flag("render.frames_png");
         o.video = P.flag("render.video");
         o.video_options.fps = P.real("render.fps");
+        o.raster_threads = static_cast<int>(P.integer("render.raster_threads"));
         o.sheet.times = parse_times(c);
         o.plot.title = c.name;
         {

@@ -12,6 +12,7 @@
 #include <vtkOpenGLState.h>
 #include <vtkSmartPointer.h>
 
+#include <cstdlib>
 #include <stdexcept>
 #include <vector>
 
@@ -166,6 +167,10 @@ std::string OffscreenContext::take_errors() {
     std::string e;
     e.swap(impl_->errors);
     return e;
+}
+
+void prefer_raster_threads(int threads) {
+    ::setenv("LP_NUM_THREADS", std::to_string(threads < 0 ? 0 : threads).c_str(), /*overwrite=*/0);
 }
 
 }  // namespace surge::render

@@ -43,4 +43,10 @@ private:
     std::unique_ptr<Impl> impl_;
 };
 
+// Rasterizer threads of Mesa's llvmpipe for the contexts of this process (LP_NUM_THREADS),
+// unless the environment sets it already. Mesa reads it when it makes its first context, so
+// this must come before that. 0: llvmpipe draws on the thread that renders, so a frame does not
+// wake extra threads on cores the simulation is using.
+void prefer_raster_threads(int threads);
+
 }  // namespace surge::render

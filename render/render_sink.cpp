@@ -3,6 +3,7 @@
 // at finish writes the run-level pictures. Every GL call of a run happens on that one thread.
 #include "render/render_sink.hpp"
 
+#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <cstdio>
@@ -38,6 +39,9 @@ struct RenderSink::Impl {
     bool closing = false;  // finish(): render what is queued, then write the run's pictures
     bool abort = false;    // destroyed without finish(): stop at once
     bool finished = false;
+    // Frames handed over and not yet done with (queued or in hand); read by busy() each step
+    // without the mutex.
+    std::atomic<int> in_hand{0};
     sim::RunRecord record;
     std::string error;
 
@@ -105,6 +109,10 @@ void RenderSink::Impl::run() {
             queue.pop_front();
         }
         not_full.notify_one();
+        struct Done {  // the frame is done with on every way out of this iteration
+            std::atomic<int>& n;
+            ~Done() { --n; }
+        } done{in_hand};
         // After a failure frames are still taken off the queue, so the step loop never blocks.
         if (!ok) continue;
         try {
@@ -220,6 +228,7 @@ void RenderSink::begin(const sim::SceneInfo& info) {
         m.fail("cannot create output directory " + m.options.out_dir + ": " + ec.message());
         return;
     }
+    prefer_raster_threads(m.options.raster_threads);
     m.thread = std::thread([&m] { m.run(); });
 }
 
@@ -232,10 +241,13 @@ void RenderSink::consume(std::shared_ptr<const sim::Frame> frame) {
         m.not_full.wait(lock, [&] { return m.queue.size() < m.options.queue_capacity || m.abort; });
         if (m.abort) return;
         m.queue.push_back(std::move(frame));
+        ++m.in_hand;
         m.wait.add(ms_since(t0));
     }
     m.not_empty.notify_one();
 }
+
+bool RenderSink::busy() const { return impl_->in_hand.load(std::memory_order_relaxed) > 0; }
 
 bool RenderSink::finish(const sim::RunRecord& record) {
     Impl& m = *impl_;

@@ -31,6 +31,8 @@ struct RenderSinkOptions {
     ContactSheetOptions sheet;
     LoadPlotOptions plot;
     std::size_t queue_capacity = 8;  // frames waiting for the render thread
+    // llvmpipe's rasterizer threads (prefer_raster_threads); 0: on the render thread.
+    int raster_threads = 0;
 };
 
 class RenderSink : public sim::FrameSink {
@@ -47,6 +49,8 @@ public:
     void begin(const sim::SceneInfo& info) override;
     // Queues the frame; blocks while the queue is full.
     void consume(std::shared_ptr<const sim::Frame> frame) override;
+    // A frame is queued or being drawn, written or encoded.
+    bool busy() const override;
     // Renders what is queued, closes the video, writes contact_sheet.png and load.png. False
     // when any requested output could not be written (see error()).
     bool finish(const sim::RunRecord& record) override;

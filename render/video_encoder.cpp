@@ -107,6 +107,7 @@ VideoEncoder::VideoEncoder(const std::string& path, int width, int height,
         m.codec->pix_fmt = AV_PIX_FMT_YUV420P;
         m.codec->framerate = rate;
         m.codec->time_base = av_inv_q(rate);
+        m.codec->thread_count = std::max(0, options.threads);
         m.codec->gop_size = std::max(1, static_cast<int>(options.fps));  // a key frame a second
         // swscale's default RGB -> YUV matrix is BT.601, limited range: say so in the stream so
         // players convert back with the same matrix.

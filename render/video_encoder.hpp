@@ -17,6 +17,9 @@ struct VideoOptions {
     // x264 speed/size trade-off. ultrafast encodes a 1280x720 frame in about half the time of
     // veryfast; the flat-coloured pictures stay small either way.
     std::string preset = "ultrafast";
+    // Encoder threads; 0: libx264's choice (about 1.5 per core, plus lookahead). The render
+    // sink encodes on its one thread, next to a running simulation.
+    int threads = 1;
 };
 
 class VideoEncoder {

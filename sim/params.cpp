@@ -168,6 +168,16 @@ std::vector<ParamSpec> make_table() {
                  "Width of the highspeed and follow camera windows along the flume."),
         positive("render.fps", "30.0", "1/s", "Playback frame rate of the MP4.", 240.0),
         flag("render.frames_png", "true", "Write frames/frame_NNNNN.png."),
+        integer("render.raster_threads", "0", "",
+                "Threads of Mesa's llvmpipe rasterizer (LP_NUM_THREADS, which wins when set): "
+                "0 draws on the render thread, so a frame does not wake threads on the cores "
+                "the simulation uses.",
+                0, 64),
+        flag("render.share_cores", "true",
+             "While the renderer works on a frame, the simulation runs with one thread fewer "
+             "when its threads would otherwise take every core (the output is the same with any "
+             "thread count): a team that waits at barriers for a thread the renderer displaced "
+             "loses more than the thread."),
         flag("render.video", "true", "Write <case>.mp4 (H.264)."),
         text("render.contact_sheet_times", "-0.2,-0.1,0,0.1,0.2,0.4",
              "Times relative to impact [s] of the contact-sheet pictures (comma-separated); "

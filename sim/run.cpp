@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -11,6 +12,7 @@
 #include <iomanip>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <thread>
 
 #include "sim/deposit.hpp"
 #include "sim/probes.hpp"
@@ -249,6 +251,12 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
 
     // Sample and frame times are exact multiples of their intervals: the step is shortened to
     // land on the next one.
+    // render.share_cores: only when the team takes every core and a sink works on a thread of
+    // its own; then the step loop runs with one thread fewer while a frame is in hand.
+    const bool share_cores = P.flag("render.share_cores") && opts.threads > 1 &&
+                             opts.threads >= static_cast<int>(std::thread::hardware_concurrency()) &&
+                             !sinks.empty();
+    std::int64_t shared_steps = 0;
     sample();
     emit_frame();
     take_checkpoint();
@@ -258,6 +266,12 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
                 const double t_next_sample = (n_sample + 1) * sample_dt;
                 const double t_next_frame = (n_frame + 1) * frame_dt;
                 const double target = std::min({t_next_sample, t_next_frame, t_end});
+                if (share_cores) {  // render.share_cores
+                    const bool busy = std::any_of(sinks.begin(), sinks.end(),
+                                                  [](const FrameSink* s) { return s->busy(); });
+                    solver.set_threads(busy ? opts.threads - 1 : opts.threads);
+                    shared_steps += busy;
+                }
                 solver.step(target - solver.time());
                 if (sampler.mean) {
                     auto t = out_timer.scope(Stage::Probes);
@@ -382,6 +396,10 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
     j["end_time_s"] = t_end;
     j["wall_time_s"] = wall_s;
     j["threads"] = opts.threads;
+    // render.share_cores: steps run with a thread fewer while the renderer had a frame in hand.
+    j["share_cores"] = {{"active", share_cores},
+                        {"threads_while_rendering", share_cores ? opts.threads - 1 : opts.threads},
+                        {"steps", shared_steps}};
     const double mobile = scene.count(Kind::Fluid) + scene.count(Kind::Rigid);
     const double step_s = [&] {
         double s = 0;

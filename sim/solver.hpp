@@ -133,6 +133,9 @@ public:
     // Multiplies every time step from now on by `factor` (0 < factor; cumulative): fixed dt,
     // and the adaptive dt after its Courant, diffusion and dt_max limits.
     void scale_dt(double factor);
+    // Threads of the parallel loops from the next step on (at least 1). The particles come out
+    // the same bit for bit with any count, so the step loop may change it between steps.
+    void set_threads(int threads) { cfg_.threads = threads < 1 ? 1 : threads; }
     double dt_scale() const { return dt_scale_; }
 
 private:

@@ -9,6 +9,7 @@
 #include <map>
 #include <numeric>
 #include <sstream>
+#include <thread>
 
 #include "sim/case_file.hpp"
 #include "sim/run.hpp"
@@ -33,6 +34,13 @@ public:
         last = f;
     }
     bool finish(const RunRecord&) override { return true; }
+};
+
+// Says it is busy at every other step loop query, as a render sink is while it has a frame.
+class BusySink : public FirstLastSink {
+public:
+    bool busy() const override { return (++calls_ % 2) == 0; }
+    mutable long calls_ = 0;
 };
 
 // Mean height of the highest fluid particle in each lattice column away from the walls.
@@ -169,4 +177,39 @@ TEST(Threads, DamBreakIsTheSameBitForBitWithOneTwoAndThreeThreads) {
         EXPECT_EQ(last[k]->v, last[0]->v) << k + 1 << " threads";
         EXPECT_EQ(last[k]->p, last[0]->p) << k + 1 << " threads";
     }
+}
+
+// render.share_cores: while a sink works on a frame, the step loop runs with one thread fewer
+// when the team would take every core. The particles do not depend on the thread count, so
+// switching between steps leaves them the same bit for bit; summary.json counts those steps.
+TEST(Threads, SharingACoreWithABusySinkChangesNothingButTheTeam) {
+    const surge::test::ActiveWaitPolicy active;
+    const Case c = load_case(std::string(SURGE_SOURCE_DIR) + "/cases/dam_break");
+    const int cores = std::max(2, static_cast<int>(std::thread::hardware_concurrency()));
+    std::vector<std::shared_ptr<const Frame>> last;
+    std::vector<long> shared;
+    for (const bool share : {false, true}) {
+        Case cc = c;
+        cc.params.set("render.share_cores", share, "test");
+        const fs::path out = out_dir(share ? "share_on" : "share_off");
+        RunOptions o;
+        o.out_dir = out.string();
+        o.threads = cores;
+        o.end_time = 0.03;
+        BusySink sink;
+        const RunResult r = run_case(cc, o, {&sink});
+        ASSERT_TRUE(r.completed) << r.message;
+        const auto summary = surge::test::read_json(out / "summary.json");
+        EXPECT_EQ(summary["share_cores"]["active"].get<bool>(), share);
+        EXPECT_EQ(summary["share_cores"]["threads_while_rendering"].get<int>(),
+                  share ? cores - 1 : cores);
+        shared.push_back(summary["share_cores"]["steps"].get<long>());
+        last.push_back(sink.last);
+    }
+    EXPECT_EQ(shared[0], 0);
+    EXPECT_GT(shared[1], 0);
+    ASSERT_EQ(last[1]->step, last[0]->step);
+    EXPECT_EQ(last[1]->x, last[0]->x);
+    EXPECT_EQ(last[1]->v, last[0]->v);
+    EXPECT_EQ(last[1]->p, last[0]->p);
 }
