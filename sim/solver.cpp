@@ -577,8 +577,11 @@ void Solver::check_stability(double dt) {
 // A sub-step longer than half the contact time t_c = pi sqrt(m_eff / k) of the stiffest contact
 // is past the stability limit of the explicit contact integration (h < 2 / omega = 0.64 t_c
 // undamped; measured with 10 plus-bodies at k = 1000 N/mm: 4 sub-steps of 1 ms stable, 3 not).
+// Judged by the longest step so far: the energy builds up over the long steps, while the one
+// where a check fires may be a short step cut to land on a sample time.
 std::string Solver::dem_remedy(double dt) const {
     if (!dem_ || dem_->options().mode != "fixed") return "";
+    dt = std::max(dt, stats_.dt_max);
     DemOptions one_per_contact = dem_->options();
     one_per_contact.mode = "adaptive";
     one_per_contact.critical_fraction = 1.0;  // substeps_for() then gives ceil(dt / t_c)

@@ -549,6 +549,11 @@ TEST(StressDem, FixedSubstepsTooFewForStiffSprings) {
         if (std::string(n) == "100") {
             EXPECT_TRUE(o.completed) << o.message;
         }
+        // The remedy names the sub-steps, judged by the longest step so far (the step where
+        // the check fires may be one cut short to land on a sample time).
+        if (std::string(n) == "2" && !o.completed) {
+            EXPECT_NE(o.message.find("more DEM sub-steps"), std::string::npos) << o.message;
+        }
     }
 }
 
