@@ -249,14 +249,14 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
         surge = checkpoint.surge;
     };
 
-    // Sample and frame times are exact multiples of their intervals: the step is shortened to
-    // land on the next one.
     // render.share_cores: only when the team takes every core and a sink works on a thread of
     // its own; then the step loop runs with one thread fewer while a frame is in hand.
     const bool share_cores = P.flag("render.share_cores") && opts.threads > 1 &&
                              opts.threads >= static_cast<int>(std::thread::hardware_concurrency()) &&
                              !sinks.empty();
     std::int64_t shared_steps = 0;
+    // Sample and frame times are exact multiples of their intervals: the step is shortened to
+    // land on the next one.
     sample();
     emit_frame();
     take_checkpoint();
