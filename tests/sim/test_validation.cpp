@@ -154,29 +154,42 @@ TEST(Validation, DamBreakFrontAgainstMartinMoyce) {
 // particles bit for bit with 1, 2 or 3 threads: the README's 1-thread figures are what
 // `--threads $(nproc)` gives too. The dam break's PPE has ~2,400 rows, above the 1,000 from
 // which the CG runs on a team.
+namespace {
+// Runs `c` to `end_time` with `threads` into a fresh folder `name`, the sink taking the frames;
+// returns summary.json.
+nlohmann::json run_with(const Case& c, const std::string& name, int threads,
+                        double end_time, FrameSink& sink) {
+    const fs::path out = out_dir(name);
+    RunOptions o;
+    o.out_dir = out.string();
+    o.threads = threads;
+    o.end_time = end_time;
+    const RunResult r = run_case(c, o, {&sink});
+    EXPECT_TRUE(r.completed) << name << ": " << r.message;
+    return surge::test::read_json(out / "summary.json");
+}
+
+void expect_same_particles(const Frame& a, const Frame& b, const std::string& what) {
+    ASSERT_EQ(a.step, b.step) << what;
+    EXPECT_EQ(a.x, b.x) << what;
+    EXPECT_EQ(a.v, b.v) << what;
+    EXPECT_EQ(a.p, b.p) << what;
+}
+}  // namespace
+
 TEST(Threads, DamBreakIsTheSameBitForBitWithOneTwoAndThreeThreads) {
     const surge::test::ActiveWaitPolicy active;
     const Case c = load_case(std::string(SURGE_SOURCE_DIR) + "/cases/dam_break");
     std::vector<std::shared_ptr<const Frame>> last;
     for (const int threads : {1, 2, 3}) {
-        const fs::path out = out_dir("threads" + std::to_string(threads));
-        RunOptions o;
-        o.out_dir = out.string();
-        o.threads = threads;
-        o.end_time = 0.06;
         FirstLastSink sink;
-        const RunResult r = run_case(c, o, {&sink});
-        ASSERT_TRUE(r.completed) << r.message;
-        const auto summary = surge::test::read_json(out / "summary.json");
+        const auto summary = run_with(c, "threads" + std::to_string(threads), threads, 0.06, sink);
         EXPECT_GT(summary["solver"]["ppe_unknowns_last"].get<int>(), 1000);
+        ASSERT_TRUE(sink.last);
         last.push_back(sink.last);
     }
-    for (std::size_t k = 1; k < last.size(); ++k) {
-        ASSERT_EQ(last[k]->step, last[0]->step);
-        EXPECT_EQ(last[k]->x, last[0]->x) << k + 1 << " threads";
-        EXPECT_EQ(last[k]->v, last[0]->v) << k + 1 << " threads";
-        EXPECT_EQ(last[k]->p, last[0]->p) << k + 1 << " threads";
-    }
+    for (std::size_t k = 1; k < last.size(); ++k)
+        expect_same_particles(*last[k], *last[0], std::to_string(k + 1) + " threads");
 }
 
 // render.share_cores: while a sink works on a frame, the step loop runs with one thread fewer
@@ -191,15 +204,9 @@ TEST(Threads, SharingACoreWithABusySinkChangesNothingButTheTeam) {
     for (const bool share : {false, true}) {
         Case cc = c;
         cc.params.set("render.share_cores", share, "test");
-        const fs::path out = out_dir(share ? "share_on" : "share_off");
-        RunOptions o;
-        o.out_dir = out.string();
-        o.threads = cores;
-        o.end_time = 0.03;
         BusySink sink;
-        const RunResult r = run_case(cc, o, {&sink});
-        ASSERT_TRUE(r.completed) << r.message;
-        const auto summary = surge::test::read_json(out / "summary.json");
+        const auto summary = run_with(cc, share ? "share_on" : "share_off", cores, 0.03, sink);
+        ASSERT_TRUE(sink.last);
         EXPECT_EQ(summary["share_cores"]["active"].get<bool>(), share);
         EXPECT_EQ(summary["share_cores"]["threads_while_rendering"].get<int>(),
                   share ? cores - 1 : cores);
@@ -208,8 +215,5 @@ TEST(Threads, SharingACoreWithABusySinkChangesNothingButTheTeam) {
     }
     EXPECT_EQ(shared[0], 0);
     EXPECT_GT(shared[1], 0);
-    ASSERT_EQ(last[1]->step, last[0]->step);
-    EXPECT_EQ(last[1]->x, last[0]->x);
-    EXPECT_EQ(last[1]->v, last[0]->v);
-    EXPECT_EQ(last[1]->p, last[0]->p);
+    expect_same_particles(*last[1], *last[0], "sharing a core");
 }
