@@ -110,14 +110,16 @@ std::string deposit_key(const Case& c) {
     // The second line names the solver's arithmetic: a change that alters a settled deposit's
     // bits (here the CG's block-by-block sums of 2026-12-17) changes it, so an older cached
     // deposit is not reused for a run that a fresh clone would settle differently.
-    os << SURGE_VERSION << "\nsettled with the default time stepping; CG sums by block\n";
+    os << SURGE_VERSION
+       << "\nsettled with the defaults of every downstream key, bed in the DEM; CG sums by block\n";
     for (const auto& [k, v] : c.params.values())
         if (!downstream_only(k)) os << k << "=" << format_value(v) << "\n";
     os.precision(17);
     for (const auto& b : c.fluid)
         os << b.shape << b.x0 << "," << b.x1 << "," << b.y0 << "," << b.y1 << ","
            << b.depth_upstream << "," << b.depth_downstream << "\n";
-    for (const auto& b : c.bodies) os << b.x << "," << b.y << "," << b.angle << "\n";
+    for (const auto& b : c.bodies)
+        os << b.x << "," << b.y << "," << b.angle << "," << b.vx << "," << b.vy << "\n";
     char buf[17];
     std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(fnv1a(os.str())));
     return buf;
@@ -136,17 +138,18 @@ DepositInfo prepare_deposit(const Case& c, Scene& scene, int threads, bool fresh
         return info;
     }
     const auto start = std::chrono::steady_clock::now();
-    // One deposit is shared by every case with the same key, and the key leaves out time.*; so
-    // the settling uses the table's default time stepping, not the case's (debris_floor_friction
-    // runs with a smaller dt_max, and whichever case settled first used to decide the deposit).
+    // One deposit is shared by every case with the same key, and the key leaves out the
+    // downstream-only parameters; so the settling takes the table's defaults for all of them
+    // (time stepping, DEM sub-steps, torque), not the case's, with both contact models on.
+    // Before, whichever case settled first decided the deposit: debris_floor_friction's smaller
+    // dt_max, or debris_collision's f_fric off, which also took the bed out of the DEM.
     Params settle_params = P;
     const Params defaults;
     for (const auto& [k, v] : defaults.values())
-        if (k.rfind("time.", 0) == 0) settle_params.set(k, v, "deposit settling");
-    SolverConfig cfg = SolverConfig::from(settle_params, threads);
-    cfg.dem.body_body = cfg.dem.body_floor = true;
-    cfg.dem.mode = "adaptive";
-    Solver solver(scene, cfg);
+        if (downstream_only(k)) settle_params.set(k, v, "deposit settling");
+    settle_params.set("dem.body_body", true, "deposit settling");
+    settle_params.set("dem.body_floor", true, "deposit settling");
+    Solver solver(scene, SolverConfig::from(settle_params, threads));
     solver.set_gates_enabled(false);
     const double t_max = P.real("deposit.max_time"), thr = P.real("deposit.ke_per_body");
     // At least 0.2 s, so bodies released at rest have started to fall before we judge them.

@@ -58,19 +58,34 @@ TEST(Deposit, SettlesOnceThenReusesTheCheckpoint) {
     EXPECT_FALSE(prepare_deposit(c, f, 1, true).reused);  // --fresh
 }
 
-// The key leaves out time.*, so the settled state must not depend on it either: a case with a
-// smaller dt_max (debris_floor_friction) settles exactly the deposit its base case settles.
-TEST(Deposit, SettlingIgnoresTheCasesTimeStepping) {
+// The key leaves out every downstream parameter, so the settled state must not depend on any of
+// them either: a case with a smaller dt_max (debris_floor_friction), or with f_fric or f_col off
+// (debris_collision, debris_original), settles exactly the deposit its base case settles.
+TEST(Deposit, SettlingIgnoresEveryDownstreamParameter) {
     const fs::path cache = fs::temp_directory_path() / "surge-deposit" / "cache";
     fs::remove_all(cache);
-    const Case c = load_case(deposit_case().string());
+    // Heavy bodies, so that they reach the bed within the settling time and the bed's DEM
+    // matters.
+    const std::string heavy = "bodies.density=2500";
+    const Case c = load_case(deposit_case().string(), {heavy});
     Scene a = build_scene(c);
     ASSERT_FALSE(prepare_deposit(c, a, 1, true).reused);
-    fs::remove_all(cache);
-    const Case d = load_case(deposit_case().string(), {"time.dt_max=5e-4", "time.courant=0.15"});
-    EXPECT_EQ(deposit_key(c), deposit_key(d));
-    Scene b = build_scene(d);
-    ASSERT_FALSE(prepare_deposit(d, b, 1, true).reused);
-    for (std::size_t i = 0; i < a.particles.size(); ++i)
-        ASSERT_EQ(a.particles.x[i], b.particles.x[i]) << "particle " << i;
+    const std::vector<std::vector<std::string>> overrides = {
+        {"time.dt_max=5e-4", "time.courant=0.15"},
+        {"dem.body_floor=false"},
+        {"dem.body_body=false", "dem.body_floor=false"},
+        {"dem.torque=true", "dem.substep_mode=fixed", "dem.fixed_substeps=20"},
+    };
+    for (const auto& o : overrides) {
+        SCOPED_TRACE(o.front());
+        fs::remove_all(cache);
+        std::vector<std::string> set = o;
+        set.push_back(heavy);
+        const Case d = load_case(deposit_case().string(), set);
+        EXPECT_EQ(deposit_key(c), deposit_key(d));
+        Scene b = build_scene(d);
+        ASSERT_FALSE(prepare_deposit(d, b, 1, true).reused);
+        for (std::size_t i = 0; i < a.particles.size(); ++i)
+            ASSERT_EQ(a.particles.x[i], b.particles.x[i]) << "particle " << i;
+    }
 }
