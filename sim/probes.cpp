@@ -41,15 +41,16 @@ double PointProbe::sample(const Particles& p) const {
     return n ? sum / n : 0.0;
 }
 
+double centred_average(const std::vector<double>& v, std::size_t i, int window) {
+    const std::size_t k = std::min({static_cast<std::size_t>(window / 2), i, v.size() - 1 - i});
+    double s = 0;
+    for (std::size_t j = i - k; j <= i + k; ++j) s += v[j];
+    return s / static_cast<double>(2 * k + 1);
+}
+
 std::vector<double> moving_average(const std::vector<double>& v, int window) {
-    const int n = static_cast<int>(v.size()), h = window / 2;
     std::vector<double> out(v.size());
-    for (int i = 0; i < n; ++i) {
-        const int k = std::min({h, i, n - 1 - i});
-        double s = 0;
-        for (int j = i - k; j <= i + k; ++j) s += v[j];
-        out[i] = s / (2 * k + 1);
-    }
+    for (std::size_t i = 0; i < v.size(); ++i) out[i] = centred_average(v, i, window);
     return out;
 }
 

@@ -161,16 +161,30 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
     Progress progress(opts.progress, t_end);
     StageTimer out_timer;
 
+    // The impact is the first sample whose centred average (the one of load.csv and the
+    // figures) exceeds the threshold. That average is known window / 2 samples later, so the
+    // surge measures of the samples not yet judged wait in `pending` (oldest first).
     SurgeMeasures surge;
+    std::deque<SurgeMeasures> pending;
+    const std::size_t half_window = static_cast<std::size_t>(window / 2);
     auto sample = [&]() {
         auto t = out_timer.scope(Stage::Probes);
         const double l = sampler.take(load.sample(scene.particles));
         rec.t.push_back(solver.time());
         rec.load.push_back(l);
-        rec.load_avg.push_back(trailing_average(rec.load, window));
-        if (impact_time < 0 && rec.load_avg.back() > threshold) {
-            impact_time = solver.time();
-            surge = surge_measures(scene, P.real("particles.l0"), 0.3);
+        rec.load_avg.push_back(trailing_average(rec.load, window));  // the live frames' curve
+        if (impact_time < 0) {
+            pending.push_back(surge_measures(scene, P.real("particles.l0"), 0.3));
+            if (rec.load.size() > half_window) {
+                const std::size_t i = rec.load.size() - 1 - half_window;
+                if (centred_average(rec.load, i, window) > threshold) {
+                    impact_time = rec.t[i];
+                    surge = pending.front();
+                    pending.clear();
+                } else {
+                    pending.pop_front();
+                }
+            }
         }
         for (std::size_t k = 0; k < probes.size(); ++k)
             probe_values[k].push_back(probes[k].sample(scene.particles));
@@ -206,6 +220,7 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
         double impact_time = -1;
         LoadSampler sampler;  // the load accumulated since the last sample
         SurgeMeasures surge;
+        std::deque<SurgeMeasures> pending;
     };
     // One instability survived by going back to the checkpoint with a smaller time step.
     struct Retry {
@@ -234,6 +249,7 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
         cp.impact_time = impact_time;
         cp.sampler = sampler;
         cp.surge = surge;
+        cp.pending = pending;
     };
     // Restores the older checkpoint and drops the newer one (it lies after the restored time).
     auto go_back_to_checkpoint = [&]() {
@@ -250,6 +266,7 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
         impact_time = checkpoint.impact_time;
         sampler = checkpoint.sampler;
         surge = checkpoint.surge;
+        pending = checkpoint.pending;
     };
 
     // render.share_cores: only when the team takes every core and a sink works on a thread of
@@ -332,6 +349,13 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
     rec.load_avg = moving_average(rec.load, window);
     const LoadFigures lf = load_figures(rec.t, rec.load_avg, threshold);
     rec.impact_time = lf.impact_time;
+    if (impact_time < 0 && lf.impact_time >= 0) {
+        // An impact within the last window / 2 samples, which the run could not judge yet.
+        const std::size_t i =
+            std::find(rec.t.begin(), rec.t.end(), lf.impact_time) - rec.t.begin();
+        impact_time = lf.impact_time;
+        if (rec.t.size() - i <= pending.size()) surge = pending[pending.size() - (rec.t.size() - i)];
+    }
 
     std::vector<std::string> sink_errors;
     for (auto* s : sinks)

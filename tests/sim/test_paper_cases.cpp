@@ -60,6 +60,55 @@ TEST(PaperWaterSlope, FinalLoadIsTheStillWaterLoadOfTheReservoir) {
     EXPECT_GT(j["load"]["impact_time_s"].get<double>(), 0.0);
 }
 
+// One impact time for the whole run: the surge measures (summary.json "surge") and the frames
+// the sinks see (contact sheet, video labels) use the impact of the files' centred average,
+// which the step loop knows only window / 2 samples after it. A dam break with two bodies on a
+// flume 0.12 m long reaches the end wall at ~0.08 s.
+namespace {
+struct ImpactSink : FrameSink {
+    double first_impact_frame = -1, frame_impact = -1, record_impact = -2;
+    std::string name() const override { return "impact"; }
+    void begin(const SceneInfo&) override {}
+    void consume(std::shared_ptr<const Frame> f) override {
+        if (f->impact_time >= 0 && frame_impact < 0) {
+            frame_impact = f->impact_time;
+            first_impact_frame = f->time;
+        }
+        if (frame_impact >= 0) {
+            EXPECT_EQ(f->impact_time, frame_impact) << "frame at " << f->time;
+        }
+    }
+    bool finish(const RunRecord& r) override {
+        record_impact = r.impact_time;
+        return true;
+    }
+};
+}  // namespace
+
+TEST(PaperSurgeMeasures, TakenAtTheImpactTimeOfTheLoadFile) {
+    const fs::path out = fs::temp_directory_path() / "surge-paper-cases" / "impact";
+    fs::remove_all(out);
+    fs::create_directories(out);
+    const Case c = load_case(std::string(SURGE_SOURCE_DIR) + "/cases/dam_break",
+                             {"flume.length=0.12", "time.end=0.1", "output.interval=0.002",
+                              "bodies.count=2", "bodies.region_x0=0.005", "bodies.region_x1=0.05",
+                              "bodies.region_y0=0.003", "bodies.region_y1=0.03"});
+    RunOptions opts;
+    opts.out_dir = out.string();
+    ImpactSink sink;
+    ASSERT_TRUE(run_case(c, opts, {&sink}).completed);
+    const auto j = surge::test::read_json(out / "summary.json");
+    const double impact = j["load"]["impact_time_s"].get<double>();
+    ASSERT_GT(impact, 0.0);
+    EXPECT_EQ(j["surge"]["at_time_s"].get<double>(), impact);
+    EXPECT_EQ(sink.frame_impact, impact);
+    EXPECT_EQ(sink.record_impact, impact);
+    // The frames learn it window / 2 = 5 samples (10 ms) after it, not earlier: no frame before
+    // the impact could have known it.
+    EXPECT_GT(sink.first_impact_frame, impact);
+    EXPECT_LE(sink.first_impact_frame, impact + 0.012);
+}
+
 // The six debris cases on a short flume: the force meter 1.5 m below the gate instead of 5 m,
 // run for 2.5 s (impact at ~1 s). Same deposits as the paper cases (80, 20, 100 bodies settled
 // behind the gate, cached under the test's temporary folder), same contact models.
