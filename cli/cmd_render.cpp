@@ -65,8 +65,8 @@ struct PvdEntry {
 [[maybe_unused]] void load_parameters(const json& params, sim::Params& p,
                                       const std::string& source, int& skipped) {
     for (auto it = params.begin(); it != params.end(); ++it) {
-        const sim::ParamSpec* spec = sim::find_param(it.key());
-        if (!spec || it.key().find("[]") != std::string::npos) {
+        const sim::ParamSpec* spec = sim::find_scalar_param(it.key());
+        if (!spec) {
             ++skipped;
             continue;
         }
@@ -240,9 +240,9 @@ void add_render_command(CLI::App& app, int& exit_code) {
     cmd->add_option("--color-by", args->color_by, "kind, velocity or pressure (default: the run's)")
         ->check(CLI::IsMember({"kind", "velocity", "pressure"}));
     cmd->add_option("--width", args->width, "Frame width in pixels, even (default: the run's)")
-        ->check(CLI::Range(16, 8192));
+        ->check(whole_number(16, 8192));
     cmd->add_option("--height", args->height, "Frame height in pixels, even (default: the run's)")
-        ->check(CLI::Range(16, 8192));
+        ->check(whole_number(16, 8192));
     cmd->add_option("--out", args->out, "Output directory (default RUN_DIR, overwriting images)");
     cmd->callback([args, &exit_code] { exit_code = render_run(*args); });
 }

@@ -62,7 +62,8 @@ struct RawCase {
 const std::set<std::string> kBlockNames = {"fluid_block", "probe", "body"};
 
 fs::path resolve_case_file(const fs::path& p) {
-    if (fs::is_directory(p)) return p / "case.toml";
+    std::error_code ec;  // an unreadable folder is reported by read_file, not thrown here
+    if (fs::is_directory(p, ec)) return p / "case.toml";
     return p;
 }
 
@@ -71,7 +72,14 @@ void read_file(const fs::path& file, RawCase& out, std::vector<std::string>& fil
     if (depth > kMaxExtendsDepth)
         throw CaseError(fname + ": extends: chain deeper than " +
                         std::to_string(kMaxExtendsDepth) + " (a cycle?)");
-    if (!fs::exists(file)) throw CaseError(fname + ": cannot read the case file: no such file");
+    std::error_code ec;
+    const fs::file_status st = fs::status(file, ec);
+    if (ec && ec != std::errc::no_such_file_or_directory)
+        throw CaseError(fname + ": cannot read the case file: " + ec.message());
+    if (!fs::exists(st)) throw CaseError(fname + ": cannot read the case file: no such file");
+    if (!fs::is_regular_file(st))
+        throw CaseError(fname + ": cannot read the case file: not a regular file (expected a "
+                                "case folder or its case.toml)");
     std::ifstream probe(file);
     if (!probe) throw CaseError(fname + ": cannot read the case file (permission?)");
     toml::table tbl;
@@ -110,9 +118,7 @@ void read_file(const fs::path& file, RawCase& out, std::vector<std::string>& fil
                 for (auto&& [bk, bn] : *el.as_table()) {
                     const std::string full = key + "[]." + std::string(bk.str());
                     const ParamSpec* spec = find_param(full);
-                    if (!spec)
-                        throw CaseError(b.where + ": unknown key '" + std::string(bk.str()) +
-                                        "' in [[" + key + "]] (see `surge params`)");
+                    if (!spec) throw CaseError(b.where + ": " + unknown_parameter(full));
                     ParamValue v = to_value(*spec, bn, b.where);
                     std::string err = check_value(*spec, v);
                     if (!err.empty())
@@ -132,19 +138,9 @@ void read_file(const fs::path& file, RawCase& out, std::vector<std::string>& fil
         }
         for (auto&& [sk, sn] : *section) {
             const std::string full = key + "." + std::string(sk.str());
-            const ParamSpec* spec = find_param(full);
+            const ParamSpec* spec = find_scalar_param(full);
             const std::string swhere = node_where(fname, sn);
-            if (!spec) {
-                // Suggest a close key: same name in another section, or same section prefix.
-                std::string hint;
-                for (const auto& s : parameter_table()) {
-                    const auto dot = s.key.rfind('.');
-                    if (s.key.substr(dot + 1) == sk.str()) hint = s.key;
-                }
-                throw CaseError(swhere + ": unknown parameter '" + full + "'" +
-                                (hint.empty() ? "" : " (did you mean '" + hint + "'?)") +
-                                " (see `surge params`)");
-            }
+            if (!spec) throw CaseError(swhere + ": " + unknown_parameter(full));
             out.scalars.push_back({full, {to_value(*spec, sn, swhere), swhere}});
         }
     }
@@ -264,9 +260,8 @@ Case load_case(const std::string& path, const std::vector<std::string>& override
         if (eq == std::string::npos || eq == 0)
             throw CaseError("--set '" + o + "': expected key=value");
         const std::string key = o.substr(0, eq);
-        const ParamSpec* spec = find_param(key);
-        if (!spec || key.find("[]") != std::string::npos)
-            throw CaseError("--set: unknown parameter '" + key + "' (see `surge params`)");
+        const ParamSpec* spec = find_scalar_param(key);
+        if (!spec) throw CaseError("--set: " + unknown_parameter(key));
         c.params.set(key, parse_value(*spec, o.substr(eq + 1), "--set"), "--set");
     }
     c.name = c.params.str("case.name");
@@ -352,6 +347,58 @@ std::vector<Vec> case_body_shape(const Case& c) {
     return off;
 }
 
+bool case_has_gate(const Params& P) {
+    return P.real("flume.gate_x") > 0.0 &&
+           (P.real("flume.gate_open_time") > 0.0 || P.flag("deposit.settle"));
+}
+
+namespace {
+std::string sci(double v) {
+    std::ostringstream os;
+    os.precision(2);
+    os << v;
+    return os.str();
+}
+
+// Refuses a run too large to build or to finish (a mistyped l0 or interval), before any work.
+void check_run_size(const Case& c) {
+    const Params& P = c.params;
+    const std::string& f = c.file;
+    const double L = P.real("flume.length"), H = P.real("flume.height");
+    const double l0 = P.real("particles.l0");
+    const double layers =
+        static_cast<double>(P.integer("flume.wall_layers") + P.integer("flume.dummy_layers"));
+    const double lattice = (L / l0) * (H / l0);
+    double fluid = 0;  // area of the fluid blocks / l0^2
+    for (const auto& b : c.fluid)
+        fluid += (b.x1 - b.x0) *
+                 (b.shape == "rect" ? b.y1 - b.y0 : 0.5 * (b.depth_upstream + b.depth_downstream)) /
+                 (l0 * l0);
+    const double walls = layers * (L / l0 + 2 * layers) + 3 * layers * H / l0;
+    const double n = fluid + walls;
+    if (lattice > kMaxLatticePoints || n > kMaxParticles)
+        throw CaseError(f + ": particles.l0 = " + format_value(l0) + ": a flume " +
+                        format_value(L) + " m x " + format_value(H) + " m gives about " + sci(n) +
+                        " particles on " + sci(lattice) + " lattice points; expected at most " +
+                        sci(kMaxParticles) + " particles and " + sci(kMaxLatticePoints) +
+                        " lattice points (a larger l0 or a smaller flume)");
+    const bool fixed = P.str("time.dt_mode") == "fixed";
+    const std::string dt_key = fixed ? "time.dt" : "time.dt_max";
+    const double step = std::min({P.real(dt_key), P.real("probes.interval"),
+                                  P.real("output.interval")});
+    const double steps = P.real("time.end") / step;
+    if (steps > kMaxSteps) {
+        const std::string key = step == P.real(dt_key)            ? dt_key
+                                : step == P.real("probes.interval") ? "probes.interval"
+                                                                    : "output.interval";
+        throw CaseError(f + ": " + key + " = " + format_value(step) + ": time.end = " +
+                        format_value(P.real("time.end")) + " s needs at least " + sci(steps) +
+                        " steps (every step ends on a sample and a frame time); expected at "
+                        "most " + sci(kMaxSteps));
+    }
+}
+}  // namespace
+
 void validate_case(const Case& c) {
     const long n_bodies = static_cast<long>(c.bodies.size()) + c.params.integer("bodies.count");
     for (const auto& p : c.probes)
@@ -372,10 +419,25 @@ void validate_case(const Case& c) {
     if (P.integer("load.average_window") % 2 == 0)
         throw CaseError(f + ": load.average_window: expected an odd number of samples");
     const double gate = P.real("flume.gate_x");
-    if (P.real("flume.gate_open_time") > 0 && (gate <= 0 || gate >= L))
+    const bool has_gate = case_has_gate(P);
+    if (P.real("flume.gate_open_time") > 0 && gate <= 0)
         throw CaseError(f + ": flume.gate_x = " + format_value(gate) +
                         ": expected a position inside the flume (0, flume.length) when "
                         "flume.gate_open_time > 0");
+    if (has_gate && gate >= L)
+        throw CaseError(f + ": flume.gate_x = " + format_value(gate) +
+                        ": expected a position inside the flume (0, " + format_value(L) + ")");
+    const std::string& load_wall = P.str("load.wall");
+    if ((load_wall == "gate" && !has_gate) ||
+        (load_wall == "end" && !P.flag("flume.end_wall")) ||
+        (load_wall == "upstream" && !P.flag("flume.upstream_wall")))
+        throw CaseError(f + ": load.wall = '" + load_wall + "': the case builds no such wall (" +
+                        (load_wall == "gate" ? "flume.gate_x" : "flume." + load_wall + "_wall") +
+                        "); expected a wall the scene has");
+    const std::string& name = P.str("case.name");
+    if (name.find('/') != std::string::npos || name == "." || name == "..")
+        throw CaseError(f + ": case.name = '" + name +
+                        "': expected a plain name (it names the output folder), no '/'");
     if (P.real("output.interval") > P.real("time.end"))
         throw CaseError(f + ": output.interval: expected at most time.end");
     if (c.fluid.empty() && n_bodies == 0)  // bodies alone (DEM in air) are a case too
@@ -396,11 +458,12 @@ void validate_case(const Case& c) {
                << "] m: expected it inside the walls";
             throw CaseError(os.str());
         }
-        if (P.real("flume.gate_open_time") > 0 && b.x0 < gate - eps && b.x1 > gate + eps)
+        if (has_gate && b.x0 < gate - eps && b.x1 > gate + eps)
             throw CaseError(b.where + ": the block crosses the gate at flume.gate_x");
     }
-    // Overlap: the blocks' areas may touch but not share area. Checked on the particle lattice,
-    // which is what would otherwise be generated twice.
+    check_run_size(c);  // before the loops below, which walk the lattice
+    // Overlap: the blocks' areas may touch but not share area. Checked at points l0 apart in
+    // the shared x range, which is where particles would otherwise be generated twice.
     for (std::size_t i = 0; i < c.fluid.size(); ++i)
         for (std::size_t j = i + 1; j < c.fluid.size(); ++j) {
             const auto& a = c.fluid[i];

@@ -56,8 +56,20 @@ using CaseError = ParamError;
 // and validates everything. Throws CaseError naming the file, the key and what was expected.
 Case load_case(const std::string& path, const std::vector<std::string>& overrides = {});
 
-// Checks the geometry against the flume (blocks inside the walls, no overlaps, probes sane).
+// Checks the geometry against the flume (blocks inside the walls, no overlaps, probes sane) and
+// the size of the run (particles, steps) before anything is built.
 void validate_case(const Case& c);
+
+// Whether the scene has a gate at flume.gate_x: one that opens at flume.gate_open_time > 0, or
+// one that holds the water while a deposit settles (deposit.settle) and opens at t = 0.
+bool case_has_gate(const Params& p);
+
+// The largest run load_case accepts: particles (an estimate from the geometry, before building)
+// and lattice points of the flume (what building the scene walks), and steps (time.end over
+// the smallest of the time step bound, probes.interval and output.interval).
+inline constexpr double kMaxParticles = 5e6;
+inline constexpr double kMaxLatticePoints = 2e8;
+inline constexpr double kMaxSteps = 1e8;
 
 // DEM parameters of the case (dem.*, floor.*), already checked by load_case.
 DemContactParams contact_params(const Params& p);

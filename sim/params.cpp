@@ -1,5 +1,6 @@
 #include "sim/params.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <sstream>
@@ -68,7 +69,8 @@ std::vector<ParamSpec> make_table() {
         real("flume.gate_x", "-1.0", "m",
              "Position of a gate wall holding the fluid upstream; < 0 means no gate."),
         real("flume.gate_open_time", "0.0", "s",
-             "Time the gate is removed; 0 builds no gate (fluid released at t = 0).", 0.0),
+             "Time the gate is removed. 0: no gate (the fluid is released at t = 0), unless "
+             "a deposit settles behind it (deposit.settle), which opens it at t = 0.", 0.0),
         // ---- MPS
         positive("mps.re_pnd", "3.1", "l0", "Influence radius of the particle number density.",
                  10.0),
@@ -125,8 +127,8 @@ std::vector<ParamSpec> make_table() {
         // ---- pressure solve
         text("ppe.preconditioner", "twolevel",
              "Conjugate-gradient preconditioner: 'jacobi', 'ic' (incomplete Cholesky) or "
-             "'twolevel' (Jacobi smoothing plus a coarse-grid correction over square aggregates "
-             "of side ppe.coarse_cell; sim/ppe_twolevel.hpp).",
+             "'twolevel' (the Jacobi diagonal plus a coarse-grid correction over square "
+             "aggregates of side ppe.coarse_cell, added; sim/ppe_twolevel.hpp).",
              {"jacobi", "ic", "twolevel"}),
         real("ppe.coarse_cell", "3.0", "l0",
              "Aggregate side of the 'twolevel' preconditioner.", 1.0, 100.0),
@@ -203,7 +205,8 @@ std::vector<ParamSpec> make_table() {
         real("render.reference_final_N", "0.0", "N",
              "Marked on load.png: the paper's final load (0: none).", 0.0),
         // ---- load on the end wall
-        text("load.wall", "end", "Wall whose pressure the load probe sums ('end' or 'upstream').",
+        text("load.wall", "end", "Wall whose pressure the load probe sums ('end', 'upstream' or 'gate'); the "
+             "case must build it.",
              {"end", "upstream", "gate"}),
         positive("load.width", "0.1", "m",
                  "Channel width: load = sum over the wall's face particles of p l0 width."),
@@ -304,7 +307,8 @@ std::vector<ParamSpec> make_table() {
              "Before t = 0, let the bodies fall and settle in the impounded water (gate "
              "closed), then open the gate. The settled state is cached."),
         positive("deposit.max_time", "3.0", "s",
-                 "Settling stops here if the bodies are still moving (reported)."),
+                 "Settling stops here if the bodies are still moving (summary.json: deposit.settled "
+                 "false, with the bodies' kinetic energy)."),
         positive("deposit.ke_per_body", "1.0e-6", "J",
                  "Settled when the mean kinetic energy per body falls below this."),
         text("deposit.cache_dir", "out/.deposit-cache",
@@ -329,7 +333,9 @@ std::vector<ParamSpec> make_table() {
              "'front' (surge-front position), 'pressure' (point pressure) or 'body_vx' (a "
              "body's centre velocity along the bed).",
              {"front", "pressure", "body_vx"}),
-        text("probe[].name", "", "Column name in probes.csv (a front probe's contains 'front')."),
+        text("probe[].name", "",
+             "Column name in probes.csv, with the unit appended ('front' -> front_m); a front "
+             "probe's name contains 'front'."),
         real("probe[].x", "0.0", "m", "Pressure probe position along the bed."),
         real("probe[].y", "0.0", "m", "Pressure probe height above the bed."),
         positive("probe[].radius", "0.01", "m",
@@ -354,6 +360,58 @@ const ParamSpec* find_param(std::string_view key) {
     for (const auto& s : parameter_table())
         if (s.key == key) return &s;
     return nullptr;
+}
+
+const ParamSpec* find_scalar_param(std::string_view key) {
+    const ParamSpec* s = find_param(key);
+    return s && s->key.find("[]") == std::string::npos ? s : nullptr;
+}
+
+namespace {
+std::size_t edit_distance(std::string_view a, std::string_view b) {
+    std::vector<std::size_t> row(b.size() + 1);
+    for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+    for (std::size_t i = 1; i <= a.size(); ++i) {
+        std::size_t diag = row[0];
+        row[0] = i;
+        for (std::size_t j = 1; j <= b.size(); ++j) {
+            const std::size_t up = row[j];
+            row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] != b[j - 1])});
+            diag = up;
+        }
+    }
+    return row[b.size()];
+}
+}  // namespace
+
+std::string unknown_parameter(const std::string& key) {
+    // Block keys ("probe[].x") are suggested for block keys, scalar keys for scalar ones.
+    const auto block = key.find("[].");
+    const std::string prefix = block == std::string::npos ? "" : key.substr(0, block + 3);
+    std::string nearest;
+    std::size_t best = 3;  // at most two edits
+    std::vector<std::string> same_name;
+    const std::string name = key.substr(key.rfind('.') + 1);
+    for (const auto& s : parameter_table()) {
+        if ((s.key.find("[]") != std::string::npos) != !prefix.empty()) continue;
+        if (!prefix.empty() && s.key.rfind(prefix, 0) != 0) continue;
+        const std::size_t d = edit_distance(key, s.key);
+        if (d < best) {
+            best = d;
+            nearest = s.key;
+        }
+        if (s.key.substr(s.key.rfind('.') + 1) == name) same_name.push_back(s.key);
+    }
+    std::string hint;
+    if (!nearest.empty()) {
+        hint = " (did you mean '" + nearest + "'?)";
+    } else if (!same_name.empty()) {
+        hint = " (did you mean ";
+        for (std::size_t i = 0; i < same_name.size(); ++i)
+            hint += (i ? i + 1 == same_name.size() ? " or '" : ", '" : "'") + same_name[i] + "'";
+        hint += "?)";
+    }
+    return "unknown parameter '" + key + "'" + hint + " (see `surge params`)";
 }
 
 std::string type_name(ParamType t) {
@@ -481,10 +539,8 @@ Params::Params() {
 }
 
 void Params::set(const std::string& key, const ParamValue& value, const std::string& source) {
-    const ParamSpec* spec = find_param(key);
-    if (!spec || key.find("[]") != std::string::npos)
-        throw ParamError(source + ": unknown parameter '" + key +
-                         "' (see `surge params` for the list)");
+    const ParamSpec* spec = find_scalar_param(key);
+    if (!spec) throw ParamError(source + ": " + unknown_parameter(key));
     const std::string err = check_value(*spec, value);
     if (!err.empty())
         throw ParamError(source + ": " + key + " = " + format_value(value) + ": " + err +
@@ -493,7 +549,6 @@ void Params::set(const std::string& key, const ParamValue& value, const std::str
     if (spec->type == ParamType::Real)
         if (auto* i = std::get_if<std::int64_t>(&value)) v = static_cast<double>(*i);
     values_[key] = v;
-    explicit_[key] = source;
 }
 
 const ParamValue& Params::get(const std::string& key, ParamType type) const {

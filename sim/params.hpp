@@ -38,6 +38,12 @@ public:
 
 const std::vector<ParamSpec>& parameter_table();
 const ParamSpec* find_param(std::string_view key);
+// A scalar parameter (a case-file [section] key or --set key), not a block key such as
+// "probe[].x"; nullptr when there is none.
+const ParamSpec* find_scalar_param(std::string_view key);
+// "unknown parameter 'key' (did you mean '...'?) (see `surge params`)": the hint names the
+// table's key nearest in spelling, or the keys of that name in other sections.
+std::string unknown_parameter(const std::string& key);
 std::string type_name(ParamType t);
 
 // Checks a value against its spec; returns "" or what was expected.
@@ -53,7 +59,6 @@ public:
     Params();  // all defaults
     // Sets a value after checking key, type and range; `source` names the file or "--set".
     void set(const std::string& key, const ParamValue& value, const std::string& source);
-    bool is_set_explicitly(const std::string& key) const { return explicit_.count(key) > 0; }
 
     double real(const std::string& key) const;
     std::int64_t integer(const std::string& key) const;
@@ -65,7 +70,6 @@ public:
 private:
     const ParamValue& get(const std::string& key, ParamType type) const;
     std::map<std::string, ParamValue> values_;
-    std::map<std::string, std::string> explicit_;  // key -> source
 };
 
 // The table as a Markdown document (docs/parameters.md).

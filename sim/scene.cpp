@@ -98,8 +98,7 @@ Scene build_scene(const Case& c) {
 
     Scene s;
     s.walls = {{"bed"}, {"upstream"}, {"end"}};
-    const bool gate = P.real("flume.gate_x") > 0.0 &&
-                      (P.real("flume.gate_open_time") > 0.0 || P.flag("deposit.settle"));
+    const bool gate = case_has_gate(P);
     if (gate) s.walls.push_back({"gate", P.real("flume.gate_open_time")});
     s.wall_face.resize(s.walls.size());
     Particles& p = s.particles;

@@ -194,3 +194,59 @@ TEST(CaseFileBodies, NoFluidAndNoBodiesIsRefused) {
     expect_mentions(error_of("empty", t), {"[[fluid_block]]", "[[body]]"});
     EXPECT_EQ(error_of("bodies_only", t + "[[body]]\nx = 0.3\ny = 0.1\n"), "");
 }
+
+TEST(CaseFile, NearMissesGetTheNearestKey) {
+    expect_mentions(error_of("near1", std::string(kGood) + "[fluid]\nviscosty = 1e-6\n"),
+                    {"fluid.viscosty", "did you mean 'fluid.viscosity'"});
+    expect_mentions(error_of("near2", std::string(kGood) + "[fluidd]\ndensity = 1000\n"),
+                    {"did you mean 'fluid.density'"});
+    expect_mentions(error_of("near3", kGood, {"particles.l00=0.01"}),
+                    {"--set", "did you mean 'particles.l0'"});
+}
+
+// A mistyped l0, flume length or interval is refused at once, not after minutes of allocating
+// (before this check, l0 = 1e-9 grew by 300 MB/s and flume.length = 1e9 overflowed an int).
+TEST(CaseFile, RunsTooLargeToBuildOrFinishAreRefused) {
+    expect_mentions(error_of("huge1", kGood, {"particles.l0=1e-9"}),
+                    {"particles.l0", "1e-09", "particles", "expected at most"});
+    expect_mentions(error_of("huge2", kGood, {"flume.length=1e9"}),
+                    {"particles.l0", "1000000000 m", "expected at most"});
+    expect_mentions(error_of("steps1", kGood, {"probes.interval=1e-12"}),
+                    {"probes.interval", "1e-12", "steps", "expected at most"});
+    expect_mentions(error_of("steps2", kGood, {"time.dt_mode=fixed", "time.dt=1e-12"}),
+                    {"time.dt ", "steps"});
+    expect_mentions(error_of("steps3", kGood, {"time.dt_max=1e-12"}), {"time.dt_max", "steps"});
+    // The shipped cases are far from the limits (ShippedCasesLoad), and so is a fine dam break.
+    EXPECT_EQ(error_of("fine", kGood, {"particles.l0=0.0005"}), "");
+}
+
+TEST(CaseFile, LoadWallMustExistAndNameMustBePlain) {
+    expect_mentions(error_of("gate", kGood, {"load.wall=gate"}),
+                    {"load.wall", "gate", "no such wall"});
+    expect_mentions(error_of("end", kGood, {"flume.end_wall=false"}),
+                    {"load.wall", "end", "flume.end_wall"});
+    expect_mentions(error_of("name", kGood, {"case.name=../../elsewhere"}),
+                    {"case.name", "../../elsewhere", "plain name"});
+    EXPECT_EQ(error_of("up", kGood, {"load.wall=upstream"}), "");
+}
+
+// The gate a settling deposit needs (flume.gate_open_time = 0, deposit.settle) is checked like a
+// timed gate: inside the flume, and no fluid block across it (the scene would leave a hole).
+TEST(CaseFile, TheSettlingGateIsCheckedToo) {
+    expect_mentions(error_of("gate_out", kGood, {"flume.gate_x=2.0", "deposit.settle=true"}),
+                    {"flume.gate_x", "inside the flume"});
+    expect_mentions(error_of("gate_cross", kGood, {"flume.gate_x=0.2", "deposit.settle=true"}),
+                    {"crosses the gate"});
+    EXPECT_EQ(error_of("gate_ok", kGood, {"flume.gate_x=0.3", "deposit.settle=true"}), "");
+}
+
+TEST(CaseFile, AFolderOrDeviceIsNotACaseFile) {
+    const fs::path dir = fs::temp_directory_path() / "surge-case-tests" / "dir_toml";
+    fs::create_directories(dir / "case.toml");
+    try {
+        load_case(dir.string());
+        FAIL();
+    } catch (const CaseError& e) {
+        expect_mentions(e.what(), {"case.toml", "not a regular file"});
+    }
+}
