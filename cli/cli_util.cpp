@@ -1,8 +1,10 @@
 #include "cli/cli_util.hpp"
 
 #include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
 
@@ -21,6 +23,96 @@ std::string prepare_out_dir(const fs::path& dir) {
     }
     fs::remove(probe, ec);
     return "";
+}
+
+namespace {
+// What a run writes into its folder (sim/run.cpp, render/render_sink.cpp, render/vtp_writer.cpp),
+// besides the video <case name>.mp4.
+const char* const kRunOutputs[] = {"summary.json", "load.csv",          "probes.csv",
+                                   "checkpoint",   "frames",            "contact_sheet.png",
+                                   "load.png",     "particles",         "particles.pvd"};
+}  // namespace
+
+CLI::Validator whole_number(long lo, long hi) {
+    const std::string range = std::to_string(lo) + " to " + std::to_string(hi);
+    return CLI::Validator(
+        [lo, hi, range](std::string& text) -> std::string {
+            long v = 0;
+            const auto [end, err] = std::from_chars(text.data(), text.data() + text.size(), v);
+            if (err != std::errc() || end != text.data() + text.size() || v < lo || v > hi)
+                return "'" + text + "': expected a whole number from " + range;
+            return "";
+        },
+        "INT in " + range);
+}
+
+CLI::Validator positive_seconds() {
+    return CLI::Validator(
+        [](std::string& text) -> std::string {
+            double v = 0;
+            const auto [end, err] = std::from_chars(text.data(), text.data() + text.size(), v);
+            if (err != std::errc() || end != text.data() + text.size() || !std::isfinite(v) ||
+                v <= 0)
+                return "'" + text + "': expected a time in seconds, a finite number > 0";
+            return "";
+        },
+        "SECONDS > 0");
+}
+
+std::string begin_staged_output(const fs::path& dir, StagedOutput& s) {
+    std::error_code ec;
+    if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
+        return dir.string() + ": cannot use it as the output directory: not a directory";
+    fs::path abs = fs::absolute(dir, ec).lexically_normal();
+    if (!abs.has_filename()) abs = abs.parent_path();  // "out/case/"
+    s.dir = dir;
+    s.staging = abs.parent_path() / ("." + abs.filename().string() + ".partial");
+    if (fs::exists(dir, ec)) {  // the outputs are moved into it at the end
+        const fs::path probe = dir / ".surge-write-test";
+        if (!std::ofstream(probe)) return dir.string() + ": output directory is not writable";
+        fs::remove(probe, ec);
+    }
+    fs::remove_all(s.staging, ec);  // left by an interrupted run
+    if (const std::string err = prepare_out_dir(s.staging); !err.empty()) return err;
+    return "";
+}
+
+std::string commit_staged_output(const StagedOutput& s) {
+    std::error_code ec;
+    fs::create_directories(s.dir, ec);
+    if (ec) return s.dir.string() + ": cannot create the output directory: " + ec.message();
+    // The previous run's outputs, named by its summary.json (the video by its case name).
+    std::vector<fs::path> old;
+    if (fs::exists(s.dir / "summary.json", ec)) {
+        for (const char* name : kRunOutputs) old.push_back(s.dir / name);
+        try {
+            std::ifstream in(s.dir / "summary.json");
+            const auto j = nlohmann::json::parse(in);
+            if (j.contains("case") && j["case"].is_string())
+                old.push_back(s.dir / (j["case"].get<std::string>() + ".mp4"));
+        } catch (const std::exception&) {
+            // unreadable: its video, if any, stays
+        }
+    }
+    for (const auto& p : old) fs::remove_all(p, ec);
+    std::vector<fs::path> staged;
+    for (const auto& e : fs::directory_iterator(s.staging, ec)) staged.push_back(e.path());
+    if (ec) return s.staging.string() + ": cannot list the staged outputs: " + ec.message();
+    for (const auto& p : staged) {
+        const fs::path target = s.dir / p.filename();
+        fs::remove_all(target, ec);
+        fs::rename(p, target, ec);
+        if (ec)
+            return target.string() + ": cannot move the output there from " + p.string() + ": " +
+                   ec.message();
+    }
+    fs::remove_all(s.staging, ec);
+    return "";
+}
+
+void discard_staged_output(const StagedOutput& s) {
+    std::error_code ec;
+    fs::remove_all(s.staging, ec);
 }
 
 std::string read_file(const fs::path& path) {

@@ -1,12 +1,35 @@
 #pragma once
 // Small pieces shared by the render, report and bench subcommands.
+#include <CLI/CLI.hpp>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace surge::cli {
 
 // Creates the directory if needed and proves it writable; "" or the reason.
 std::string prepare_out_dir(const std::filesystem::path& dir);
+
+// Option checks whose messages say what was expected and what was given (CLI11's own print the
+// range in full, "0.000000 to 1.797693e+308", and call a word "not in range").
+CLI::Validator whole_number(long lo, long hi);  // an integer in [lo, hi]
+CLI::Validator positive_seconds();              // a finite time > 0 [s]
+
+// A run's outputs go to a staging folder beside the output folder (`.<name>.partial`) and are
+// moved into it when the run ends, so an interrupted run leaves the previous run's outputs
+// whole, and a finished one leaves none of them behind (a --no-render run removes the old
+// frames and video). Files in the output folder that no run writes are left alone.
+struct StagedOutput {
+    std::filesystem::path dir;      // where the outputs end up
+    std::filesystem::path staging;  // where the run writes them
+};
+// Checks `dir` (or where it would be created) and makes an empty staging folder; "" or the
+// reason.
+std::string begin_staged_output(const std::filesystem::path& dir, StagedOutput& s);
+// Replaces the previous run's outputs in s.dir by the staged ones; "" or the reason.
+std::string commit_staged_output(const StagedOutput& s);
+// Removes the staging folder (a run that did not start).
+void discard_staged_output(const StagedOutput& s);
 
 // The whole file as bytes; throws std::runtime_error naming the path.
 std::string read_file(const std::filesystem::path& path);

@@ -145,10 +145,8 @@ Grid parse_grid(Study& s, const toml::node& node) {
     Grid grid;
     for (auto&& [k, v] : *t) {
         const std::string key(k.str());
-        const sim::ParamSpec* spec = sim::find_param(key);
-        if (!spec || key.find("[]") != std::string::npos)
-            throw StudyError(where(s, v) + ": grid: unknown parameter '" + key +
-                             "' (see `surge params`)");
+        const sim::ParamSpec* spec = sim::find_scalar_param(key);
+        if (!spec) throw StudyError(where(s, v) + ": grid: " + sim::unknown_parameter(key));
         std::vector<std::string> values;
         if (const toml::array* a = v.as_array()) {
             for (const auto& el : *a) values.push_back(value_text(s, el));
@@ -745,11 +743,11 @@ void add_bench_command(CLI::App& app, int& exit_code) {
     cmd->add_option("study", args->study, "Study file (TOML: name, cases, [grid])")->required();
     cmd->add_option("--out", args->out, "Output directory (default out/bench/<study name>)");
     cmd->add_option("--threads", args->threads, "OpenMP threads per run (default 1)")
-        ->check(CLI::Range(1, 256));
+        ->check(whole_number(1, 256));
     cmd->add_option("--jobs", args->jobs,
                     "Runs at once, each a child `surge run` process (default 1: one after the "
                     "other, in this process; wall times are only comparable within one setting)")
-        ->check(CLI::Range(1, 64));
+        ->check(whole_number(1, 64));
     cmd->callback([args, &exit_code] {
         std::error_code ec;
         args->exe = fs::read_symlink("/proc/self/exe", ec).string();

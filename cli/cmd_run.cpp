@@ -1,9 +1,6 @@
 // `surge run CASE`: validate everything, then simulate and write the outputs of the contract in
-// DESIGN.md. Bad input is reported (exit 2) before anything is written.
-#include <unistd.h>
-
+// README.md ("Outputs"). Bad input is reported (exit 2) before anything is written.
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <memory>
 
@@ -39,7 +36,8 @@ int run(const RunArgs& a) {
         return kExitBadInput;
     }
     const fs::path out = a.out.empty() ? fs::path("out") / c.name : fs::path(a.out);
-    if (const std::string err = prepare_out_dir(out); !err.empty()) {
+    StagedOutput staged;  // written beside `out`, moved into it when the run ends
+    if (const std::string err = begin_staged_output(out, staged); !err.empty()) {
         std::cerr << "surge run: " << err << "\n";
         return kExitBadInput;
     }
@@ -47,27 +45,34 @@ int run(const RunArgs& a) {
     Sinks sinks;
     try {
         const sim::Scene scene = sim::build_scene(c);
-        sinks = make_sinks(c, scene.info, out.string(), !a.no_render);
+        sinks = make_sinks(c, scene.info, staged.staging.string(), !a.no_render);
     } catch (const sim::CaseError& e) {
+        discard_staged_output(staged);
         std::cerr << "surge run: " << e.what() << "\n";
         return kExitBadInput;
     } catch (const std::exception& e) {
+        discard_staged_output(staged);
         std::cerr << "surge run: cannot start the renderer: " << e.what() << "\n";
         return kExitBadInput;
     }
     sim::RunOptions opts;
-    opts.out_dir = out.string();
+    opts.out_dir = staged.staging.string();
     opts.threads = a.threads > 0 ? a.threads : sim::default_threads();
     opts.end_time = a.end_time;
     opts.progress = true;
     opts.fresh = a.fresh;
     const sim::RunResult r = sim::run_case(c, opts, sinks.list());
+    sinks = Sinks();  // every file closed before the outputs move
+    if (const std::string err = commit_staged_output(staged); !err.empty()) {
+        std::cerr << "surge run: " << err << "\n";
+        return kExitOutputFailed;
+    }
     if (!r.completed) {
         std::cerr << "surge run: " << r.message << "\n"
                   << "surge run: outputs so far are in " << out.string() << "\n";
         if (!r.checkpoint_path.empty())
             std::cerr << "surge run: the state at the last output frame before it is in "
-                      << r.checkpoint_path << "\n";
+                      << (out / "checkpoint" / "last.csv").string() << "\n";
         return kExitUnstable;
     }
     if (r.retries > 0)
@@ -94,9 +99,9 @@ void add_run_command(CLI::App& app, int& exit_code) {
     cmd->add_option("--threads", args->threads,
                     "OpenMP threads (default: OMP_NUM_THREADS, else the core count; the "
                     "outputs are the same with any number)")
-        ->check(CLI::Range(1, 256));
+        ->check(whole_number(1, 256));
     cmd->add_option("--end-time", args->end_time, "Stop at this simulated time [s]")
-        ->check(CLI::PositiveNumber);
+        ->check(positive_seconds());
     cmd->add_flag("--no-render", args->no_render, "Switch every image output off");
     cmd->add_flag("--fresh", args->fresh, "Settle the deposit again instead of reusing the cache");
     cmd->callback([args, &exit_code] { exit_code = run(*args); });

@@ -15,6 +15,20 @@ int main(int argc, char** argv) {
     surge::cli::add_render_command(app, exit_code);
     surge::cli::add_report_command(app, exit_code);
     surge::cli::add_bench_command(app, exit_code);
+    // A mistyped command: CLI11 would only say that one is required.
+    if (argc > 1 && argv[1][0] != '-') {
+        std::string names;
+        bool known = false;
+        for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) {
+            known = known || sub->get_name() == argv[1];
+            names += (names.empty() ? "" : ", ") + sub->get_name();
+        }
+        if (!known) {
+            std::cerr << "surge: unknown command '" << argv[1] << "': expected one of " << names
+                      << " (see surge --help)\n";
+            return surge::cli::kExitBadInput;
+        }
+    }
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

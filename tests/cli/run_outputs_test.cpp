@@ -1,0 +1,86 @@
+// surge run and its output folder: the outputs are written beside it and moved in when the run
+// ends, so a second run into the same folder replaces the first one's outputs (none left behind)
+// and keeps the files no run writes, and an interrupted run leaves the first one's outputs
+// whole. Plus the command line's own checks (CLI11 options, a mistyped command).
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_test_util.hpp"
+
+namespace surge::cli {
+namespace {
+
+namespace fs = std::filesystem;
+const std::string kDamBreak = std::string("'") + SURGE_SOURCE_DIR + "/cases/dam_break'";
+
+TEST(RunOutputs, ASecondRunReplacesTheFirstRunsOutputsAndKeepsOtherFiles) {
+    const auto dir = test::fresh_dir();
+    auto r = test::run_surge("run " + kDamBreak + " --out out --end-time 0.02", dir);
+    ASSERT_EQ(r.code, 0) << r.output;
+    ASSERT_TRUE(fs::exists(dir / "out/frames/frame_00000.png"));
+    ASSERT_TRUE(fs::exists(dir / "out/dam_break.mp4"));
+    test::write_text(dir / "out/notes.txt", "mine\n");
+
+    r = test::run_surge("run " + kDamBreak + " --out out --end-time 0.01 --no-render", dir);
+    ASSERT_EQ(r.code, 0) << r.output;
+    EXPECT_FALSE(fs::exists(dir / "out/frames")) << "the first run's frames are left behind";
+    EXPECT_FALSE(fs::exists(dir / "out/dam_break.mp4"));
+    EXPECT_FALSE(fs::exists(dir / "out/contact_sheet.png"));
+    EXPECT_EQ(test::slurp(dir / "out/notes.txt"), "mine\n");
+    const auto j = nlohmann::json::parse(test::slurp(dir / "out/summary.json"));
+    EXPECT_DOUBLE_EQ(j["simulated_time_s"].get<double>(), 0.01);
+    EXPECT_FALSE(fs::exists(dir / ".out.partial"));
+}
+
+TEST(RunOutputs, AnInterruptedRunLeavesThePreviousOutputsWhole) {
+    const auto dir = test::fresh_dir();
+    auto r = test::run_surge("run " + kDamBreak + " --out out --end-time 0.02 --no-render", dir);
+    ASSERT_EQ(r.code, 0) << r.output;
+    const std::string summary = test::slurp(dir / "out/summary.json");
+    const std::string load = test::slurp(dir / "out/load.csv");
+    // The dam break at l0 = 1 mm takes over 10 s; SIGINT after 1 s, as Ctrl-C would.
+    const std::string cmd = "cd '" + dir.string() + "' && timeout -s INT 1 '" + SURGE_EXE +
+                            "' run " + kDamBreak +
+                            " --out out --threads 1 --set particles.l0=0.001 > interrupted.log 2>&1";
+    const int status = std::system(cmd.c_str());
+    ASSERT_TRUE(WIFEXITED(status));
+    ASSERT_EQ(WEXITSTATUS(status), 124) << "the run ended before the interrupt";
+    EXPECT_EQ(test::slurp(dir / "out/summary.json"), summary);
+    EXPECT_EQ(test::slurp(dir / "out/load.csv"), load);
+    EXPECT_FALSE(fs::exists(dir / "out/frames")) << "the interrupted run's frames got in";
+    // The next run clears what the interrupted one left beside the folder.
+    r = test::run_surge("run " + kDamBreak + " --out out --end-time 0.01 --no-render", dir);
+    ASSERT_EQ(r.code, 0) << r.output;
+    EXPECT_FALSE(fs::exists(dir / ".out.partial"));
+}
+
+TEST(RunOutputs, BadInputLeavesNoFolderBehind) {
+    const auto dir = test::fresh_dir();
+    const auto r = test::run_surge(
+        "run " + kDamBreak + " --out out --end-time 0.01 --set render.width=101", dir);
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_FALSE(fs::exists(dir / "out"));
+    EXPECT_FALSE(fs::exists(dir / ".out.partial"));
+}
+
+TEST(RunCommandLine, OptionsAndCommandsSayWhatWasExpected) {
+    const auto dir = test::fresh_dir();
+    struct Bad {
+        std::string args, says;
+    };
+    for (const Bad& b : std::vector<Bad>{
+             {"run " + kDamBreak + " --end-time nan", "'nan': expected a time in seconds"},
+             {"run " + kDamBreak + " --end-time -1", "'-1': expected a time in seconds"},
+             {"run " + kDamBreak + " --threads abc", "'abc': expected a whole number from 1"},
+             {"runn " + kDamBreak, "unknown command 'runn': expected one of run, params"},
+         }) {
+        const auto r = test::run_surge(b.args, dir);
+        EXPECT_EQ(r.code, 2) << b.args << "\n" << r.output;
+        EXPECT_NE(r.output.find(b.says), std::string::npos) << b.args << "\n" << r.output;
+    }
+    EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
+}  // namespace
+}  // namespace surge::cli
