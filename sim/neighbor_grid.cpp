@@ -52,15 +52,17 @@ void NeighborList::build(const std::vector<Vec>& x, const std::vector<std::uint3
     const double r2 = radius * radius;
     const auto m = static_cast<std::ptrdiff_t>(owners.size());
     // One distance pass: each particle writes its neighbours into a fixed-size slot of a scratch
-    // buffer (room for several times the lattice's neighbour count); the slots are then packed
-    // into the CSR list. A particle with more neighbours than its slot (a crushed cluster) makes
-    // the build fall back to counting first.
-    const auto slot = static_cast<std::uint32_t>(8.0 * r2 / (0.5 * radius * 0.5 * radius)) + 16;
+    // buffer; the slots are then packed into the CSR list. A particle with more neighbours than
+    // its slot (a crushed cluster) makes this build fall back to counting first, and the slot
+    // grows to the largest count plus a margin for the next builds. It starts at 48, above the
+    // lattice's 36 within 3.6 l0 (re 3.1 l0 plus the 0.5 l0 skin).
+    constexpr std::uint32_t kSlotStart = 48, kSlotMargin = 8;
+    const std::uint32_t slot = std::max(slot_, kSlotStart);
     const std::size_t stride = slot + 1;  // + a last entry that takes the writes past the slot
     count_.assign(n, 0);
     scratch_.resize(static_cast<std::size_t>(m) * stride);
-    bool overflow = false;
-#pragma omp parallel for schedule(dynamic, 64) num_threads(threads) reduction(|| : overflow)
+    std::uint32_t most = 0;
+#pragma omp parallel for schedule(dynamic, 64) num_threads(threads) reduction(max : most)
     for (std::ptrdiff_t k = 0; k < m; ++k) {
         const std::uint32_t i = owners[k];
         std::uint32_t* out = scratch_.data() + static_cast<std::size_t>(k) * stride;
@@ -75,8 +77,10 @@ void NeighborList::build(const std::vector<Vec>& x, const std::vector<std::uint3
                  static_cast<std::uint32_t>((x[j] - xi).squaredNorm() < r2);
         });
         count_[i] = c;
-        if (c > slot) overflow = true;
+        most = std::max(most, c);
     }
+    const bool overflow = most > slot;
+    if (overflow) slot_ = most + kSlotMargin;
     off_.assign(n + 1, 0);
     for (std::size_t i = 0; i < n; ++i) off_[i + 1] = off_[i] + count_[i];
     idx_.resize(off_[n]);

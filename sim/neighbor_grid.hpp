@@ -73,6 +73,7 @@ private:
     std::vector<std::uint32_t> idx_;
     std::vector<std::uint32_t> count_;    // scratch
     std::vector<std::uint32_t> scratch_;  // per-particle slots of the one-pass build
+    std::uint32_t slot_ = 0;  // slot size: grows to the largest count seen, + kSlotMargin
 };
 
 // The pairs of a NeighborList that are closer than `radius` at the current positions, with the

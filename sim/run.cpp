@@ -25,14 +25,23 @@ namespace fs = std::filesystem;
 namespace surge::sim {
 
 void write_file_atomic(const std::string& path, const std::string& content) {
-    const std::string tmp = path + ".tmp";
-    {
-        std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-        if (!f) throw std::runtime_error(path + ": cannot write (directory missing or not writable)");
-        f << content;
-        if (!f) throw std::runtime_error(path + ": write failed (disk full?)");
+    // A name of this process's own, so two writers of one path each rename a whole file.
+    const std::string tmp = path + "." + std::to_string(::getpid()) + ".tmp";
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    if (!f) throw std::runtime_error(path + ": cannot write (directory missing or not writable)");
+    f << content;
+    f.close();  // the last bytes are flushed here: a failure must not replace the old file
+    std::error_code ec;
+    if (!f) {
+        fs::remove(tmp, ec);
+        throw std::runtime_error(path + ": write failed (disk full?)");
     }
-    fs::rename(tmp, path);
+    fs::rename(tmp, path, ec);
+    if (ec) {
+        const std::string why = ec.message();
+        fs::remove(tmp, ec);
+        throw std::runtime_error(path + ": cannot replace it: " + why);
+    }
 }
 
 namespace {
