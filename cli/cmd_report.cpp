@@ -206,6 +206,18 @@ Columns columns(const std::vector<CaseRun>& runs) {
     return c;
 }
 
+// "the 11-sample moving average" when every run used one window (load.average_window), else
+// "each run's moving average".
+std::string average_phrase(const std::vector<CaseRun>& runs) {
+    double w = -1;
+    for (const auto& r : runs) {
+        const double v = number(r.summary, "load", "average_window");
+        if (!std::isfinite(v) || (w >= 0 && v != w)) return "each run's moving average";
+        w = v;
+    }
+    return w < 0 ? "the moving average" : "the " + sig(w) + "-sample moving average";
+}
+
 const char* kStyle = R"(body{font-family:sans-serif;margin:2em auto;max-width:1400px;color:#222}
 table{border-collapse:collapse;margin:1em 0}th,td{border:1px solid #bbb;padding:3px 8px}
 th{background:#eef}td.n{text-align:right;font-variant-numeric:tabular-nums}
@@ -222,7 +234,7 @@ std::string html_report(const std::vector<CaseRun>& runs, const Columns& cols, c
       << kStyle << "</style>\n</head>\n<body>\n"
       << "<h1>surge report</h1>\n<p>" << runs.size() << " run(s) from <code>" << html(root.string())
       << "</code>, written by surge " << SURGE_VERSION
-      << ". Our figures (from the 11-sample moving average of the wall load) next to the "
+      << ". Our figures (from " << average_phrase(runs) << " of the wall load) next to the "
       << "paper's (Beppu et al. 2011), where the case states them.</p>\n";
 
     // The comparison table: one row per case, paper columns shaded.
@@ -314,7 +326,7 @@ std::string markdown_report(const std::vector<CaseRun>& runs, const Columns& col
     std::ostringstream m;
     m << "# surge report\n\n"
       << runs.size() << " run(s) from `" << root.string() << "`, written by surge " << SURGE_VERSION
-      << " (`surge report`). Our figures (11-sample moving average of the "
+      << " (`surge report`). Our figures (" << average_phrase(runs) << " of the "
       << "wall load) next to the paper's (Beppu et al. 2011) where the case states them; "
       << "`index.html` has the same content with the images embedded.\n\n";
     m << "| case | status |";

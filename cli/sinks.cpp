@@ -1,8 +1,5 @@
 #include "cli/sinks.hpp"
 
-#include <cmath>
-#include <sstream>
-
 #ifdef SURGE_HAVE_RENDER
 #include "render/particle_renderer.hpp"
 #include "render/render_sink.hpp"
@@ -10,32 +7,6 @@
 #endif
 
 namespace surge::cli {
-
-#ifdef SURGE_HAVE_RENDER
-namespace {
-
-std::vector<double> parse_times(const sim::Case& c) {
-    std::vector<double> t;
-    std::stringstream ss(c.params.str("render.contact_sheet_times"));
-    std::string item;
-    while (std::getline(ss, item, ',')) {
-        try {
-            t.push_back(std::stod(item));
-        } catch (const std::exception&) {
-            throw sim::CaseError(c.file + ": render.contact_sheet_times: '" + item +
-                                 "': expected comma-separated times in seconds");
-        }
-    }
-    if (t.empty())
-        throw sim::CaseError(c.file + ": render.contact_sheet_times: expected at least one time");
-    for (std::size_t k = 1; k < t.size(); ++k)
-        if (t[k] <= t[k - 1])
-            throw sim::CaseError(c.file + ": render.contact_sheet_times: expected ascending times");
-    return t;
-}
-
-}  // namespace
-#endif
 
 Sinks make_sinks(const sim::Case& c, const sim::SceneInfo& scene, const std::string& out_dir,
                  bool render, const std::string& camera_override) {
@@ -58,7 +29,7 @@ Sinks make_sinks(const sim::Case& c, const sim::SceneInfo& scene, const std::str
         o.video = P.flag("render.video");
         o.video_options.fps = P.real("render.fps");
         o.raster_threads = static_cast<int>(P.integer("render.raster_threads"));
-        o.sheet.times = parse_times(c);
+        o.sheet.times = sim::contact_sheet_times(c);
         o.plot.title = c.name;
         {
             std::ostringstream lab;

@@ -1,5 +1,5 @@
 # surge_render: headless rendering of frames (OSMesa + VTK), PNG, MP4 (libav*), load plot,
-# contact sheet and ParaView files. See docs in DESIGN.md, "Headless rendering on stock Debian 12".
+# contact sheet and ParaView files. See docs/rendering.md for the conditions of headless VTK on Debian 12.
 find_package(VTK 9 REQUIRED COMPONENTS
   CommonCore CommonDataModel
   RenderingCore RenderingOpenGL2 RenderingFreeType RenderingAnnotation

@@ -18,8 +18,9 @@
 namespace surge::render {
 
 struct ContactSheetOptions {
-    // [s] relative to the impact, ascending; their count is the number of pictures N.
-    std::vector<double> times = {-0.20, -0.15, -0.10, -0.05, 0.0, 0.05};
+    // [s] relative to the impact, ascending; their count is the number of pictures N
+    // (render.contact_sheet_times).
+    std::vector<double> times = {-0.2, -0.1, 0.0, 0.1, 0.2, 0.4};
     int thumb_width = 384;  // [px] width of each picture (height keeps the frame's aspect)
     int columns = 0;        // pictures per row; 0: all in one row
 };

@@ -1,5 +1,5 @@
 // OSMesa context + vtkGenericOpenGLRenderWindow, following the conditions measured in
-// DESIGN.md: after OSMesaMakeCurrent, InitializeFromCurrentContext, SetIsCurrent,
+// docs/rendering.md, condition 4: after OSMesaMakeCurrent, InitializeFromCurrentContext, SetIsCurrent,
 // SetReadyForRendering, SetOwnContext(false); no multisampling (the resolve dominates the frame
 // time on llvmpipe; disc edges are smoothed in the splat shader instead).
 #include "render/offscreen_context.hpp"

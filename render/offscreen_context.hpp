@@ -1,7 +1,7 @@
 #pragma once
 // An OpenGL context with no display: OSMesa (Mesa llvmpipe) rendering into memory, wrapped in a
 // vtkGenericOpenGLRenderWindow so VTK renderers and charts can draw into it. This is the only
-// way Debian's X-only VTK 9.1 renders headlessly (DESIGN.md, "Headless rendering"): VTK's own
+// way Debian's X-only VTK 9.1 renders headlessly (docs/rendering.md): VTK's own
 // default window would open an X connection, and the GLX shim in the executable assumes no real
 // GLX window ever exists.
 //

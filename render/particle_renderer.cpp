@@ -1,7 +1,7 @@
 // Particle rendering with vtkPointGaussianMapper: one camera-facing triangle per particle and a
 // fragment shader that cuts a disc of exactly the particle radius out of it. That is the
-// cheapest way to draw many discs on llvmpipe (DESIGN.md: no multisampling; smooth edges come
-// from the shader's coverage ramp, not from the framebuffer).
+// cheapest way to draw many discs on llvmpipe (docs/rendering.md: no multisampling; smooth edges
+// come from the shader's coverage ramp, not from the framebuffer).
 #include "render/particle_renderer.hpp"
 
 #include <vtkActor.h>

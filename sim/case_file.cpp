@@ -313,6 +313,25 @@ Case load_case(const std::string& path, const std::vector<std::string>& override
     return c;
 }
 
+std::vector<double> contact_sheet_times(const Case& c) {
+    const std::string key = "render.contact_sheet_times";
+    std::vector<double> t;
+    std::stringstream ss(c.params.str(key));
+    std::string item;
+    while (std::getline(ss, item, ',')) {
+        std::stringstream is(item);
+        double v;
+        if (!(is >> v) || !(is >> std::ws).eof() || !std::isfinite(v))
+            throw CaseError(c.file + ": " + key + ": '" + item +
+                            "': expected comma-separated times in seconds");
+        t.push_back(v);
+    }
+    if (t.empty()) throw CaseError(c.file + ": " + key + ": expected at least one time");
+    for (std::size_t k = 1; k < t.size(); ++k)
+        if (t[k] <= t[k - 1]) throw CaseError(c.file + ": " + key + ": expected ascending times");
+    return t;
+}
+
 std::vector<Vec> case_body_shape(const Case& c) {
     const Params& P = c.params;
     const double l0 = P.real("particles.l0");
@@ -326,7 +345,7 @@ std::vector<Vec> case_body_shape(const Case& c) {
             double x, y;
             char comma;
             std::stringstream is(item);
-            if (!(is >> x >> comma >> y) || comma != ',')
+            if (!(is >> x >> comma >> y) || comma != ',' || !(is >> std::ws).eof())
                 throw CaseError(c.file + ": bodies.offsets: '" + item +
                                 "': expected 'x,y' pairs in units of l0 separated by ';'");
             off.push_back(Vec(x * l0, y * l0));
@@ -476,6 +495,7 @@ void validate_case(const Case& c) {
                                         ": expected fluid blocks that do not share area");
         }
     validate_bodies(c);
+    contact_sheet_times(c);
     std::set<std::string> names;
     for (const auto& p : c.probes) {
         if (p.name.empty()) throw CaseError(p.where + ": name: expected a non-empty name");

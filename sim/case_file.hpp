@@ -75,6 +75,9 @@ inline constexpr double kMaxSteps = 1e8;
 DemContactParams contact_params(const Params& p);
 FloorParams floor_params(const Params& p);
 
+// render.contact_sheet_times as numbers [s] (checked by load_case, rendering or not).
+std::vector<double> contact_sheet_times(const Case& c);
+
 // The body shape the case asks for (offsets from the centre [m]); throws CaseError.
 std::vector<Vec> case_body_shape(const Case& c);
 

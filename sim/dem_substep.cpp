@@ -26,9 +26,9 @@ std::string check_dem_params(const DemContactParams& contact, const FloorParams&
         add("dem.critical_fraction must be in (0, 1] (got " +
             std::to_string(opt.critical_fraction) + ")");
     if (opt.max_substeps < 1)
-        add("dem.max_substeps must be >= 1 (got " + std::to_string(opt.max_substeps) + ")");
+        add("DEM max_substeps must be >= 1 (got " + std::to_string(opt.max_substeps) + ")");
     if (!(opt.max_accel >= 0))
-        add("dem.max_accel must be >= 0, 0 = off (got " + std::to_string(opt.max_accel) + ")");
+        add("DEM max_accel must be >= 0, 0 = off (got " + std::to_string(opt.max_accel) + ")");
     return msg.str();
 }
 

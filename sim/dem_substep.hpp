@@ -68,9 +68,9 @@ struct DemOptions {
     std::string mode = "adaptive";    // or "fixed"                   [dem.substep_mode]
     int fixed_substeps = 100;         // paper: 100                   [dem.fixed_substeps]
     double critical_fraction = 0.01;  // sub-step / t_c (adaptive)    [dem.critical_fraction]
-    int max_substeps = 10000;         //                              [dem.max_substeps]
+    int max_substeps = 10000;         // a bound, not a case key
     bool mps_moved_bodies = false;    // true in the coupled solver (see the top of this file)
-    double max_accel = 0.0;           // contact accel. cap [m/s^2], 0 = off  [dem.max_accel]
+    double max_accel = 0.0;           // contact accel. cap [m/s^2], 0 = off (tests only)
 };
 
 struct DemStats {

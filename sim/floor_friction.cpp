@@ -18,7 +18,7 @@ std::string check_floor_params(const FloorParams& p) {
         bad("floor.restitution", "in (0, 1]", p.restitution);
     if (!(p.tangential_damping_ratio >= 0))
         bad("floor.tangential_damping", ">= 0", p.tangential_damping_ratio);
-    if (!(p.wall_mu >= 0)) bad("floor.wall_mu", ">= 0", p.wall_mu);
+    if (!(p.wall_mu >= 0)) bad("end-wall mu", ">= 0", p.wall_mu);
     for (std::size_t i = 0; i < p.end_walls.size(); ++i) {
         const auto& w = p.end_walls[i];
         const std::string key = "floor.end_walls[" + std::to_string(i) + "]";

@@ -16,9 +16,9 @@
 // computed in the flume frame, where the bed is y = 0: f_n is along y and f_s along x directly,
 // and gravity carries the slope (g (sin th, -cos th)).
 //
-// Optional (off by default): vertical end walls, each a surface x = x_w facing +x (bodies on the
+// End walls (floor.end_walls, on by default): vertical surfaces x = x_w facing +x (bodies on the
 // x > x_w side) or -x (bodies on x < x_w), with the same k, restitution and damping and their
-// own friction wall_mu (default 0: the paper's force-meter wall is frictionless).
+// own friction wall_mu (0, not a case key: the paper's force-meter wall is frictionless).
 //
 // Parameters (SI; paper values): k = 1000 N/m (1 N/mm), mu = 10.0, e = 0.2, h_s = 0.1.
 #include <string>
@@ -42,7 +42,7 @@ struct FloorParams {
     double tangential_damping_ratio = 0.1;  // h_s >= 0 [-]      [floor.tangential_damping]
     std::vector<EndWall> end_walls{};       // none by default
     bool bed = true;                        // false: end walls only (f_fric off, walls on)
-    double wall_mu = 0.0;                   // end-wall friction [-]          [floor.wall_mu]
+    double wall_mu = 0.0;                   // end-wall friction [-] (not a case key)
 };
 
 // "" or one message per bad parameter ("; "-separated), each naming its key.

@@ -39,6 +39,9 @@ std::vector<ParamSpec> make_table() {
         // ---- case
         text("case.name", "", "Case name (defaults to the case folder's name); names outputs."),
         text("case.description", "", "One line saying what the case models."),
+        text("case.paper_notes", "",
+             "What the paper reports for the case, in words (summary.json paper.notes; shown "
+             "by surge report next to the figures)."),
         // ---- physics
         positive("physics.gravity", "9.81", "m/s^2", "Gravitational acceleration."),
         real("physics.slope_deg", "0.0", "deg",

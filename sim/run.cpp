@@ -513,11 +513,13 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
                       {"front_body_share", surge.front_body_share},
                       {"front_depth_m", surge.front_depth},
                       {"rise_time_s", lf.rise_time}};
-    if (P.real("render.reference_peak_N") > 0 || P.real("render.reference_final_N") > 0) {
+    if (P.real("render.reference_peak_N") > 0 || P.real("render.reference_final_N") > 0 ||
+        !P.str("case.paper_notes").empty()) {
         auto opt = [](double v) { return v > 0 ? nlohmann::json(v) : nlohmann::json(); };
         j["paper"] = {{"peak_load_N", opt(P.real("render.reference_peak_N"))},
                       {"peak_time_after_impact_s", opt(P.real("render.reference_peak_time_s"))},
                       {"final_load_N", opt(P.real("render.reference_final_N"))}};
+        if (!P.str("case.paper_notes").empty()) j["paper"]["notes"] = P.str("case.paper_notes");
     }
     j["acceleration_cap"] = {{"cap_g", P.real("mps.accel_cap")},
                              {"capped_particle_steps", st.capped}};

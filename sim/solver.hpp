@@ -19,15 +19,17 @@
 
 namespace surge::sim {
 
+// Every field is set by SolverConfig::from from the parameter table (sim/params.cpp holds the
+// defaults); the initialisers below only keep a hand-made config defined.
 struct SolverConfig {
     double l0 = 0.007, density = 1000, viscosity = 1e-6, gravity = 9.81, slope_rad = 0;
     double thickness = 0.1;
     double re_pnd = 0, re_lap = 0, re_grad = 0;  // [m]
-    double beta = 0.97;
+    double beta = 0.95;
     bool surface_distribution = false;
     double surface_asymmetry = 0.2;
-    bool mixed_source = false;
-    double relaxation = 1.0, mixed_gamma = 0.01, compressibility = 0.0;
+    bool mixed_source = true;
+    double relaxation = 1.0, mixed_gamma = 0.1, compressibility = 0.0;
     double collision_distance = 0.5, collision_restitution = 0.2;  // [l0], [-]
     double skin = 0.5;                                             // [l0]
     // Fluid centres stay within the wall faces: y >= 0 (bed), x_lo <= x <= x_hi (end walls;

@@ -1,6 +1,6 @@
 #pragma once
 // Image comparison against the reference PNGs in media/reference/. Rendering with OSMesa is
-// deterministic (DESIGN.md), so the tolerances are tight; they still allow a few edge pixels
+// deterministic (docs/rendering.md), so the tolerances are tight; they still allow a few edge pixels
 // to move, which is what a different llvmpipe SIMD width or FreeType build could do.
 //
 // On a mismatch the actual image and a diff image are written to the build tree and named in

@@ -250,3 +250,20 @@ TEST(CaseFile, AFolderOrDeviceIsNotACaseFile) {
         expect_mentions(e.what(), {"case.toml", "not a regular file"});
     }
 }
+
+// Lists in strings are read whole: a stray unit or third number is an error, not ignored, and
+// the render times are checked even when the run renders nothing.
+TEST(CaseFile, ListValuesAreReadWhole) {
+    expect_mentions(error_of("times1", kGood, {"render.contact_sheet_times=-0.1,0.1s"}),
+                    {"render.contact_sheet_times", "'0.1s'", "expected comma-separated times"});
+    expect_mentions(error_of("times2", kGood, {"render.contact_sheet_times=a,b"}),
+                    {"render.contact_sheet_times", "'a'"});
+    expect_mentions(error_of("times3", kGood, {"render.contact_sheet_times=0.1,0"}),
+                    {"ascending"});
+    expect_mentions(error_of("offsets", kGood,
+                             {"bodies.count=1", "bodies.shape=custom",
+                              "bodies.offsets=0,0; 1,0,5", "bodies.region_x0=0.05",
+                              "bodies.region_x1=0.25", "bodies.region_y0=0.02",
+                              "bodies.region_y1=0.15"}),
+                    {"bodies.offsets", "'", "expected 'x,y' pairs"});
+}
