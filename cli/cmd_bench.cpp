@@ -403,7 +403,8 @@ void write_spread(const Study& s, const std::vector<Row>& rows, std::ostringstre
         it->second.push_back(&r);
     }
     md << "\n## Spread over " << s.spread_over << "\n\n"
-       << "Each cell: mean +- standard deviation (min - max) over the completed runs.\n\n"
+       << "Each cell: mean +- standard deviation (min - max) over the completed runs (a run "
+          "whose flow never reached the wall counts in final_N only).\n\n"
        << "| case | runs |";
     for (const auto& lc : kLoadColumns) md << " " << lc.column << " |";
     md << "\n|---|---|";
@@ -415,6 +416,10 @@ void write_spread(const Study& s, const std::vector<Row>& rows, std::ostringstre
             std::vector<double> v;
             for (const Row* r : members) {
                 const auto it = r->load.find(lc.column);
+                // A run whose flow never reached the wall has impact -1 and no peak or rise.
+                const auto imp = r->load.find("impact_s");
+                const bool reached = imp == r->load.end() || imp->second >= 0;
+                if (!reached && std::string(lc.column) != "final_N") continue;
                 if (it != r->load.end() && std::isfinite(it->second)) v.push_back(it->second);
             }
             if (v.empty()) {

@@ -290,6 +290,26 @@ TEST(Bench, JobsGiveTheSameResultsAndSpreadSumsUpTheLoad) {
     EXPECT_EQ(bench_study(dir, bad), kExitBadInput);
 }
 
+// Runs whose flow never reached the wall (impact -1) count in the spread's final load only, not
+// as an impact at -1 s: the dam break's front is far from the end wall at 0.02 s.
+TEST(Bench, SpreadLeavesOutTheImpactOfRunsThatNeverReachedTheWall) {
+    const auto dir = test::fresh_dir();
+    ASSERT_EQ(bench_study(dir, "name = \"s\"\ncases = [\"" +
+                                   (kSource / "cases/dam_break").string() +
+                                   "\"]\nspread_over = \"time.end\"\n[grid]\n"
+                                   "\"time.end\" = [0.01, 0.02]\n\"output.interval\" = [0.005]\n"),
+              kExitOk);
+    std::string md;
+    for (const auto& e : fs::recursive_directory_iterator(dir))
+        if (e.path().filename() == "results.md") md = test::slurp(e.path());
+    const auto row = md.find("| dam_break, output.interval = 0.005 | 2 |");
+    ASSERT_NE(row, std::string::npos) << md;
+    const std::string cells = md.substr(row, md.find('\n', row) - row);
+    // impact, peak, peak after impact: empty; final: 0 for both runs.
+    EXPECT_NE(cells.find("| 2 | | | | 0 +- 0 (0 - 0) |"), std::string::npos) << cells;
+    EXPECT_EQ(cells.find("-1"), std::string::npos) << cells;
+}
+
 // A study of cases without references (the debris cases) draws no blank Pareto plot.
 TEST(Bench, NoReferenceNoParetoPlot) {
     const auto dir = test::fresh_dir();
