@@ -47,6 +47,7 @@
 #include "cli/pareto_plot.hpp"
 #include "sim/case_file.hpp"
 #include "sim/run.hpp"
+#include "sim/toml_error.hpp"
 
 namespace fs = std::filesystem;
 
@@ -185,15 +186,15 @@ std::vector<fs::path> parse_cases(const Study& s, const toml::node& node) {
 Study parse_study(const std::string& path) {
     Study s;
     s.file = path;
-    if (!fs::is_regular_file(s.file)) throw StudyError(path + ": no such study file");
+    std::error_code ec;
+    if (fs::is_directory(s.file, ec))
+        throw StudyError(path + ": a folder: expected a study file (e.g. cases/bench/quick.toml)");
+    if (!fs::is_regular_file(s.file, ec)) throw StudyError(path + ": no such study file");
     toml::table tbl;
     try {
         tbl = toml::parse_file(path);
     } catch (const toml::parse_error& e) {
-        std::ostringstream os;
-        os << path << ":" << e.source().begin.line << ":" << e.source().begin.column
-           << ": TOML syntax error: " << e.description();
-        throw StudyError(os.str());
+        throw StudyError(sim::toml_syntax_error(path, e));
     }
     for (auto&& [k, v] : tbl) {
         const std::string key(k.str());
@@ -203,7 +204,16 @@ Study parse_study(const std::string& path) {
                              "' (expected name, description, cases, grid, [[group]], "
                              "spread_over)");
     }
-    s.name = tbl["name"].value_or(s.file.stem().string());
+    s.name = s.file.stem().string();
+    if (const toml::node* n = tbl.get("name")) {
+        const auto name = n->value<std::string>();
+        // It names the output folder out/bench/<name>.
+        if (!name || name->empty() || name->find('/') != std::string::npos || *name == "." ||
+            *name == "..")
+            throw StudyError(where(s, *n) + ": name: expected a plain name for the output "
+                                            "folder (a string, no '/')");
+        s.name = *name;
+    }
     Grid shared;
     if (const toml::node* g = tbl.get("grid")) shared = parse_grid(s, *g);
     if (const toml::node* c = tbl.get("cases")) s.groups.push_back({parse_cases(s, *c), shared});

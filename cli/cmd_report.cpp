@@ -158,7 +158,8 @@ fs::path find_video(const CaseRun& r) {
     return found.empty() ? fs::path() : found.front();
 }
 
-std::vector<CaseRun> find_runs(const fs::path& root) {
+// The run folders under root (or root itself), read; `skipped` counts the unreadable ones.
+std::vector<CaseRun> find_runs(const fs::path& root, int& skipped) {
     std::vector<fs::path> dirs;
     std::error_code ec;
     for (const auto& e : fs::directory_iterator(root, ec))
@@ -174,9 +175,14 @@ std::vector<CaseRun> find_runs(const fs::path& root) {
             r.dir = d;
             r.summary = json::parse(read_file(d / "summary.json"));
             if (!r.summary.is_object()) throw std::runtime_error("not a JSON object");
-            r.name = str(r.summary, "case", d.filename().string());
+            if (!r.summary.contains("case") || !r.summary["case"].is_string() ||
+                !r.summary.contains("load") || !r.summary["load"].is_object())
+                throw std::runtime_error("not a surge run's summary (expected a \"case\" name "
+                                         "and a \"load\" object)");
+            r.name = r.summary["case"].get<std::string>();
             runs.push_back(std::move(r));
         } catch (const std::exception& e) {
+            ++skipped;
             std::cerr << "surge report: skipping " << (d / "summary.json").string() << ": "
                       << e.what() << "\n";
         }
@@ -404,10 +410,15 @@ int write_report(const ReportArgs& a) {
                   << ": no such directory (give the folder that holds the runs, default out/)\n";
         return kExitBadInput;
     }
-    const std::vector<CaseRun> runs = find_runs(root);
+    int skipped = 0;
+    const std::vector<CaseRun> runs = find_runs(root, skipped);
     if (runs.empty()) {
-        std::cerr << "surge report: " << root.string()
-                  << ": no <case>/summary.json found (run `surge run CASE` first)\n";
+        if (skipped > 0)
+            std::cerr << "surge report: " << root.string() << ": none of its " << skipped
+                      << " summary.json files is readable (see above)\n";
+        else
+            std::cerr << "surge report: " << root.string()
+                      << ": no <case>/summary.json found (run `surge run CASE` first)\n";
         return kExitBadInput;
     }
     const fs::path out(a.out);

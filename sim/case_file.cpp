@@ -10,6 +10,7 @@
 
 #include "sim/body_shapes.hpp"
 #include "sim/dem_substep.hpp"
+#include "sim/toml_error.hpp"
 
 namespace fs = std::filesystem;
 
@@ -86,10 +87,7 @@ void read_file(const fs::path& file, RawCase& out, std::vector<std::string>& fil
     try {
         tbl = toml::parse_file(fname);
     } catch (const toml::parse_error& e) {
-        std::ostringstream os;
-        os << fname << ":" << e.source().begin.line << ":" << e.source().begin.column
-           << ": TOML syntax error: " << e.description();
-        throw CaseError(os.str());
+        throw CaseError(toml_syntax_error(fname, e));
     }
     files.push_back(fname);
     // Parent first, so this file's values override.

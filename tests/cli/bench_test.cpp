@@ -193,6 +193,18 @@ TEST(Bench, BadStudiesStopBeforeAnyRun) {
     const auto r = test::run_surge("bench study.toml --out out", dir);
     EXPECT_EQ(r.code, kExitBadInput);
     EXPECT_NE(r.output.find("no cases"), std::string::npos) << r.output;
+    // The name names the output folder: a number or a path is refused, and so is a folder
+    // given for the study file.
+    test::write_text(dir / "named.toml", "name = 5\n" + dam);
+    auto n = test::run_surge("bench named.toml --out out", dir);
+    EXPECT_EQ(n.code, kExitBadInput);
+    EXPECT_NE(n.output.find("name: expected a plain name"), std::string::npos) << n.output;
+    test::write_text(dir / "named.toml", "name = \"../../escape\"\n" + dam);
+    EXPECT_EQ(test::run_surge("bench named.toml --out out", dir).code, kExitBadInput);
+    n = test::run_surge("bench . --out out", dir);
+    EXPECT_EQ(n.code, kExitBadInput);
+    EXPECT_NE(n.output.find("a folder: expected a study file"), std::string::npos) << n.output;
+    EXPECT_FALSE(fs::exists(dir / "out"));
 }
 
 TEST(Bench, GroupsGiveCasesTheirOwnGrid) {

@@ -110,6 +110,16 @@ TEST(Report, NoRunsIsBadInput) {
     EXPECT_EQ(r.code, kExitBadInput);
     EXPECT_NE(r.output.find("summary.json"), std::string::npos) << r.output;
     EXPECT_FALSE(fs::exists(dir / "report"));
+    // Summaries that are not a run's ({"case": 5}, or not JSON) are skipped with the reason, and
+    // when none is left the error says so.
+    test::write_text(dir / "odd/a/summary.json", "{\"case\": 5}\n");
+    test::write_text(dir / "odd/b/summary.json", "{ not json\n");
+    const auto odd = test::run_surge("report odd --out report", dir);
+    EXPECT_EQ(odd.code, kExitBadInput);
+    EXPECT_NE(odd.output.find("not a surge run's summary"), std::string::npos) << odd.output;
+    EXPECT_NE(odd.output.find("none of its 2 summary.json files is readable"), std::string::npos)
+        << odd.output;
+    EXPECT_FALSE(fs::exists(dir / "report"));
 }
 
 }  // namespace
