@@ -130,6 +130,12 @@ std::string shortest(double v) {
     return ec == std::errc() ? std::string(buf, ptr) : std::string("nan");
 }
 
+std::string md_cell(const std::string& s) {
+    std::string out;
+    for (char c : s) out += c == '|' ? std::string("\\|") : std::string(1, c == '\n' ? ' ' : c);
+    return out;
+}
+
 std::string sig(double v, int digits) {
     char buf[64];
     std::snprintf(buf, sizeof buf, "%.*g", digits, v);

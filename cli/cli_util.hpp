@@ -38,6 +38,9 @@ std::string read_file(const std::filesystem::path& path);
 // --set value is given in, so a study's grid value and the run's parameter print alike.
 std::string shortest(double v);
 
+// Text for a Markdown table cell: '|' escaped, newlines as spaces.
+std::string md_cell(const std::string& s);
+
 // `v` with `digits` significant digits, for tables.
 std::string sig(double v, int digits = 4);
 

@@ -317,12 +317,6 @@ std::string csv_cell(const std::string& s) {
     return q + "\"";
 }
 
-std::string md_cell(const std::string& s) {
-    std::string out;
-    for (char ch : s) out += ch == '|' ? std::string("\\|") : std::string(1, ch == '\n' ? ' ' : ch);
-    return out;
-}
-
 // Solver stages whose time per step goes into the table (summary.json "stages_s"): where the
 // time goes, and what a skipped stage saved.
 const char* const kStageColumns[] = {"neighbours", "explicit", "pnd", "ppe", "gradient", "dem"};

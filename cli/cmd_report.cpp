@@ -108,12 +108,6 @@ std::string html(const std::string& s) {
     return out;
 }
 
-std::string md(const std::string& s) {
-    std::string out;
-    for (char c : s) out += c == '|' ? std::string("\\|") : std::string(1, c == '\n' ? ' ' : c);
-    return out;
-}
-
 std::string scalar_text(const json& v) {
     if (v.is_string()) return v.get<std::string>();
     if (v.is_null()) return kMissing;
@@ -337,7 +331,7 @@ std::string markdown_report(const std::vector<CaseRun>& runs, const Columns& col
       << "`index.html` has the same content with the images embedded.\n\n";
     m << "| case | status |";
     for (std::size_t k = 0; k < cols.metrics.size(); ++k) {
-        m << " " << md(cols.metrics[k]->label) << " |";
+        m << " " << md_cell(cols.metrics[k]->label) << " |";
         if (cols.paper[k]) m << " paper |";
     }
     m << " particles (fluid + rigid) | wall time [s] |\n|---|---|";
@@ -345,8 +339,8 @@ std::string markdown_report(const std::vector<CaseRun>& runs, const Columns& col
         m << (cols.paper[k] ? "--:|--:|" : "--:|");
     m << "--:|--:|\n";
     for (const auto& r : runs) {
-        m << "| [" << md(r.name) << "](#" << md(r.name) << ") | "
-          << md(str(r.summary, "status", kMissing)) << " |";
+        m << "| [" << md_cell(r.name) << "](#" << md_cell(r.name) << ") | "
+          << md_cell(str(r.summary, "status", kMissing)) << " |";
         for (std::size_t k = 0; k < cols.metrics.size(); ++k) {
             const Metric& mt = *cols.metrics[k];
             const double ours = number(r.summary, mt.section, mt.key);
@@ -358,25 +352,25 @@ std::string markdown_report(const std::vector<CaseRun>& runs, const Columns& col
             }
             m << " |";
         }
-        m << " " << md(particles_text(r.summary)) << " | "
+        m << " " << md_cell(particles_text(r.summary)) << " | "
           << plain(r.summary.value("wall_time_s", kNaN)) << " |\n";
     }
     for (const auto& r : runs) {
         const json& s = r.summary;
         m << "\n## " << r.name << "\n\n";
-        if (const std::string d = description(r); !d.empty()) m << md(d) << "\n\n";
-        m << "Status **" << md(str(s, "status", kMissing)) << "**; simulated "
+        if (const std::string d = description(r); !d.empty()) m << md_cell(d) << "\n\n";
+        m << "Status **" << md_cell(str(s, "status", kMissing)) << "**; simulated "
           << plain(s.value("simulated_time_s", kNaN)) << " s of "
           << plain(s.value("end_time_s", kNaN)) << " s in " << scalar_text(s.value("steps", json()))
           << " steps; wall time " << plain(s.value("wall_time_s", kNaN)) << " s on "
           << scalar_text(s.value("threads", json()))
-          << " thread(s). Particles: " << md(particles_detail(s)) << ". Folder `"
+          << " thread(s). Particles: " << md_cell(particles_detail(s)) << ". Folder `"
           << relative_link(r.dir, out) << "`.\n\n";
         if (s.contains("stability") && s["stability"].is_object())
             for (const auto& e : s["stability"].value("events", json::array()))
-                m << "> " << md(scalar_text(e)) << "\n\n";
+                m << "> " << md_cell(scalar_text(e)) << "\n\n";
         if (s.contains("paper") && s["paper"].is_object() && s["paper"].contains("notes"))
-            m << "Paper: " << md(scalar_text(s["paper"]["notes"])) << "\n\n";
+            m << "Paper: " << md_cell(scalar_text(s["paper"]["notes"])) << "\n\n";
         for (const char* img : kImages)
             if (fs::is_regular_file(r.dir / img))  // copied by write_report
                 m << "![" << r.name << " " << img << "](" << r.name << "/" << img << ")\n\n";
@@ -394,7 +388,7 @@ std::string markdown_report(const std::vector<CaseRun>& runs, const Columns& col
             m << "<details><summary>Parameters (" << params.size() << ")</summary>\n\n"
               << "| parameter | value |\n|---|---|\n";
             for (auto it = params.begin(); it != params.end(); ++it)
-                m << "| `" << it.key() << "` | " << md(scalar_text(it.value())) << " |\n";
+                m << "| `" << it.key() << "` | " << md_cell(scalar_text(it.value())) << " |\n";
             m << "\n</details>\n";
         }
     }

@@ -10,6 +10,7 @@
 
 #include "sim/body_shapes.hpp"
 #include "sim/dem_substep.hpp"
+#include "sim/rigid_body.hpp"
 #include "sim/toml_error.hpp"
 
 namespace fs = std::filesystem;
@@ -206,9 +207,7 @@ void validate_bodies(const Case& c) {
     for (const auto& b : c.bodies) {
         std::vector<Vec> pts;
         for (const auto& o : shape) {
-            const Vec r(std::cos(b.angle) * o.x() - std::sin(b.angle) * o.y(),
-                        std::sin(b.angle) * o.x() + std::cos(b.angle) * o.y());
-            const Vec x = Vec(b.x, b.y) + r;
+            const Vec x = Vec(b.x, b.y) + rotate(o, b.angle);
             if (x.x() < 0.5 * l0 - 1e-9 || x.x() > L - 0.5 * l0 + 1e-9 || x.y() < 0.5 * l0 - 1e-9 ||
                 x.y() > H)
                 throw CaseError(b.where + ": x, y: the body reaches outside the flume (its "
