@@ -1,6 +1,6 @@
-// OSMesa context + vtkGenericOpenGLRenderWindow, following the conditions measured in
-// docs/rendering.md, condition 4: after OSMesaMakeCurrent, InitializeFromCurrentContext, SetIsCurrent,
-// SetReadyForRendering, SetOwnContext(false); no multisampling (the resolve dominates the frame
+// OSMesa context + vtkGenericOpenGLRenderWindow, following the conditions in docs/rendering.md
+// (condition 4: after OSMesaMakeCurrent, InitializeFromCurrentContext, SetIsCurrent,
+// SetReadyForRendering, SetOwnContext(false)); no multisampling (the resolve dominates the frame
 // time on llvmpipe; disc edges are smoothed in the splat shader instead).
 #include "render/offscreen_context.hpp"
 

@@ -208,8 +208,9 @@ std::vector<ParamSpec> make_table() {
         real("render.reference_final_N", "0.0", "N",
              "Marked on load.png: the paper's final load (0: none).", 0.0),
         // ---- load on the end wall
-        text("load.wall", "end", "Wall whose pressure the load probe sums ('end', 'upstream' or 'gate'); the "
-             "case must build it.",
+        text("load.wall", "end",
+             "Wall whose pressure the load probe sums ('end', 'upstream' or 'gate'); the case "
+             "must build it.",
              {"end", "upstream", "gate"}),
         positive("load.width", "0.1", "m",
                  "Channel width: load = sum over the wall's face particles of p l0 width."),
@@ -310,8 +311,8 @@ std::vector<ParamSpec> make_table() {
              "Before t = 0, let the bodies fall and settle in the impounded water (gate "
              "closed), then open the gate. The settled state is cached."),
         positive("deposit.max_time", "3.0", "s",
-                 "Settling stops here if the bodies are still moving (summary.json: deposit.settled "
-                 "false, with the bodies' kinetic energy)."),
+                 "Settling stops here if the bodies are still moving (summary.json: "
+                 "deposit.settled false, with the bodies' kinetic energy)."),
         positive("deposit.ke_per_body", "1.0e-6", "J",
                  "Settled when the mean kinetic energy per body falls below this."),
         text("deposit.cache_dir", "out/.deposit-cache",

@@ -363,7 +363,8 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
         const std::size_t i =
             std::find(rec.t.begin(), rec.t.end(), lf.impact_time) - rec.t.begin();
         impact_time = lf.impact_time;
-        if (rec.t.size() - i <= pending.size()) surge = pending[pending.size() - (rec.t.size() - i)];
+        const std::size_t after = rec.t.size() - i;  // samples from the impact to the end
+        if (after <= pending.size()) surge = pending[pending.size() - after];
     }
 
     std::vector<std::string> sink_errors;

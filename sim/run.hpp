@@ -1,6 +1,7 @@
 #pragma once
 // The run loop: case -> scene -> solver steps -> every output interval an immutable Frame to the
-// sinks -> at the end load.csv, probes.csv and summary.json (the output contract: README.md, "Outputs").
+// sinks -> at the end load.csv, probes.csv and summary.json (the output contract: README.md,
+// "Outputs").
 // At every output frame the loop keeps an in-memory checkpoint of the whole state (and of how
 // far the records had got). When the solver reports an instability, the run either stops and
 // writes that checkpoint to checkpoint/last.csv (stability.on_instability = "stop"), or goes
