@@ -235,10 +235,14 @@ void add_render_command(CLI::App& app, int& exit_code) {
         "render", "Re-render a finished run from its particle files (output.vtp = true)");
     cmd->add_option("run_dir", args->run_dir, "Folder of the run (holds particles.pvd)")
         ->required();
-    cmd->add_option("--camera", args->camera, "highspeed, overview or follow (default: the run's)")
-        ->check(CLI::IsMember({"highspeed", "overview", "follow"}));
-    cmd->add_option("--color-by", args->color_by, "kind, velocity or pressure (default: the run's)")
-        ->check(CLI::IsMember({"kind", "velocity", "pressure"}));
+    // The choices of the parameters these options override (sim/params.cpp).
+    auto choices = [](const char* key) { return sim::find_param(key)->choices; };
+    cmd->add_option("--camera", args->camera,
+                    "auto, highspeed, overview or follow (default: the run's render.camera)")
+        ->check(CLI::IsMember(choices("render.camera")));
+    cmd->add_option("--color-by", args->color_by,
+                    "kind, velocity or pressure (default: the run's render.color_by)")
+        ->check(CLI::IsMember(choices("render.color_by")));
     cmd->add_option("--width", args->width, "Frame width in pixels, even (default: the run's)")
         ->check(whole_number(16, 8192));
     cmd->add_option("--height", args->height, "Frame height in pixels, even (default: the run's)")
