@@ -73,8 +73,11 @@ std::string begin_staged_output(const fs::path& dir, StagedOutput& s) {
         fs::remove(probe, ec);
     }
     fs::remove_all(s.staging, ec);  // left by an interrupted run
-    if (const std::string err = prepare_out_dir(s.staging); !err.empty()) return err;
-    return "";
+    if (prepare_out_dir(s.staging).empty()) return "";
+    // Beside it is not writable (`--out .` in a read-only parent): stage inside it.
+    s.staging = dir / ".surge-run.partial";
+    fs::remove_all(s.staging, ec);
+    return prepare_out_dir(s.staging);
 }
 
 std::string commit_staged_output(const StagedOutput& s) {

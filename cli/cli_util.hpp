@@ -15,7 +15,8 @@ std::string prepare_out_dir(const std::filesystem::path& dir);
 CLI::Validator whole_number(long lo, long hi);  // an integer in [lo, hi]
 CLI::Validator positive_seconds();              // a finite time > 0 [s]
 
-// A run's outputs go to a staging folder beside the output folder (`.<name>.partial`) and are
+// A run's outputs go to a staging folder beside the output folder (`.<name>.partial`; inside
+// it, `.surge-run.partial`, where the parent is not writable) and are
 // moved into it when the run ends, so an interrupted run leaves the previous run's outputs
 // whole, and a finished one leaves none of them behind (a --no-render run removes the old
 // frames and video). Files in the output folder that no run writes are left alone.
