@@ -36,6 +36,9 @@ inline void write_text(const fs::path& p, const std::string& text) {
     std::ofstream(p, std::ios::binary) << text;
 }
 
+// The dam-break case folder, quoted for the shell: the short run the command-line tests use.
+inline const std::string kDamBreak = std::string("'") + SURGE_SOURCE_DIR + "/cases/dam_break'";
+
 struct Ran {
     int code = -1;       // the exit code
     std::string output;  // stdout and stderr

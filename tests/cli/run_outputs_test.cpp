@@ -12,7 +12,7 @@ namespace surge::cli {
 namespace {
 
 namespace fs = std::filesystem;
-const std::string kDamBreak = std::string("'") + SURGE_SOURCE_DIR + "/cases/dam_break'";
+using test::kDamBreak;
 
 TEST(RunOutputs, ASecondRunReplacesTheFirstRunsOutputsAndKeepsOtherFiles) {
     const auto dir = test::fresh_dir();

@@ -10,7 +10,7 @@
 namespace surge::cli {
 namespace {
 
-const std::string kDamBreak = std::string("'") + SURGE_SOURCE_DIR + "/cases/dam_break'";
+using test::kDamBreak;
 
 TEST(RunThreads, WithoutTheOptionTheTeamIsOmpNumThreadsAndTheOutputsAreTheSame) {
     const auto dir = test::fresh_dir();
