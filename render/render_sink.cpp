@@ -39,6 +39,7 @@ struct RenderSink::Impl {
     bool closing = false;  // finish(): render what is queued, then write the run's pictures
     bool abort = false;    // destroyed without finish(): stop at once
     bool finished = false;
+    std::vector<std::string> written;  // outputs() (guarded by mutex)
     // Frames handed over and not yet done with (queued or in hand); read by busy() each step
     // without the mutex.
     std::atomic<int> in_hand{0};
@@ -70,6 +71,11 @@ struct RenderSink::Impl {
         char name[32];
         std::snprintf(name, sizeof name, "frame_%05d.png", index);
         return (std::filesystem::path(options.out_dir) / "frames" / name).string();
+    }
+
+    void wrote(std::string what) {
+        std::lock_guard lock(mutex);
+        written.push_back(std::move(what));
     }
 
     void run();
@@ -160,8 +166,12 @@ void RenderSink::Impl::run() {
     }
     if (do_finish && ok) {
         const std::filesystem::path dir(options.out_dir);
+        if (options.frames_png && rendered > 0) wrote("frames/");
         try {
-            if (video) video->close();
+            if (video) {
+                video->close();
+                wrote(options.case_name + ".mp4");
+            }
         } catch (const std::exception& e) {
             fail(e.what());
         }
@@ -169,6 +179,7 @@ void RenderSink::Impl::run() {
             if (contact) {
                 write_png((dir / "contact_sheet.png").string(), contact->compose(rec.impact_time),
                           PngSpeed::Small);
+                wrote("contact_sheet.png");
             }
         } catch (const std::exception& e) {
             fail(std::string("contact sheet: ") + e.what());
@@ -180,6 +191,7 @@ void RenderSink::Impl::run() {
             if (plot.title.empty()) plot.title = options.case_name;
             write_load_plot((std::filesystem::path(options.out_dir) / "load.png").string(), rec,
                             plot);
+            wrote("load.png");
         } catch (const std::exception& e) {
             fail(std::string("load plot: ") + e.what());
         }
@@ -272,6 +284,11 @@ bool RenderSink::finish(const sim::RunRecord& record) {
 std::string RenderSink::error() const {
     std::lock_guard lock(impl_->mutex);
     return impl_->error;
+}
+
+std::vector<std::string> RenderSink::outputs() const {
+    std::lock_guard lock(impl_->mutex);
+    return impl_->written;
 }
 
 std::vector<std::pair<std::string, double>> RenderSink::timings() const {

@@ -55,6 +55,7 @@ public:
     // when any requested output could not be written (see error()).
     bool finish(const sim::RunRecord& record) override;
     std::string error() const override;
+    std::vector<std::string> outputs() const override;
     // Mean milliseconds per frame: "render", "readback", "png", "encode", "contact_sheet", and
     // "queue_wait" (time the step loop was blocked per frame).
     std::vector<std::pair<std::string, double>> timings() const override;

@@ -219,6 +219,7 @@ struct VtpSink::Impl {
     std::vector<std::pair<double, std::string>> files;  // (time, path relative to out_dir)
     std::string error;
     double total_ms = 0.0;
+    bool pvd_written = false;
 };
 
 VtpSink::VtpSink(std::string out_dir) : impl_(std::make_unique<Impl>()) {
@@ -267,10 +268,17 @@ bool VtpSink::finish(const sim::RunRecord& /*record*/) {
     out << "  </Collection>\n</VTKFile>\n";
     out.close();
     if (!out && m.error.empty()) m.error = "cannot write " + pvd.string();
+    m.pvd_written = static_cast<bool>(out);
     return m.error.empty();
 }
 
 std::string VtpSink::error() const { return impl_->error; }
+
+std::vector<std::string> VtpSink::outputs() const {
+    if (!impl_->pvd_written) return {};
+    if (impl_->files.empty()) return {"particles.pvd"};
+    return {"particles/", "particles.pvd"};
+}
 
 std::vector<std::pair<std::string, double>> VtpSink::timings() const {
     const Impl& m = *impl_;

@@ -25,6 +25,7 @@ public:
     // Writes particles.pvd; false if it or any frame file could not be written.
     bool finish(const sim::RunRecord& record) override;
     std::string error() const override;
+    std::vector<std::string> outputs() const override;  // particles/, particles.pvd
     std::vector<std::pair<std::string, double>> timings() const override;  // "vtp" ms/frame
 
 private:

@@ -61,6 +61,9 @@ public:
     // a message in error().
     virtual bool finish(const RunRecord& record) = 0;
     virtual std::string error() const { return {}; }
+    // What finish() left in the output folder, as paths relative to it (a folder ends in '/'),
+    // for summary.json's list of outputs.
+    virtual std::vector<std::string> outputs() const { return {}; }
     // True while the sink still works on frames it was given, on a thread of its own. The step
     // loop then leaves it a core (render.share_cores).
     virtual bool busy() const { return false; }

@@ -586,6 +586,8 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
         j["probes"][probes[k].spec.name] = {{"kind", probes[k].spec.kind},
                                             {"last", v.empty() ? 0.0 : v.back()}};
     }
+    for (auto* s : sinks)
+        for (auto& o : s->outputs()) outputs.push_back(std::move(o));
     outputs.push_back("summary.json");
     j["outputs"] = outputs;
     j["output_errors"] = sink_errors;

@@ -21,6 +21,17 @@ TEST(RunOutputs, ASecondRunReplacesTheFirstRunsOutputsAndKeepsOtherFiles) {
     ASSERT_TRUE(fs::exists(dir / "out/frames/frame_00000.png"));
     ASSERT_TRUE(fs::exists(dir / "out/dam_break.mp4"));
     test::write_text(dir / "out/notes.txt", "mine\n");
+    // summary.json names every output the run wrote, the renderer's too, and each is there.
+    auto listed = [&] {
+        const auto summary = nlohmann::json::parse(test::slurp(dir / "out/summary.json"));
+        return summary["outputs"].get<std::vector<std::string>>();
+    };
+    const std::vector<std::string> rendered = {"load.csv",          "probes.csv",
+                                               "frames/",           "dam_break.mp4",
+                                               "contact_sheet.png", "load.png",
+                                               "summary.json"};
+    EXPECT_EQ(listed(), rendered);
+    for (const auto& o : listed()) EXPECT_TRUE(fs::exists(dir / "out" / o)) << o;
 
     r = test::run_surge("run " + kDamBreak + " --out out --end-time 0.01 --no-render", dir);
     ASSERT_EQ(r.code, 0) << r.output;
@@ -30,7 +41,15 @@ TEST(RunOutputs, ASecondRunReplacesTheFirstRunsOutputsAndKeepsOtherFiles) {
     EXPECT_EQ(test::slurp(dir / "out/notes.txt"), "mine\n");
     const auto j = nlohmann::json::parse(test::slurp(dir / "out/summary.json"));
     EXPECT_DOUBLE_EQ(j["simulated_time_s"].get<double>(), 0.01);
+    EXPECT_EQ(listed(), (std::vector<std::string>{"load.csv", "probes.csv", "summary.json"}));
     EXPECT_FALSE(fs::exists(dir / ".out.partial"));
+
+    // Particle files for ParaView, asked for without rendering.
+    r = test::run_surge(
+        "run " + kDamBreak + " --out out --end-time 0.01 --no-render --set output.vtp=true", dir);
+    ASSERT_EQ(r.code, 0) << r.output;
+    EXPECT_EQ(listed(), (std::vector<std::string>{"load.csv", "probes.csv", "particles/",
+                                                  "particles.pvd", "summary.json"}));
 }
 
 TEST(RunOutputs, AnInterruptedRunLeavesThePreviousOutputsWhole) {
