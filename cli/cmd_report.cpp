@@ -13,8 +13,10 @@
 #include <filesystem>
 #include <iostream>
 #include <limits>
+#include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 
 #include "cli/base64.hpp"
@@ -57,7 +59,9 @@ bool paper_always(const Metric& m) {
 }
 
 struct CaseRun {
-    std::string name;
+    std::string name;   // the case's
+    std::string label;  // unique in the report: the case name, or the folder's when two runs
+                        // share a case (a bench's runs/): the row, the anchor, the image folder
     fs::path dir;
     json summary;
 };
@@ -181,7 +185,42 @@ std::vector<CaseRun> find_runs(const fs::path& root, int& skipped) {
                       << e.what() << "\n";
         }
     }
+    std::map<std::string, int> per_case;
+    for (const auto& r : runs) ++per_case[r.name];
+    std::set<std::string> used;
+    for (auto& r : runs) {
+        std::string base = r.name;
+        if (per_case[r.name] > 1) {
+            base = fs::absolute(r.dir).lexically_normal().filename().string();
+            if (base.empty() || base == "." || base == "..") base = r.name;
+        }
+        r.label = base;
+        for (int k = 2; !used.insert(r.label).second; ++k) r.label = base + "-" + std::to_string(k);
+    }
     return runs;
+}
+
+// "completed", or "completed, outputs failed" when some output could not be written.
+std::string status_text(const json& s) {
+    std::string st = str(s, "status", kMissing);
+    if (s.contains("output_errors") && s["output_errors"].is_array() &&
+        !s["output_errors"].empty())
+        st += ", outputs failed";
+    return st;
+}
+
+// The line under a run's heading: its case, when the heading is the folder's name.
+std::string case_line(const CaseRun& r) {
+    return r.label == r.name ? std::string() : "Case " + r.name + ".";
+}
+
+// Why a run folder has no `img`: rendering was off, or it was on and the picture failed.
+std::string missing_image(const CaseRun& r, const char* img) {
+    const json params = r.summary.value("parameters", json::object());
+    const bool rendered = !params.is_object() || !params.contains("render.enabled") ||
+                          params["render.enabled"] != false;
+    if (!rendered) return std::string("No ") + img + " (the run was made without rendering).";
+    return std::string("No ") + img + " in the run folder (rendering was on: see the output errors).";
 }
 
 // Which metric columns the table has: the paper's load figures always, the rest where at least
@@ -248,8 +287,8 @@ std::string html_report(const std::vector<CaseRun>& runs, const Columns& cols, c
         if (cols.paper[k]) h << "<th>ours</th><th>paper</th>";
     h << "</tr>\n";
     for (const auto& r : runs) {
-        const std::string status = str(r.summary, "status", kMissing);
-        h << "<tr><td><a href=\"#case-" << html(r.name) << "\">" << html(r.name) << "</a></td>"
+        const std::string status = status_text(r.summary);
+        h << "<tr><td><a href=\"#case-" << html(r.label) << "\">" << html(r.label) << "</a></td>"
           << "<td" << (status == "completed" ? "" : " class=\"bad\"") << ">" << html(status)
           << "</td>";
         for (std::size_t k = 0; k < cols.metrics.size(); ++k) {
@@ -271,9 +310,10 @@ std::string html_report(const std::vector<CaseRun>& runs, const Columns& cols, c
 
     for (const auto& r : runs) {
         const json& s = r.summary;
-        h << "<section id=\"case-" << html(r.name) << "\">\n<h2>" << html(r.name) << "</h2>\n";
+        h << "<section id=\"case-" << html(r.label) << "\">\n<h2>" << html(r.label) << "</h2>\n";
+        if (const std::string c = case_line(r); !c.empty()) h << "<p>" << html(c) << "</p>\n";
         if (const std::string d = description(r); !d.empty()) h << "<p>" << html(d) << "</p>\n";
-        h << "<p>Status <b>" << html(str(s, "status", kMissing)) << "</b>; simulated "
+        h << "<p>Status <b>" << html(status_text(s)) << "</b>; simulated "
           << plain(s.value("simulated_time_s", kNaN)) << " s of "
           << plain(s.value("end_time_s", kNaN)) << " s in " << scalar_text(s.value("steps", json()))
           << " steps; wall time " << plain(s.value("wall_time_s", kNaN)) << " s on "
@@ -284,16 +324,18 @@ std::string html_report(const std::vector<CaseRun>& runs, const Columns& cols, c
             const json ev = s["stability"].value("events", json::array());
             for (const auto& e : ev) h << "<p class=\"bad\">" << html(scalar_text(e)) << "</p>\n";
         }
+        for (const auto& e : s.value("output_errors", json::array()))
+            h << "<p class=\"bad\">Output not written: " << html(scalar_text(e)) << "</p>\n";
         if (s.contains("paper") && s["paper"].is_object() && s["paper"].contains("notes"))
             h << "<p>Paper: " << html(scalar_text(s["paper"]["notes"])) << "</p>\n";
         for (const char* img : kImages) {
             const fs::path p = r.dir / img;
             if (!fs::is_regular_file(p)) {
-                h << "<p>No " << img << " (the run was made without rendering).</p>\n";
+                h << "<p>" << html(missing_image(r, img)) << "</p>\n";
                 continue;
             }
             try {
-                h << "<figure><img alt=\"" << html(r.name) << " " << img
+                h << "<figure><img alt=\"" << html(r.label) << " " << img
                   << "\" src=\"data:image/png;base64," << base64_encode(read_file(p))
                   << "\"><figcaption>" << img << "</figcaption></figure>\n";
             } catch (const std::exception& e) {
@@ -339,8 +381,8 @@ std::string markdown_report(const std::vector<CaseRun>& runs, const Columns& col
         m << (cols.paper[k] ? "--:|--:|" : "--:|");
     m << "--:|--:|\n";
     for (const auto& r : runs) {
-        m << "| [" << md_cell(r.name) << "](#" << md_cell(r.name) << ") | "
-          << md_cell(str(r.summary, "status", kMissing)) << " |";
+        m << "| [" << md_cell(r.label) << "](#" << md_cell(r.label) << ") | "
+          << md_cell(status_text(r.summary)) << " |";
         for (std::size_t k = 0; k < cols.metrics.size(); ++k) {
             const Metric& mt = *cols.metrics[k];
             const double ours = number(r.summary, mt.section, mt.key);
@@ -357,9 +399,10 @@ std::string markdown_report(const std::vector<CaseRun>& runs, const Columns& col
     }
     for (const auto& r : runs) {
         const json& s = r.summary;
-        m << "\n## " << r.name << "\n\n";
+        m << "\n## " << r.label << "\n\n";
+        if (const std::string c = case_line(r); !c.empty()) m << md_cell(c) << "\n\n";
         if (const std::string d = description(r); !d.empty()) m << md_cell(d) << "\n\n";
-        m << "Status **" << md_cell(str(s, "status", kMissing)) << "**; simulated "
+        m << "Status **" << md_cell(status_text(s)) << "**; simulated "
           << plain(s.value("simulated_time_s", kNaN)) << " s of "
           << plain(s.value("end_time_s", kNaN)) << " s in " << scalar_text(s.value("steps", json()))
           << " steps; wall time " << plain(s.value("wall_time_s", kNaN)) << " s on "
@@ -369,11 +412,15 @@ std::string markdown_report(const std::vector<CaseRun>& runs, const Columns& col
         if (s.contains("stability") && s["stability"].is_object())
             for (const auto& e : s["stability"].value("events", json::array()))
                 m << "> " << md_cell(scalar_text(e)) << "\n\n";
+        for (const auto& e : s.value("output_errors", json::array()))
+            m << "> Output not written: " << md_cell(scalar_text(e)) << "\n\n";
         if (s.contains("paper") && s["paper"].is_object() && s["paper"].contains("notes"))
             m << "Paper: " << md_cell(scalar_text(s["paper"]["notes"])) << "\n\n";
         for (const char* img : kImages)
             if (fs::is_regular_file(r.dir / img))  // copied by write_report
-                m << "![" << r.name << " " << img << "](" << r.name << "/" << img << ")\n\n";
+                m << "![" << r.label << " " << img << "](" << r.label << "/" << img << ")\n\n";
+            else
+                m << md_cell(missing_image(r, img)) << "\n\n";
         if (const fs::path v = find_video(r); !v.empty()) {
             std::error_code ec;
             const auto bytes = fs::file_size(v, ec);
@@ -426,8 +473,8 @@ int write_report(const ReportArgs& a) {
         for (const auto& r : runs)
             for (const char* img : kImages)
                 if (fs::is_regular_file(r.dir / img)) {
-                    fs::create_directories(out / r.name);
-                    const fs::path to = out / r.name / img;
+                    fs::create_directories(out / r.label);
+                    const fs::path to = out / r.label / img;
                     sim::write_file_atomic(to.string(), read_file(r.dir / img));
                 }
         sim::write_file_atomic((out / "index.html").string(), html_report(runs, cols, root, out));

@@ -96,6 +96,47 @@ TEST(Report, TwoRunsSideBySideWithEmbeddedImages) {
     EXPECT_EQ(row_b.rfind("| [case_b](#case_b) | completed | — | 3.5 | — |", 0), 0u) << row_b;
 }
 
+// A bench's runs/ holds several runs of one case: each keeps its own row, section, anchor and
+// pictures (labelled by its folder), and a run whose outputs failed says so.
+TEST(Report, RunsOfOneCaseStayApartAndFailedOutputsShow) {
+    const auto dir = test::fresh_dir();
+    const std::string png_a(reinterpret_cast<const char*>(kPng), sizeof kPng);
+    const std::string png_b = png_a + "b";  // different bytes
+    test::write_text(dir / "runs/dam_break-0/summary.json", summary("dam_break", 1.0).dump(2));
+    test::write_text(dir / "runs/dam_break-0/load.png", png_a);
+    json b = summary("dam_break", 2.0);
+    b["output_errors"] = {"render: dam_break.mp4: cannot write (File too large)"};
+    b["parameters"]["render.enabled"] = true;
+    test::write_text(dir / "runs/dam_break-1/summary.json", b.dump(2));
+    test::write_text(dir / "runs/dam_break-1/load.png", png_b);
+    test::write_text(dir / "runs/other/summary.json", summary("other", 3.0).dump(2));
+
+    ReportArgs args;
+    args.run_root = (dir / "runs").string();
+    args.out = (dir / "report").string();
+    ASSERT_EQ(write_report(args), kExitOk);
+    EXPECT_EQ(test::slurp(dir / "report/dam_break-0/load.png"), png_a);
+    EXPECT_EQ(test::slurp(dir / "report/dam_break-1/load.png"), png_b);
+    const std::string html = test::slurp(dir / "report/index.html");
+    for (const char* id : {"case-dam_break-0", "case-dam_break-1", "case-other"}) {
+        const std::string tag = std::string("id=\"") + id + "\"";
+        const auto at = html.find(tag);
+        ASSERT_NE(at, std::string::npos) << id;
+        EXPECT_EQ(html.find(tag, at + 1), std::string::npos) << id << " twice";
+    }
+    EXPECT_NE(html.find("Case dam_break."), std::string::npos);
+    EXPECT_NE(html.find("completed, outputs failed"), std::string::npos);
+    EXPECT_NE(html.find("Output not written: render: dam_break.mp4"), std::string::npos);
+    EXPECT_NE(html.find("No contact_sheet.png in the run folder (rendering was on"),
+              std::string::npos);
+    const std::string md = test::slurp(dir / "report/README.md");
+    EXPECT_NE(md.find("| [dam_break-1](#dam_break-1) | completed, outputs failed |"),
+              std::string::npos)
+        << md;
+    EXPECT_NE(md.find("![dam_break-0 load.png](dam_break-0/load.png)"), std::string::npos);
+    EXPECT_NE(md.find("| [other](#other) | completed |"), std::string::npos);
+}
+
 TEST(Report, NoRunsIsBadInput) {
     const auto dir = test::fresh_dir();
     fs::create_directories(dir / "empty/not_a_run");
