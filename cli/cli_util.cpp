@@ -28,9 +28,9 @@ std::string prepare_out_dir(const fs::path& dir) {
 namespace {
 // What a run writes into its folder (sim/run.cpp, render/render_sink.cpp, render/vtp_writer.cpp),
 // besides the video <case name>.mp4.
-const char* const kRunOutputs[] = {"summary.json", "load.csv",          "probes.csv",
-                                   "checkpoint",   "frames",            "contact_sheet.png",
-                                   "load.png",     "particles",         "particles.pvd"};
+const char* const kRenderOutputs[] = {"frames", "contact_sheet.png", "load.png"};
+const char* const kOtherRunOutputs[] = {"summary.json", "load.csv",  "probes.csv",
+                                        "checkpoint",   "particles", "particles.pvd"};
 }  // namespace
 
 CLI::Validator whole_number(long lo, long hi) {
@@ -85,9 +85,15 @@ std::string commit_staged_output(const StagedOutput& s) {
     fs::create_directories(s.dir, ec);
     if (ec) return s.dir.string() + ": cannot create the output directory: " + ec.message();
     // The previous run's outputs, named by its summary.json (the video by its case name).
+    // A re-render replaces the pictures whether or not the folder holds a run.
     std::vector<fs::path> old;
+    if (s.pictures_only)
+        for (const char* name : kRenderOutputs) old.push_back(s.dir / name);
     if (fs::exists(s.dir / "summary.json", ec)) {
-        for (const char* name : kRunOutputs) old.push_back(s.dir / name);
+        if (!s.pictures_only) {
+            for (const char* name : kRenderOutputs) old.push_back(s.dir / name);
+            for (const char* name : kOtherRunOutputs) old.push_back(s.dir / name);
+        }
         try {
             std::ifstream in(s.dir / "summary.json");
             const auto j = nlohmann::json::parse(in);

@@ -23,11 +23,16 @@ CLI::Validator positive_seconds();              // a finite time > 0 [s]
 struct StagedOutput {
     std::filesystem::path dir;      // where the outputs end up
     std::filesystem::path staging;  // where the run writes them
+    // What the staged outputs supersede in `dir`: a whole run's outputs (`surge run`), or only
+    // the pictures and video of one (`surge render` into the run's own folder keeps the
+    // summary, the load and the particle files it renders from).
+    bool pictures_only = false;
 };
 // Checks `dir` (or where it would be created) and makes an empty staging folder; "" or the
 // reason.
 std::string begin_staged_output(const std::filesystem::path& dir, StagedOutput& s);
-// Replaces the previous run's outputs in s.dir by the staged ones; "" or the reason.
+// Replaces the previous run's outputs (or pictures) in s.dir by the staged ones; "" or the
+// reason.
 std::string commit_staged_output(const StagedOutput& s);
 // Removes the staging folder (a run that did not start).
 void discard_staged_output(const StagedOutput& s);

@@ -186,14 +186,25 @@ int render(const RenderArgs& a) {
         if (!a.color_by.empty()) c.params.set("render.color_by", a.color_by, src);
         if (camera.empty()) camera = c.params.str("render.camera");
         if (camera == "auto") camera = render::default_camera(scene);
-        sinks = make_sinks(c, scene, out.string(), true, camera);
+        make_sinks(c, scene, out.string(), true, camera);  // checks the options; writes nothing
         record = load_record(dir, summary);
     } catch (const std::exception& e) {
         std::cerr << "surge render: " << e.what() << "\n";
         return kExitBadInput;
     }
-    if (const std::string err = prepare_out_dir(out); !err.empty()) {
+    // The pictures are written beside the output folder and moved in when all are done, so a
+    // file that turns out unreadable halfway leaves the previous pictures whole.
+    StagedOutput staged;
+    staged.pictures_only = true;
+    if (const std::string err = begin_staged_output(out, staged); !err.empty()) {
         std::cerr << "surge render: " << err << "\n";
+        return kExitBadInput;
+    }
+    try {
+        sinks = make_sinks(c, scene, staged.staging.string(), true, camera);
+    } catch (const std::exception& e) {
+        discard_staged_output(staged);
+        std::cerr << "surge render: " << e.what() << "\n";
         return kExitBadInput;
     }
 
@@ -205,8 +216,11 @@ int render(const RenderArgs& a) {
                 std::make_shared<const sim::Frame>(render::read_vtp_frame(f.file.string()));
             for (auto* s : sinks.list()) s->consume(frame);
         } catch (const std::exception& e) {
-            std::cerr << "surge render: " << e.what() << "\n";
-            return kExitOutputFailed;  // the sinks' destructors stop the render thread
+            std::cerr << "surge render: " << e.what() << "; the previous pictures in "
+                      << out.string() << " are left as they were\n";
+            sinks = Sinks();  // stops the render thread
+            discard_staged_output(staged);
+            return kExitBadInput;  // a damaged particle file, found when its turn came
         }
     }
     bool ok = true;
@@ -215,6 +229,11 @@ int render(const RenderArgs& a) {
             std::cerr << "surge render: " << s->name() << ": " << s->error() << "\n";
             ok = false;
         }
+    }
+    sinks = Sinks();  // every file closed before the pictures move
+    if (const std::string err = commit_staged_output(staged); !err.empty()) {
+        std::cerr << "surge render: " << err << "\n";
+        return kExitOutputFailed;
     }
     if (!ok) return kExitOutputFailed;
     std::cerr << "surge render: " << frames.size() << " frames of " << c.name << " (camera "

@@ -2,7 +2,9 @@
 // frame from the step loop, a fraction of the raw size) and the ParaView .pvd collection.
 #include "render/vtp_writer.hpp"
 
+#include <vtkCallbackCommand.h>
 #include <vtkCellArray.h>
+#include <vtkCommand.h>
 #include <vtkDoubleArray.h>
 #include <vtkFieldData.h>
 #include <vtkFloatArray.h>
@@ -61,7 +63,24 @@ vtkSmartPointer<vtkPolyData> read_poly(const std::string& path) {
         throw std::runtime_error("not a VTK XML PolyData file: " + path);
     }
     reader->SetFileName(path.c_str());
+    // The reader's own errors (a truncated file: "Cannot read points array ...") are taken
+    // instead of printed, and become the message; its error code stays 0 for some of them.
+    std::string vtk_error;
+    auto on_error = vtkSmartPointer<vtkCallbackCommand>::New();
+    on_error->SetClientData(&vtk_error);
+    on_error->SetCallback([](vtkObject*, unsigned long, void* client, void* call) {
+        auto& text = *static_cast<std::string*>(client);
+        if (text.empty() && call) text = static_cast<const char*>(call);
+    });
+    reader->AddObserver(vtkCommand::ErrorEvent, on_error);
     reader->Update();
+    if (!vtk_error.empty()) {
+        // VTK's text: "ERROR: In .../vtkXML...cxx, line N\nvtkXMLPolyDataReader (0x...): what"
+        const auto at = vtk_error.find("): ");
+        std::string what = at == std::string::npos ? vtk_error : vtk_error.substr(at + 3);
+        while (!what.empty() && (what.back() == '\n' || what.back() == ' ')) what.pop_back();
+        throw std::runtime_error(path + ": unreadable (truncated or damaged?): " + what);
+    }
     if (reader->GetErrorCode() != 0 || !reader->GetOutput()) {
         throw std::runtime_error("cannot read " + path);
     }

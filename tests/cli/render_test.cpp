@@ -114,5 +114,40 @@ TEST(Render, BadInputExitsTwoBeforeWriting) {
 #endif
 }
 
+#ifdef SURGE_HAVE_RENDER
+// A particle file cut short is found only when its turn comes, after the first frames are drawn:
+// re-rendering into the run's own folder then leaves its pictures and video as they were.
+TEST(Render, ADamagedParticleFileLeavesThePreviousPicturesWhole) {
+    const auto dir = test::fresh_dir();
+    const fs::path run = make_run(dir, true);
+    const std::string video = test::slurp(run / "dam_break.mp4");
+    const std::string sheet = test::slurp(run / "contact_sheet.png");
+    const std::size_t frames = count(run / "frames", ".png");
+    ASSERT_GE(frames, 4u);
+    const fs::path cut = run / "particles/particles_00003.vtp";
+    const std::string whole = test::slurp(cut);
+    test::write_text(cut, whole.substr(0, whole.size() / 2));
+
+    const auto r = test::run_surge("render run --camera overview", dir);
+    EXPECT_EQ(r.code, kExitBadInput) << r.output;
+    EXPECT_NE(r.output.find("particles_00003.vtp: unreadable"), std::string::npos) << r.output;
+    EXPECT_EQ(r.output.find("\x1b["), std::string::npos) << "VTK's coloured log got through";
+    EXPECT_EQ(test::slurp(run / "dam_break.mp4"), video);
+    EXPECT_EQ(test::slurp(run / "contact_sheet.png"), sheet);
+    EXPECT_EQ(count(run / "frames", ".png"), frames);
+    EXPECT_FALSE(fs::exists(dir / ".run.partial"));
+
+    // Whole again, the re-render replaces the pictures (another camera: another video).
+    test::write_text(cut, whole);
+    const auto ok = test::run_surge("render run --camera overview", dir);
+    ASSERT_EQ(ok.code, kExitOk) << ok.output;
+    EXPECT_NE(test::slurp(run / "dam_break.mp4"), video);
+    EXPECT_EQ(count(run / "frames", ".png"), frames);
+    EXPECT_TRUE(fs::is_regular_file(run / "summary.json"));
+    EXPECT_TRUE(fs::is_regular_file(run / "particles.pvd"));
+    EXPECT_FALSE(fs::exists(dir / ".run.partial"));
+}
+#endif
+
 }  // namespace
 }  // namespace surge::cli
