@@ -58,7 +58,12 @@ struct RenderSink::Impl {
     Stage render, readback, png, encode, sheet, wait;
     std::size_t rendered = 0;
 
-    void fail(const std::string& what) {
+    // Messages name the files relative to the output folder: `surge run` writes into a staging
+    // folder and moves the outputs on, so its path would name a place that is gone.
+    void fail(std::string what) {
+        const std::string prefix = (std::filesystem::path(options.out_dir) / "").string();
+        for (auto at = what.find(prefix); at != std::string::npos; at = what.find(prefix, at))
+            what.erase(at, prefix.size());
         std::lock_guard lock(mutex);
         if (error.empty()) {
             error = what;
@@ -81,28 +86,49 @@ struct RenderSink::Impl {
     void run();
 };
 
+// Each output fails on its own: a video that cannot be written (a full disk) is removed and
+// reported, while the frames, the contact sheet and the load plot go on; only a renderer that
+// cannot draw stops every picture.
 void RenderSink::Impl::run() {
     const RenderOptions& ro = options.render;
+    const std::filesystem::path dir(options.out_dir);
+    const std::filesystem::path video_path = dir / (options.case_name + ".mp4");
     std::unique_ptr<OffscreenContext> context;
     std::unique_ptr<ParticleRenderer> renderer;
     std::unique_ptr<VideoEncoder> video;
     std::unique_ptr<ContactSheet> contact;
     Image image;
-    bool ok = true;
+    bool drawing = true, frames_ok = options.frames_png;
     try {
         context = std::make_unique<OffscreenContext>(ro.width, ro.height);
         renderer = std::make_unique<ParticleRenderer>(*context, ro, scene);
-        if (options.video) {
-            const auto path = std::filesystem::path(options.out_dir) / (options.case_name + ".mp4");
-            video = std::make_unique<VideoEncoder>(path.string(), ro.width, ro.height,
-                                                   options.video_options);
-        }
-        if (options.contact_sheet) {
-            contact = std::make_unique<ContactSheet>(options.sheet, ro.width, ro.height);
-        }
     } catch (const std::exception& e) {
         fail(std::string("renderer: ") + e.what());
-        ok = false;
+        drawing = false;
+    }
+    auto drop_video = [&](const std::string& why) {
+        fail(why + "; the unfinished video was removed");
+        try {
+            video.reset();
+        } catch (const std::exception&) {
+        }
+        std::error_code ec;
+        std::filesystem::remove(video_path, ec);
+    };
+    if (drawing && options.video) {
+        try {
+            video = std::make_unique<VideoEncoder>(video_path.string(), ro.width, ro.height,
+                                                   options.video_options);
+        } catch (const std::exception& e) {
+            drop_video(e.what());
+        }
+    }
+    if (drawing && options.contact_sheet) {
+        try {
+            contact = std::make_unique<ContactSheet>(options.sheet, ro.width, ro.height);
+        } catch (const std::exception& e) {
+            fail(std::string("contact sheet: ") + e.what());
+        }
     }
 
     for (;;) {
@@ -120,41 +146,56 @@ void RenderSink::Impl::run() {
             ~Done() { --n; }
         } done{in_hand};
         // After a failure frames are still taken off the queue, so the step loop never blocks.
-        if (!ok) continue;
+        if (!drawing || (!frames_ok && !video && !contact)) continue;
+        double t_render = -1.0, t_read = -1.0, t_png = -1.0, t_encode = -1.0, t_sheet = -1.0;
         try {
             auto t0 = Clock::now();
             renderer->draw(*frame);
-            const double t_render = ms_since(t0);
+            t_render = ms_since(t0);
             t0 = Clock::now();
             context->read_rgb(image);
-            const double t_read = ms_since(t0);
-            double t_png = -1.0, t_encode = -1.0, t_sheet = -1.0;
-            if (options.frames_png) {
-                t0 = Clock::now();
-                write_png(frame_path(frame->index), image);
-                t_png = ms_since(t0);
-            }
-            if (video) {
-                t0 = Clock::now();
-                video->add_frame(image);
-                t_encode = ms_since(t0);
-            }
-            if (contact) {
-                t0 = Clock::now();
-                contact->offer(frame->time, frame->impact_time, image);
-                t_sheet = ms_since(t0);
-            }
-            std::lock_guard lock(mutex);
-            render.add(t_render);
-            readback.add(t_read);
-            if (t_png >= 0.0) png.add(t_png);
-            if (t_encode >= 0.0) encode.add(t_encode);
-            if (t_sheet >= 0.0) sheet.add(t_sheet);
-            ++rendered;
+            t_read = ms_since(t0);
         } catch (const std::exception& e) {
             fail(std::string("frame ") + std::to_string(frame->index) + ": " + e.what());
-            ok = false;
+            drawing = false;
+            continue;
         }
+        if (frames_ok) {
+            try {
+                const auto t0 = Clock::now();
+                write_png(frame_path(frame->index), image);
+                t_png = ms_since(t0);
+            } catch (const std::exception& e) {
+                fail(std::string("frame ") + std::to_string(frame->index) + ": " + e.what());
+                frames_ok = false;
+            }
+        }
+        if (video) {
+            try {
+                const auto t0 = Clock::now();
+                video->add_frame(image);
+                t_encode = ms_since(t0);
+            } catch (const std::exception& e) {
+                drop_video(e.what());
+            }
+        }
+        if (contact) {
+            try {
+                const auto t0 = Clock::now();
+                contact->offer(frame->time, frame->impact_time, image);
+                t_sheet = ms_since(t0);
+            } catch (const std::exception& e) {
+                fail(std::string("contact sheet: ") + e.what());
+                contact.reset();
+            }
+        }
+        std::lock_guard lock(mutex);
+        render.add(t_render);
+        readback.add(t_read);
+        if (t_png >= 0.0) png.add(t_png);
+        if (t_encode >= 0.0) encode.add(t_encode);
+        if (t_sheet >= 0.0) sheet.add(t_sheet);
+        ++rendered;
     }
 
     bool do_finish;
@@ -164,33 +205,31 @@ void RenderSink::Impl::run() {
         do_finish = closing && !abort;
         rec = record;
     }
-    if (do_finish && ok) {
-        const std::filesystem::path dir(options.out_dir);
-        if (options.frames_png && rendered > 0) wrote("frames/");
-        try {
-            if (video) {
+    if (do_finish) {
+        if (frames_ok && drawing && rendered > 0) wrote("frames/");
+        if (video) {
+            try {
                 video->close();
-                wrote(options.case_name + ".mp4");
+                wrote(video_path.filename().string());
+            } catch (const std::exception& e) {
+                drop_video(e.what());
             }
-        } catch (const std::exception& e) {
-            fail(e.what());
         }
-        try {
-            if (contact) {
+        if (contact) {
+            try {
                 write_png((dir / "contact_sheet.png").string(), contact->compose(rec.impact_time),
                           PngSpeed::Small);
                 wrote("contact_sheet.png");
+            } catch (const std::exception& e) {
+                fail(std::string("contact sheet: ") + e.what());
             }
-        } catch (const std::exception& e) {
-            fail(std::string("contact sheet: ") + e.what());
         }
     }
     if (do_finish && options.load_plot) {
         try {
             LoadPlotOptions plot = options.plot;
             if (plot.title.empty()) plot.title = options.case_name;
-            write_load_plot((std::filesystem::path(options.out_dir) / "load.png").string(), rec,
-                            plot);
+            write_load_plot((dir / "load.png").string(), rec, plot);
             wrote("load.png");
         } catch (const std::exception& e) {
             fail(std::string("load plot: ") + e.what());

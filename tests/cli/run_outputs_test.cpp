@@ -74,6 +74,37 @@ TEST(RunOutputs, AnInterruptedRunLeavesThePreviousOutputsWhole) {
     EXPECT_FALSE(fs::exists(dir / ".out.partial"));
 }
 
+// A video that cannot be written (here a file-size limit, as a full disk would do) fails on its
+// own: it is removed and reported (exit 4), and the frames, contact sheet and load plot are all
+// written and listed.
+TEST(RunOutputs, AFailedVideoIsRemovedAndTheOtherPicturesAreWritten) {
+    const auto dir = test::fresh_dir();
+    // 300 KiB: each 1280x720 frame stays below it, the 41-frame video does not.
+    const std::string cmd = "cd '" + dir.string() + "' && (trap '' XFSZ; ulimit -f 300; '" +
+                            SURGE_EXE + "' run " + kDamBreak +
+                            " --out out --end-time 0.2 > run.log 2>&1)";
+    const int status = std::system(cmd.c_str());
+    const std::string log = test::slurp(dir / "run.log");
+    ASSERT_TRUE(WIFEXITED(status));
+    EXPECT_EQ(WEXITSTATUS(status), 4) << log;
+    EXPECT_FALSE(fs::exists(dir / "out/dam_break.mp4")) << "a broken video was kept";
+    std::size_t frames = 0;
+    for (const auto& e : fs::directory_iterator(dir / "out/frames")) frames += e.is_regular_file();
+    EXPECT_EQ(frames, 41u);
+    EXPECT_TRUE(fs::is_regular_file(dir / "out/contact_sheet.png"));
+    EXPECT_TRUE(fs::is_regular_file(dir / "out/load.png"));
+    const auto j = nlohmann::json::parse(test::slurp(dir / "out/summary.json"));
+    EXPECT_EQ(j["outputs"].get<std::vector<std::string>>(),
+              (std::vector<std::string>{"load.csv", "probes.csv", "frames/", "contact_sheet.png",
+                                        "load.png", "summary.json"}));
+    ASSERT_EQ(j["output_errors"].size(), 1u) << j["output_errors"];
+    const std::string err = j["output_errors"][0].get<std::string>();
+    EXPECT_NE(err.find("dam_break.mp4"), std::string::npos) << err;
+    EXPECT_NE(err.find("removed"), std::string::npos) << err;
+    EXPECT_EQ(err.find(".partial"), std::string::npos) << "names the staging folder: " << err;
+    EXPECT_NE(log.find("dam_break.mp4"), std::string::npos) << log;
+}
+
 TEST(RunOutputs, BadInputLeavesNoFolderBehind) {
     const auto dir = test::fresh_dir();
     const auto r = test::run_surge(
