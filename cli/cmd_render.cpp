@@ -185,7 +185,8 @@ int render(const RenderArgs& a) {
         if (a.height > 0) c.params.set("render.height", std::int64_t{a.height}, src);
         if (!a.color_by.empty()) c.params.set("render.color_by", a.color_by, src);
         if (camera.empty()) camera = c.params.str("render.camera");
-        if (camera == "auto") camera = render::default_camera(scene);
+        if (camera == "auto")
+            camera = render::default_camera(scene, c.params.real("render.window_length"));
         make_sinks(c, scene, out.string(), true, camera);  // checks the options; writes nothing
         record = load_record(dir, summary);
     } catch (const std::exception& e) {

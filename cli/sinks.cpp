@@ -21,7 +21,7 @@ Sinks make_sinks(const sim::Case& c, const sim::SceneInfo& scene, const std::str
         o.render.width = static_cast<int>(P.integer("render.width"));
         o.render.height = static_cast<int>(P.integer("render.height"));
         std::string cam = camera_override.empty() ? P.str("render.camera") : camera_override;
-        if (cam == "auto") cam = render::default_camera(scene);
+        if (cam == "auto") cam = render::default_camera(scene, P.real("render.window_length"));
         o.render.camera = cam;
         o.render.color_by = P.str("render.color_by");
         o.render.window_length = P.real("render.window_length");

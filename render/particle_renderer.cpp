@@ -184,8 +184,9 @@ Eigen::Vector2d to_lab(const sim::Vec& flume, double slope_rad) {
     return {c * flume.x() + s * flume.y(), -s * flume.x() + c * flume.y()};
 }
 
-std::string default_camera(const sim::SceneInfo& scene) {
-    return scene.meter_x != 0.0 ? "highspeed" : "overview";
+std::string default_camera(const sim::SceneInfo& scene, double window_length) {
+    const double length = scene.domain_max.x() - scene.domain_min.x();
+    return scene.meter_x != 0.0 && length > 2.0 * window_length ? "highspeed" : "overview";
 }
 
 std::string validate(const RenderOptions& o, const sim::SceneInfo& scene) {

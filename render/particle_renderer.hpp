@@ -38,9 +38,11 @@ struct RenderOptions {
 // CLI calls this before simulating so a typo does not cost a run.
 std::string validate(const RenderOptions& options, const sim::SceneInfo& scene);
 
-// "highspeed" when the scene has a force meter (meter_x != 0), else "overview": a camera that
-// validate() accepts for any non-empty scene, for cases that do not choose one.
-std::string default_camera(const sim::SceneInfo& scene);
+// "highspeed" when the scene has a force meter (meter_x != 0) and is more than twice as long
+// as the camera's window (a flume whose meter is far from where the flow starts), else
+// "overview" (a tank the window would show most of anyway, the dam break's column left out of
+// it): a camera that validate() accepts for any non-empty scene, for cases that choose none.
+std::string default_camera(const sim::SceneInfo& scene, double window_length);
 
 // The visible rectangle in the lab frame [m].
 struct ViewWindow {

@@ -177,7 +177,8 @@ std::vector<ParamSpec> make_table() {
         text("render.camera", "auto",
              "'highspeed' (the last window_length before the force meter, like the paper's "
              "Fig. 9), 'overview' (whole flume), 'follow' (tracks the front), 'auto' "
-             "(highspeed when there is an end wall).",
+             "(highspeed when there is an end wall and the flume is over twice window_length, "
+             "else overview).",
              {"auto", "highspeed", "overview", "follow"}),
         integer("render.width", "1280", "px", "Frame width (even, for the video).", 16, 8192),
         integer("render.height", "720", "px", "Frame height (even).", 16, 8192),

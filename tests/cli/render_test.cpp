@@ -128,7 +128,7 @@ TEST(Render, ADamagedParticleFileLeavesThePreviousPicturesWhole) {
     const std::string whole = test::slurp(cut);
     test::write_text(cut, whole.substr(0, whole.size() / 2));
 
-    const auto r = test::run_surge("render run --camera overview", dir);
+    const auto r = test::run_surge("render run --camera highspeed", dir);
     EXPECT_EQ(r.code, kExitBadInput) << r.output;
     EXPECT_NE(r.output.find("particles_00003.vtp: unreadable"), std::string::npos) << r.output;
     EXPECT_EQ(r.output.find("\x1b["), std::string::npos) << "VTK's coloured log got through";
@@ -139,7 +139,7 @@ TEST(Render, ADamagedParticleFileLeavesThePreviousPicturesWhole) {
 
     // Whole again, the re-render replaces the pictures (another camera: another video).
     test::write_text(cut, whole);
-    const auto ok = test::run_surge("render run --camera overview", dir);
+    const auto ok = test::run_surge("render run --camera highspeed", dir);
     ASSERT_EQ(ok.code, kExitOk) << ok.output;
     EXPECT_NE(test::slurp(run / "dam_break.mp4"), video);
     EXPECT_EQ(count(run / "frames", ".png"), frames);

@@ -237,11 +237,18 @@ TEST(Validate, RejectsAHighspeedWindowOutsideTheScene) {
 TEST(Validate, DefaultCameraIsValidWithAndWithoutAMeter) {
     auto s = test::small_scene();
     RenderOptions o;
-    o.camera = default_camera(s.info);
+    const double length = s.info.domain_max.x() - s.info.domain_min.x();
+    o.window_length = 0.4 * length;
+    o.camera = default_camera(s.info, o.window_length);
     EXPECT_EQ(o.camera, "highspeed");
     EXPECT_EQ(validate(o, s.info), "");
+    // A tank no longer than the window is seen whole (the dam break: 0.4 m in a 0.4 m window,
+    // whose highspeed view would leave the column out).
+    o.window_length = 0.6 * length;
+    EXPECT_EQ(default_camera(s.info, o.window_length), "overview");
     s.info.meter_x = 0.0;
-    o.camera = default_camera(s.info);
+    o.window_length = 0.4 * length;
+    o.camera = default_camera(s.info, o.window_length);
     EXPECT_EQ(o.camera, "overview");
     EXPECT_EQ(validate(o, s.info), "");
 }
