@@ -181,9 +181,9 @@ int render(const RenderArgs& a) {
         const std::string src = "surge render";
         c.params.set("output.vtp", false, src);
         c.params.set("render.enabled", true, src);
-        if (a.width > 0) c.params.set("render.width", std::int64_t{a.width}, src);
-        if (a.height > 0) c.params.set("render.height", std::int64_t{a.height}, src);
-        if (!a.color_by.empty()) c.params.set("render.color_by", a.color_by, src);
+        if (a.width > 0) c.params.set("render.width", std::int64_t{a.width}, "--width");
+        if (a.height > 0) c.params.set("render.height", std::int64_t{a.height}, "--height");
+        if (!a.color_by.empty()) c.params.set("render.color_by", a.color_by, "--color-by");
         if (camera.empty()) camera = c.params.str("render.camera");
         if (camera == "auto")
             camera = render::default_camera(scene, c.params.real("render.window_length"));

@@ -45,8 +45,22 @@ Sinks make_sinks(const sim::Case& c, const sim::SceneInfo& scene, const std::str
         if (P.real("render.reference_final_N") > 0)
             o.plot.markers.push_back(
                 {"paper: final", std::nan(""), P.real("render.reference_final_N")});
-        if (const std::string err = render::validate(o.render, scene); !err.empty())
-            throw sim::CaseError(c.file + ": render: " + err);
+        // Named by the key and where its value came from (the case file's line, --set, an
+        // option of surge render), as the table's own checks name theirs.
+        std::string key;
+        if (const std::string err = render::validate(o.render, scene, &key); !err.empty()) {
+            if (key.empty()) throw sim::CaseError(c.file + ": render: " + err);
+            std::string where = P.source_of(key);
+            if (where.empty()) where = c.file + " (" + key + " at its default)";
+            std::string value;
+            for (const auto& [k, v] : P.values())
+                if (k == key) value = sim::format_value(v);
+            if (key == "render.camera" && !camera_override.empty()) {
+                where = "--camera";
+                value = camera_override;
+            }
+            throw sim::CaseError(where + ": " + key + " = " + value + ": " + err);
+        }
         s.owned.push_back(std::make_unique<render::RenderSink>(o));
     }
 #else

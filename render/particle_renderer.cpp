@@ -189,7 +189,10 @@ std::string default_camera(const sim::SceneInfo& scene, double window_length) {
     return scene.meter_x != 0.0 && length > 2.0 * window_length ? "highspeed" : "overview";
 }
 
-std::string validate(const RenderOptions& o, const sim::SceneInfo& scene) {
+std::string validate(const RenderOptions& o, const sim::SceneInfo& scene, std::string* key) {
+    std::string unused;
+    std::string& k = key ? *key : unused;
+    k.clear();
     auto size_error = [](const char* name, int v) -> std::string {
         if (v < 16 || v > 8192) {
             return std::string("render ") + name + " " + std::to_string(v) +
@@ -201,23 +204,30 @@ std::string validate(const RenderOptions& o, const sim::SceneInfo& scene) {
         }
         return {};
     };
+    k = "render.width";
     if (auto e = size_error("width", o.width); !e.empty()) return e;
+    k = "render.height";
     if (auto e = size_error("height", o.height); !e.empty()) return e;
+    k = "render.camera";
     if (o.camera != "highspeed" && o.camera != "overview" && o.camera != "follow") {
         return "unknown render camera '" + o.camera + "' (use highspeed, overview or follow)";
     }
+    k = "render.color_by";
     if (o.color_by != "kind" && o.color_by != "velocity" && o.color_by != "pressure") {
         return "unknown render color_by '" + o.color_by + "' (use kind, velocity or pressure)";
     }
+    k = "render.color_max";
     if (!(o.color_min == 0.0 && o.color_max == 0.0) && !(o.color_max > o.color_min)) {
         return "render colour range needs color_max > color_min (or both 0 for automatic)";
     }
+    k.clear();
     if (!(scene.l0 > 0.0)) return "scene has no particle diameter l0";
     if (!(scene.domain_max.x() > scene.domain_min.x()) ||
         !(scene.domain_max.y() > scene.domain_min.y())) {
         return "scene domain is empty (domain_max must exceed domain_min)";
     }
     if (o.camera == "overview") return {};
+    k = "render.window_length";
     if (!(o.window_length > 0.0) || !std::isfinite(o.window_length)) {
         return "render window_length must be a positive length in metres";
     }
@@ -226,18 +236,21 @@ std::string validate(const RenderOptions& o, const sim::SceneInfo& scene) {
                " m is narrower than 4 particle diameters";
     }
     if (o.camera == "highspeed") {
+        k = "render.camera";
         if (scene.meter_x == 0.0) {
             return "camera 'highspeed' looks at the force meter, but the scene has none "
                    "(use camera overview or follow)";
         }
         Eigen::Vector2d lo, hi;
         lab_bounds(scene, lo, hi);
+        k = "render.window_length";
         if (!overlaps(window_at(scene, o, scene.meter_x, kMeterFx, kMeterFy), lo, hi)) {
             return "camera 'highspeed' window (window_length " + std::to_string(o.window_length) +
                    " m before meter_x " + std::to_string(scene.meter_x) +
                    " m) lies outside the scene";
         }
     }
+    k.clear();
     return {};
 }
 

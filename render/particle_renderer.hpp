@@ -36,7 +36,10 @@ struct RenderOptions {
 
 // Empty when the options can be used for this scene, else a message naming the bad option. The
 // CLI calls this before simulating so a typo does not cost a run.
-std::string validate(const RenderOptions& options, const sim::SceneInfo& scene);
+// `key`, when given, receives the case parameter the problem is in ("render.width", ...; "" for
+// one of the scene's own).
+std::string validate(const RenderOptions& options, const sim::SceneInfo& scene,
+                     std::string* key = nullptr);
 
 // "highspeed" when the scene has a force meter (meter_x != 0) and is more than twice as long
 // as the camera's window (a flume whose meter is far from where the flow starts), else

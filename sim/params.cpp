@@ -554,6 +554,12 @@ void Params::set(const std::string& key, const ParamValue& value, const std::str
     if (spec->type == ParamType::Real)
         if (auto* i = std::get_if<std::int64_t>(&value)) v = static_cast<double>(*i);
     values_[key] = v;
+    sources_[key] = source;
+}
+
+std::string Params::source_of(const std::string& key) const {
+    const auto it = sources_.find(key);
+    return it == sources_.end() ? std::string() : it->second;
 }
 
 const ParamValue& Params::get(const std::string& key, ParamType type) const {

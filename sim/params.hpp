@@ -66,10 +66,14 @@ public:
     const std::string& str(const std::string& key) const;
 
     const std::map<std::string, ParamValue>& values() const { return values_; }
+    // Where the value of `key` was last set (a file, "file:line", "--set"), "" for a default:
+    // for errors found later, by a check that spans several keys.
+    std::string source_of(const std::string& key) const;
 
 private:
     const ParamValue& get(const std::string& key, ParamType type) const;
     std::map<std::string, ParamValue> values_;
+    std::map<std::string, std::string> sources_;
 };
 
 // The table as a Markdown document (docs/parameters.md).

@@ -112,6 +112,17 @@ TEST(RunOutputs, BadInputLeavesNoFolderBehind) {
     EXPECT_EQ(r.code, 2) << r.output;
     EXPECT_FALSE(fs::exists(dir / "out"));
     EXPECT_FALSE(fs::exists(dir / ".out.partial"));
+    // The renderer's checks name the key and where its value came from, as the table's do.
+    EXPECT_NE(r.output.find("--set: render.width = 101: "), std::string::npos) << r.output;
+    test::write_text(dir / "mine/case.toml", std::string("extends = \"") + SURGE_SOURCE_DIR +
+                                                 "/cases/dam_break\"\n[render]\n"
+                                                 "window_length = 0.001\n");
+    const auto w = test::run_surge("run mine --out out --end-time 0.01", dir);
+    EXPECT_EQ(w.code, 2) << w.output;
+    EXPECT_NE(w.output.find("mine/case.toml:3: render.window_length = 0.001: "),
+              std::string::npos)
+        << w.output;
+    EXPECT_FALSE(fs::exists(dir / "out"));
 }
 
 TEST(RunCommandLine, OptionsAndCommandsSayWhatWasExpected) {
