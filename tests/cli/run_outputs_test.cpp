@@ -79,10 +79,11 @@ TEST(RunOutputs, AnInterruptedRunLeavesThePreviousOutputsWhole) {
 // written and listed.
 TEST(RunOutputs, AFailedVideoIsRemovedAndTheOtherPicturesAreWritten) {
     const auto dir = test::fresh_dir();
-    // 300 KiB: each 1280x720 frame stays below it, the 41-frame video does not.
-    const std::string cmd = "cd '" + dir.string() + "' && (trap '' XFSZ; ulimit -f 300; '" +
+    // 300 KiB (bash counts ulimit -f in KiB, dash in 512-byte blocks: bash is named): each
+    // 1280x720 frame (~150 KiB) stays below it, the 41-frame video does not.
+    const std::string cmd = "cd '" + dir.string() + "' && bash -c \"trap '' XFSZ; ulimit -f 300; '" +
                             SURGE_EXE + "' run " + kDamBreak +
-                            " --out out --end-time 0.2 > run.log 2>&1)";
+                            " --out out --end-time 0.2 > run.log 2>&1\"";
     const int status = std::system(cmd.c_str());
     const std::string log = test::slurp(dir / "run.log");
     ASSERT_TRUE(WIFEXITED(status));
