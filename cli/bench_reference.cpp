@@ -134,6 +134,11 @@ ErrorMeasure restitution(const sim::Case& c, const fs::path& dir) {
             throw std::runtime_error("probes.csv: no b0_m_s and b1_m_s columns (body_vx probes)");
         const double before = b0->front() - b1->front(), after = b0->back() - b1->back();
         if (before <= 0) throw std::runtime_error("the bodies do not approach each other");
+        // Still approaching at the end (the run ended before the contact, or inside it): no
+        // bounce to measure, rather than e = -1.
+        if (after > 0)
+            throw std::runtime_error("the bodies still approach each other at the end of the "
+                                     "run: no complete contact to measure (run longer)");
         const double e_in = c.params.real("dem.restitution");
         const double e = -after / before;
         std::ostringstream note;

@@ -100,6 +100,11 @@ struct Row {
     bool pareto = false;
 };
 
+// A completed run's finite error against a reference: a point of pareto.png and its front.
+bool has_error(const Row& r) {
+    return r.status == "completed" && !r.error_name.empty() && std::isfinite(r.error);
+}
+
 std::string where(const Study& s, const toml::node& n) {
     std::ostringstream os;
     os << s.file.string();
@@ -143,9 +148,16 @@ fs::path resolve_case(const Study& s, const toml::node& n) {
 Grid parse_grid(Study& s, const toml::node& node) {
     const toml::table* t = node.as_table();
     if (!t) throw StudyError(where(s, node) + ": grid: expected a table of key = [values]");
+    // In the file's order (toml++ keeps a table sorted by key): the first key varies slowest.
+    std::vector<std::pair<std::string, const toml::node*>> entries;
+    for (auto&& [k, v] : *t) entries.emplace_back(std::string(k.str()), &v);
+    std::stable_sort(entries.begin(), entries.end(), [](const auto& a, const auto& b) {
+        const auto &pa = a.second->source().begin, &pb = b.second->source().begin;
+        return pa.line != pb.line ? pa.line < pb.line : pa.column < pb.column;
+    });
     Grid grid;
-    for (auto&& [k, v] : *t) {
-        const std::string key(k.str());
+    for (const auto& [key, entry] : entries) {
+        const toml::node& v = *entry;
         const sim::ParamSpec* spec = sim::find_scalar_param(key);
         if (!spec) throw StudyError(where(s, v) + ": grid: " + sim::unknown_parameter(key));
         std::vector<std::string> values;
@@ -380,7 +392,7 @@ void mark_front(std::vector<Row>& rows) {
     std::vector<std::size_t> index;
     for (std::size_t i = 0; i < rows.size(); ++i) {
         const Row& r = rows[i];
-        if (r.status != "completed" || r.error_name.empty() || !std::isfinite(r.error)) continue;
+        if (!has_error(r)) continue;
         pts.push_back({r.run->c.name + ": " + r.error_name, r.wall_s, std::abs(r.error), false});
         index.push_back(i);
     }
@@ -471,9 +483,7 @@ void write_results(const Study& s, const fs::path& out, const std::vector<Row>& 
        << "front_Z_rms: RMS of Z against Martin & Moyce 1952). `pareto_front`: no run of the "
        << "same case and measure is both faster and more accurate.\n\n";
     const bool any_error = std::any_of(rows.begin(), rows.end(),
-                                       [](const Row& r) {
-                                           return r.status == "completed" && !r.error_name.empty();
-                                       });
+                                       [](const Row& r) { return has_error(r); });
     if (any_error)
         md << "![wall time vs |error|](pareto.png)\n\n";
     else
@@ -496,12 +506,57 @@ struct Outcome {
     std::string note;
 };
 
-// The run's folder, emptied of an older run's summary; "" or what went wrong.
+// --jobs: SIGINT, SIGTERM or SIGHUP sent to the study alone (a `kill`, a scheduler's time limit;
+// a terminal's Ctrl-C reaches the children too) stops its child runs before it ends, instead of
+// leaving them running on their own. While one of these is alive, such a signal interrupts
+// waitpid and is kept in `signal`; on destruction the previous handlers come back.
+volatile std::sig_atomic_t g_stop_signal = 0;
+struct StopOnSignal {
+    static constexpr int kSignals[] = {SIGINT, SIGTERM, SIGHUP};
+    struct sigaction previous[3];
+    StopOnSignal() {
+        struct sigaction sa {};
+        sa.sa_handler = [](int sig) { g_stop_signal = sig; };
+        sigemptyset(&sa.sa_mask);
+        sa.sa_flags = 0;  // no SA_RESTART: waitpid returns with EINTR
+        g_stop_signal = 0;
+        for (int k = 0; k < 3; ++k) sigaction(kSignals[k], &sa, &previous[k]);
+    }
+    ~StopOnSignal() {
+        for (int k = 0; k < 3; ++k) sigaction(kSignals[k], &previous[k], nullptr);
+    }
+    StopOnSignal(const StopOnSignal&) = delete;
+    StopOnSignal& operator=(const StopOnSignal&) = delete;
+};
+
+// The run's folder, empty: a failed run must not report an older one's summary, nor leave its
+// files among its own; "" or what went wrong.
 std::string prepare_run_dir(const fs::path& dir) {
     std::error_code ec;
+    fs::remove_all(dir, ec);
     fs::create_directories(dir, ec);
     if (ec) return dir.string() + ": " + ec.message();
-    fs::remove(dir / "summary.json", ec);  // a failed run must not report an older one's
+    return "";
+}
+
+// pareto.png of the rows so far, or none when no run has a finite error (no blank or stale
+// image); "" or what went wrong.
+std::string write_pareto(const Study& study, const fs::path& out, const std::vector<Row>& rows) {
+    std::vector<ParetoPoint> pts;
+    for (const Row& r : rows)
+        if (has_error(r))
+            pts.push_back(
+                {r.run->c.name + ": " + r.error_name, r.wall_s, std::abs(r.error), r.pareto});
+    try {
+        if (pts.empty()) {
+            std::error_code ec;
+            fs::remove(out / "pareto.png", ec);
+        } else {
+            write_pareto_plot((out / "pareto.png").string(), pts, "study " + study.name);
+        }
+    } catch (const std::exception& e) {
+        return std::string("pareto.png: ") + e.what();
+    }
     return "";
 }
 
@@ -601,6 +656,20 @@ std::vector<Row> measure(const PlannedRun& p, const fs::path& dir, const Outcome
             if (j.contains(lc.section) && j[lc.section].contains(lc.key) &&
                 j[lc.section][lc.key].is_number())
                 base.load[lc.column] = j[lc.section][lc.key].get<double>();
+        // A run rescued by stability.on_instability = reduce_dt did not run at the grid's time
+        // step throughout, and its wall time holds the steps it threw away: say so.
+        if (j.contains("stability") && j["stability"].is_object()) {
+            const auto& st = j["stability"];
+            const auto retries = st.value("retries", nlohmann::json::array());
+            if (retries.is_array() && !retries.empty()) {
+                std::ostringstream n;
+                n << "after " << retries.size() << " retr" << (retries.size() == 1 ? "y" : "ies")
+                  << " from t = " << sig(retries.front().value("restart_time_s", kNaN), 4)
+                  << " s with the time step x " << sig(st.value("dt_scale", kNaN), 4)
+                  << " (wall time includes the discarded steps)";
+                base.note = base.note.empty() ? n.str() : n.str() + "; " + base.note;
+            }
+        }
     } catch (const std::exception& e) {
         if (base.note.empty()) base.note = std::string("summary.json: ") + e.what();
     }
@@ -611,7 +680,7 @@ std::vector<Row> measure(const PlannedRun& p, const fs::path& dir, const Outcome
         row.error_name = m.name;
         // An unstable run stopped early: its partial record is no measure of accuracy.
         row.error = base.status == "completed" ? m.value : kNaN;
-        if (row.note.empty()) row.note = m.note;
+        if (!m.note.empty()) row.note = row.note.empty() ? m.note : row.note + "; " + m.note;
         rows.push_back(row);
     }
     if (rows.empty()) rows.push_back(base);  // no reference for this case: error left empty
@@ -629,6 +698,24 @@ int bench(const BenchArgs& a) {
         return kExitBadInput;
     }
     const fs::path out = a.out.empty() ? fs::path("out") / "bench" / study.name : fs::path(a.out);
+    // An earlier study's results in the folder (a rerun, or another study of the same name) are
+    // replaced whole, so that no stale row, plot or run folder mixes with this study's. Other
+    // files there stay. Nothing is removed from a folder that cannot be written.
+    if (const std::string err = prepare_out_dir(out); !err.empty()) {
+        std::cerr << "surge bench: " << err << "\n";
+        return kExitBadInput;
+    }
+    {
+        std::error_code ec;
+        const char* const previous[] = {"results.csv", "results.md", "pareto.png", "runs"};
+        if (fs::is_directory(out, ec) &&
+            std::any_of(std::begin(previous), std::end(previous),
+                        [&](const char* n) { return fs::exists(out / n, ec); })) {
+            std::cerr << "surge bench: replacing the previous study's results in " << out.string()
+                      << "\n";
+            for (const char* n : previous) fs::remove_all(out / n, ec);
+        }
+    }
     if (const std::string err = prepare_out_dir(out / "runs"); !err.empty()) {
         std::cerr << "surge bench: " << err << "\n";
         return kExitBadInput;
@@ -659,8 +746,10 @@ int bench(const BenchArgs& a) {
         std::vector<Row> rows;
         for (const auto& d : done) rows.insert(rows.end(), d.begin(), d.end());
         mark_front(rows);
-        // After every run, so an interrupted study keeps what it has measured.
+        // After every run, so an interrupted study keeps what it has measured (a failed plot
+        // is reported at the end).
         write_results(study, out, rows, a.threads, a.jobs, runs.size());
+        write_pareto(study, out, rows);
         return rows;
     };
     std::vector<Row> rows;
@@ -673,8 +762,13 @@ int bench(const BenchArgs& a) {
                 rows = finish(i, measure(runs[i], dir, run_in_process(runs[i], dir, a.threads)));
             }
         } else {
+            const StopOnSignal stop_on_signal;
             std::size_t next = 0;
             while (next < runs.size() || !running.empty()) {
+                if (g_stop_signal != 0)
+                    throw std::runtime_error(std::string("stopped by signal ") +
+                                             std::to_string(g_stop_signal) + " (" +
+                                             strsignal(g_stop_signal) + ")");
                 while (next < runs.size() && static_cast<int>(running.size()) < a.jobs) {
                     const fs::path dir = out / "runs" / runs[next].name;
                     std::string err;
@@ -713,24 +807,18 @@ int bench(const BenchArgs& a) {
         }
         if (!running.empty())
             std::cerr << "surge bench: stopped " << running.size() << " run(s) in progress\n";
+        if (const int sig = g_stop_signal; sig != 0) {
+            // Ends as the signal would have ended it, so the caller sees the signal.
+            g_stop_signal = 0;
+            std::signal(sig, SIG_DFL);
+            std::raise(sig);
+        }
         return kExitOutputFailed;
     }
 
     int rc = kExitOk;
-    std::vector<ParetoPoint> pts;
-    for (const Row& r : rows)
-        if (r.status == "completed" && !r.error_name.empty())
-            pts.push_back(
-                {r.run->c.name + ": " + r.error_name, r.wall_s, std::abs(r.error), r.pareto});
-    try {
-        if (pts.empty()) {
-            std::error_code ec;
-            fs::remove(out / "pareto.png", ec);  // nothing to plot: no blank or stale image
-        } else {
-            write_pareto_plot((out / "pareto.png").string(), pts, "study " + study.name);
-        }
-    } catch (const std::exception& e) {
-        std::cerr << "surge bench: pareto.png: " << e.what() << "\n";
+    if (const std::string err = write_pareto(study, out, rows); !err.empty()) {
+        std::cerr << "surge bench: " << err << "\n";
         rc = kExitOutputFailed;
     }
     const double total =

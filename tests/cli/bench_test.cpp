@@ -109,6 +109,26 @@ TEST(BenchReference, WaterSlopeFinalLoadAndCasesWithoutReference) {
     EXPECT_TRUE(reference_errors(other, dir.string()).empty());
 }
 
+// Restitution e = -(v0 - v1)_after / (v0 - v1)_before, and no figure at all where the run ended
+// before the bodies bounced (they still approach): that is no measure of e.
+TEST(BenchReference, RestitutionOnlyAfterABounce) {
+    const auto dir = test::fresh_dir();
+    const sim::Case c = sim::load_case((kSource / "cases/restitution").string());
+    const double e_in = c.params.real("dem.restitution");
+    test::write_text(dir / "probes.csv", "t_s,b0_m_s,b1_m_s\n0,1,-1\n0.1,1,-1\n0.2," +
+                                             std::to_string(-e_in) + "," + std::to_string(e_in) +
+                                             "\n");
+    auto m = reference_errors(c, dir.string());
+    ASSERT_EQ(m.size(), 1u);
+    EXPECT_EQ(m[0].name, "restitution_rel");
+    EXPECT_NEAR(m[0].value, 0.0, 1e-6);
+    test::write_text(dir / "probes.csv", "t_s,b0_m_s,b1_m_s\n0,1,-1\n0.02,1,-1\n");
+    m = reference_errors(c, dir.string());
+    ASSERT_EQ(m.size(), 1u);
+    EXPECT_TRUE(std::isnan(m[0].value)) << m[0].value;
+    EXPECT_NE(m[0].note.find("still approach"), std::string::npos) << m[0].note;
+}
+
 std::vector<std::string> split(const std::string& line) {
     std::vector<std::string> out;
     std::stringstream ss(line);
@@ -323,6 +343,91 @@ TEST(Bench, SpreadLeavesOutTheImpactOfRunsThatNeverReachedTheWall) {
 }
 
 // A study of cases without references (the debris cases) draws no blank Pareto plot.
+// A second study into the same folder replaces the first one's results whole (rows, plot, run
+// folders), keeps other files, and a study whose errors are all missing draws no plot. The
+// grid's keys keep the file's order: the first varies slowest.
+TEST(Bench, ARerunReplacesThePreviousStudyAndKeepsTheGridOrder) {
+    const auto dir = test::fresh_dir();
+    test::write_text(dir / "out/runs/old-0/load.csv", "t_s,load_N,load_avg_N\n");
+    test::write_text(dir / "out/pareto.png", "a stale plot");
+    test::write_text(dir / "out/results.csv", "run\nold-0\n");
+    test::write_text(dir / "out/notes.txt", "mine\n");
+    // 10 ms of the dam break ends before Martin & Moyce's first point: no finite error.
+    ASSERT_EQ(bench_study(dir, "name = \"g\"\ncases = [\"" +
+                                   (kSource / "cases/dam_break").string() +
+                                   "\"]\n[grid]\n\"time.end\" = [0.01, 0.005]\n"
+                                   "\"particles.l0\" = [0.0036]\n"),
+              kExitOk);
+    EXPECT_FALSE(fs::exists(dir / "out/runs/old-0"));
+    EXPECT_FALSE(fs::exists(dir / "out/pareto.png")) << "stale or blank plot";
+    EXPECT_EQ(test::slurp(dir / "out/notes.txt"), "mine\n");
+    std::ifstream in(dir / "out/results.csv");
+    std::string line;
+    ASSERT_TRUE(std::getline(in, line));
+    const auto header = split(line);
+    const auto at = [&](const char* name) {
+        return std::find(header.begin(), header.end(), name) - header.begin();
+    };
+    EXPECT_LT(at("time.end"), at("particles.l0")) << line;
+    std::vector<std::vector<std::string>> rows;
+    while (std::getline(in, line)) rows.push_back(split(line));
+    ASSERT_EQ(rows.size(), 2u);
+    EXPECT_EQ(rows[0][at("time.end")], "0.01");
+    EXPECT_EQ(rows[1][at("time.end")], "0.005");
+    EXPECT_EQ(rows[0][at("error")], "");
+    EXPECT_NE(test::slurp(dir / "out/results.md").find("no Pareto plot"), std::string::npos);
+}
+
+// A run that survived an instability by going back with a smaller time step did not run at
+// the grid's dt throughout, and its wall time holds the steps it threw away: the note says so.
+TEST(Bench, ARunRescuedByReduceDtSaysSo) {
+    const auto dir = test::fresh_dir();
+    ASSERT_EQ(bench_study(dir, "name = \"r\"\ncases = [\"" +
+                                   (kSource / "cases/dam_break").string() +
+                                   "\"]\n[grid]\n\"time.dt_mode\" = [\"fixed\"]\n"
+                                   "\"time.dt\" = [2e-3]\n"
+                                   "\"stability.on_instability\" = [\"reduce_dt\"]\n"
+                                   "\"time.end\" = [0.06]\n"),
+              kExitOk);
+    const std::string csv = test::slurp(dir / "out/results.csv");
+    EXPECT_NE(csv.find("after 1 retry from t = "), std::string::npos) << csv;
+    EXPECT_NE(csv.find("time step x 0.5"), std::string::npos) << csv;
+}
+
+// Processes whose command line holds `text` (from /proc: no tool needed).
+int processes_with(const std::string& text) {
+    int n = 0;
+    for (const auto& e : fs::directory_iterator("/proc")) {
+        const std::string pid = e.path().filename().string();
+        if (pid.find_first_not_of("0123456789") != std::string::npos) continue;
+        std::string cmd = test::slurp(e.path() / "cmdline");
+        std::replace(cmd.begin(), cmd.end(), '\0', ' ');
+        n += cmd.find(text) != std::string::npos;
+    }
+    return n;
+}
+
+// `kill` aimed at the study alone (not its process group, as Ctrl-C is) stops its child runs
+// too, and the study ends by that signal.
+TEST(Bench, ASignalToTheStudyStopsItsChildRuns) {
+    const auto dir = test::fresh_dir();
+    // The dam break at l0 = 1 mm takes over 10 s: both runs are still going after 2 s.
+    test::write_text(dir / "study.toml", "name = \"sig\"\ncases = [\"" +
+                                             (kSource / "cases/dam_break").string() +
+                                             "\"]\n[grid]\n\"particles.l0\" = [0.001, 0.00101]\n");
+    const std::string out = (dir / "out_sig").string();
+    const std::string cmd = "cd '" + dir.string() + "' && ('" + SURGE_EXE +
+                            "' bench study.toml --out '" + out +
+                            "' --jobs 2 > bench.log 2>&1 & p=$!; sleep 2; kill -TERM $p; wait $p; "
+                            "echo $? > rc.txt)";
+    ASSERT_EQ(std::system(cmd.c_str()), 0);
+    EXPECT_EQ(test::slurp(dir / "rc.txt"), "143\n") << test::slurp(dir / "bench.log");
+    EXPECT_EQ(processes_with(out + "/runs"), 0) << "child runs outlived the study";
+    EXPECT_NE(test::slurp(dir / "bench.log").find("stopped 2 run(s) in progress"),
+              std::string::npos)
+        << test::slurp(dir / "bench.log");
+}
+
 TEST(Bench, NoReferenceNoParetoPlot) {
     const auto dir = test::fresh_dir();
     ASSERT_EQ(bench_study(dir, "name = \"n\"\ncases = [\"" +
