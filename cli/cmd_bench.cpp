@@ -71,6 +71,7 @@ struct Group {
 
 struct Study {
     std::string name;
+    std::string description;  // under results.md's title
     fs::path file;
     std::vector<Group> groups;
     std::vector<std::string> grid_keys;  // every grid key of the study, in first-seen order
@@ -226,6 +227,11 @@ Study parse_study(const std::string& path) {
                                             "folder (a string, no '/')");
         s.name = *name;
     }
+    if (const toml::node* n = tbl.get("description")) {
+        const auto d = n->value_exact<std::string>();
+        if (!d) throw StudyError(where(s, *n) + ": description: expected a string");
+        s.description = *d;
+    }
     Grid shared;
     if (const toml::node* g = tbl.get("grid")) shared = parse_grid(s, *g);
     if (const toml::node* c = tbl.get("cases")) s.groups.push_back({parse_cases(s, *c), shared});
@@ -377,7 +383,11 @@ std::vector<std::string> cells(const Study& s, const Row& r, int digits) {
     }
     for (const auto& lc : kLoadColumns) {
         const auto it = r.load.find(lc.column);
-        v.push_back(num(it == r.load.end() ? kNaN : it->second, digits));
+        double x = it == r.load.end() ? kNaN : it->second;
+        // summary.json's -1: the flow never reached the wall, so there is no such time.
+        if (x < 0 && std::string(lc.column) != "peak_N" && std::string(lc.column) != "final_N")
+            x = kNaN;
+        v.push_back(num(x, digits));
     }
     v.push_back(r.error_name);
     v.push_back(num(r.error, digits));
@@ -474,14 +484,19 @@ void write_results(const Study& s, const fs::path& out, const std::vector<Row>& 
     std::size_t done = 0;
     for (std::size_t i = 0; i < rows.size(); ++i)
         if (i == 0 || rows[i].run != rows[i - 1].run) ++done;
-    md << "# Study " << s.name << "\n\n"
+    md << "# Study " << s.name << "\n\n";
+    if (!s.description.empty()) md << s.description << "\n\n";
+    md
        << done << " of " << planned << " runs from `" << s.file.string() << "`, " << threads
        << " thread(s) each"
        << (jobs > 1 ? ", " + std::to_string(jobs) + " runs at a time" : std::string())
        << ", no rendering. One row per run and error measure; errors are against "
        << "each case's reference (relative errors signed, (ours - reference) / reference; "
        << "front_Z_rms: RMS of Z against Martin & Moyce 1952). `pareto_front`: no run of the "
-       << "same case and measure is both faster and more accurate.\n\n";
+       << "same case and measure is both faster and more accurate. `particles`: fluid + rigid; "
+       << "`active_particles`: those in the neighbour grid at the last step, wall particles "
+       << "included; impact and rise times are blank for a run whose flow never reached the "
+       << "wall.\n\n";
     const bool any_error = std::any_of(rows.begin(), rows.end(),
                                        [](const Row& r) { return has_error(r); });
     if (any_error)

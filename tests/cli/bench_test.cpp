@@ -202,6 +202,7 @@ TEST(Bench, BadStudiesStopBeforeAnyRun) {
     EXPECT_EQ(bench_study(dir, dam + "[grid]\n\"particles.l0\" = [-0.005]\n"), kExitBadInput);
     EXPECT_EQ(bench_study(dir, dam + "[grid]\n\"particles.l0\" = [\n"), kExitBadInput);
     EXPECT_EQ(bench_study(dir, dam + "grids = 1\n"), kExitBadInput);
+    EXPECT_EQ(bench_study(dir, "description = 5\n" + dam), kExitBadInput);
     EXPECT_EQ(bench_study(dir, "cases = [\"no/such/case\"]\n"), kExitBadInput);
     EXPECT_EQ(bench_study(dir, "name = \"empty\"\n"), kExitBadInput);
     EXPECT_FALSE(fs::exists(dir / "out"));
@@ -353,7 +354,7 @@ TEST(Bench, ARerunReplacesThePreviousStudyAndKeepsTheGridOrder) {
     test::write_text(dir / "out/results.csv", "run\nold-0\n");
     test::write_text(dir / "out/notes.txt", "mine\n");
     // 10 ms of the dam break ends before Martin & Moyce's first point: no finite error.
-    ASSERT_EQ(bench_study(dir, "name = \"g\"\ncases = [\"" +
+    ASSERT_EQ(bench_study(dir, "name = \"g\"\ndescription = \"Two short runs.\"\ncases = [\"" +
                                    (kSource / "cases/dam_break").string() +
                                    "\"]\n[grid]\n\"time.end\" = [0.01, 0.005]\n"
                                    "\"particles.l0\" = [0.0036]\n"),
@@ -375,7 +376,10 @@ TEST(Bench, ARerunReplacesThePreviousStudyAndKeepsTheGridOrder) {
     EXPECT_EQ(rows[0][at("time.end")], "0.01");
     EXPECT_EQ(rows[1][at("time.end")], "0.005");
     EXPECT_EQ(rows[0][at("error")], "");
+    EXPECT_EQ(rows[0][at("impact_s")], "") << "the flow never reached the wall: no -1";
     EXPECT_NE(test::slurp(dir / "out/results.md").find("no Pareto plot"), std::string::npos);
+    EXPECT_NE(test::slurp(dir / "out/results.md").find("# Study g\n\nTwo short runs.\n"),
+              std::string::npos);
 }
 
 // A run that survived an instability by going back with a smaller time step did not run at
