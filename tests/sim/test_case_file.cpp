@@ -111,6 +111,9 @@ TEST(CaseFile, UnreadableFileAndSyntaxError) {
         EXPECT_NE(std::string(e.what()).find("/nonexistent/surge/case"), std::string::npos);
     }
     expect_mentions(error_of("syntax", "[time\nend = 1\n"), {"case.toml:1", "syntax"});
+    // A key given twice is named as written (toml++ alone garbles a quoted one).
+    expect_mentions(error_of("twice", "\"time.end\" = 1.0\n\"time.end\" = 2.0\n"),
+                    {"case.toml:2", "\"time.end\" (a key given twice)"});
 }
 
 TEST(CaseFile, ExtendsInheritsAndOverrides) {
