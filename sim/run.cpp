@@ -471,8 +471,21 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
         (calls > 0 ? ran : skipped).push_back(std::string(kStageNames[k]));
     }
     if (!solver.uses_viscosity()) skipped.push_back("viscosity");
-    for (auto* s : sinks)
-        for (const auto& [name, ms] : s->timings()) j["sink_ms_per_frame"][s->name()][name] = ms;
+    // The sinks' stages (render, encode, ...: on the render thread, beside the step loop) as
+    // totals over the frames they had, and per frame.
+    bool rendered = false, vtp = false;
+    for (auto* s : sinks) {
+        rendered = rendered || s->name() == "render";
+        vtp = vtp || s->name() == "vtp";
+        for (const auto& [name, ms] : s->timings()) {
+            j["sink_ms_per_frame"][s->name()][name] = ms;
+            const std::string stage = name == "queue_wait" ? "render_queue_wait" : name;
+            stages[stage] = ms * frames_sent / 1000.0;
+            ran.push_back(stage);
+        }
+    }
+    if (!rendered) skipped.push_back("render");  // no GL context, no image or video
+    if (!vtp) skipped.push_back("vtp");
     j["stages_run"] = ran;
     j["stages_skipped"] = skipped;
     j["solver"] = {{"ppe_iterations_mean", st.steps ? double(st.ppe_iterations) / st.steps : 0.0},

@@ -4,6 +4,8 @@
 // whole. Plus the command line's own checks (CLI11 options, a mistyped command).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <nlohmann/json.hpp>
 
 #include "cli_test_util.hpp"
@@ -104,6 +106,37 @@ TEST(RunOutputs, AFailedVideoIsRemovedAndTheOtherPicturesAreWritten) {
     EXPECT_NE(err.find("removed"), std::string::npos) << err;
     EXPECT_EQ(err.find(".partial"), std::string::npos) << "names the staging folder: " << err;
     EXPECT_NE(log.find("dam_break.mp4"), std::string::npos) << log;
+}
+
+// summary.json says which stages ran, with their time, and which the scene skipped: no bodies
+// -> no rigid/DEM, nu = 0 -> no viscosity pass, no images -> no renderer, no particle files.
+TEST(RunOutputs, SummaryListsTheStagesRunAndSkipped) {
+    const auto dir = test::fresh_dir();
+    auto stages = [&](const std::string& extra) {
+        const auto r =
+            test::run_surge("run " + kDamBreak + " --out out --end-time 0.01 " + extra, dir);
+        EXPECT_EQ(r.code, 0) << r.output;
+        return nlohmann::json::parse(test::slurp(dir / "out/summary.json"));
+    };
+    auto has = [](const nlohmann::json& list, const char* name) {
+        return std::find(list.begin(), list.end(), name) != list.end();
+    };
+    auto j = stages("--no-render");
+    for (const char* s : {"rigid", "dem", "render", "vtp"})
+        EXPECT_TRUE(has(j["stages_skipped"], s)) << s << " " << j["stages_skipped"];
+    EXPECT_FALSE(has(j["stages_skipped"], "viscosity"));
+    EXPECT_TRUE(has(j["stages_run"], "ppe"));
+    EXPECT_GT(j["stages_s"]["ppe"].get<double>(), 0.0);
+
+    j = stages("--no-render --set fluid.viscosity=0");
+    EXPECT_TRUE(has(j["stages_skipped"], "viscosity")) << j["stages_skipped"];
+
+    j = stages("--set output.vtp=true");
+    for (const char* s : {"render", "encode", "png", "vtp"}) {
+        EXPECT_TRUE(has(j["stages_run"], s)) << s << " " << j["stages_run"];
+        EXPECT_GT(j["stages_s"][s].get<double>(), 0.0) << s;
+    }
+    EXPECT_FALSE(has(j["stages_skipped"], "render"));
 }
 
 TEST(RunOutputs, BadInputLeavesNoFolderBehind) {
