@@ -128,6 +128,16 @@ void write_load_plot(const std::string& path, const sim::RunRecord& record,
             points->SetWidth(2.0f);
             points->SetLabel(r.label);
         }
+        // A load that stays ~0 (a flow that never reached the wall, round-off of a few 1e-9 N)
+        // gets a 0-1 N axis instead of VTK's automatic +-1e-7 N.
+        double largest = 0.0;
+        for (double v : record.load) largest = std::max(largest, std::abs(v));
+        for (const auto& r : options.markers) largest = std::max(largest, std::abs(r.value));
+        if (largest < 1e-6) {
+            vtkAxis* y = chart->GetAxis(vtkAxis::LEFT);
+            y->SetBehavior(vtkAxis::FIXED);
+            y->SetRange(0.0, 1.0);
+        }
         canvas.write(path);
     }
 }
