@@ -28,7 +28,7 @@ std::string prepare_out_dir(const fs::path& dir) {
 namespace {
 // What a run writes into its folder (sim/run.cpp, render/render_sink.cpp, render/vtp_writer.cpp),
 // besides the video <case name>.mp4.
-const char* const kRenderOutputs[] = {"frames", "contact_sheet.png", "load.png"};
+const char* const kRenderOutputs[] = {"frames", "contact_sheet.png", "load.png", "render.json"};
 const char* const kOtherRunOutputs[] = {"summary.json", "load.csv",  "probes.csv",
                                         "checkpoint",   "particles", "particles.pvd"};
 }  // namespace

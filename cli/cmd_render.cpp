@@ -18,6 +18,7 @@
 #include "cli/commands.hpp"
 #include "cli/csv_table.hpp"
 #include "cli/sinks.hpp"
+#include "sim/run.hpp"
 
 #ifdef SURGE_HAVE_RENDER
 #include "render/particle_renderer.hpp"
@@ -225,13 +226,31 @@ int render(const RenderArgs& a) {
         }
     }
     bool ok = true;
+    std::vector<std::string> written;
     for (auto* s : sinks.list()) {
         if (!s->finish(record)) {
             std::cerr << "surge render: " << s->name() << ": " << s->error() << "\n";
             ok = false;
         }
+        for (auto& o : s->outputs()) written.push_back(std::move(o));
     }
     sinks = Sinks();  // every file closed before the pictures move
+    // render.json says how these pictures were made: summary.json keeps the run's own look,
+    // which a re-render with other options no longer matches (surge report reads both).
+    try {
+        const json info = {{"surge_version", SURGE_VERSION},
+                           {"source", fs::absolute(dir).lexically_normal().string()},
+                           {"frames", frames.size()},
+                           {"camera", camera},
+                           {"color_by", c.params.str("render.color_by")},
+                           {"width", c.params.integer("render.width")},
+                           {"height", c.params.integer("render.height")},
+                           {"outputs", written}};
+        sim::write_file_atomic((staged.staging / "render.json").string(), info.dump(2) + "\n");
+    } catch (const std::exception& e) {
+        std::cerr << "surge render: render.json: " << e.what() << "\n";
+        ok = false;
+    }
     if (const std::string err = commit_staged_output(staged); !err.empty()) {
         std::cerr << "surge render: " << err << "\n";
         return kExitOutputFailed;

@@ -214,6 +214,24 @@ std::string case_line(const CaseRun& r) {
     return r.label == r.name ? std::string() : "Case " + r.name + ".";
 }
 
+// "Pictures re-rendered by surge render (camera ..., ...)." when the folder has a render.json,
+// whose look is not the one summary.json's parameters give; else "".
+std::string rerender_line(const CaseRun& r) {
+    try {
+        const fs::path p = r.dir / "render.json";
+        if (!fs::is_regular_file(p)) return {};
+        const json j = json::parse(read_file(p));
+        std::ostringstream os;
+        os << "Pictures re-rendered by surge render: camera " << scalar_text(j.value("camera", json()))
+           << ", colour by " << scalar_text(j.value("color_by", json())) << ", "
+           << scalar_text(j.value("width", json())) << "x" << scalar_text(j.value("height", json()))
+           << ", " << scalar_text(j.value("frames", json())) << " frames.";
+        return os.str();
+    } catch (const std::exception& e) {
+        return std::string("render.json: ") + e.what();
+    }
+}
+
 // Why a run folder has no `img`: rendering was off, or it was on and the picture failed.
 std::string missing_image(const CaseRun& r, const char* img) {
     const json params = r.summary.value("parameters", json::object());
@@ -328,6 +346,7 @@ std::string html_report(const std::vector<CaseRun>& runs, const Columns& cols, c
             h << "<p class=\"bad\">Output not written: " << html(scalar_text(e)) << "</p>\n";
         if (s.contains("paper") && s["paper"].is_object() && s["paper"].contains("notes"))
             h << "<p>Paper: " << html(scalar_text(s["paper"]["notes"])) << "</p>\n";
+        if (const std::string rr = rerender_line(r); !rr.empty()) h << "<p>" << html(rr) << "</p>\n";
         for (const char* img : kImages) {
             const fs::path p = r.dir / img;
             if (!fs::is_regular_file(p)) {
@@ -416,6 +435,7 @@ std::string markdown_report(const std::vector<CaseRun>& runs, const Columns& col
             m << "> Output not written: " << md_cell(scalar_text(e)) << "\n\n";
         if (s.contains("paper") && s["paper"].is_object() && s["paper"].contains("notes"))
             m << "Paper: " << md_cell(scalar_text(s["paper"]["notes"])) << "\n\n";
+        if (const std::string rr = rerender_line(r); !rr.empty()) m << md_cell(rr) << "\n\n";
         for (const char* img : kImages)
             if (fs::is_regular_file(r.dir / img))  // copied by write_report
                 m << "![" << r.label << " " << img << "](" << r.label << "/" << img << ")\n\n";

@@ -146,6 +146,16 @@ TEST(Render, ADamagedParticleFileLeavesThePreviousPicturesWhole) {
     EXPECT_TRUE(fs::is_regular_file(run / "summary.json"));
     EXPECT_TRUE(fs::is_regular_file(run / "particles.pvd"));
     EXPECT_FALSE(fs::exists(dir / ".run.partial"));
+    // How the pictures were made, beside the run's own summary.json (which keeps its look).
+    const std::string info = test::slurp(run / "render.json");
+    EXPECT_NE(info.find("\"camera\": \"highspeed\""), std::string::npos) << info;
+    EXPECT_NE(info.find("\"dam_break.mp4\""), std::string::npos) << info;
+    // A new run into the folder takes the re-render's record away with its pictures.
+    const auto again = test::run_surge(std::string("run '") + SURGE_SOURCE_DIR +
+                                           "/cases/dam_break' --end-time 0.01 --no-render --out run",
+                                       dir);
+    ASSERT_EQ(again.code, kExitOk) << again.output;
+    EXPECT_FALSE(fs::exists(run / "render.json"));
 }
 #endif
 
