@@ -215,6 +215,10 @@ std::vector<ParamSpec> make_table() {
              {"end", "upstream", "gate"}),
         positive("load.width", "0.1", "m",
                  "Channel width: load = sum over the wall's face particles of p l0 width."),
+        flag("load.include_contact", "true",
+             "Add the bodies' DEM contact push on the load wall (floor.end_walls) to the load, "
+             "scaled by load.width / physics.thickness. The paper's wall has no contact model: "
+             "its bodies push through the wall pressure, which the load sums."),
         integer("load.average_window", "11", "samples",
                 "Centred moving-average window of the load (odd).", 1, 1001),
         text("load.sampling", "mean",
@@ -264,6 +268,11 @@ std::vector<ParamSpec> make_table() {
         real("bodies.region_y0", "0.0", "m", "Generation box: bottom (above the bed)."),
         real("bodies.region_y1", "0.0", "m", "Generation box: top."),
         integer("bodies.seed", "1", "", "Seed of the random body placement.", 0, 4294967295.0),
+        flag("bodies.displace_water", "true",
+             "Bodies generated inside the water keep its volume: the fluid particles they "
+             "displace are put back on top of it, the level rising as when the paper drops the "
+             "bodies into the impounded water (Sec. 4.1); false leaves them out (less water "
+             "with more bodies)."),
         real("mps.accel_cap", "10.0", "g",
              "Cap on any particle's acceleration per step, in units of g (paper: 10 G); 0 "
              "switches it off. Capped particles are counted in summary.json.",

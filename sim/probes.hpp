@@ -1,6 +1,7 @@
 #pragma once
 // Probes sampled during a run (paper Sec. 3: load on the force-meter wall).
 //   load  = sum over the wall's face particles of max(p, 0) l0 width            [N]
+//           (+ the bodies' DEM push on that wall, added by run_case: load.include_contact)
 //   front = max x over fluid particles - origin                                   [m]
 //   point pressure = mean p over fluid particles within a radius of a point       [Pa]
 // The load is smoothed with a centred moving average of an odd number of samples (paper: 11).

@@ -158,6 +158,33 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
     if (wall >= 0) load.face = scene.wall_face[wall];
     load.l0 = P.real("particles.l0");
     load.width = P.real("load.width");
+    // The bodies' push on the load wall goes through the DEM's end-wall contact here, not
+    // through the wall pressure as in the paper (no contact model there): it is added to the
+    // load (load.include_contact). The DEM's surfaces: 0 the bed, then the end walls in the
+    // order case_file.cpp gives them (upstream, end).
+    int contact_surface = -1;
+    Vec contact_normal = Vec::Zero();  // the wall surface's normal, towards the bodies
+    if (P.flag("load.include_contact") && P.flag("floor.end_walls")) {
+        const std::string w = P.str("load.wall");
+        const bool up = P.flag("flume.upstream_wall");
+        if (w == "upstream" && up) {
+            contact_surface = 1;
+            contact_normal = Vec(1.0, 0.0);
+        } else if (w == "end" && P.flag("flume.end_wall")) {
+            contact_surface = up ? 2 : 1;
+            contact_normal = Vec(-1.0, 0.0);
+        }
+    }
+    const double contact_scale = P.real("load.width") / P.real("physics.thickness");
+    auto wall_load = [&]() {
+        double l = load.sample(scene.particles);
+        const DemSubstepper* dem = solver.dem();
+        if (contact_surface >= 0 && dem &&
+            static_cast<std::size_t>(contact_surface) < dem->surface_forces().size())
+            l += std::max(0.0, -dem->surface_forces()[contact_surface].dot(contact_normal)) *
+                 contact_scale;
+        return l;
+    };
     std::vector<PointProbe> probes;
     for (const auto& s : c.probes) probes.push_back({s});
 
@@ -178,7 +205,7 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
     const std::size_t half_window = static_cast<std::size_t>(window / 2);
     auto sample = [&]() {
         auto t = out_timer.scope(Stage::Probes);
-        const double l = sampler.take(load.sample(scene.particles));
+        const double l = sampler.take(wall_load());
         rec.t.push_back(solver.time());
         rec.load.push_back(l);
         rec.load_avg.push_back(trailing_average(rec.load, window));  // the live frames' curve
@@ -308,7 +335,7 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
                 tuner.record(team, solver.stats().step_seconds_last);
                 if (sampler.mean) {
                     auto t = out_timer.scope(Stage::Probes);
-                    sampler.add(load.sample(scene.particles), solver.stats().dt_last);
+                    sampler.add(wall_load(), solver.stats().dt_last);
                 }
                 if (solver.time() >= t_next_sample - 1e-12) {
                     n_sample = std::lround(solver.time() / sample_dt);
@@ -584,6 +611,7 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
         j["stability"] = stab;
     }
     j["load"] = {{"wall", P.str("load.wall")},
+                 {"includes_body_contact", contact_surface >= 0 && solver.dem() != nullptr},
                  {"samples", rec.t.size()},
                  {"sampling", P.str("load.sampling")},
                  {"sample_interval_s", sample_dt},

@@ -118,16 +118,60 @@ Scene build_scene(const Case& c) {
     };
 
     // Fluid first (block order, then lattice order): deterministic and contiguous.
+    auto in_fluid_block = [&](double x, double y) {
+        for (const auto& b : c.fluid)
+            if (b.contains(x, y)) return true;
+        return false;
+    };
+    int displaced = 0;  // lattice points of the blocks that bodies cover
     for (int i = 0; i < nx; ++i)
         for (int j = 0; j < ny; ++j) {
             const double x = (i + 0.5) * l0, y = (j + 0.5) * l0;
-            if (!body_pts.empty() && covered(Vec(x, y))) continue;
-            for (const auto& b : c.fluid)
-                if (b.contains(x, y)) {
-                    p.add(Vec(x, y), Kind::Fluid);
-                    break;
-                }
+            if (!in_fluid_block(x, y)) continue;
+            if (!body_pts.empty() && covered(Vec(x, y))) {
+                ++displaced;
+                continue;
+            }
+            p.add(Vec(x, y), Kind::Fluid);
         }
+    // The paper drops the bodies into the impounded water (Sec. 4.1), so the water keeps its
+    // volume and its level rises. Bodies generated inside the water would instead take their
+    // place from it (~8 lattice points a body, a quarter of the water for 80 bodies): the
+    // displaced points are put back on top, the lowest free points (in the lab frame's
+    // elevation) above the blocks' x range first, as water poured in would settle.
+    if (displaced > 0 && P.flag("bodies.displace_water")) {
+        double bx0 = 1e300, bx1 = -1e300;
+        for (const auto& b : c.fluid) {
+            bx0 = std::min(bx0, b.x0);
+            bx1 = std::max(bx1, b.x1);
+        }
+        const double gate_x = gate ? P.real("flume.gate_x") : L;
+        const double slope = P.real("physics.slope_deg") * M_PI / 180.0;
+        struct Free {
+            double z;
+            int i, j;
+        };
+        std::vector<Free> free;
+        for (int i = 0; i < nx; ++i)
+            for (int j = 0; j < ny; ++j) {
+                const double x = (i + 0.5) * l0, y = (j + 0.5) * l0;
+                if (x < bx0 || x > bx1 || x >= gate_x || in_fluid_block(x, y)) continue;
+                if (!body_pts.empty() && covered(Vec(x, y))) continue;
+                free.push_back({y * std::cos(slope) - x * std::sin(slope), i, j});
+            }
+        std::sort(free.begin(), free.end(), [](const Free& a, const Free& b) {
+            return a.z != b.z ? a.z < b.z : (a.i != b.i ? a.i < b.i : a.j < b.j);
+        });
+        if (static_cast<int>(free.size()) < displaced)
+            throw CaseError(c.file + ": bodies.displace_water: the " + std::to_string(displaced) +
+                            " fluid particles the bodies displace do not fit above the water "
+                            "(flume.height too small?)");
+        std::sort(free.begin(), free.begin() + displaced, [](const Free& a, const Free& b) {
+            return a.i != b.i ? a.i < b.i : a.j < b.j;  // lattice order, as above
+        });
+        for (int k = 0; k < displaced; ++k)
+            p.add(Vec((free[k].i + 0.5) * l0, (free[k].j + 0.5) * l0), Kind::Fluid);
+    }
 
     // Walls: lattice points outside [0, L] x [0, H] within `layers` of it. The layer index is the
     // Chebyshev distance (in lattice steps) to the fluid region, so corners are filled too.

@@ -93,3 +93,30 @@ TEST(CoupledBodies, ShapeIsPreservedInTheCoupledStep) {
     EXPECT_NEAR(dist(0, 1) / d01, 1.0, 1e-9);
     EXPECT_NEAR(dist(2, 4) / d24, 1.0, 1e-9);
 }
+
+// Bodies generated inside the impounded water keep its volume (the paper drops them into it,
+// Sec. 4.1): the paper's reservoir holds as many fluid particles with 20, 80 or 100 bodies as
+// without, the displaced ones on top of it (higher than the clear water's surface), and with
+// bodies.displace_water = false the bodies take their room from the water.
+TEST(CoupledBodies, BodiesDisplaceTheWaterInsteadOfRemovingIt) {
+    auto fluid = [](int bodies, bool displace, double* top = nullptr) {
+        Case c = load_case(std::string(SURGE_SOURCE_DIR) + "/cases/debris_surge");
+        c.params.set("bodies.count", std::int64_t{bodies}, "test");
+        c.params.set("bodies.displace_water", displace, "test");
+        const Scene s = build_scene(c);
+        double ymax = 0;
+        for (std::size_t i = 0; i < s.particles.size(); ++i)
+            if (s.particles.kind[i] == Kind::Fluid)
+                ymax = std::max(ymax, s.particles.x[i].y() * std::cos(8.0 * M_PI / 180.0) -
+                                          s.particles.x[i].x() * std::sin(8.0 * M_PI / 180.0));
+        if (top) *top = ymax;
+        return s.count(Kind::Fluid);
+    };
+    double clear_top = 0, top80 = 0;
+    const int clear = fluid(0, true, &clear_top);
+    EXPECT_EQ(fluid(20, true), clear);
+    EXPECT_EQ(fluid(80, true, &top80), clear);
+    EXPECT_EQ(fluid(100, true), clear);
+    EXPECT_GT(top80, clear_top) << "the displaced water went nowhere above the surface";
+    EXPECT_LT(fluid(80, false), clear - 400) << "bodies.displace_water = false keeps the old loss";
+}

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 
 #include "sim/case_file.hpp"
 #include "sim/probes.hpp"
@@ -75,4 +76,36 @@ TEST(LoadSampling, MeanSampleIsTheAverageOfTheStepsLoads) {
     std::printf("largest difference between the mean and the instantaneous sample: %.3f N\n", differ);
     // The pressure oscillates from step to step while the water settles.
     EXPECT_GT(differ, 0.01);
+}
+
+// A body resting against the end wall on a frictionless 30-degree bed, no water: the wall holds
+// it with M g sin(30) through the DEM end-wall contact, and the load probe, whose paper
+// definition sums the wall pressure, must show that push too (load.include_contact).
+TEST(LoadProbe, IncludesTheBodiesContactPushOnTheWall) {
+    const fs::path dir = fs::temp_directory_path() / "surge-load-contact";
+    fs::remove_all(dir);
+    fs::create_directories(dir / "case");
+    std::ofstream(dir / "case/case.toml") << "[physics]\nslope_deg = 30.0\nthickness = 0.1\n"
+                                             "[particles]\nl0 = 0.01\n"
+                                             "[flume]\nlength = 0.5\nheight = 0.2\n"
+                                             "[time]\nend = 1.5\n"
+                                             "[bodies]\nshape = \"plus\"\ndensity = 1140.0\n"
+                                             "[[body]]\nx = 0.45\ny = 0.016\n"
+                                             "[floor]\nmu = 0.0\n[load]\nwall = \"end\"\n";
+    auto final_load = [&](bool contact) {
+        Case c = load_case((dir / "case").string());
+        c.params.set("load.include_contact", contact, "test");
+        const fs::path out = dir / (contact ? "with" : "without");
+        fs::create_directories(out);
+        RunOptions o;
+        o.out_dir = out.string();
+        o.threads = 1;
+        const RunResult r = run_case(c, o, {});
+        EXPECT_TRUE(r.completed) << r.message;
+        return surge::test::read_csv(out / "load.csv", nullptr).back()[1];
+    };
+    const double mass = 5 * 1140.0 * 0.01 * 0.01 * 0.1;  // five particles of l0^2 x thickness
+    const double expected = mass * 9.81 * std::sin(30.0 * M_PI / 180.0);
+    EXPECT_NEAR(final_load(true), expected, 0.01 * expected);
+    EXPECT_DOUBLE_EQ(final_load(false), 0.0);  // no water: no wall pressure at all
 }
