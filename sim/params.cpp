@@ -117,7 +117,8 @@ std::vector<ParamSpec> make_table() {
              "Keep fluid particle centres inside the walls' faces (bed y >= 0, upstream x >= 0, "
              "end x <= flume.length), removing the velocity into the wall. Without it a thin film "
              "sinks into the notches of the bed's particle lattice, where the collision model "
-             "locks it: 15 % of water_slope's water stayed on the bed."),
+             "locks it: 15 % of water_slope's water stayed on the bed. Bodies are held in the "
+             "same way, as wholes (without the bed in the DEM they were pushed through it)."),
         text("mps.wall_slip", "no_slip",
              "Wall condition of the viscosity term: 'no_slip' (wall and dummy particles enter "
              "the Laplacian with u = 0, so the bed drags the flow) or 'free_slip' (they are left "

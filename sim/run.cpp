@@ -526,6 +526,7 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
                    {"surface_particles_last", st.surface_last},
                    {"collisions", st.collisions},
                    {"wall_penetrations", st.wall_penetrations},
+                   {"body_wall_penetrations", st.body_wall_penetrations},
                    {"dt_min_s", st.steps ? st.dt_min : 0.0},
                    {"dt_max_s", st.dt_max},
                    {"dt_mean_s", st.steps ? solver.time() / st.steps : 0.0},

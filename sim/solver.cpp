@@ -150,6 +150,7 @@ void Solver::step(double dt_limit) {
     if (has_bodies()) {
         { auto t = timer_.scope(Stage::Rigid); restore_rigid_bodies(scene_.particles, scene_.bodies, dt); }  // 8.
         if (dem_) { auto t = timer_.scope(Stage::Dem); dem_->advance(scene_.particles, scene_.bodies, dt, Vec::Zero()); }  // 9. DEM sub-steps
+        body_no_penetration();  // bodies back inside the wall faces, as the fluid
     }
     check_stability(dt);                                           // 10. stop on blow-up
 
@@ -475,6 +476,38 @@ void Solver::wall_no_penetration() {
         count += hit;
     }
     stats_.wall_penetrations += count;
+}
+
+// The same for the bodies, as wholes: a body with a member centre beyond a wall face is moved
+// back by the deepest such overlap and loses its velocity into that wall. Without the bed in
+// the DEM (f_fric off), only the wall particles' pressure holds a body up, and bodies driven
+// into the corner of the bed and the meter wall by the others' contact forces were pushed
+// through the bed (debris_collision, 2026-12-17: a member left the domain at 3.01 s, at any
+// time step). With the bed in the DEM its spring keeps the members above y = l0 / 2, so this
+// never acts there.
+void Solver::body_no_penetration() {
+    if (!cfg_.wall_no_penetration) return;
+    Particles& P = scene_.particles;
+    RigidBodies& B = scene_.bodies;
+    std::int64_t count = 0;
+    for (std::size_t b = 0; b < B.count(); ++b) {
+        double down = 0, left = 0, right = 0;  // deepest overlap beyond each face
+        for (auto k = B.member_off[b]; k < B.member_off[b + 1]; ++k) {
+            const Vec& x = P.x[B.members[k]];
+            down = std::max(down, -x.y());
+            left = std::max(left, cfg_.x_lo - x.x());
+            right = std::max(right, x.x() - cfg_.x_hi);
+        }
+        if (down <= 0 && left <= 0 && right <= 0) continue;
+        if (down > 0) B.vc[b].y() = std::max(B.vc[b].y(), 0.0);
+        if (left > 0) B.vc[b].x() = std::max(B.vc[b].x(), 0.0);
+        if (right > 0) B.vc[b].x() = std::min(B.vc[b].x(), 0.0);
+        B.xc[b] += Vec(left - right, down);
+        ++count;
+    }
+    if (count == 0) return;
+    set_body_particles(P, B);
+    stats_.body_wall_penetrations += count;
 }
 
 // Paper Sec. 2.3: high-frequency spikes (MPS pressure oscillation, DEM) are limited by capping

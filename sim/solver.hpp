@@ -62,6 +62,7 @@ struct SolverStats {
     std::int64_t neighbour_rebuilds = 0;
     std::int64_t collisions = 0;  // pairs corrected by the collision model
     std::int64_t wall_penetrations = 0;  // fluid particle-steps put back on a wall face
+    std::int64_t body_wall_penetrations = 0;  // body-steps put back inside the wall faces
     double dt_min = 1e300, dt_max = 0, dt_last = 0;
     int active_last = 0, unknowns_last = 0, surface_last = 0;
     double max_speed = 0;
@@ -151,6 +152,7 @@ private:
     void pressure_poisson(double dt);
     void pressure_gradient(double dt);
     void wall_no_penetration();
+    void body_no_penetration();
     void acceleration_cap(double dt);
     void check_stability(double dt);
 

@@ -120,3 +120,30 @@ TEST(CoupledBodies, BodiesDisplaceTheWaterInsteadOfRemovingIt) {
     EXPECT_GT(top80, clear_top) << "the displaced water went nowhere above the surface";
     EXPECT_LT(fluid(80, false), clear - 400) << "bodies.displace_water = false keeps the old loss";
 }
+
+// Without the bed in the DEM only the wall particles' pressure holds a body up, and a heavy one
+// sinks into the bed (as bodies driven into a corner by others' contacts did): the walls hold
+// the bodies out as wholes, as they hold the fluid (mps.wall_no_penetration).
+TEST(CoupledBodies, WallsHoldAHeavyBodyOutWithoutTheBedInTheDem) {
+    const fs::path dir = fs::temp_directory_path() / "surge-coupled" / "heavy";
+    fs::create_directories(dir);
+    std::ofstream(dir / "case.toml") << "[particles]\nl0 = 0.004\n"
+                                        "[flume]\nlength = 0.16\nheight = 0.2\n"
+                                        "[bodies]\ndensity = 8000.0\n"
+                                        "[dem]\nbody_floor = false\nbody_body = false\n"
+                                        "[floor]\nend_walls = false\n"
+                                        "[[fluid_block]]\nshape = \"rect\"\nx0 = 0.0\nx1 = 0.16\n"
+                                        "y1 = 0.1\n"
+                                        "[[body]]\nx = 0.08\ny = 0.05\n";
+    const Case c = load_case(dir.string());
+    Scene s = build_scene(c);
+    Solver sol(s, SolverConfig::from(c.params, 1));
+    double lowest = 1.0;
+    while (sol.time() < 0.8) {
+        sol.step(0.8 - sol.time());
+        for (auto k = s.bodies.member_off[0]; k < s.bodies.member_off[1]; ++k)
+            lowest = std::min(lowest, s.particles.x[s.bodies.members[k]].y());
+    }
+    EXPECT_GE(lowest, 0.0) << "a member's centre went below the bed face";
+    EXPECT_GT(sol.stats().body_wall_penetrations, 0) << "the body never reached the bed";
+}
