@@ -183,8 +183,8 @@ FloorParams floor_params(const Params& P) {
     f.tangential_damping_ratio = P.real("floor.tangential_damping");
     if (P.flag("floor.end_walls")) {
         // Wall faces: x = 0 looks downstream (+x), x = length looks upstream (-x).
-        if (P.flag("flume.upstream_wall")) f.end_walls.push_back({0.0, +1});
-        if (P.flag("flume.end_wall")) f.end_walls.push_back({P.real("flume.length"), -1});
+        if (P.flag("flume.upstream_wall")) f.end_walls.push_back({0.0, +1, "upstream"});
+        if (P.flag("flume.end_wall")) f.end_walls.push_back({P.real("flume.length"), -1, "end"});
     }
     return f;
 }

@@ -32,6 +32,7 @@ namespace surge::sim {
 struct EndWall {
     double x = 0.0;   // surface position [m] (wall particles sit at x -/+ l0/2 and beyond)
     int facing = +1;  // +1: the surface looks towards +x (bodies at x > x_w); -1: towards -x
+    std::string wall;  // the scene's wall it is ("upstream", "end"), for the load probe
 };
 
 // Keys for the case file in brackets.

@@ -160,20 +160,16 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
     load.width = P.real("load.width");
     // The bodies' push on the load wall goes through the DEM's end-wall contact here, not
     // through the wall pressure as in the paper (no contact model there): it is added to the
-    // load (load.include_contact). The DEM's surfaces: 0 the bed, then the end walls in the
-    // order case_file.cpp gives them (upstream, end).
+    // load (load.include_contact). The DEM's surfaces: 0 the bed, then floor.end_walls.
     int contact_surface = -1;
     Vec contact_normal = Vec::Zero();  // the wall surface's normal, towards the bodies
-    if (P.flag("load.include_contact") && P.flag("floor.end_walls")) {
-        const std::string w = P.str("load.wall");
-        const bool up = P.flag("flume.upstream_wall");
-        if (w == "upstream" && up) {
-            contact_surface = 1;
-            contact_normal = Vec(1.0, 0.0);
-        } else if (w == "end" && P.flag("flume.end_wall")) {
-            contact_surface = up ? 2 : 1;
-            contact_normal = Vec(-1.0, 0.0);
-        }
+    if (P.flag("load.include_contact")) {
+        const FloorParams floor = floor_params(P);
+        for (std::size_t i = 0; i < floor.end_walls.size(); ++i)
+            if (floor.end_walls[i].wall == P.str("load.wall")) {
+                contact_surface = static_cast<int>(i) + 1;
+                contact_normal = Vec(floor.end_walls[i].facing, 0.0);
+            }
     }
     const double contact_scale = P.real("load.width") / P.real("physics.thickness");
     auto wall_load = [&]() {

@@ -311,7 +311,7 @@ TEST(DemFloor, EndWallsKeepBodiesInside) {
     b.add(p, make_shape("plus", kL0), Vec(0.05, 0.05), 0, kPumice, kParticleMass);
     b.vc[0] = Vec(0.3, 0);
     FloorParams f;
-    f.end_walls = {{0.0, +1}, {0.1, -1}};
+    f.end_walls = {{0.0, +1, "upstream"}, {0.1, -1, "end"}};
     f.restitution = 0.5;
     DemSubstepper dem({}, f, DemOptions{}, kL0);
     double x_max = 0;
@@ -421,7 +421,7 @@ TEST(DemPile, EightyPlusBodiesSettleAndAreCarriedByTheirSupports) {
                   Vec(0.0115 + 0.023 * col + jitter(rng), 0.0115 + 0.022 * row), 0, kPumice,
                   kParticleMass);
     FloorParams f;  // paper: k = 1 N/mm, mu = 10; frictionless end walls
-    f.end_walls = {{0.0, +1}, {width, -1}};
+    f.end_walls = {{0.0, +1, "upstream"}, {width, -1, "end"}};
     DemSubstepper settle({}, f, DemOptions{}, kL0);
     // The columns compress (k = 1 N/mm: 8 bodies of 28 g squeeze the bottom contact by 2 mm),
     // buckle and collapse into a heap; by 4 s it is at rest.
