@@ -62,6 +62,33 @@ double trailing_average(const std::vector<double>& v, int window) {
     return s / k;
 }
 
+double flow_depth(const Scene& s, double x0, double x1, double l0) {
+    const Particles& p = s.particles;
+    const double col = 2.0 * l0, gap = 1.5 * l0;
+    const auto ncol = static_cast<std::size_t>(std::max(1.0, std::ceil((x1 - x0) / col)));
+    std::vector<std::vector<double>> heights(ncol);
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        if (!is_mobile(p.kind[i])) continue;
+        const double x = p.x[i].x();
+        if (x <= x0 || x > x1) continue;
+        const auto c = std::min(ncol - 1, static_cast<std::size_t>((x - x0) / col));
+        heights[c].push_back(p.x[i].y());
+    }
+    double depth = 0;
+    for (auto& h : heights) {
+        std::sort(h.begin(), h.end());
+        // The column's flow: from a particle on the bed up through gaps of at most 1.5 l0.
+        if (h.empty() || h.front() > gap) continue;
+        double top = h.front();
+        for (double y : h) {
+            if (y - top > gap) break;
+            top = y;
+        }
+        depth = std::max(depth, top + 0.5 * l0);
+    }
+    return depth;
+}
+
 SurgeMeasures surge_measures(const Scene& s, double l0, double window) {
     SurgeMeasures m;
     const Particles& p = s.particles;
@@ -70,10 +97,7 @@ SurgeMeasures surge_measures(const Scene& s, double l0, double window) {
         if (is_mobile(p.kind[i])) xf = std::max(xf, p.x[i].x());
     if (!std::isfinite(xf)) return m;
     m.front_x = xf;
-    double top = 0;
-    for (std::size_t i = 0; i < p.size(); ++i)
-        if (is_mobile(p.kind[i]) && p.x[i].x() > xf - window) top = std::max(top, p.x[i].y());
-    m.front_depth = top + 0.5 * l0;
+    m.front_depth = flow_depth(s, xf - window, xf, l0);
     const RigidBodies& b = s.bodies;
     if (b.count() == 0) return m;
     int in = 0;

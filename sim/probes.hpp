@@ -60,13 +60,20 @@ struct LoadFigures {
 };
 // Numbers for the paper's qualitative words ("surge forms", "bodies spread out"), taken at the
 // moment of impact: the share of bodies whose centre lies within `window` of the foremost
-// fluid or rigid particle, and the flow depth there (highest particle in the window + l0/2).
+// fluid or rigid particle, and the flow depth there (flow_depth over that window).
 struct SurgeMeasures {
     double front_x = 0;           // [m]
     double front_body_share = 0;  // [-]
     double front_depth = 0;       // [m]
 };
 SurgeMeasures surge_measures(const Scene& s, double l0, double window);
+
+// Depth of the flow over x0 < x <= x1, normal to the bed (y = 0 is the bed's face): the
+// window is cut into columns 2 l0 wide; a column's flow is the stack of fluid and rigid
+// particles from one on the bed (centre within 1.5 l0 of it) upwards through gaps of at most
+// 1.5 l0, so that drops and spray above it, and particles in flight, do not count. The
+// deepest column's top + l0/2; 0 when no column has a particle on the bed.
+double flow_depth(const Scene& s, double x0, double x1, double l0);
 
 LoadFigures load_figures(const std::vector<double>& t, const std::vector<double>& avg,
                          double impact_threshold);

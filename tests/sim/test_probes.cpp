@@ -109,3 +109,33 @@ TEST(LoadProbe, IncludesTheBodiesContactPushOnTheWall) {
     EXPECT_NEAR(final_load(true), expected, 0.01 * expected);
     EXPECT_DOUBLE_EQ(final_load(false), 0.0);  // no water: no wall pressure at all
 }
+
+// Flow depth at the front (summary.json surge.front_depth_m): the stack of particles on the bed,
+// not the highest particle around. Oracle: the stack built by hand.
+TEST(SurgeMeasures, FrontDepthIsTheStackOnTheBedNotTheSpray) {
+    const double l0 = 0.01;
+    Scene s;
+    auto& P = s.particles;
+    // A wall particle under the bed: not part of the flow.
+    P.add(Vec(0.105, -0.5 * l0), Kind::Wall);
+    // A column of four fluid particles on the bed at x = 0.105 m, a body's particle on top.
+    for (int k = 0; k < 4; ++k) P.add(Vec(0.105, (0.5 + k) * l0), Kind::Fluid);
+    P.add(Vec(0.106, 4.5 * l0), Kind::Rigid, 0);
+    // A drop 3 l0 above that stack, in the same column: spray, not flow.
+    P.add(Vec(0.104, 7.5 * l0), Kind::Fluid);
+    // A film one particle thick nearer the front, and a particle in flight over it.
+    P.add(Vec(0.16, 0.5 * l0), Kind::Fluid);
+    P.add(Vec(0.18, 0.4 * l0), Kind::Fluid);
+    P.add(Vec(0.18, 9.0 * l0), Kind::Fluid);
+    EXPECT_NEAR(flow_depth(s, 0.0, 0.2, l0), 5.0 * l0, 1e-12);
+    // The film alone: one particle deep.
+    EXPECT_NEAR(flow_depth(s, 0.15, 0.2, l0), 1.0 * l0, 1e-12);
+    // Nothing on the bed, only a particle in flight: no flow.
+    Scene air;
+    air.particles.add(Vec(0.18, 9.0 * l0), Kind::Fluid);
+    EXPECT_EQ(flow_depth(air, 0.0, 0.2, l0), 0.0);
+    // The same through surge_measures, whose window ends at the foremost particle (0.18 m).
+    const SurgeMeasures m = surge_measures(s, l0, 0.3);
+    EXPECT_DOUBLE_EQ(m.front_x, 0.18);
+    EXPECT_NEAR(m.front_depth, 5.0 * l0, 1e-12);
+}
