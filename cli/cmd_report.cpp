@@ -51,6 +51,7 @@ constexpr Metric kMetrics[] = {
     {"rise_time_s", "rise time [s]", "load", true},
     {"front_body_share", "front body share", "surge", false},
     {"front_depth_m", "front depth [m]", "surge", false},
+    {"bodies_on_bed_share", "bodies on the bed", "surge", false},
 };
 // The paper reports these for its load figures; their columns are always shown.
 bool paper_always(const Metric& m) {

@@ -65,6 +65,9 @@ struct SurgeMeasures {
     double front_x = 0;           // [m]
     double front_body_share = 0;  // [-]
     double front_depth = 0;       // [m]
+    // Share of all bodies with a member on the bed (within the floor contact's reach, its
+    // centre less than l0/2 above the bed's face): the bodies that bed friction can hold.
+    double bodies_on_bed_share = 0;  // [-]
 };
 SurgeMeasures surge_measures(const Scene& s, double l0, double window);
 

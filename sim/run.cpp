@@ -550,6 +550,7 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
                       {"front_window_m", 0.3},
                       {"front_body_share", surge.front_body_share},
                       {"front_depth_m", surge.front_depth},
+                      {"bodies_on_bed_share", surge.bodies_on_bed_share},
                       {"rise_time_s", lf.rise_time}};
     if (P.real("render.reference_peak_N") > 0 || P.real("render.reference_final_N") > 0 ||
         !P.str("case.paper_notes").empty()) {

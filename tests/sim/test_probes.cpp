@@ -139,3 +139,18 @@ TEST(SurgeMeasures, FrontDepthIsTheStackOnTheBedNotTheSpray) {
     EXPECT_DOUBLE_EQ(m.front_x, 0.18);
     EXPECT_NEAR(m.front_depth, 5.0 * l0, 1e-12);
 }
+
+// Share of bodies on the bed (summary.json surge.bodies_on_bed_share): a member's centre within
+// l0/2 of the bed's face, the floor contact's reach. Oracle: two bodies placed by hand.
+TEST(SurgeMeasures, BodiesOnTheBedAreThoseWithinTheFloorContactsReach) {
+    const double l0 = 0.01;
+    Scene s;
+    const std::vector<Vec> bar = {Vec(-l0, 0), Vec(0, 0), Vec(l0, 0)};
+    // Lowest members 0.45 l0 above the face (in contact) and 0.55 l0 (not).
+    s.bodies.add(s.particles, bar, Vec(0.1, 0.45 * l0), 0.0, 1140.0, 0.01);
+    s.bodies.add(s.particles, bar, Vec(0.2, 0.55 * l0), 0.0, 1140.0, 0.01);
+    s.particles.add(Vec(0.25, 0.5 * l0), Kind::Fluid);
+    const SurgeMeasures m = surge_measures(s, l0, 0.3);
+    EXPECT_DOUBLE_EQ(m.bodies_on_bed_share, 0.5);
+    EXPECT_DOUBLE_EQ(m.front_body_share, 1.0);
+}
