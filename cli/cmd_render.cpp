@@ -104,7 +104,11 @@ struct PvdEntry {
     sim::RunRecord rec;
     rec.completed = summary.value("status", std::string("completed")) == "completed";
     if (summary.contains("load") && summary["load"].is_object())
+    {
         rec.impact_time = summary["load"].value("impact_time_s", -1.0);
+        const double after = summary["load"].value("peak_time_after_impact_s", -1.0);
+        if (rec.impact_time >= 0.0 && after >= 0.0) rec.peak_time = rec.impact_time + after;
+    }
     const fs::path csv = dir / "load.csv";
     if (!fs::is_regular_file(csv)) {
         std::cerr << "surge render: " << csv.string() << ": missing; load.png will be empty\n";
@@ -214,8 +218,9 @@ int render(const RenderArgs& a) {
     // The renderer works on its own thread, so reading the next file overlaps drawing this one.
     for (const auto& f : frames) {
         try {
-            auto frame =
-                std::make_shared<const sim::Frame>(render::read_vtp_frame(f.file.string()));
+            auto read = std::make_shared<sim::Frame>(render::read_vtp_frame(f.file.string()));
+            read->peak_time = record.peak_time;  // the run's peak, known here from the start
+            std::shared_ptr<const sim::Frame> frame = std::move(read);
             for (auto* s : sinks.list()) s->consume(frame);
         } catch (const std::exception& e) {
             std::cerr << "surge render: " << e.what() << "; the previous pictures in "

@@ -1,10 +1,11 @@
 // `surge report [RUN_ROOT]`: one page comparing every finished run with the paper. It reads only
-// the output contract (RUN_ROOT/<case>/summary.json, load.png, contact_sheet.png, <case>.mp4),
+// the output contract (RUN_ROOT/<case>/summary.json, load.png, contact_sheet.png, peak_sheet.png
+// when the run made one, <case>.mp4),
 // so it works on runs made by any surge version that keeps the contract, and writes
 //   DIR/index.html  self-contained: images embedded as base64 data: URIs, so the file can be
 //                   mailed or archived alone; videos are linked (too large to embed)
 //   DIR/README.md   the same content for a repository browser; its images are copied beside it
-//                   (DIR/<case>/load.png, contact_sheet.png) so the folder can be committed or
+//                   (DIR/<case>/load.png, contact_sheet.png, peak_sheet.png) so the folder can be committed or
 //                   moved whole; videos are linked in their run folders
 // The paper's figures come from each summary's optional "paper" object; absent ones show "—".
 #include <algorithm>
@@ -33,7 +34,10 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr const char* kMissing = "—";
-constexpr const char* kImages[] = {"load.png", "contact_sheet.png"};  // of each run, if present
+// Of each run, if present. peak_sheet.png is optional: a run with no impact has none, and
+// runs made before it existed neither, so its absence is not reported.
+constexpr const char* kImages[] = {"load.png", "contact_sheet.png", "peak_sheet.png"};
+bool optional_image(const char* img) { return std::string(img) == "peak_sheet.png"; }
 
 struct Metric {
     const char* key;
@@ -351,7 +355,7 @@ std::string html_report(const std::vector<CaseRun>& runs, const Columns& cols, c
         for (const char* img : kImages) {
             const fs::path p = r.dir / img;
             if (!fs::is_regular_file(p)) {
-                h << "<p>" << html(missing_image(r, img)) << "</p>\n";
+                if (!optional_image(img)) h << "<p>" << html(missing_image(r, img)) << "</p>\n";
                 continue;
             }
             try {
@@ -440,7 +444,7 @@ std::string markdown_report(const std::vector<CaseRun>& runs, const Columns& col
         for (const char* img : kImages)
             if (fs::is_regular_file(r.dir / img))  // copied by write_report
                 m << "![" << r.label << " " << img << "](" << r.label << "/" << img << ")\n\n";
-            else
+            else if (!optional_image(img))
                 m << md_cell(missing_image(r, img)) << "\n\n";
         if (const fs::path v = find_video(r); !v.empty()) {
             std::error_code ec;

@@ -51,10 +51,12 @@ void blend_text(Image& image, int x0, int y0, vtkImageData* text, const double r
     }
 }
 
-std::string time_label(double time, double impact_time) {
+std::string time_label(double time, double anchor_time, bool peak) {
     char buf[48];
-    if (impact_time >= 0.0) {
-        std::snprintf(buf, sizeof buf, "t = %+.0f ms", (time - impact_time) * 1e3);
+    if (anchor_time >= 0.0) {
+        // Whole milliseconds, and no "-0" when the anchor differs by rounding alone.
+        const double ms = std::round((time - anchor_time) * 1e3) + 0.0;
+        std::snprintf(buf, sizeof buf, peak ? "peak %+.0f ms" : "t = %+.0f ms", ms);
     } else {
         std::snprintf(buf, sizeof buf, "t = %.3f s", time);
     }
@@ -111,8 +113,23 @@ struct ContactSheet::Impl {
         }
     }
 
+    bool peak_mode() const { return options.anchor == ContactSheetOptions::Anchor::Peak; }
+    // Around a peak the picks of the largest load the run judged are used, whatever the final
+    // figure (which can lie in the run's last window / 2 samples, after the last frame).
+    bool picks_around_peak() const {
+        return peak_mode() && picked_impact >= 0.0 &&
+               std::any_of(picks.begin(), picks.end(), [](auto& p) { return p != nullptr; });
+    }
+
     std::vector<ThumbPtr> choose(double impact_time) const {
         const std::size_t n = options.times.size();
+        if (picks_around_peak()) {
+            // The frames that exist around the peak (one near the run's end lacks the later).
+            std::vector<ThumbPtr> out;
+            for (const ThumbPtr& p : picks)
+                if (p && (out.empty() || out.back() != p)) out.push_back(p);
+            return out;
+        }
         const bool all_picked =
             picked_impact >= 0.0 &&
             std::all_of(picks.begin(), picks.end(), [](auto& p) { return p != nullptr; });
@@ -187,19 +204,23 @@ void ContactSheet::offer(double time, double impact_time, const Image& frame) {
     }
     ++m.count;
 
+    // Before the anchor is known, and always around a peak (which may still move), the last
+    // history_span of frames is kept for the targets before the anchor.
+    auto keep_history = [&]() {
+        if (m.history_span <= 0.0) return;
+        m.history.push_back(get());
+        while (m.history.front()->time < time - m.history_span - 2.0 * m.dt) m.history.pop_front();
+    };
     if (impact_time < 0.0) {
-        if (m.history_span > 0.0) {
-            m.history.push_back(get());
-            while (m.history.front()->time < time - m.history_span - 2.0 * m.dt) {
-                m.history.pop_front();
-            }
-        }
+        keep_history();
         return;
     }
-    if (m.picked_impact < 0.0) {
+    if (m.peak_mode()) keep_history();
+    if (m.picked_impact < 0.0 || (m.peak_mode() && impact_time != m.picked_impact)) {
         m.picked_impact = impact_time;
+        std::fill(m.picks.begin(), m.picks.end(), nullptr);
         for (const ThumbPtr& h : m.history) m.consider(h);
-        m.history.clear();
+        if (!m.peak_mode()) m.history.clear();
     }
     // Only make a thumbnail when this frame is near a target.
     for (double rel : m.options.times) {
@@ -262,10 +283,12 @@ Image ContactSheet::compose(double impact_time) const {
         for (int y = 0; y < thumb.height; ++y) {
             std::copy_n(thumb.pixel(0, y), 3 * thumb.width, sheet.pixel(x0, img_y0 + y));
         }
-        const double label_impact = impact_time >= 0.0 ? impact_time : -1.0;
+        const double label_impact = m.picks_around_peak() ? m.picked_impact
+                                    : impact_time >= 0.0 ? impact_time
+                                                         : -1.0;
         auto label = vtkSmartPointer<vtkImageData>::New();
         int dims[2] = {0, 0};
-        const vtkStdString str = time_label(chosen[i]->time, label_impact);
+        const vtkStdString str = time_label(chosen[i]->time, label_impact, m.peak_mode());
         if (text->RenderString(tprop, str, label, dims, 72)) {
             blend_text(sheet, x0 + (thumb.width - dims[0]) / 2, cell_bottom + gap, label, ink);
         }

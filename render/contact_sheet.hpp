@@ -2,6 +2,10 @@
 // contact_sheet.png: a strip of frames at chosen times relative to the impact, each labelled
 // with its time, like the high-speed sequence of the paper's Fig. 9. When the run ends before
 // those times (or has no impact) it shows N evenly spaced frames of the run instead.
+// peak_sheet.png: the same around the peak load (Anchor::Peak). The peak is known for sure
+// only at the end, so the sheet follows the largest load so far: each new maximum picks its
+// frames afresh from a history it always keeps. A peak near the run's end shows the frames
+// that exist.
 //
 // Frames stream past once and the impact time is only known when it happens, so the sheet
 // keeps small downscaled copies of just the frames that may still be chosen: a short history
@@ -18,6 +22,8 @@
 namespace surge::render {
 
 struct ContactSheetOptions {
+    enum class Anchor { Impact, Peak };
+    Anchor anchor = Anchor::Impact;
     // [s] relative to the impact, ascending; their count is the number of pictures N
     // (render.contact_sheet_times).
     std::vector<double> times = {-0.2, -0.1, 0.0, 0.1, 0.2, 0.4};
@@ -33,12 +39,13 @@ public:
     ContactSheet(const ContactSheet&) = delete;
     ContactSheet& operator=(const ContactSheet&) = delete;
 
-    // Offer every rendered frame, in time order. impact_time < 0 while no impact is known.
-    void offer(double time, double impact_time, const Image& frame);
+    // Offer every rendered frame, in time order. anchor_time: the impact time (Anchor::Impact)
+    // or the peak so far (Anchor::Peak), < 0 while not known.
+    void offer(double time, double anchor_time, const Image& frame);
 
-    // Chooses the pictures for the run's impact time (< 0: none) and composes the labelled
+    // Chooses the pictures for the run's anchor time (< 0: none) and composes the labelled
     // sheet (rows bottom-up like every Image). Throws std::runtime_error if no frame was offered.
-    Image compose(double impact_time) const;
+    Image compose(double anchor_time) const;
 
     // The times (absolute, [s]) of the frames compose() chose, for tests and summaries.
     std::vector<double> chosen_times(double impact_time) const;

@@ -96,7 +96,7 @@ void RenderSink::Impl::run() {
     std::unique_ptr<OffscreenContext> context;
     std::unique_ptr<ParticleRenderer> renderer;
     std::unique_ptr<VideoEncoder> video;
-    std::unique_ptr<ContactSheet> contact;
+    std::unique_ptr<ContactSheet> contact, peak_sheet;
     Image image;
     bool drawing = true, frames_ok = options.frames_png;
     try {
@@ -130,6 +130,13 @@ void RenderSink::Impl::run() {
             fail(std::string("contact sheet: ") + e.what());
         }
     }
+    if (drawing && options.contact_sheet && options.peak_sheet_enabled) {
+        try {
+            peak_sheet = std::make_unique<ContactSheet>(options.peak_sheet, ro.width, ro.height);
+        } catch (const std::exception& e) {
+            fail(std::string("peak sheet: ") + e.what());
+        }
+    }
 
     for (;;) {
         std::shared_ptr<const sim::Frame> frame;
@@ -146,7 +153,7 @@ void RenderSink::Impl::run() {
             ~Done() { --n; }
         } done{in_hand};
         // After a failure frames are still taken off the queue, so the step loop never blocks.
-        if (!drawing || (!frames_ok && !video && !contact)) continue;
+        if (!drawing || (!frames_ok && !video && !contact && !peak_sheet)) continue;
         double t_render = -1.0, t_read = -1.0, t_png = -1.0, t_encode = -1.0, t_sheet = -1.0;
         try {
             auto t0 = Clock::now();
@@ -189,6 +196,16 @@ void RenderSink::Impl::run() {
                 contact.reset();
             }
         }
+        if (peak_sheet) {
+            try {
+                const auto t0 = Clock::now();
+                peak_sheet->offer(frame->time, frame->peak_time, image);
+                t_sheet = std::max(t_sheet, 0.0) + ms_since(t0);
+            } catch (const std::exception& e) {
+                fail(std::string("peak sheet: ") + e.what());
+                peak_sheet.reset();
+            }
+        }
         std::lock_guard lock(mutex);
         render.add(t_render);
         readback.add(t_read);
@@ -222,6 +239,16 @@ void RenderSink::Impl::run() {
                 wrote("contact_sheet.png");
             } catch (const std::exception& e) {
                 fail(std::string("contact sheet: ") + e.what());
+            }
+        }
+        // Only a run with an impact has a peak to show.
+        if (peak_sheet && rec.peak_time >= 0.0) {
+            try {
+                write_png((dir / "peak_sheet.png").string(), peak_sheet->compose(rec.peak_time),
+                          PngSpeed::Small);
+                wrote("peak_sheet.png");
+            } catch (const std::exception& e) {
+                fail(std::string("peak sheet: ") + e.what());
             }
         }
     }

@@ -3,7 +3,8 @@
 // owns the OpenGL context, so rendering and encoding overlap the simulation, and the step loop
 // waits (back pressure) only when the renderer falls behind by a full queue.
 //
-// Outputs in out_dir: frames/frame_%05d.png, <case_name>.mp4, contact_sheet.png, load.png. No
+// Outputs in out_dir: frames/frame_%05d.png, <case_name>.mp4, contact_sheet.png,
+// peak_sheet.png (runs with an impact), load.png. No
 // OpenGL context exists unless a RenderSink is made and begun.
 #include <cstddef>
 #include <memory>
@@ -29,6 +30,9 @@ struct RenderSinkOptions {
     bool load_plot = true;
     VideoOptions video_options;  // fps: playback rate of the captured frames
     ContactSheetOptions sheet;
+    // peak_sheet.png: the same around the peak load (with contact_sheet, and an impact).
+    bool peak_sheet_enabled = true;
+    ContactSheetOptions peak_sheet{ContactSheetOptions::Anchor::Peak};
     LoadPlotOptions plot;
     std::size_t queue_capacity = 8;  // frames waiting for the render thread
     // llvmpipe's rasterizer threads (prefer_raster_threads); 0: on the render thread.

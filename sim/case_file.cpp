@@ -310,8 +310,8 @@ Case load_case(const std::string& path, const std::vector<std::string>& override
     return c;
 }
 
-std::vector<double> contact_sheet_times(const Case& c) {
-    const std::string key = "render.contact_sheet_times";
+namespace {
+std::vector<double> sheet_times(const Case& c, const std::string& key, bool allow_empty) {
     std::vector<double> t;
     std::stringstream ss(c.params.str(key));
     std::string item;
@@ -323,10 +323,20 @@ std::vector<double> contact_sheet_times(const Case& c) {
                             "': expected comma-separated times in seconds");
         t.push_back(v);
     }
-    if (t.empty()) throw CaseError(c.file + ": " + key + ": expected at least one time");
+    if (t.empty() && !allow_empty)
+        throw CaseError(c.file + ": " + key + ": expected at least one time");
     for (std::size_t k = 1; k < t.size(); ++k)
         if (t[k] <= t[k - 1]) throw CaseError(c.file + ": " + key + ": expected ascending times");
     return t;
+}
+}  // namespace
+
+std::vector<double> contact_sheet_times(const Case& c) {
+    return sheet_times(c, "render.contact_sheet_times", false);
+}
+
+std::vector<double> peak_sheet_times(const Case& c) {
+    return sheet_times(c, "render.peak_sheet_times", true);
 }
 
 std::vector<Vec> case_body_shape(const Case& c) {
@@ -493,6 +503,7 @@ void validate_case(const Case& c) {
         }
     validate_bodies(c);
     contact_sheet_times(c);
+    peak_sheet_times(c);
     std::set<std::string> names;
     for (const auto& p : c.probes) {
         if (p.name.empty()) throw CaseError(p.where + ": name: expected a non-empty name");

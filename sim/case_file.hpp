@@ -77,6 +77,8 @@ FloorParams floor_params(const Params& p);
 
 // render.contact_sheet_times as numbers [s] (checked by load_case, rendering or not).
 std::vector<double> contact_sheet_times(const Case& c);
+// render.peak_sheet_times as numbers [s]; empty when the key is empty (no peak sheet).
+std::vector<double> peak_sheet_times(const Case& c);
 
 // The body shape the case asks for (offsets from the centre [m]); throws CaseError.
 std::vector<Vec> case_body_shape(const Case& c);

@@ -20,6 +20,10 @@ struct Frame {
     double load = 0.0;        // current wall load [N] (raw)
     double load_avg = 0.0;    // moving average [N]
     double impact_time = -1;  // [s], < 0 while no impact yet
+    // [s] the sample of the largest averaged load since the impact, as far as the run has
+    // judged it (the centred average is known window / 2 samples late); < 0 before the impact.
+    // It moves while the load climbs; the contact sheet around the peak follows it.
+    double peak_time = -1;
     // Particles in the flume frame (x along the bed, y normal to it).
     std::vector<Vec> x;
     std::vector<Vec> v;
@@ -45,6 +49,7 @@ struct RunRecord {
     std::vector<double> load;      // [N]
     std::vector<double> load_avg;  // [N]
     double impact_time = -1.0;     // [s]
+    double peak_time = -1.0;       // [s] of the peak load after impact, < 0 none
     bool completed = false;        // false when the run stopped early (instability, error)
 };
 

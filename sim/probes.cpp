@@ -138,6 +138,7 @@ LoadFigures load_figures(const std::vector<double>& t, const std::vector<double>
     for (std::size_t i = imp; i < t.size(); ++i)
         if (avg[i] > avg[ip]) ip = i;
     f.peak_load = avg[ip];
+    f.peak_time = t[ip];
     f.peak_time_after_impact = t[ip] - f.impact_time;
     // Rise time: first crossing of 10 % and of 90 % of the peak after impact.
     double t10 = -1, t90 = -1;

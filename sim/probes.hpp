@@ -54,6 +54,7 @@ double trailing_average(const std::vector<double>& v, int window);
 struct LoadFigures {
     double impact_time = -1;  // [s], < 0: no impact
     double peak_load = 0;     // [N]
+    double peak_time = -1;               // [s] of the peak, < 0: no impact
     double peak_time_after_impact = -1;  // [s]
     double final_load = 0;    // [N], mean of the averaged load over the last 10 % of the run
     double rise_time = -1;    // [s], 10 % -> 90 % of the peak, after impact

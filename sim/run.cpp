@@ -199,6 +199,9 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
     SurgeMeasures surge;
     std::deque<SurgeMeasures> pending;
     const std::size_t half_window = static_cast<std::size_t>(window / 2);
+    // The largest centred average since the impact, as far as judged (the frames' peak_time):
+    // the same sample as load_figures' peak unless that lies in the last window / 2 samples.
+    double peak_avg = -1, peak_time = -1;
     auto sample = [&]() {
         auto t = out_timer.scope(Stage::Probes);
         const double l = sampler.take(wall_load());
@@ -218,6 +221,14 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
                 }
             }
         }
+        if (impact_time >= 0 && rec.load.size() > half_window) {
+            const std::size_t i = rec.load.size() - 1 - half_window;
+            const double a = centred_average(rec.load, i, window);
+            if (rec.t[i] >= impact_time && a > peak_avg) {
+                peak_avg = a;
+                peak_time = rec.t[i];
+            }
+        }
         for (std::size_t k = 0; k < probes.size(); ++k)
             probe_values[k].push_back(probes[k].sample(scene.particles));
     };
@@ -235,6 +246,7 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
         f->load = rec.load.empty() ? 0 : rec.load.back();
         f->load_avg = rec.load_avg.empty() ? 0 : rec.load_avg.back();
         f->impact_time = impact_time;
+        f->peak_time = peak_time;
         for (auto* s : sinks) s->consume(f);
     };
 
@@ -253,6 +265,7 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
         LoadSampler sampler;  // the load accumulated since the last sample
         SurgeMeasures surge;
         std::deque<SurgeMeasures> pending;
+        double peak_avg = -1, peak_time = -1;
     };
     // One instability survived by going back to the checkpoint with a smaller time step.
     struct Retry {
@@ -282,6 +295,8 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
         cp.sampler = sampler;
         cp.surge = surge;
         cp.pending = pending;
+        cp.peak_avg = peak_avg;
+        cp.peak_time = peak_time;
     };
     // Restores the older checkpoint and drops the newer one (it lies after the restored time).
     auto go_back_to_checkpoint = [&]() {
@@ -299,6 +314,8 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
         sampler = checkpoint.sampler;
         surge = checkpoint.surge;
         pending = checkpoint.pending;
+        peak_avg = checkpoint.peak_avg;
+        peak_time = checkpoint.peak_time;
     };
 
     // render.share_cores: only when the team takes every core and a sink works on a thread of
@@ -381,6 +398,7 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
     rec.load_avg = moving_average(rec.load, window);
     const LoadFigures lf = load_figures(rec.t, rec.load_avg, threshold);
     rec.impact_time = lf.impact_time;
+    rec.peak_time = lf.peak_time;
     if (impact_time < 0 && lf.impact_time >= 0) {
         // An impact within the last window / 2 samples, which the run could not judge yet.
         const std::size_t i =

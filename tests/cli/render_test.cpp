@@ -66,6 +66,25 @@ TEST(Render, ReproducesTheRunsOwnImages) {
     EXPECT_EQ(frame.height, 180);
 }
 
+// The sheet around the peak follows the largest load as the run goes, the re-render knows the
+// peak from the start: the same frames and labels either way. The still-water tank has an
+// impact at once and its peak within 0.1 s.
+TEST(Render, ReproducesTheRunsOwnPeakSheet) {
+    const auto dir = test::fresh_dir();
+    const auto r0 = test::run_surge(std::string("run '") + SURGE_SOURCE_DIR +
+                                        "/cases/hydrostatic' --end-time 0.1 "
+                                        "--set output.vtp=true --set output.interval=0.005 "
+                                        "--set render.width=320 --set render.height=180 --out run",
+                                    dir);
+    ASSERT_EQ(r0.code, 0) << r0.output;
+    const fs::path run = dir / "run";
+    ASSERT_TRUE(fs::is_regular_file(run / "peak_sheet.png"));
+    fs::rename(run / "peak_sheet.png", dir / "live_peak_sheet.png");
+    const auto r = test::run_surge("render run", dir);
+    ASSERT_EQ(r.code, 0) << r.output;
+    EXPECT_TRUE(test::slurp(dir / "live_peak_sheet.png") == test::slurp(run / "peak_sheet.png"));
+}
+
 TEST(Render, OptionsOverrideTheRunsLook) {
     const auto dir = test::fresh_dir();
     const fs::path run = make_run(dir);

@@ -49,6 +49,7 @@ TEST(Report, TwoRunsSideBySideWithEmbeddedImages) {
     test::write_text(dir / "runs/case_a/summary.json", a.dump(2));
     test::write_text(dir / "runs/case_a/load.png", png);
     test::write_text(dir / "runs/case_a/contact_sheet.png", png);
+    test::write_text(dir / "runs/case_a/peak_sheet.png", png);
     test::write_text(dir / "runs/case_a/case_a.mp4", "not really a video");
     json b = summary("case_b", 3.5);
     b["load"]["impact_time_s"] = -1.0;  // never reached the wall
@@ -78,7 +79,7 @@ TEST(Report, TwoRunsSideBySideWithEmbeddedImages) {
         const auto tag = html.substr(at, html.find('>', at) - at);
         EXPECT_NE(tag.find("src=\"data:image/png;base64,"), std::string::npos) << tag;
     }
-    EXPECT_EQ(images, 2);  // case_a's load.png and contact_sheet.png
+    EXPECT_EQ(images, 3);  // case_a's load.png, contact_sheet.png and peak_sheet.png
 
     const std::string md = test::slurp(dir / "report/README.md");
     EXPECT_NE(md.find("| [case_a](#case_a) | completed |"), std::string::npos) << md;
@@ -87,6 +88,12 @@ TEST(Report, TwoRunsSideBySideWithEmbeddedImages) {
     EXPECT_NE(md.find("![case_a contact_sheet.png](case_a/contact_sheet.png)"), std::string::npos);
     EXPECT_EQ(test::slurp(dir / "report/case_a/load.png"), png);
     EXPECT_EQ(test::slurp(dir / "report/case_a/contact_sheet.png"), png);
+    EXPECT_EQ(test::slurp(dir / "report/case_a/peak_sheet.png"), png);
+    EXPECT_NE(md.find("![case_a peak_sheet.png](case_a/peak_sheet.png)"), std::string::npos);
+    // case_b has no pictures: the missing plot and contact sheet are said, the optional peak
+    // sheet is not.
+    EXPECT_NE(md.find("No contact_sheet.png"), std::string::npos);
+    EXPECT_EQ(md.find("No peak_sheet.png"), std::string::npos);
     EXPECT_FALSE(fs::exists(dir / "report/case_b"));  // no images, no folder
     EXPECT_NE(md.find("[case_a.mp4](../runs/case_a/case_a.mp4) (in the run folder"),
               std::string::npos);

@@ -62,6 +62,52 @@ TEST(ContactSheet, FallsBackToAnEvenSpreadWithoutImpact) {
     EXPECT_LE(sheet.held(), 40u + 103u);
 }
 
+// peak_sheet.png: the anchor is the largest load so far, so it moves while the load climbs;
+// each new maximum picks its frames again from the kept history. Oracle: the frame times.
+TEST(ContactSheet, AroundThePeakFollowsTheLargestLoadSoFar) {
+    ContactSheetOptions o;
+    o.anchor = ContactSheetOptions::Anchor::Peak;
+    o.times = {-0.3, -0.1, 0.0, 0.2};
+    o.thumb_width = 32;
+    ContactSheet sheet(o, 64, 36);
+    Image img(64, 36);
+    // Frames every 0.02 s to 1.2 s; maxima judged at 0.36 s (known from then on), at 0.70 s,
+    // and a smaller load later that changes nothing.
+    for (int i = 0; i <= 60; ++i) {
+        const double t = 0.02 * i;
+        const double peak = t < 0.36 - 1e-9 ? -1.0 : t < 0.70 - 1e-9 ? 0.36 : 0.70;
+        std::fill(img.rgb.begin(), img.rgb.end(), static_cast<std::uint8_t>(i));
+        sheet.offer(t, peak, img);
+    }
+    const auto t = sheet.chosen_times(0.70);
+    ASSERT_EQ(t.size(), 4u);
+    EXPECT_NEAR(t[0], 0.40, 1e-9);
+    EXPECT_NEAR(t[1], 0.60, 1e-9);
+    EXPECT_NEAR(t[2], 0.70, 1e-9);
+    EXPECT_NEAR(t[3], 0.90, 1e-9);
+    // Held: the history (0.3 s + 2 frames), the spread and the picks, not every frame.
+    EXPECT_LE(sheet.held(), 18u + 32u + 4u);
+}
+
+TEST(ContactSheet, AroundAPeakNearTheEndShowsTheFramesThatExist) {
+    ContactSheetOptions o;
+    o.anchor = ContactSheetOptions::Anchor::Peak;
+    o.times = {-0.2, -0.1, 0.0, 0.1, 0.2};
+    o.thumb_width = 32;
+    ContactSheet sheet(o, 64, 36);
+    Image img(64, 36);
+    for (int i = 0; i <= 50; ++i) {  // to 1.0 s, the peak at 0.92 s
+        const double t = 0.02 * i;
+        sheet.offer(t, t < 0.92 - 1e-9 ? 0.5 : 0.92, img);
+    }
+    const auto t = sheet.chosen_times(0.92);
+    ASSERT_EQ(t.size(), 3u);  // no frame within half an interval of 1.02 or 1.12 s
+    EXPECT_NEAR(t[0], 0.72, 1e-9);
+    EXPECT_NEAR(t[1], 0.82, 1e-9);
+    EXPECT_NEAR(t[2], 0.92, 1e-9);
+    EXPECT_GT(sheet.compose(0.92).width, 3 * 32);
+}
+
 TEST(ContactSheet, ComposesAStripWithRoomForLabels) {
     ContactSheetOptions o;
     o.times = {-0.02, 0.0, 0.02};

@@ -43,6 +43,7 @@ TEST(RenderSink, WritesFramesVideoContactSheetAndLoadPlot) {
         f->index = i;
         f->time = 0.01 * i;
         f->impact_time = f->time >= impact - 1e-12 ? impact : -1.0;
+        f->peak_time = f->time >= 0.08 - 1e-12 ? 0.08 : -1.0;  // the largest load at 0.08 s
         for (std::size_t k = 0; k < f->x.size(); ++k) {
             if (f->kind[k] == sim::Kind::Fluid) f->x[k].x() += 0.002 * i;  // the flow advances
         }
@@ -52,6 +53,7 @@ TEST(RenderSink, WritesFramesVideoContactSheetAndLoadPlot) {
         sink.consume(std::move(f));
     }
     record.impact_time = impact;
+    record.peak_time = 0.08;
     record.completed = true;
     ASSERT_TRUE(sink.finish(record)) << sink.error();
     EXPECT_EQ(sink.frames_rendered(), static_cast<std::size_t>(n));
@@ -70,6 +72,9 @@ TEST(RenderSink, WritesFramesVideoContactSheetAndLoadPlot) {
     EXPECT_EQ(info.height, 180);
     EXPECT_EQ(info.frames, n);
     EXPECT_TRUE(std::filesystem::exists(dir / "contact_sheet.png"));
+    // Around the peak: the frames that exist of -0.2 ... +0.4 s from 0.08 s (0.08 and 0.18 s
+    // would be two; the run ends at 0.11 s, so one picture).
+    EXPECT_GT(read_png((dir / "peak_sheet.png").string()).width, 0);
     EXPECT_EQ(read_png((dir / "load.png").string()).width, 400);
 
     const auto t = sink.timings();
@@ -117,6 +122,7 @@ TEST(RenderSink, OnlyTheRequestedOutputs) {
     EXPECT_TRUE(std::filesystem::exists(dir / "sinktest.mp4"));
     EXPECT_FALSE(std::filesystem::exists(dir / "frames"));
     EXPECT_FALSE(std::filesystem::exists(dir / "contact_sheet.png"));
+    EXPECT_FALSE(std::filesystem::exists(dir / "peak_sheet.png"));
     EXPECT_FALSE(std::filesystem::exists(dir / "load.png"));
 }
 

@@ -263,6 +263,10 @@ TEST(CaseFile, ListValuesAreReadWhole) {
                     {"render.contact_sheet_times", "'a'"});
     expect_mentions(error_of("times3", kGood, {"render.contact_sheet_times=0.1,0"}),
                     {"ascending"});
+    expect_mentions(error_of("times4", kGood, {"render.peak_sheet_times=0,-0.1"}),
+                    {"render.peak_sheet_times", "ascending"});
+    expect_mentions(error_of("times5", kGood, {"render.peak_sheet_times=0,x"}),
+                    {"render.peak_sheet_times", "'x'"});
     expect_mentions(error_of("offsets", kGood,
                              {"bodies.count=1", "bodies.shape=custom",
                               "bodies.offsets=0,0; 1,0,5", "bodies.region_x0=0.05",
