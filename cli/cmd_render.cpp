@@ -103,8 +103,7 @@ struct PvdEntry {
 [[maybe_unused]] sim::RunRecord load_record(const fs::path& dir, const json& summary) {
     sim::RunRecord rec;
     rec.completed = summary.value("status", std::string("completed")) == "completed";
-    if (summary.contains("load") && summary["load"].is_object())
-    {
+    if (summary.contains("load") && summary["load"].is_object()) {
         rec.impact_time = summary["load"].value("impact_time_s", -1.0);
         const double after = summary["load"].value("peak_time_after_impact_s", -1.0);
         if (rec.impact_time >= 0.0 && after >= 0.0) rec.peak_time = rec.impact_time + after;

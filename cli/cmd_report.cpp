@@ -1,12 +1,12 @@
 // `surge report [RUN_ROOT]`: one page comparing every finished run with the paper. It reads only
 // the output contract (RUN_ROOT/<case>/summary.json, load.png, contact_sheet.png, peak_sheet.png
-// when the run made one, <case>.mp4),
-// so it works on runs made by any surge version that keeps the contract, and writes
+// when the run made one, <case>.mp4), so it works on runs made by any surge version that keeps
+// the contract, and writes
 //   DIR/index.html  self-contained: images embedded as base64 data: URIs, so the file can be
 //                   mailed or archived alone; videos are linked (too large to embed)
 //   DIR/README.md   the same content for a repository browser; its images are copied beside it
-//                   (DIR/<case>/load.png, contact_sheet.png, peak_sheet.png) so the folder can be committed or
-//                   moved whole; videos are linked in their run folders
+//                   (DIR/<case>/load.png, contact_sheet.png, peak_sheet.png) so the folder
+//                   can be committed or moved whole; videos are linked in their run folders
 // The paper's figures come from each summary's optional "paper" object; absent ones show "—".
 #include <algorithm>
 #include <cmath>

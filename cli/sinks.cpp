@@ -31,7 +31,6 @@ Sinks make_sinks(const sim::Case& c, const sim::SceneInfo& scene, const std::str
         o.raster_threads = static_cast<int>(P.integer("render.raster_threads"));
         o.sheet.times = sim::contact_sheet_times(c);
         o.peak_sheet.times = sim::peak_sheet_times(c);
-        o.peak_sheet.anchor = render::ContactSheetOptions::Anchor::Peak;
         o.peak_sheet_enabled = !o.peak_sheet.times.empty();
         o.plot.title = c.name;
         {

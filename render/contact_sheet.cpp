@@ -283,9 +283,8 @@ Image ContactSheet::compose(double impact_time) const {
         for (int y = 0; y < thumb.height; ++y) {
             std::copy_n(thumb.pixel(0, y), 3 * thumb.width, sheet.pixel(x0, img_y0 + y));
         }
-        const double label_impact = m.picks_around_peak() ? m.picked_impact
-                                    : impact_time >= 0.0 ? impact_time
-                                                         : -1.0;
+        double label_impact = impact_time >= 0.0 ? impact_time : -1.0;
+        if (m.picks_around_peak()) label_impact = m.picked_impact;
         auto label = vtkSmartPointer<vtkImageData>::New();
         int dims[2] = {0, 0};
         const vtkStdString str = time_label(chosen[i]->time, label_impact, m.peak_mode());
