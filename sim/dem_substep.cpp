@@ -38,8 +38,8 @@ DemSubstepper::DemSubstepper(DemContactParams contact, FloorParams floor, DemOpt
       opt_(std::move(opt)),
       l0_(l0),
       skin_(0.2 * l0),
-      body_contacts_(contact_, l0),
-      floor_contacts_(floor_, l0) {
+      body_contacts_(contact_, opt_.contact_diameter > 0 ? opt_.contact_diameter : l0),
+      floor_contacts_(floor_, opt_.contact_diameter > 0 ? opt_.contact_diameter : l0) {
     surface_force_.assign(floor_contacts_.surfaces(), Vec::Zero());
 }
 

@@ -71,6 +71,7 @@ struct DemOptions {
     int max_substeps = 10000;         // a bound, not a case key
     bool mps_moved_bodies = false;    // true in the coupled solver (see the top of this file)
     double max_accel = 0.0;           // contact accel. cap [m/s^2], 0 = off (tests only)
+    double contact_diameter = 0.0;    // members' DEM diameter [m], 0: l0 [dem.contact_diameter]
 };
 
 struct DemStats {

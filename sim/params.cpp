@@ -299,6 +299,13 @@ std::vector<ParamSpec> make_table() {
              "Restitution between bodies: normal damping ratio h = sqrt(ln^2 e / (pi^2 + "
              "ln^2 e)) (paper eq. 25, e <= 0.2).",
              0.0, 1.0, true),
+        real("dem.contact_diameter", "1.0", "l0",
+             "Diameter of a body's particles in the DEM, in l0: two bodies touch when members "
+             "are closer than this, a body touches the bed or an end wall when a member's centre "
+             "is within half of it. The paper: the particle diameter (1). The water's pressure "
+             "keeps particles about l0 apart, so bodies resting on each other through it are "
+             "just beyond a contact of 1 l0 (cases/debris_surge/README.md).",
+             0.5, 2.0),
         real("dem.tangential_damping", "0.1", "",
              "Tangential damping ratio between bodies (paper: 0.1).", 0.0, 10.0),
         text("dem.substep_mode", "adaptive",

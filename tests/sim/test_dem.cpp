@@ -283,6 +283,32 @@ TEST(DemCollision, MembersOfOneBodyDoNotTouchThemselves) {
     EXPECT_NEAR(std::remainder(b.angle[0] - 4 * 0.05, 2 * std::numbers::pi), 0, 1e-12);
 }
 
+// dem.contact_diameter: members touch when closer than it (and the bed within half of it).
+// Two single-particle bodies at rest 1.1 l0 apart, and one 0.55 l0 over the bed: apart with the
+// paper's diameter (l0), pushed apart by the springs with 1.2 l0. Oracle: the overlap's sign.
+TEST(DemContact, ContactDiameterSetsWhereBodiesAndTheBedTouch) {
+    for (double dc : {1.0, 1.2}) {
+        Particles p;
+        RigidBodies b;
+        b.add(p, make_shape("single", kL0), Vec(0.0, 0.1), 0, kPumice, kParticleMass);
+        b.add(p, make_shape("single", kL0), Vec(1.1 * kL0, 0.1), 0, kPumice, kParticleMass);
+        b.add(p, make_shape("single", kL0), Vec(0.05, 0.55 * kL0), 0, kPumice, kParticleMass);
+        DemOptions opt;
+        opt.contact_diameter = dc * kL0;
+        DemSubstepper dem({}, FloorParams{}, opt, kL0);
+        dem.advance(p, b, kDt, Vec::Zero());
+        if (dc == 1.0) {
+            EXPECT_EQ(dem.stats().contacts_last, 0);
+            for (std::size_t k = 0; k < 3; ++k) EXPECT_EQ(b.vc[k].norm(), 0.0) << k;
+        } else {
+            EXPECT_EQ(dem.stats().contacts_last, 2);
+            EXPECT_LT(b.vc[0].x(), 0.0);  // pushed apart along x
+            EXPECT_GT(b.vc[1].x(), 0.0);
+            EXPECT_GT(b.vc[2].y(), 0.0);  // pushed off the bed
+        }
+    }
+}
+
 // ---------------------------------------------------------------------------------------------
 // Floor and walls
 
