@@ -89,7 +89,7 @@ double flow_depth(const Scene& s, double x0, double x1, double l0) {
     return depth;
 }
 
-SurgeMeasures surge_measures(const Scene& s, double l0, double window) {
+SurgeMeasures surge_measures(const Scene& s, double l0, double window, double bed_reach) {
     SurgeMeasures m;
     const Particles& p = s.particles;
     double xf = -std::numeric_limits<double>::infinity();
@@ -104,10 +104,10 @@ SurgeMeasures surge_measures(const Scene& s, double l0, double window) {
     for (std::size_t k = 0; k < b.count(); ++k)
         if (b.xc[k].x() > xf - window) ++in;
     m.front_body_share = static_cast<double>(in) / b.count();
-    // On the bed: a member within the floor contact's reach (centre within l0/2 of the face).
+    // On the bed: a member within the floor contact's reach.
     std::vector<char> on_bed(b.count(), 0);
     for (std::size_t i = 0; i < p.size(); ++i)
-        if (p.kind[i] == Kind::Rigid && p.x[i].y() < 0.5 * l0) on_bed[p.body[i]] = 1;
+        if (p.kind[i] == Kind::Rigid && p.x[i].y() < bed_reach) on_bed[p.body[i]] = 1;
     m.bodies_on_bed_share =
         static_cast<double>(std::count(on_bed.begin(), on_bed.end(), 1)) / b.count();
     return m;

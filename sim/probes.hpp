@@ -67,10 +67,12 @@ struct SurgeMeasures {
     double front_body_share = 0;  // [-]
     double front_depth = 0;       // [m]
     // Share of all bodies with a member on the bed (within the floor contact's reach, its
-    // centre less than l0/2 above the bed's face): the bodies that bed friction can hold.
+    // centre less than bed_reach above the bed's face): the bodies that bed friction can hold.
     double bodies_on_bed_share = 0;  // [-]
 };
-SurgeMeasures surge_measures(const Scene& s, double l0, double window);
+// bed_reach [m]: the floor contact's reach, half the members' DEM diameter
+// (dem.contact_diameter l0 / 2).
+SurgeMeasures surge_measures(const Scene& s, double l0, double window, double bed_reach);
 
 // Depth of the flow over x0 < x <= x1, normal to the bed (y = 0 is the bed's face): the
 // window is cut into columns 2 l0 wide; a column's flow is the stack of fluid and rigid

@@ -209,7 +209,9 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
         rec.load.push_back(l);
         rec.load_avg.push_back(trailing_average(rec.load, window));  // the live frames' curve
         if (impact_time < 0) {
-            pending.push_back(surge_measures(scene, P.real("particles.l0"), 0.3));
+            pending.push_back(surge_measures(
+                scene, P.real("particles.l0"), 0.3,
+                0.5 * P.real("dem.contact_diameter") * P.real("particles.l0")));
             if (rec.load.size() > half_window) {
                 const std::size_t i = rec.load.size() - 1 - half_window;
                 if (centred_average(rec.load, i, window) > threshold) {

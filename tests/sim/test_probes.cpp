@@ -135,13 +135,14 @@ TEST(SurgeMeasures, FrontDepthIsTheStackOnTheBedNotTheSpray) {
     air.particles.add(Vec(0.18, 9.0 * l0), Kind::Fluid);
     EXPECT_EQ(flow_depth(air, 0.0, 0.2, l0), 0.0);
     // The same through surge_measures, whose window ends at the foremost particle (0.18 m).
-    const SurgeMeasures m = surge_measures(s, l0, 0.3);
+    const SurgeMeasures m = surge_measures(s, l0, 0.3, 0.5 * l0);
     EXPECT_DOUBLE_EQ(m.front_x, 0.18);
     EXPECT_NEAR(m.front_depth, 5.0 * l0, 1e-12);
 }
 
 // Share of bodies on the bed (summary.json surge.bodies_on_bed_share): a member's centre within
-// l0/2 of the bed's face, the floor contact's reach. Oracle: two bodies placed by hand.
+// the floor contact's reach of the bed's face (l0/2 at dem.contact_diameter = 1). Oracle: two
+// bodies placed by hand.
 TEST(SurgeMeasures, BodiesOnTheBedAreThoseWithinTheFloorContactsReach) {
     const double l0 = 0.01;
     Scene s;
@@ -150,7 +151,9 @@ TEST(SurgeMeasures, BodiesOnTheBedAreThoseWithinTheFloorContactsReach) {
     s.bodies.add(s.particles, bar, Vec(0.1, 0.45 * l0), 0.0, 1140.0, 0.01);
     s.bodies.add(s.particles, bar, Vec(0.2, 0.55 * l0), 0.0, 1140.0, 0.01);
     s.particles.add(Vec(0.25, 0.5 * l0), Kind::Fluid);
-    const SurgeMeasures m = surge_measures(s, l0, 0.3);
+    const SurgeMeasures m = surge_measures(s, l0, 0.3, 0.5 * l0);
     EXPECT_DOUBLE_EQ(m.bodies_on_bed_share, 0.5);
     EXPECT_DOUBLE_EQ(m.front_body_share, 1.0);
+    // With the DEM's members 1.2 l0 across, the bed reaches 0.6 l0: both are on it.
+    EXPECT_DOUBLE_EQ(surge_measures(s, l0, 0.3, 0.6 * l0).bodies_on_bed_share, 1.0);
 }
