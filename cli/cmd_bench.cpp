@@ -351,7 +351,9 @@ const LoadColumn kLoadColumns[] = {{"impact_s", "load", "impact_time_s"},
                                    {"peak_after_impact_s", "load", "peak_time_after_impact_s"},
                                    {"final_N", "load", "final_load_N"},
                                    {"rise_s", "load", "rise_time_s"},
-                                   {"front_body_share", "surge", "front_body_share"}};
+                                   {"front_body_share", "surge", "front_body_share"},
+                                   {"front_depth_m", "surge", "front_depth_m"},
+                                   {"bodies_on_bed_share", "surge", "bodies_on_bed_share"}};
 
 std::vector<std::string> header(const Study& s) {
     std::vector<std::string> h = {"run", "case"};
