@@ -32,14 +32,21 @@ std::string check_dem_params(const DemContactParams& contact, const FloorParams&
     return msg.str();
 }
 
+namespace {
+// The members' DEM diameter: dem.contact_diameter, or the particle diameter.
+double member_diameter(const DemOptions& opt, double l0) {
+    return opt.contact_diameter > 0 ? opt.contact_diameter : l0;
+}
+}  // namespace
+
 DemSubstepper::DemSubstepper(DemContactParams contact, FloorParams floor, DemOptions opt, double l0)
     : contact_(contact),
       floor_(std::move(floor)),
       opt_(std::move(opt)),
       l0_(l0),
       skin_(0.2 * l0),
-      body_contacts_(contact_, opt_.contact_diameter > 0 ? opt_.contact_diameter : l0),
-      floor_contacts_(floor_, opt_.contact_diameter > 0 ? opt_.contact_diameter : l0) {
+      body_contacts_(contact_, member_diameter(opt_, l0)),
+      floor_contacts_(floor_, member_diameter(opt_, l0)) {
     surface_force_.assign(floor_contacts_.surfaces(), Vec::Zero());
 }
 

@@ -202,6 +202,8 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
     // The largest centred average since the impact, as far as judged (the frames' peak_time):
     // the same sample as load_figures' peak unless that lies in the last window / 2 samples.
     double peak_avg = -1, peak_time = -1;
+    const double l0 = P.real("particles.l0");
+    const double bed_reach = 0.5 * P.real("dem.contact_diameter") * l0;  // the floor contact's
     auto sample = [&]() {
         auto t = out_timer.scope(Stage::Probes);
         const double l = sampler.take(wall_load());
@@ -209,9 +211,7 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
         rec.load.push_back(l);
         rec.load_avg.push_back(trailing_average(rec.load, window));  // the live frames' curve
         if (impact_time < 0) {
-            pending.push_back(surge_measures(
-                scene, P.real("particles.l0"), 0.3,
-                0.5 * P.real("dem.contact_diameter") * P.real("particles.l0")));
+            pending.push_back(surge_measures(scene, l0, 0.3, bed_reach));
             if (rec.load.size() > half_window) {
                 const std::size_t i = rec.load.size() - 1 - half_window;
                 if (centred_average(rec.load, i, window) > threshold) {
