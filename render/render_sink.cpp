@@ -232,25 +232,19 @@ void RenderSink::Impl::run() {
                 drop_video(e.what());
             }
         }
-        if (contact) {
+        auto write_sheet = [&](const ContactSheet& strip, double anchor, const char* file,
+                               const char* what) {
             try {
-                write_png((dir / "contact_sheet.png").string(), contact->compose(rec.impact_time),
-                          PngSpeed::Small);
-                wrote("contact_sheet.png");
+                write_png((dir / file).string(), strip.compose(anchor), PngSpeed::Small);
+                wrote(file);
             } catch (const std::exception& e) {
-                fail(std::string("contact sheet: ") + e.what());
+                fail(std::string(what) + ": " + e.what());
             }
-        }
+        };
+        if (contact) write_sheet(*contact, rec.impact_time, "contact_sheet.png", "contact sheet");
         // Only a run with an impact has a peak to show.
-        if (peak_sheet && rec.peak_time >= 0.0) {
-            try {
-                write_png((dir / "peak_sheet.png").string(), peak_sheet->compose(rec.peak_time),
-                          PngSpeed::Small);
-                wrote("peak_sheet.png");
-            } catch (const std::exception& e) {
-                fail(std::string("peak sheet: ") + e.what());
-            }
-        }
+        if (peak_sheet && rec.peak_time >= 0.0)
+            write_sheet(*peak_sheet, rec.peak_time, "peak_sheet.png", "peak sheet");
     }
     if (do_finish && options.load_plot) {
         try {
