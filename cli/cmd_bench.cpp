@@ -31,6 +31,7 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <set>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <toml++/toml.h>
@@ -55,6 +56,8 @@ namespace surge::cli {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr int kCsvDigits = 9;
+constexpr std::size_t kMaxRuns = 100000;  // a study larger is a mistake (days of runs)  // significant digits of results.csv's figures
 
 class StudyError : public std::runtime_error {
 public:
@@ -114,13 +117,29 @@ std::string where(const Study& s, const toml::node& n) {
 }
 
 // A grid value as --set text: reals in their shortest exact form, so "1e-08" reads back as
-// the same double the study file holds.
-std::string value_text(const Study& s, const toml::node& n) {
-    if (auto v = n.value_exact<double>()) return shortest(*v);
-    if (auto v = n.value_exact<std::int64_t>()) return std::to_string(*v);
-    if (auto v = n.value_exact<bool>()) return *v ? "true" : "false";
-    if (auto v = n.value_exact<std::string>()) return *v;
-    throw StudyError(where(s, n) + ": grid values must be numbers, booleans or strings");
+// the same double the study file holds. The value must have the parameter's TOML type, as in
+// a case file (an integer is taken for a real): the text alone would let "1" pass for true
+// or "0.1" (a string) for a number.
+std::string value_text(const Study& s, const toml::node& n, const sim::ParamSpec& spec) {
+    auto fail = [&](const std::string& what) {
+        return StudyError(where(s, n) + ": grid: " + spec.key + ": expected " + what);
+    };
+    switch (spec.type) {
+        case sim::ParamType::Real:
+            if (auto v = n.value_exact<double>()) return shortest(*v);
+            if (auto v = n.value_exact<std::int64_t>()) return std::to_string(*v);
+            throw fail("numbers" + (spec.unit.empty() ? std::string() : " [" + spec.unit + "]"));
+        case sim::ParamType::Int:
+            if (auto v = n.value_exact<std::int64_t>()) return std::to_string(*v);
+            throw fail("integers");
+        case sim::ParamType::Bool:
+            if (auto v = n.value_exact<bool>()) return *v ? "true" : "false";
+            throw fail("true or false");
+        case sim::ParamType::String:
+            if (auto v = n.value_exact<std::string>()) return *v;
+            throw fail("strings");
+    }
+    throw fail("values of the parameter's type");
 }
 
 fs::path resolve_case(const Study& s, const toml::node& n) {
@@ -149,6 +168,9 @@ fs::path resolve_case(const Study& s, const toml::node& n) {
 Grid parse_grid(Study& s, const toml::node& node) {
     const toml::table* t = node.as_table();
     if (!t) throw StudyError(where(s, node) + ": grid: expected a table of key = [values]");
+    if (t->empty())
+        throw StudyError(where(s, node) + ": grid: no keys (expected key = [values]; leave the "
+                                          "grid out to run the cases as they are)");
     // In the file's order (toml++ keeps a table sorted by key): the first key varies slowest.
     std::vector<std::pair<std::string, const toml::node*>> entries;
     for (auto&& [k, v] : *t) entries.emplace_back(std::string(k.str()), &v);
@@ -163,9 +185,9 @@ Grid parse_grid(Study& s, const toml::node& node) {
         if (!spec) throw StudyError(where(s, v) + ": grid: " + sim::unknown_parameter(key));
         std::vector<std::string> values;
         if (const toml::array* a = v.as_array()) {
-            for (const auto& el : *a) values.push_back(value_text(s, el));
+            for (const auto& el : *a) values.push_back(value_text(s, el, *spec));
         } else {
-            values.push_back(value_text(s, v));  // a single value is a grid of one
+            values.push_back(value_text(s, v, *spec));  // a single value is a grid of one
         }
         if (values.empty()) throw StudyError(where(s, v) + ": grid: '" + key + "' has no values");
         grid.emplace_back(key, std::move(values));
@@ -273,7 +295,13 @@ std::vector<PlannedRun> plan(const Study& s) {
     std::map<std::string, int> per_case;
     for (const Group& g : s.groups) {
         std::size_t points = 1;
-        for (const auto& e : g.grid) points *= e.second.size();
+        for (const auto& e : g.grid) {
+            points *= e.second.size();
+            if (points * g.cases.size() + runs.size() > kMaxRuns)
+                throw StudyError(s.file.string() + ": the grid makes more than " +
+                                 std::to_string(kMaxRuns) +
+                                 " runs (the product of its value lists' lengths, per case)");
+        }
         for (const fs::path& case_path : g.cases) {
             for (std::size_t p = 0; p < points; ++p) {
                 PlannedRun r;
@@ -399,13 +427,36 @@ std::vector<std::string> cells(const Study& s, const Row& r, int digits) {
     return v;
 }
 
-void mark_front(std::vector<Row>& rows) {
-    std::vector<ParetoPoint> pts;
-    std::vector<std::size_t> index;
+// The series of each row with an error ("" for the others): runs are compared (the front,
+// the plot's lines) only with runs of the same case and measure over the same simulated time,
+// as an error taken over a shorter run covers fewer reference points (the dam break's front)
+// or another window (the hydrostatic mean over the run's second half).
+std::vector<std::string> error_series(const std::vector<Row>& rows) {
+    auto base = [](const Row& r) { return r.run->c.name + ": " + r.error_name; };
+    std::map<std::string, std::set<std::string>> spans;
+    for (const Row& r : rows)
+        if (has_error(r)) spans[base(r)].insert(sig(r.simulated_s, kCsvDigits));
+    std::vector<std::string> out(rows.size());
     for (std::size_t i = 0; i < rows.size(); ++i) {
         const Row& r = rows[i];
         if (!has_error(r)) continue;
-        pts.push_back({r.run->c.name + ": " + r.error_name, r.wall_s, std::abs(r.error), false});
+        out[i] = base(r);
+        if (spans[out[i]].size() > 1) out[i] += " (" + sig(r.simulated_s, 4) + " s run)";
+    }
+    return out;
+}
+
+// A figure as results.csv writes it, so that the front agrees with the file's numbers.
+double as_written(double v) { return std::stod(sig(v, kCsvDigits)); }
+
+void mark_front(std::vector<Row>& rows) {
+    std::vector<ParetoPoint> pts;
+    std::vector<std::size_t> index;
+    const std::vector<std::string> series = error_series(rows);
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+        const Row& r = rows[i];
+        if (!has_error(r)) continue;
+        pts.push_back({series[i], as_written(r.wall_s), as_written(std::abs(r.error)), false});
         index.push_back(i);
     }
     mark_pareto_front(pts);
@@ -476,7 +527,7 @@ void write_results(const Study& s, const fs::path& out, const std::vector<Row>& 
     for (std::size_t k = 0; k < h.size(); ++k) csv << (k ? "," : "") << csv_cell(h[k]);
     csv << "\n";
     for (const Row& r : rows) {
-        const auto v = cells(s, r, 9);
+        const auto v = cells(s, r, kCsvDigits);
         for (std::size_t k = 0; k < v.size(); ++k) csv << (k ? "," : "") << csv_cell(v[k]);
         csv << "\n";
     }
@@ -560,10 +611,10 @@ std::string prepare_run_dir(const fs::path& dir) {
 // image); "" or what went wrong.
 std::string write_pareto(const Study& study, const fs::path& out, const std::vector<Row>& rows) {
     std::vector<ParetoPoint> pts;
-    for (const Row& r : rows)
-        if (has_error(r))
-            pts.push_back(
-                {r.run->c.name + ": " + r.error_name, r.wall_s, std::abs(r.error), r.pareto});
+    const std::vector<std::string> series = error_series(rows);
+    for (std::size_t i = 0; i < rows.size(); ++i)
+        if (has_error(rows[i]))
+            pts.push_back({series[i], rows[i].wall_s, std::abs(rows[i].error), rows[i].pareto});
     try {
         if (pts.empty()) {
             std::error_code ec;
@@ -632,14 +683,24 @@ Outcome child_outcome(int wstatus, const fs::path& dir) {
                : code == kExitUnstable                     ? "unstable"
                                                            : "error";
     if (code != kExitOk) {
-        std::string last;
+        // The run's diagnostic (an instability, a bad input, a failed output), as a run in
+        // this process notes it: the first line of `surge run`'s own (not the solver's retry
+        // notes, nor the note that retries happened); the lines after it say where the
+        // outputs and the checkpoint went.
+        constexpr std::string_view kPrefix = "surge run: ";
+        std::string first, last;
         try {
             std::istringstream in(read_file(dir / "run.log"));
-            for (std::string line; std::getline(in, line);)
+            for (std::string line; std::getline(in, line);) {
                 if (!line.empty()) last = line;
+                if (first.empty() && line.rfind(kPrefix, 0) == 0 &&
+                    line.rfind("surge run: went unstable", 0) != 0)
+                    first = line.substr(kPrefix.size());
+            }
         } catch (const std::exception&) {
         }
-        o.note = WIFEXITED(wstatus) ? last : "killed by signal " + std::to_string(WTERMSIG(wstatus));
+        if (first.empty()) first = last;
+        o.note = WIFEXITED(wstatus) ? first : "killed by signal " + std::to_string(WTERMSIG(wstatus));
     }
     return o;
 }

@@ -205,7 +205,6 @@ TEST(Bench, BadStudiesStopBeforeAnyRun) {
     EXPECT_EQ(bench_study(dir, "description = 5\n" + dam), kExitBadInput);
     EXPECT_EQ(bench_study(dir, "cases = [\"no/such/case\"]\n"), kExitBadInput);
     EXPECT_EQ(bench_study(dir, "name = \"empty\"\n"), kExitBadInput);
-    EXPECT_FALSE(fs::exists(dir / "out"));
     BenchArgs missing;
     missing.study = (dir / "missing.toml").string();
     missing.out = (dir / "out").string();
@@ -226,6 +225,31 @@ TEST(Bench, BadStudiesStopBeforeAnyRun) {
     EXPECT_EQ(n.code, kExitBadInput);
     EXPECT_NE(n.output.find("a folder: expected a study file"), std::string::npos) << n.output;
     EXPECT_FALSE(fs::exists(dir / "out"));
+    // Grid values of another type than the parameter's, as a case file would refuse them
+    // (their --set text alone would pass: "1" for true, "0.1" for a number).
+    EXPECT_EQ(bench_study(dir, dam + "[grid]\n\"dem.body_body\" = [1.0]\n"), kExitBadInput);
+    EXPECT_EQ(bench_study(dir, dam + "[grid]\n\"time.end\" = [\"0.1\"]\n"), kExitBadInput);
+    EXPECT_EQ(bench_study(dir, dam + "[grid]\n\"bodies.seed\" = [\"7\"]\n"), kExitBadInput);
+    EXPECT_EQ(bench_study(dir, dam + "[grid]\n\"bodies.seed\" = [1.5]\n"), kExitBadInput);
+    // An empty grid table, and a grid of a million runs (checked before any case is loaded).
+    EXPECT_EQ(bench_study(dir, dam + "[grid]\n"), kExitBadInput);
+    std::string huge = dam + "[grid]\n";
+    for (const char* key : {"time.end", "time.courant", "ppe.tolerance", "time.dt_max",
+                            "fluid.viscosity", "particles.l0"}) {
+        huge += std::string("\"") + key + "\" = [";
+        for (int k = 1; k <= 10; ++k) huge += (k > 1 ? ", " : "") + std::to_string(k) + "e-3";
+        huge += "]\n";
+    }
+    EXPECT_EQ(bench_study(dir, huge), kExitBadInput);
+    EXPECT_FALSE(fs::exists(dir / "out"));
+    {
+        test::write_text(dir / "study.toml", dam + "[grid]\n\"dem.body_body\" = [1]\n");
+        const auto typed = test::run_surge("bench study.toml --out out", dir);
+        EXPECT_EQ(typed.code, kExitBadInput);
+        EXPECT_NE(typed.output.find("study.toml:3: grid: dem.body_body: expected true or false"),
+                  std::string::npos)
+            << typed.output;
+    }
 }
 
 TEST(Bench, GroupsGiveCasesTheirOwnGrid) {
@@ -384,6 +408,55 @@ TEST(Bench, ARerunReplacesThePreviousStudyAndKeepsTheGridOrder) {
 
 // A run that survived an instability by going back with a smaller time step did not run at
 // the grid's dt throughout, and its wall time holds the steps it threw away: the note says so.
+// An error is compared only with errors taken over the same simulated time: a dam break cut
+// short is measured on fewer of Martin & Moyce's points and must not pass for a faster, more
+// accurate run of the same case.
+TEST(Bench, RunsOfDifferentLengthsAreNotOnOneFront) {
+    const auto dir = test::fresh_dir();
+    ASSERT_EQ(bench_study(dir, "name = \"t\"\ncases = [\"" +
+                                   (kSource / "cases/dam_break").string() +
+                                   "\"]\n[grid]\n\"particles.l0\" = [0.003571875]\n"
+                                   "\"time.end\" = [0.03, 0.2]\n"),
+              kExitOk);
+    const auto rows = read_rows(dir / "out/results.csv");
+    ASSERT_EQ(rows.size(), 3u);
+    const auto& h = rows[0];
+    const auto col = [&](const char* name) {
+        return static_cast<std::size_t>(std::find(h.begin(), h.end(), name) - h.begin());
+    };
+    ASSERT_LT(col("pareto_front"), h.size());
+    for (std::size_t i = 1; i < rows.size(); ++i) {
+        EXPECT_EQ(rows[i][col("status")], "completed");
+        EXPECT_EQ(rows[i][col("pareto_front")], "yes") << "row " << i;  // alone in its series
+    }
+    EXPECT_NE(rows[1][col("note")].find("1 of 14 reference points"), std::string::npos);
+    EXPECT_NE(rows[2][col("note")].find("of 14 reference points"), std::string::npos);
+}
+
+// A child run's note is its diagnostic, as an in-process run's is, not the last line of its
+// log (where the checkpoint went).
+TEST(Bench, AnUnstableChildRunNotesItsDiagnostic) {
+    const auto dir = test::fresh_dir();
+    test::write_text(dir / "study.toml",
+                     "name = \"u\"\ncases = [\"" + (kSource / "cases/dam_break").string() +
+                         "\"]\n[grid]\n\"stability.max_step_displacement\" = [1e-4, 1.0]\n"
+                         "\"particles.l0\" = [0.003571875]\n\"time.end\" = [0.02]\n");
+    const auto r = test::run_surge("bench study.toml --out out --jobs 2", dir);
+    ASSERT_EQ(r.code, kExitOk) << r.output;
+    const auto rows = read_rows(dir / "out/results.csv");
+    ASSERT_EQ(rows.size(), 3u);
+    const auto& h = rows[0];
+    const auto col = [&](const char* name) {
+        return static_cast<std::size_t>(std::find(h.begin(), h.end(), name) - h.begin());
+    };
+    EXPECT_EQ(rows[1][col("status")], "unstable");
+    EXPECT_EQ(rows[2][col("status")], "completed");
+    const std::string csv = test::slurp(dir / "out/results.csv");  // the note is quoted
+    EXPECT_NE(csv.find("unstable,,\"unstable at step 1, t = "), std::string::npos) << csv;
+    EXPECT_NE(csv.find("moved more than stability.max_step_displacement"), std::string::npos);
+    EXPECT_EQ(csv.find("last output frame"), std::string::npos) << csv;
+}
+
 TEST(Bench, ARunRescuedByReduceDtSaysSo) {
     const auto dir = test::fresh_dir();
     ASSERT_EQ(bench_study(dir, "name = \"r\"\ncases = [\"" +
