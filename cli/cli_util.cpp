@@ -28,7 +28,8 @@ std::string prepare_out_dir(const fs::path& dir) {
 namespace {
 // What a run writes into its folder (sim/run.cpp, render/render_sink.cpp, render/vtp_writer.cpp),
 // besides the video <case name>.mp4.
-const char* const kRenderOutputs[] = {"frames", "contact_sheet.png", "load.png", "render.json"};
+const char* const kRenderOutputs[] = {"frames", "contact_sheet.png", "peak_sheet.png", "load.png",
+                                      "render.json"};
 const char* const kOtherRunOutputs[] = {"summary.json", "load.csv",  "probes.csv",
                                         "checkpoint",   "particles", "particles.pvd"};
 }  // namespace
@@ -73,6 +74,13 @@ std::string begin_staged_output(const fs::path& dir, StagedOutput& s) {
         fs::remove(probe, ec);
     }
     fs::remove_all(s.staging, ec);  // left by an interrupted run
+    // The folders above the staging folder that it creates: a run given up on (bad input
+    // found while building the scene) leaves the disk as it found it.
+    for (fs::path up = s.staging.parent_path(); !up.empty() && !fs::exists(up, ec);
+         up = up.parent_path()) {
+        s.created.push_back(up);
+        if (up == up.parent_path()) break;
+    }
     if (prepare_out_dir(s.staging).empty()) return "";
     // Beside it is not writable (`--out .` in a read-only parent): stage inside it.
     s.staging = dir / ".surge-run.partial";
@@ -122,6 +130,7 @@ std::string commit_staged_output(const StagedOutput& s) {
 void discard_staged_output(const StagedOutput& s) {
     std::error_code ec;
     fs::remove_all(s.staging, ec);
+    for (const fs::path& d : s.created) fs::remove(d, ec);  // deepest first; only if empty
 }
 
 std::string read_file(const fs::path& path) {

@@ -27,6 +27,7 @@ struct StagedOutput {
     // the pictures and video of one (`surge render` into the run's own folder keeps the
     // summary, the load and the particle files it renders from).
     bool pictures_only = false;
+    std::vector<std::filesystem::path> created;  // folders made for the staging, deepest first
 };
 // Checks `dir` (or where it would be created) and makes an empty staging folder; "" or the
 // reason.

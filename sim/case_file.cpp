@@ -20,6 +20,20 @@ namespace {
 
 constexpr int kMaxExtendsDepth = 8;
 
+std::string sci(double v) {
+    std::ostringstream os;
+    os.precision(2);
+    os << v;
+    return os.str();
+}
+
+// Where a key's value came from, for a message: the file and line that set it, or --set; the
+// case file when the key keeps its default.
+std::string key_where(const Case& c, const std::string& key) {
+    const std::string src = c.params.source_of(key);
+    return src.empty() ? c.file : src;
+}
+
 std::string node_where(const std::string& file, const toml::node& n) {
     const auto& src = n.source();
     std::ostringstream os;
@@ -97,7 +111,13 @@ void read_file(const fs::path& file, RawCase& out, std::vector<std::string>& fil
         if (!s) throw CaseError(node_where(fname, *ext.node()) + ": extends: expected a path string");
         fs::path parent = fs::path(*s);
         if (parent.is_relative()) parent = file.parent_path() / parent;
-        read_file(resolve_case_file(parent), out, files, depth + 1);
+        const fs::path parent_file = resolve_case_file(parent);
+        std::error_code ec_parent;
+        if (!fs::exists(parent_file, ec_parent))  // say who named it
+            throw CaseError(node_where(fname, *ext.node()) + ": extends = \"" + *s + "\": " +
+                            parent_file.string() + ": no such case file (expected a case folder "
+                            "or its case.toml, relative to this file)");
+        read_file(parent_file, out, files, depth + 1);
     }
     for (auto&& [k, node] : tbl) {
         const std::string key(k.str());
@@ -258,6 +278,11 @@ Case load_case(const std::string& path, const std::vector<std::string>& override
             throw CaseError("--set '" + o + "': expected key=value");
         const std::string key = o.substr(0, eq);
         const ParamSpec* spec = find_scalar_param(key);
+        if (!spec && find_param(key))
+            throw CaseError("--set: " + key + ": a key of the case file's [[" +
+                            key.substr(0, key.find('[')) +
+                            "]] blocks, which --set cannot change (expected a [section] key; "
+                            "edit the block, or a case that extends this one)");
         if (!spec) throw CaseError("--set: " + unknown_parameter(key));
         c.params.set(key, parse_value(*spec, o.substr(eq + 1), "--set"), "--set");
     }
@@ -319,14 +344,16 @@ std::vector<double> sheet_times(const Case& c, const std::string& key, bool allo
         std::stringstream is(item);
         double v;
         if (!(is >> v) || !(is >> std::ws).eof() || !std::isfinite(v))
-            throw CaseError(c.file + ": " + key + ": '" + item +
+            throw CaseError(key_where(c, key) + ": " + key + ": '" + item +
                             "': expected comma-separated times in seconds");
         t.push_back(v);
     }
     if (t.empty() && !allow_empty)
-        throw CaseError(c.file + ": " + key + ": expected at least one time");
+        throw CaseError(key_where(c, key) + ": " + key + ": expected at least one time");
     for (std::size_t k = 1; k < t.size(); ++k)
-        if (t[k] <= t[k - 1]) throw CaseError(c.file + ": " + key + ": expected ascending times");
+        if (t[k] <= t[k - 1])
+            throw CaseError(key_where(c, key) + ": " + key + " = '" + c.params.str(key) +
+                            "': expected ascending times");
     return t;
 }
 }  // namespace
@@ -363,7 +390,23 @@ std::vector<Vec> case_body_shape(const Case& c) {
         for (auto& o : off) o -= mean;
     } else {
         if (shape == "disc" && P.real("bodies.radius") < 0.5 * l0)
-            throw CaseError(c.file + ": bodies.radius: expected at least l0 / 2 for 'disc' bodies");
+            throw CaseError(key_where(c, "bodies.radius") +
+                            ": bodies.radius: expected at least l0 / 2 for 'disc' bodies");
+        // Before the disc is built (its particles, and check_shape's pairs of them): a body
+        // wider than the flume is a mistyped radius, found at once.
+        const double room = 0.5 * std::min(P.real("flume.length"), P.real("flume.height"));
+        if (shape == "disc" && P.real("bodies.radius") > room)
+            throw CaseError(key_where(c, "bodies.radius") + ": bodies.radius = " +
+                            format_value(P.real("bodies.radius")) +
+                            ": expected a disc that fits in the flume (at most " +
+                            format_value(room) + " m, half its smaller side)");
+        constexpr double kMaxBodyParticles = 1e4;
+        const double r = P.real("bodies.radius") / l0;
+        if (shape == "disc" && 3.14159 * r * r > kMaxBodyParticles)
+            throw CaseError(key_where(c, "bodies.radius") + ": bodies.radius = " +
+                            format_value(P.real("bodies.radius")) + ": a disc of about " +
+                            sci(3.14159 * r * r) + " particles of l0 = " + format_value(l0) +
+                            "; expected at most " + sci(kMaxBodyParticles) + " per body");
         off = make_shape(shape, l0, P.real("bodies.radius"));
     }
     const std::string err = check_shape(off, l0);
@@ -378,16 +421,10 @@ bool case_has_gate(const Params& P) {
            (P.real("flume.gate_open_time") > 0.0 || P.flag("deposit.settle"));
 }
 
-namespace {
-std::string sci(double v) {
-    std::ostringstream os;
-    os.precision(2);
-    os << v;
-    return os.str();
-}
+
 
 // Refuses a run too large to build or to finish (a mistyped l0 or interval), before any work.
-void check_run_size(const Case& c) {
+void check_run_size(const Case& c, double end_time) {
     const Params& P = c.params;
     const std::string& f = c.file;
     const double L = P.real("flume.length"), H = P.real("flume.height");
@@ -412,16 +449,49 @@ void check_run_size(const Case& c) {
     const std::string dt_key = fixed ? "time.dt" : "time.dt_max";
     const double step = std::min({P.real(dt_key), P.real("probes.interval"),
                                   P.real("output.interval")});
-    const double steps = P.real("time.end") / step;
+    const bool override_end = end_time > 0;
+    const double t_end = override_end ? end_time : P.real("time.end");
+    const double steps = t_end / step;
     if (steps > kMaxSteps) {
         const std::string key = step == P.real(dt_key)            ? dt_key
                                 : step == P.real("probes.interval") ? "probes.interval"
                                                                     : "output.interval";
-        throw CaseError(f + ": " + key + " = " + format_value(step) + ": time.end = " +
-                        format_value(P.real("time.end")) + " s needs at least " + sci(steps) +
+        throw CaseError(f + ": " + key + " = " + format_value(step) + ": " +
+                        (override_end ? "--end-time " : "time.end = ") + format_value(t_end) +
+                        " s needs at least " + sci(steps) +
                         " steps (every step ends on a sample and a frame time); expected at "
                         "most " + sci(kMaxSteps));
     }
+}
+
+namespace {
+// Whether two blocks share area (touching along an edge is not sharing). Over the common x
+// range, the height both cover, min(top) - max(bottom), is concave (the tops are linear in x),
+// so its largest value is at an end of the range or where the two tops cross.
+bool blocks_overlap(const FluidBlock& a, const FluidBlock& b) {
+    const double x0 = std::max(a.x0, b.x0), x1 = std::min(a.x1, b.x1);
+    if (!(x1 > x0)) return false;
+    auto top = [](const FluidBlock& f, double x) {
+        if (f.shape == "rect") return f.y1;
+        return f.y0 + f.depth_upstream +
+               (x - f.x0) / (f.x1 - f.x0) * (f.depth_downstream - f.depth_upstream);
+    };
+    auto both = [&](double x) { return std::min(top(a, x), top(b, x)) - std::max(a.y0, b.y0); };
+    double best = std::max(both(x0), both(x1));
+    const double d0 = top(a, x0) - top(b, x0), d1 = top(a, x1) - top(b, x1);
+    if (d0 * d1 < 0) best = std::max(best, both(x0 + (x1 - x0) * d0 / (d0 - d1)));
+    const double scale = std::max({std::abs(a.x1), std::abs(b.x1), 1e-3});
+    return best > 1e-9 * scale && (x1 - x0) > 1e-9 * scale;
+}
+
+// Whether some lattice point ((i + 1/2) l0, (j + 1/2) l0), where the scene puts fluid
+// particles (sim/scene.cpp), with x in [x0, x1) and y below H satisfies f(x, y).
+template <class F>
+bool any_lattice_point(double x0, double x1, double H, double l0, F&& f) {
+    for (auto i = static_cast<long>(std::floor(x0 / l0)); (i + 0.5) * l0 < x1; ++i)
+        for (long j = 0; (j + 0.5) * l0 < H; ++j)
+            if (f((i + 0.5) * l0, (j + 0.5) * l0)) return true;
+    return false;
 }
 }  // namespace
 
@@ -437,35 +507,47 @@ void validate_case(const Case& c) {
     const double L = P.real("flume.length"), H = P.real("flume.height");
     const double l0 = P.real("particles.l0");
     if (l0 > 0.1 * std::min(L, H))
-        throw CaseError(f + ": particles.l0 = " + format_value(l0) +
+        throw CaseError(key_where(c, "particles.l0") + ": particles.l0 = " + format_value(l0) +
                         ": expected at most a tenth of the flume's length and height");
     if (P.real("mps.re_grad") > P.real("mps.re_lap") + 1e-12 &&
         P.real("mps.re_grad") > P.real("mps.re_pnd") + 1e-12)
-        throw CaseError(f + ": mps.re_grad: expected at most the larger of re_pnd and re_lap");
+        throw CaseError(key_where(c, "mps.re_grad") + ": mps.re_grad = " +
+                        format_value(P.real("mps.re_grad")) +
+                        ": expected at most the larger of mps.re_pnd and mps.re_lap");
     if (P.integer("load.average_window") % 2 == 0)
-        throw CaseError(f + ": load.average_window: expected an odd number of samples");
+        throw CaseError(key_where(c, "load.average_window") + ": load.average_window = " +
+                        std::to_string(P.integer("load.average_window")) +
+                        ": expected an odd number of samples");
     const double gate = P.real("flume.gate_x");
     const bool has_gate = case_has_gate(P);
     if (P.real("flume.gate_open_time") > 0 && gate <= 0)
-        throw CaseError(f + ": flume.gate_x = " + format_value(gate) +
-                        ": expected a position inside the flume (0, flume.length) when "
+        throw CaseError(key_where(c, "flume.gate_open_time") + ": flume.gate_open_time = " +
+                        format_value(P.real("flume.gate_open_time")) + " with flume.gate_x = " +
+                        format_value(gate) +
+                        ": expected a gate position inside the flume (0, flume.length) when "
                         "flume.gate_open_time > 0");
     if (has_gate && gate >= L)
-        throw CaseError(f + ": flume.gate_x = " + format_value(gate) +
+        throw CaseError(key_where(c, "flume.gate_x") + ": flume.gate_x = " + format_value(gate) +
                         ": expected a position inside the flume (0, " + format_value(L) + ")");
     const std::string& load_wall = P.str("load.wall");
     if ((load_wall == "gate" && !has_gate) ||
         (load_wall == "end" && !P.flag("flume.end_wall")) ||
         (load_wall == "upstream" && !P.flag("flume.upstream_wall")))
-        throw CaseError(f + ": load.wall = '" + load_wall + "': the case builds no such wall (" +
+        throw CaseError(key_where(c, "load.wall") + ": load.wall = '" + load_wall + "': the case builds no such wall (" +
                         (load_wall == "gate" ? "flume.gate_x" : "flume." + load_wall + "_wall") +
                         "); expected a wall the scene has");
     const std::string& name = P.str("case.name");
     if (name.find('/') != std::string::npos || name == "." || name == "..")
-        throw CaseError(f + ": case.name = '" + name +
+        throw CaseError(key_where(c, "case.name") + ": case.name = '" + name +
                         "': expected a plain name (it names the output folder), no '/'");
+    if (P.real("probes.interval") > P.real("time.end"))
+        throw CaseError(key_where(c, "probes.interval") + ": probes.interval = " +
+                        format_value(P.real("probes.interval")) + ": expected at most time.end (" +
+                        format_value(P.real("time.end")) + " s)");
     if (P.real("output.interval") > P.real("time.end"))
-        throw CaseError(f + ": output.interval: expected at most time.end");
+        throw CaseError(key_where(c, "output.interval") + ": output.interval = " +
+                        format_value(P.real("output.interval")) + ": expected at most time.end (" +
+                        format_value(P.real("time.end")) + " s)");
     if (c.fluid.empty() && n_bodies == 0)  // bodies alone (DEM in air) are a case too
         throw CaseError(f + ": no [[fluid_block]] block and no bodies: expected at least one "
                             "fluid block, [[body]] block or bodies.count > 0");
@@ -488,19 +570,25 @@ void validate_case(const Case& c) {
             throw CaseError(b.where + ": the block crosses the gate at flume.gate_x");
     }
     check_run_size(c);  // before the loops below, which walk the lattice
-    // Overlap: the blocks' areas may touch but not share area. Checked at points l0 apart in
-    // the shared x range, which is where particles would otherwise be generated twice.
-    for (std::size_t i = 0; i < c.fluid.size(); ++i)
+    // Overlap: the blocks may touch but not share a particle. Checked at the scene's lattice
+    // points (i + 1/2) l0 in the shared x range, where particles would be generated twice.
+    // And a block must hold at least one of those points: one thinner than a particle would
+    // add no water at all.
+    for (std::size_t i = 0; i < c.fluid.size(); ++i) {
+        const auto& a = c.fluid[i];
+        // (the range runs past x1, which contains() tests itself, x1 included)
+        if (!any_lattice_point(a.x0, a.x1 + 0.5 * l0, H, l0,
+                               [&](double x, double y) { return a.contains(x, y); }))
+            throw CaseError(a.where + ": the block holds no particle at particles.l0 = " +
+                            format_value(l0) + " (expected a block at least one particle " +
+                            "across, its particles at (i + 1/2) l0)");
         for (std::size_t j = i + 1; j < c.fluid.size(); ++j) {
-            const auto& a = c.fluid[i];
             const auto& b = c.fluid[j];
-            const double x0 = std::max(a.x0, b.x0), x1 = std::min(a.x1, b.x1);
-            for (double x = x0 + 0.5 * l0; x < x1; x += l0)
-                for (double y = 0.5 * l0; y < H; y += l0)
-                    if (a.contains(x, y) && b.contains(x, y))
-                        throw CaseError(b.where + ": overlaps " + a.where +
-                                        ": expected fluid blocks that do not share area");
+            if (blocks_overlap(a, b))
+                throw CaseError(b.where + ": overlaps " + a.where +
+                                ": expected fluid blocks that do not share area (they may touch)");
         }
+    }
     validate_bodies(c);
     contact_sheet_times(c);
     peak_sheet_times(c);

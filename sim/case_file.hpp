@@ -60,6 +60,10 @@ Case load_case(const std::string& path, const std::vector<std::string>& override
 // the size of the run (particles, steps) before anything is built.
 void validate_case(const Case& c);
 
+// Refuses a run too large to build or to finish (over 5e6 particles, over 1e8 steps) before
+// any work; end_time > 0 is a run's --end-time, which replaces time.end.
+void check_run_size(const Case& c, double end_time = 0.0);
+
 // Whether the scene has a gate at flume.gate_x: one that opens at flume.gate_open_time > 0, or
 // one that holds the water while a deposit settles (deposit.settle) and opens at t = 0.
 bool case_has_gate(const Params& p);

@@ -157,6 +157,24 @@ TEST(RunOutputs, BadInputLeavesNoFolderBehind) {
               std::string::npos)
         << w.output;
     EXPECT_FALSE(fs::exists(dir / "out"));
+    // Found while the scene is built (the water a body displaces has no room above the
+    // tank's brim): the folders made for the output are gone again, and an existing folder
+    // above them stays.
+    test::write_text(dir / "full/case.toml",
+                     "[particles]\nl0 = 0.005\n[flume]\nlength = 0.2\nheight = 0.3\n"
+                     "[[fluid_block]]\nx0 = 0.0\nx1 = 0.2\ny1 = 0.3\n[[body]]\nx = 0.1\ny = 0.1\n");
+    fs::create_directories(dir / "kept");
+    const auto f = test::run_surge("run full --out kept/new/deep/x --no-render", dir);
+    EXPECT_EQ(f.code, 2) << f.output;
+    EXPECT_NE(f.output.find("do not fit above the water"), std::string::npos) << f.output;
+    EXPECT_TRUE(fs::is_directory(dir / "kept"));
+    EXPECT_FALSE(fs::exists(dir / "kept/new")) << f.output;
+    // --end-time replaces time.end and meets the same limit on steps.
+    const auto e = test::run_surge("run " + kDamBreak + " --out out --end-time 1e9", dir);
+    EXPECT_EQ(e.code, 2) << e.output;
+    EXPECT_NE(e.output.find("--end-time 1000000000 s needs at least"), std::string::npos)
+        << e.output;
+    EXPECT_FALSE(fs::exists(dir / "out"));
 }
 
 TEST(RunCommandLine, OptionsAndCommandsSayWhatWasExpected) {

@@ -91,6 +91,39 @@ TEST(CaseFile, OverlappingBlocks) {
     expect_mentions(error_of("overlap", two), {"overlaps", "[[fluid_block]] #1"});
 }
 
+// Overlaps narrower than a particle are overlaps too (the check is of the blocks' area, not of
+// sample points), touching is not, and a block too thin to hold a particle adds no water.
+TEST(CaseFile, ThinOverlapsTouchingBlocksAndEmptyBlocks) {
+    const std::string base = "[particles]\nl0 = 0.005\n[flume]\nlength = 0.2\nheight = 0.3\n";
+    auto rect = [](const char* x0, const char* x1, const char* y0, const char* y1) {
+        return std::string("[[fluid_block]]\nx0 = ") + x0 + "\nx1 = " + x1 + "\ny0 = " + y0 +
+               "\ny1 = " + y1 + "\n";
+    };
+    expect_mentions(error_of("thin_x", base + rect("0", "0.1", "0", "0.1") +
+                                           rect("0.098", "0.2", "0", "0.1")),
+                    {"[[fluid_block]] #2", "overlaps", "#1"});
+    expect_mentions(error_of("thin_y", base + rect("0", "0.2", "0", "0.1") +
+                                           rect("0", "0.2", "0.099", "0.2")),
+                    {"overlaps"});
+    // Triangles whose sloping tops cross inside the common range.
+    const std::string tri_a = "[[fluid_block]]\nshape = \"triangle\"\nx0 = 0\nx1 = 0.2\n"
+                              "depth_upstream = 0.0\ndepth_downstream = 0.1\n";
+    const std::string tri_b = "[[fluid_block]]\nshape = \"triangle\"\nx0 = 0\nx1 = 0.2\n"
+                              "y0 = 0.05\ndepth_upstream = 0.05\ndepth_downstream = 0.0\n";
+    expect_mentions(error_of("tri", base + tri_a + tri_b), {"overlaps"});
+    EXPECT_EQ(error_of("touch", base + rect("0", "0.1", "0", "0.1") +
+                                    rect("0.1", "0.2", "0", "0.1") +
+                                    rect("0", "0.2", "0.1", "0.15")),
+              "");
+    expect_mentions(error_of("sliver", base + rect("0.1", "0.101", "0", "0.1")),
+                    {"[[fluid_block]] #1", "holds no particle", "particles.l0 = 0.005"});
+    // A disc body wider than the flume is refused before it is built (a mistyped radius).
+    expect_mentions(error_of("disc", base + rect("0", "0.2", "0", "0.1") +
+                                         "[bodies]\nshape = \"disc\"\nradius = 10\n"
+                                         "[[body]]\nx = 0.1\ny = 0.2\n"),
+                    {"case.toml:13", "bodies.radius = 10", "fits in the flume"});
+}
+
 TEST(CaseFile, BlockOutsideTheWalls) {
     const std::string out = "[particles]\nl0 = 0.01\n[flume]\nlength = 1.0\nheight = 0.5\n"
                             "[[fluid_block]]\nshape = \"rect\"\nx0 = 0.5\nx1 = 1.2\ny1 = 0.2\n";
@@ -221,6 +254,34 @@ TEST(CaseFile, RunsTooLargeToBuildOrFinishAreRefused) {
     expect_mentions(error_of("steps3", kGood, {"time.dt_max=1e-12"}), {"time.dt_max", "steps"});
     // The shipped cases are far from the limits (ShippedCasesLoad), and so is a fine dam break.
     EXPECT_EQ(error_of("fine", kGood, {"particles.l0=0.0005"}), "");
+}
+
+// A check across keys names where the value came from: --set, or the file and line, in the
+// parent case when it comes from there; and a missing parent is named with the extends line.
+TEST(CaseFile, CrossKeyErrorsNameTheValuesSource) {
+    expect_mentions(error_of("win_set", kGood, {"load.average_window=4"}),
+                    {"--set", "load.average_window = 4", "odd"});
+    write_case("win_parent", std::string(kGood) + "[load]\naverage_window = 6\n");
+    expect_mentions(error_of("win_child", "extends = \"../win_parent\"\n"),
+                    {"win_parent/case.toml:13", "load.average_window = 6"});
+    expect_mentions(error_of("orphan", "extends = \"../no_such_parent\"\n"),
+                    {"orphan/case.toml:1", "extends = \"../no_such_parent\"", "no such case file"});
+    expect_mentions(error_of("probes", kGood, {"probes.interval=5", "time.end=0.5"}),
+                    {"--set", "probes.interval = 5", "at most time.end"});
+    expect_mentions(error_of("block_set", kGood, {"fluid_block[].x0=0.1"}),
+                    {"--set", "fluid_block[].x0", "[[fluid_block]] blocks"});
+}
+
+// --end-time replaces time.end, so it meets the same limit on the number of steps.
+TEST(CaseFile, EndTimeMeetsTheStepLimit) {
+    const Case c = load_case(write_case("end_time", kGood).string());
+    EXPECT_NO_THROW(check_run_size(c, 10.0));
+    try {
+        check_run_size(c, 1e9);
+        FAIL() << "expected an error";
+    } catch (const CaseError& e) {
+        expect_mentions(e.what(), {"--end-time 1000000000", "steps", "expected at most"});
+    }
 }
 
 TEST(CaseFile, LoadWallMustExistAndNameMustBePlain) {
