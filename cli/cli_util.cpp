@@ -1,5 +1,6 @@
 #include "cli/cli_util.hpp"
 
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -150,7 +151,51 @@ std::string shortest(double v) {
 
 std::string md_cell(const std::string& s) {
     std::string out;
-    for (char c : s) out += c == '|' ? std::string("\\|") : std::string(1, c == '\n' ? ' ' : c);
+    for (char c : s) {
+        switch (c) {
+            case '|': out += "\\|"; break;
+            case '\n': out += ' '; break;
+            case '<': out += "&lt;"; break;  // raw HTML would be rendered
+            case '>': out += "&gt;"; break;
+            case '&': out += "&amp;"; break;
+            default: out += c;
+        }
+    }
+    return out;
+}
+
+std::string md_label(const std::string& s) {
+    std::string out;
+    for (char c : md_cell(s)) {
+        if (c == '[' || c == ']' || c == '*' || c == '`') out += '\\';
+        out += c;
+    }
+    return out;
+}
+
+std::string url_path(const std::string& s) {
+    static const char* hex = "0123456789ABCDEF";
+    std::string out;
+    for (unsigned char c : s) {
+        if (std::isalnum(c) || c == '-' || c == '.' || c == '_' || c == '~' || c == '/') {
+            out += static_cast<char>(c);
+        } else {
+            out += '%';
+            out += hex[c >> 4];
+            out += hex[c & 15];
+        }
+    }
+    return out;
+}
+
+std::string md_anchor(const std::string& heading) {
+    std::string out;
+    for (unsigned char c : heading) {
+        if (c == ' ')
+            out += '-';
+        else if (std::isalnum(c) || c == '-' || c == '_' || c >= 0x80)
+            out += static_cast<char>(std::tolower(c));
+    }
     return out;
 }
 

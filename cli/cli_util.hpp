@@ -45,8 +45,18 @@ std::string read_file(const std::filesystem::path& path);
 // --set value is given in, so a study's grid value and the run's parameter print alike.
 std::string shortest(double v);
 
-// Text for a Markdown table cell: '|' escaped, newlines as spaces.
+// Text for a Markdown table cell: '|' escaped, newlines as spaces, < > & as entities (so a
+// description is shown, never read as HTML).
 std::string md_cell(const std::string& s);
+// Text for a Markdown heading, link text or image alt: md_cell's escapes, and the characters
+// Markdown reads as markup ([ ] * `) backslash-escaped.
+std::string md_label(const std::string& s);
+// A path for a link's destination (HTML href, Markdown (...)): every byte but letters, digits,
+// - . _ ~ / percent-encoded, so spaces, '#', '?', '(' and ')' stay part of the path.
+std::string url_path(const std::string& s);
+// The anchor a Markdown renderer (GitHub's) gives a heading: lower case, spaces as '-', other
+// punctuation dropped.
+std::string md_anchor(const std::string& heading);
 
 // `v` with `digits` significant digits, for tables.
 std::string sig(double v, int digits = 4);

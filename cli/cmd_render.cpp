@@ -43,6 +43,13 @@ struct PvdEntry {
     static const std::regex dataset(R"(<DataSet\b[^>]*>)");
     static const std::regex timestep(R"re(\btimestep\s*=\s*"([^"]*)")re");
     static const std::regex file(R"re(\bfile\s*=\s*"([^"]*)")re");
+    // VTK's writer ends the file with the collection's closing tags: without them the file
+    // was cut short, and its frames would be rendered as if they were the whole run.
+    static const std::regex closing(R"(</Collection>\s*</VTKFile>\s*$)");
+    if (!std::regex_search(text, closing))
+        throw std::runtime_error(pvd.string() +
+                                 ": truncated or not a ParaView collection (expected it to end "
+                                 "with </Collection></VTKFile>)");
     std::vector<PvdEntry> out;
     for (auto it = std::sregex_iterator(text.begin(), text.end(), dataset);
          it != std::sregex_iterator(); ++it) {
@@ -52,7 +59,20 @@ struct PvdEntry {
             throw std::runtime_error(pvd.string() + ": a DataSet without a file attribute");
         PvdEntry e;
         e.file = pvd.parent_path() / f[1].str();
-        e.time = std::regex_search(tag, t, timestep) ? std::stod(t[1].str()) : 0.0;
+        e.time = 0.0;
+        if (std::regex_search(tag, t, timestep)) {
+            const std::string v = t[1].str();
+            std::size_t used = 0;
+            try {
+                e.time = std::stod(v, &used);
+            } catch (const std::exception&) {
+                used = 0;
+            }
+            if (used == 0 || used != v.size() || !std::isfinite(e.time))
+                throw std::runtime_error(pvd.string() + ": DataSet file=\"" + f[1].str() +
+                                         "\": timestep=\"" + v +
+                                         "\": expected a finite number of seconds");
+        }
         out.push_back(std::move(e));
     }
     std::stable_sort(out.begin(), out.end(),
@@ -136,7 +156,9 @@ int render(const RenderArgs& a) {
 #else
     const fs::path dir(a.run_dir);
     if (!fs::is_directory(dir)) {
-        std::cerr << "surge render: " << dir.string() << ": no such run directory\n";
+        std::cerr << "surge render: " << dir.string()
+                  << (fs::exists(dir) ? ": not a folder (expected a run's output folder)\n"
+                                      : ": no such run directory\n");
         return kExitBadInput;
     }
     const fs::path pvd = dir / "particles.pvd";
@@ -166,7 +188,12 @@ int render(const RenderArgs& a) {
 
         const fs::path summary_path = dir / "summary.json";
         if (fs::is_regular_file(summary_path)) {
-            summary = json::parse(read_file(summary_path));
+            try {
+                summary = json::parse(read_file(summary_path));
+            } catch (const json::exception& e) {
+                throw std::runtime_error(summary_path.string() + ": not valid JSON (" +
+                                         e.what() + ")");
+            }
         } else {
             std::cerr << "surge render: " << summary_path.string()
                       << ": missing; using default render settings and no impact time\n";

@@ -242,7 +242,11 @@ std::string missing_image(const CaseRun& r, const char* img) {
     const json params = r.summary.value("parameters", json::object());
     const bool rendered = !params.is_object() || !params.contains("render.enabled") ||
                           params["render.enabled"] != false;
-    if (!rendered) return std::string("No ") + img + " (the run was made without rendering).";
+    bool skipped = false;  // --no-render leaves render.enabled as the case has it
+    for (const auto& st : r.summary.value("stages_skipped", json::array()))
+        skipped = skipped || st == "render";
+    if (!rendered || skipped)
+        return std::string("No ") + img + " (the run was made without rendering).";
     return std::string("No ") + img + " in the run folder (rendering was on: see the output errors).";
 }
 
@@ -311,7 +315,7 @@ std::string html_report(const std::vector<CaseRun>& runs, const Columns& cols, c
     h << "</tr>\n";
     for (const auto& r : runs) {
         const std::string status = status_text(r.summary);
-        h << "<tr><td><a href=\"#case-" << html(r.label) << "\">" << html(r.label) << "</a></td>"
+        h << "<tr><td><a href=\"#case-" << html(url_path(r.label)) << "\">" << html(r.label) << "</a></td>"
           << "<td" << (status == "completed" ? "" : " class=\"bad\"") << ">" << html(status)
           << "</td>";
         for (std::size_t k = 0; k < cols.metrics.size(); ++k) {
@@ -333,7 +337,7 @@ std::string html_report(const std::vector<CaseRun>& runs, const Columns& cols, c
 
     for (const auto& r : runs) {
         const json& s = r.summary;
-        h << "<section id=\"case-" << html(r.label) << "\">\n<h2>" << html(r.label) << "</h2>\n";
+        h << "<section id=\"case-" << html(url_path(r.label)) << "\">\n<h2>" << html(r.label) << "</h2>\n";
         if (const std::string c = case_line(r); !c.empty()) h << "<p>" << html(c) << "</p>\n";
         if (const std::string d = description(r); !d.empty()) h << "<p>" << html(d) << "</p>\n";
         h << "<p>Status <b>" << html(status_text(s)) << "</b>; simulated "
@@ -367,7 +371,7 @@ std::string html_report(const std::vector<CaseRun>& runs, const Columns& cols, c
             }
         }
         if (const fs::path v = find_video(r); !v.empty()) {
-            const std::string link = html(relative_link(v, out));
+            const std::string link = html(url_path(relative_link(v, out)));
             h << "<p>Video: <a href=\"" << link << "\">" << html(v.filename().string())
               << "</a></p>\n<video controls preload=\"metadata\" width=\"960\" src=\"" << link
               << "\"></video>\n";
@@ -405,7 +409,7 @@ std::string markdown_report(const std::vector<CaseRun>& runs, const Columns& col
         m << (cols.paper[k] ? "--:|--:|" : "--:|");
     m << "--:|--:|\n";
     for (const auto& r : runs) {
-        m << "| [" << md_cell(r.label) << "](#" << md_cell(r.label) << ") | "
+        m << "| [" << md_label(r.label) << "](#" << md_anchor(r.label) << ") | "
           << md_cell(status_text(r.summary)) << " |";
         for (std::size_t k = 0; k < cols.metrics.size(); ++k) {
             const Metric& mt = *cols.metrics[k];
@@ -423,9 +427,9 @@ std::string markdown_report(const std::vector<CaseRun>& runs, const Columns& col
     }
     for (const auto& r : runs) {
         const json& s = r.summary;
-        m << "\n## " << r.label << "\n\n";
+        m << "\n## " << md_label(r.label) << "\n\n";
         if (const std::string c = case_line(r); !c.empty()) m << md_cell(c) << "\n\n";
-        if (const std::string d = description(r); !d.empty()) m << md_cell(d) << "\n\n";
+        if (const std::string d = description(r); !d.empty()) m << md_label(d) << "\n\n";
         m << "Status **" << md_cell(status_text(s)) << "**; simulated "
           << plain(s.value("simulated_time_s", kNaN)) << " s of "
           << plain(s.value("end_time_s", kNaN)) << " s in " << scalar_text(s.value("steps", json()))
@@ -443,13 +447,15 @@ std::string markdown_report(const std::vector<CaseRun>& runs, const Columns& col
         if (const std::string rr = rerender_line(r); !rr.empty()) m << md_cell(rr) << "\n\n";
         for (const char* img : kImages)
             if (fs::is_regular_file(r.dir / img))  // copied by write_report
-                m << "![" << r.label << " " << img << "](" << r.label << "/" << img << ")\n\n";
+                m << "![" << md_label(r.label) << " " << img << "](" << url_path(r.label) << "/"
+                  << img << ")\n\n";
             else if (!optional_image(img))
                 m << md_cell(missing_image(r, img)) << "\n\n";
         if (const fs::path v = find_video(r); !v.empty()) {
             std::error_code ec;
             const auto bytes = fs::file_size(v, ec);
-            m << "Video: [" << v.filename().string() << "](" << relative_link(v, out)
+            m << "Video: [" << md_label(v.filename().string()) << "]("
+              << url_path(relative_link(v, out))
               << ") (in the run folder";
             if (!ec) m << ", " << plain(std::round(bytes / 1e5) / 10.0) << " MB";
             m << "; not copied into the report)\n\n";

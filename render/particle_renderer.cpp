@@ -407,7 +407,8 @@ struct ParticleRenderer::Impl {
     }
 
     Rgba scalar_color(double value) const {
-        const double t = (value - cmin) / (cmax - cmin);
+        double t = (value - cmin) / (cmax - cmin);
+        if (!std::isfinite(t)) t = 0.0;  // never an index outside the table
         const int i = static_cast<int>(std::clamp(t, 0.0, 1.0) * 255.0 + 0.5);
         return {color_table[3 * i], color_table[3 * i + 1], color_table[3 * i + 2], 255};
     }

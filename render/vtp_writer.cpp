@@ -2,6 +2,8 @@
 // frame from the step loop, a fraction of the raw size) and the ParaView .pvd collection.
 #include "render/vtp_writer.hpp"
 
+#include <cmath>
+#include <sstream>
 #include <vtkCallbackCommand.h>
 #include <vtkCellArray.h>
 #include <vtkCommand.h>
@@ -206,8 +208,20 @@ sim::Frame read_vtp_frame(const std::string& path) {
             f.x[i][d] = x[d];
             f.v[i][d] = v[d];
         }
-        f.p[i] = static_cast<float>(pressure->GetTuple1(i));
-        f.kind[i] = static_cast<sim::Kind>(static_cast<int>(kind->GetTuple1(i)));
+        const double p = pressure->GetTuple1(i), k = kind->GetTuple1(i);
+        // A damaged file, not a frame: the simulator writes no non-finite value (it stops on
+        // one) and only the four kinds.
+        if (!std::isfinite(x[0]) || !std::isfinite(x[1]) || !std::isfinite(v[0]) ||
+            !std::isfinite(v[1]) || !std::isfinite(p))
+            throw std::runtime_error(path + ": point " + std::to_string(i) +
+                                     ": a position, velocity or pressure that is not a finite "
+                                     "number (expected the finite values a run writes)");
+        if (!(k == 0 || k == 1 || k == 2 || k == 3))
+            throw std::runtime_error(path + ": point " + std::to_string(i) + ": kind " +
+                                     (std::ostringstream() << k).str() +
+                                     " (expected 0 fluid, 1 wall, 2 dummy or 3 rigid)");
+        f.p[i] = static_cast<float>(p);
+        f.kind[i] = static_cast<sim::Kind>(static_cast<int>(k));
         f.body[i] = static_cast<std::int32_t>(body->GetTuple1(i));
     }
     return f;

@@ -124,6 +124,31 @@ TEST(Render, BadInputExitsTwoBeforeWriting) {
     EXPECT_EQ(r.code, kExitBadInput) << r.output;
     EXPECT_NE(r.output.find("even"), std::string::npos) << r.output;
     EXPECT_FALSE(fs::exists(dir / "out2"));
+    // A collection cut short, a time that is not a number, a summary that is not JSON: each
+    // named, before anything is written.
+    const std::string pvd = test::slurp(run / "particles.pvd");
+    test::write_text(run / "particles.pvd", pvd.substr(0, pvd.size() / 2));
+    r = test::run_surge("render run --out out4", dir);
+    EXPECT_EQ(r.code, kExitBadInput) << r.output;
+    EXPECT_NE(r.output.find("particles.pvd: truncated"), std::string::npos) << r.output;
+    std::string bad_time = pvd;
+    const auto at = bad_time.find("timestep=\"");
+    ASSERT_NE(at, std::string::npos) << pvd;
+    bad_time.insert(at + 10, "abc");
+    test::write_text(run / "particles.pvd", bad_time);
+    r = test::run_surge("render run --out out4", dir);
+    EXPECT_EQ(r.code, kExitBadInput) << r.output;
+    EXPECT_NE(r.output.find("particles.pvd: DataSet file="), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("expected a finite number of seconds"), std::string::npos)
+        << r.output;
+    test::write_text(run / "particles.pvd", pvd);
+    const std::string summary = test::slurp(run / "summary.json");
+    test::write_text(run / "summary.json", "{\"case\":");
+    r = test::run_surge("render run --out out4", dir);
+    EXPECT_EQ(r.code, kExitBadInput) << r.output;
+    EXPECT_NE(r.output.find("summary.json: not valid JSON"), std::string::npos) << r.output;
+    test::write_text(run / "summary.json", summary);
+    EXPECT_FALSE(fs::exists(dir / "out4"));
     // A particle file listed in particles.pvd but gone.
     fs::remove(run / "particles/particles_00001.vtp");
     r = test::run_surge("render run --out out3", dir);

@@ -144,6 +144,37 @@ TEST(Report, RunsOfOneCaseStayApartAndFailedOutputsShow) {
     EXPECT_NE(md.find("| [other](#other) | completed |"), std::string::npos);
 }
 
+// Names with spaces and markup characters (a run folder, a case) stay plain text and working
+// links in both files; a run made with --no-render says so instead of blaming an output.
+TEST(Report, OddNamesGiveWorkingLinksAndNoRenderSaysSo) {
+    const auto dir = test::fresh_dir();
+    json a = summary("a<b&c y#z", 1.0);
+    a["parameters"]["case.description"] = "<img src=x onerror=alert(1)> [x](evil)";
+    a["stages_skipped"] = {"render", "vtp"};
+    a["parameters"]["render.enabled"] = true;  // as the case has it; --no-render skipped it
+    test::write_text(dir / "runs/sp ecial/summary.json", a.dump(2));
+    test::write_text(dir / "runs/sp ecial/a<b&c y#z.mp4", "not really a video");
+    ReportArgs args;
+    args.run_root = (dir / "runs").string();
+    args.out = (dir / "report").string();
+    ASSERT_EQ(write_report(args), kExitOk);
+    const std::string html = test::slurp(dir / "report/index.html");
+    EXPECT_NE(html.find("href=\"../runs/sp%20ecial/a%3Cb%26c%20y%23z.mp4\""), std::string::npos)
+        << html;
+    EXPECT_NE(html.find("id=\"case-a%3Cb%26c%20y%23z\""), std::string::npos) << html;
+    EXPECT_NE(html.find("href=\"#case-a%3Cb%26c%20y%23z\""), std::string::npos) << html;
+    EXPECT_NE(html.find("made without rendering"), std::string::npos);
+    EXPECT_EQ(html.find("rendering was on"), std::string::npos);
+    const std::string md = test::slurp(dir / "report/README.md");
+    EXPECT_NE(md.find("| [a&lt;b&amp;c y#z](#abc-yz) |"), std::string::npos) << md;
+    EXPECT_NE(md.find("\n## a&lt;b&amp;c y#z\n"), std::string::npos) << md;
+    EXPECT_NE(md.find("(../runs/sp%20ecial/a%3Cb%26c%20y%23z.mp4)"), std::string::npos) << md;
+    EXPECT_NE(md.find("&lt;img src=x onerror=alert(1)&gt; \\[x\\](evil)"), std::string::npos)
+        << md;
+    EXPECT_EQ(md.find("<img"), std::string::npos) << md;
+    EXPECT_NE(md.find("made without rendering"), std::string::npos);
+}
+
 TEST(Report, NoRunsIsBadInput) {
     const auto dir = test::fresh_dir();
     fs::create_directories(dir / "empty/not_a_run");

@@ -34,12 +34,15 @@ TEST(RunOutputs, ASecondRunReplacesTheFirstRunsOutputsAndKeepsOtherFiles) {
                                                "summary.json"};
     EXPECT_EQ(listed(), rendered);
     for (const auto& o : listed()) EXPECT_TRUE(fs::exists(dir / "out" / o)) << o;
+    // As a run with an impact leaves it (this short one has none): a run's picture too.
+    test::write_text(dir / "out/peak_sheet.png", "an earlier run's sheet");
 
     r = test::run_surge("run " + kDamBreak + " --out out --end-time 0.01 --no-render", dir);
     ASSERT_EQ(r.code, 0) << r.output;
     EXPECT_FALSE(fs::exists(dir / "out/frames")) << "the first run's frames are left behind";
     EXPECT_FALSE(fs::exists(dir / "out/dam_break.mp4"));
     EXPECT_FALSE(fs::exists(dir / "out/contact_sheet.png"));
+    EXPECT_FALSE(fs::exists(dir / "out/peak_sheet.png"));
     EXPECT_EQ(test::slurp(dir / "out/notes.txt"), "mine\n");
     const auto j = nlohmann::json::parse(test::slurp(dir / "out/summary.json"));
     EXPECT_DOUBLE_EQ(j["simulated_time_s"].get<double>(), 0.01);

@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "image_compare.hpp"
@@ -49,6 +50,34 @@ TEST(Vtp, ReadingSomethingElseSaysWhat) {
     std::ofstream(path) << "hello";
     EXPECT_THROW(read_vtp_frame(path), std::runtime_error);
     EXPECT_THROW(read_vtp_frame("/nonexistent-dir/x.vtp"), std::runtime_error);
+}
+
+// A file whose values no run writes (a damaged or hand-made file) is refused, naming the file
+// and the point, instead of reaching the renderer: a non-finite value once indexed past the
+// colour table, an unknown kind past the draw order.
+TEST(Vtp, NonFiniteValuesAndUnknownKindsAreRefused) {
+    const auto s = test::small_scene();
+    auto refused = [&](const char* name, auto&& damage, const char* words) {
+        sim::Frame f = s.frame;
+        damage(f);
+        const auto path = (test::output_dir() / name).string();
+        write_vtp_frame(path, f, s.info);
+        try {
+            read_vtp_frame(path);
+            ADD_FAILURE() << name << ": read without an error";
+        } catch (const std::runtime_error& e) {
+            const std::string what = e.what();
+            EXPECT_NE(what.find(path + ": point 1: "), std::string::npos) << what;
+            EXPECT_NE(what.find(words), std::string::npos) << what;
+        }
+    };
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    refused("nan_v.vtp", [&](sim::Frame& f) { f.v[1].x() = nan; }, "not a finite number");
+    refused("inf_p.vtp", [&](sim::Frame& f) { f.p[1] = std::numeric_limits<float>::infinity(); },
+            "not a finite number");
+    refused("nan_x.vtp", [&](sim::Frame& f) { f.x[1].y() = nan; }, "not a finite number");
+    refused("kind.vtp", [&](sim::Frame& f) { f.kind[1] = static_cast<sim::Kind>(7); },
+            "kind 7 (expected 0 fluid, 1 wall, 2 dummy or 3 rigid)");
 }
 
 TEST(VtpSink, WritesAFilePerFrameAndTheCollection) {
