@@ -185,6 +185,11 @@ int render(const RenderArgs& a) {
             if (!fs::is_regular_file(f.file))
                 throw std::runtime_error(f.file.string() + ": listed in particles.pvd but missing");
         scene = render::read_vtp_scene(frames.front().file.string());
+        if (!(scene.domain_max.x() > scene.domain_min.x()) ||
+            !(scene.domain_max.y() > scene.domain_min.y()) || !(scene.l0 > 0.0))
+            throw std::runtime_error(frames.front().file.string() +
+                                     ": domain_min, domain_max, l0: expected a non-empty scene "
+                                     "(domain_max above domain_min, l0 > 0)");
 
         const fs::path summary_path = dir / "summary.json";
         if (fs::is_regular_file(summary_path)) {
@@ -228,6 +233,7 @@ int render(const RenderArgs& a) {
     // file that turns out unreadable halfway leaves the previous pictures whole.
     StagedOutput staged;
     staged.pictures_only = true;
+    const bool out_existed = fs::exists(out);
     if (const std::string err = begin_staged_output(out, staged); !err.empty()) {
         std::cerr << "surge render: " << err << "\n";
         return kExitBadInput;
@@ -249,8 +255,11 @@ int render(const RenderArgs& a) {
             std::shared_ptr<const sim::Frame> frame = std::move(read);
             for (auto* s : sinks.list()) s->consume(frame);
         } catch (const std::exception& e) {
-            std::cerr << "surge render: " << e.what() << "; the previous pictures in "
-                      << out.string() << " are left as they were\n";
+            std::cerr << "surge render: " << e.what();
+            if (out_existed)
+                std::cerr << "; the previous pictures in " << out.string()
+                          << " are left as they were";
+            std::cerr << "\n";
             sinks = Sinks();  // stops the render thread
             discard_staged_output(staged);
             return kExitBadInput;  // a damaged particle file, found when its turn came

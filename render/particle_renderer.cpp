@@ -208,6 +208,14 @@ std::string validate(const RenderOptions& o, const sim::SceneInfo& scene, std::s
     if (auto e = size_error("width", o.width); !e.empty()) return e;
     k = "render.height";
     if (auto e = size_error("height", o.height); !e.empty()) return e;
+    // H.264's largest frame (level 6.2: 139,264 macroblocks of 16 x 16, e.g. 8192 x 4320);
+    // a larger one is encoded but many players refuse it, and it takes gigabytes.
+    constexpr long kMaxPixels = 139264L * 256;
+    if (static_cast<long>(o.width) * o.height > kMaxPixels) {
+        return "render width x height " + std::to_string(o.width) + " x " +
+               std::to_string(o.height) + " is more than H.264 video allows (" +
+               std::to_string(kMaxPixels) + " pixels, e.g. 8192 x 4320)";
+    }
     k = "render.camera";
     if (o.camera != "highspeed" && o.camera != "overview" && o.camera != "follow") {
         return "unknown render camera '" + o.camera + "' (use highspeed, overview or follow)";

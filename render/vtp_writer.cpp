@@ -11,6 +11,8 @@
 #include <vtkFieldData.h>
 #include <vtkFloatArray.h>
 #include <vtkIntArray.h>
+#include <vtkLogger.h>
+#include <vtkOutputWindow.h>
 #include <vtkPointData.h>
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
@@ -75,7 +77,19 @@ vtkSmartPointer<vtkPolyData> read_poly(const std::string& path) {
         if (text.empty() && call) text = static_cast<const char*>(call);
     });
     reader->AddObserver(vtkCommand::ErrorEvent, on_error);
-    reader->Update();
+    {
+        // The reader's helpers (its XML parser, the pipeline) have no observer and print
+        // their errors through VTK's log: a damaged file is reported once, by the message
+        // below, not by a screen of VTK's log lines.
+        const auto verbosity = vtkLogger::GetCurrentVerbosityCutoff();
+        vtkOutputWindow* window = vtkOutputWindow::GetInstance();
+        const int mode = window->GetDisplayMode();
+        vtkLogger::SetStderrVerbosity(vtkLogger::VERBOSITY_OFF);
+        window->SetDisplayModeToNever();
+        reader->Update();
+        window->SetDisplayMode(mode);
+        vtkLogger::SetStderrVerbosity(verbosity);
+    }
     if (!vtk_error.empty()) {
         // VTK's text: "ERROR: In .../vtkXML...cxx, line N\nvtkXMLPolyDataReader (0x...): what"
         const auto at = vtk_error.find("): ");

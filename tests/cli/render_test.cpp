@@ -149,6 +149,22 @@ TEST(Render, BadInputExitsTwoBeforeWriting) {
     EXPECT_NE(r.output.find("summary.json: not valid JSON"), std::string::npos) << r.output;
     test::write_text(run / "summary.json", summary);
     EXPECT_FALSE(fs::exists(dir / "out4"));
+    // XML that is not well formed: one message, not VTK's log of its parser and pipeline.
+    const fs::path vtp = run / "particles/particles_00002.vtp";
+    const std::string good = test::slurp(vtp);
+    std::string garbled = good;
+    const auto tag = garbled.find("<PolyData>");
+    ASSERT_NE(tag, std::string::npos);
+    garbled.replace(tag, 10, "<PolyData <");
+    test::write_text(vtp, garbled);
+    r = test::run_surge("render run --out out5", dir);
+    EXPECT_EQ(r.code, kExitBadInput) << r.output;
+    EXPECT_NE(r.output.find("particles_00002.vtp: unreadable"), std::string::npos) << r.output;
+    EXPECT_EQ(r.output.find("vtkXMLParser"), std::string::npos) << r.output;
+    EXPECT_EQ(r.output.find("\x1b["), std::string::npos) << r.output;
+    EXPECT_EQ(r.output.find("left as they were"), std::string::npos) << "no earlier pictures";
+    EXPECT_FALSE(fs::exists(dir / "out5"));
+    test::write_text(vtp, good);
     // A particle file listed in particles.pvd but gone.
     fs::remove(run / "particles/particles_00001.vtp");
     r = test::run_surge("render run --out out3", dir);

@@ -209,6 +209,14 @@ TEST(Validate, RejectsOddAndOutOfRangeSizes) {
     o = RenderOptions{};
     o.height = 10000;
     EXPECT_NE(validate(o, s.info), "");
+    // Each side within range, the frame beyond H.264's largest; 8K UHD is within it.
+    o = RenderOptions{};
+    o.width = 8192;
+    o.height = 8192;
+    EXPECT_NE(validate(o, s.info).find("more than H.264 video allows"), std::string::npos)
+        << validate(o, s.info);
+    o.height = 4320;
+    EXPECT_EQ(validate(o, s.info), "");
 }
 
 TEST(Validate, RejectsUnknownNames) {
