@@ -35,6 +35,15 @@ const char* const kOtherRunOutputs[] = {"summary.json", "load.csv",  "probes.csv
                                         "checkpoint",   "particles", "particles.pvd"};
 }  // namespace
 
+CLI::Validator folder_path() {
+    return CLI::Validator(
+        [](std::string& text) -> std::string {
+            return text.empty() ? "'': expected a folder path (omit --out for the default)"
+                                : "";
+        },
+        "DIR");
+}
+
 CLI::Validator whole_number(long lo, long hi) {
     const std::string range = std::to_string(lo) + " to " + std::to_string(hi);
     return CLI::Validator(

@@ -182,6 +182,13 @@ Grid parse_grid(Study& s, const toml::node& node) {
     for (const auto& [key, entry] : entries) {
         const toml::node& v = *entry;
         const sim::ParamSpec* spec = sim::find_scalar_param(key);
+        if (!spec && v.is_table()) {  // particles.l0 = [...] unquoted: TOML's nested tables
+            const toml::table& inner = *v.as_table();
+            const std::string name = inner.empty() ? "name" : std::string(inner.begin()->first.str());
+            throw StudyError(where(s, v) + ": grid: '" + key +
+                             "' is a table: write a parameter's dotted key in quotes, e.g. \"" +
+                             key + "." + name + "\" = [values]");
+        }
         if (!spec) throw StudyError(where(s, v) + ": grid: " + sim::unknown_parameter(key));
         std::vector<std::string> values;
         if (const toml::array* a = v.as_array()) {
@@ -916,7 +923,8 @@ void add_bench_command(CLI::App& app, int& exit_code) {
     auto* cmd = app.add_subcommand(
         "bench", "Run a parameter study (cases x grid), measure errors against the references");
     cmd->add_option("study", args->study, "Study file (TOML: name, cases, [grid])")->required();
-    cmd->add_option("--out", args->out, "Output directory (default out/bench/<study name>)");
+    cmd->add_option("--out", args->out, "Output directory (default out/bench/<study name>)")
+        ->check(folder_path());
     cmd->add_option("--threads", args->threads, "OpenMP threads per run (default 1)")
         ->check(whole_number(1, 256));
     cmd->add_option("--jobs", args->jobs,

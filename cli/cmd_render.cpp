@@ -326,7 +326,8 @@ void add_render_command(CLI::App& app, int& exit_code) {
         ->check(whole_number(16, 8192));
     cmd->add_option("--height", args->height, "Frame height in pixels, even (default: the run's)")
         ->check(whole_number(16, 8192));
-    cmd->add_option("--out", args->out, "Output directory (default RUN_DIR, overwriting images)");
+    cmd->add_option("--out", args->out, "Output directory (default RUN_DIR, overwriting images)")
+        ->check(folder_path());
     cmd->callback([args, &exit_code] { exit_code = render_run(*args); });
 }
 

@@ -525,7 +525,8 @@ void add_report_command(CLI::App& app, int& exit_code) {
     auto* cmd = app.add_subcommand(
         "report", "Write index.html and README.md comparing every run with the paper");
     cmd->add_option("run_root", args->run_root, "Folder holding <case>/summary.json (default out)");
-    cmd->add_option("--out", args->out, "Output directory (default report)");
+    cmd->add_option("--out", args->out, "Output directory (default report)")
+        ->check(folder_path());
     cmd->callback([args, &exit_code] { exit_code = write_report(*args); });
 }
 

@@ -95,7 +95,8 @@ void add_run_command(CLI::App& app, int& exit_code) {
     auto args = std::make_shared<RunArgs>();
     auto* cmd = app.add_subcommand("run", "Simulate a case and write its outputs");
     cmd->add_option("case", args->case_path, "Case folder or case.toml")->required();
-    cmd->add_option("--out", args->out, "Output directory (default out/<case name>)");
+    cmd->add_option("--out", args->out, "Output directory (default out/<case name>)")
+        ->check(folder_path());
     cmd->add_option("--set", args->sets, "Override a parameter: key=value (repeatable)");
     cmd->add_option("--threads", args->threads,
                     "OpenMP threads (default: OMP_NUM_THREADS, else the core count; the "

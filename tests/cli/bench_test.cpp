@@ -233,6 +233,15 @@ TEST(Bench, BadStudiesStopBeforeAnyRun) {
     EXPECT_EQ(bench_study(dir, dam + "[grid]\n\"bodies.seed\" = [1.5]\n"), kExitBadInput);
     // An empty grid table, and a grid of a million runs (checked before any case is loaded).
     EXPECT_EQ(bench_study(dir, dam + "[grid]\n"), kExitBadInput);
+    {  // a dotted key left unquoted is a TOML table: the message says to quote it
+        test::write_text(dir / "study.toml", dam + "[grid]\nparticles.l0 = [0.005]\n");
+        const auto unquoted = test::run_surge("bench study.toml --out out", dir);
+        EXPECT_EQ(unquoted.code, kExitBadInput);
+        EXPECT_NE(unquoted.output.find("write a parameter's dotted key in quotes, e.g. "
+                                       "\"particles.l0\""),
+                  std::string::npos)
+            << unquoted.output;
+    }
     std::string huge = dam + "[grid]\n";
     for (const char* key : {"time.end", "time.courant", "ppe.tolerance", "time.dt_max",
                             "fluid.viscosity", "particles.l0"}) {

@@ -190,6 +190,8 @@ TEST(RunCommandLine, OptionsAndCommandsSayWhatWasExpected) {
              {"run " + kDamBreak + " --end-time -1", "'-1': expected a time in seconds"},
              {"run " + kDamBreak + " --threads abc", "'abc': expected a whole number from 1"},
              {"runn " + kDamBreak, "unknown command 'runn': expected one of run, params"},
+             {"run " + kDamBreak + " --out ''", "'': expected a folder path"},
+             {"report --out ''", "'': expected a folder path"},
          }) {
         const auto r = test::run_surge(b.args, dir);
         EXPECT_EQ(r.code, 2) << b.args << "\n" << r.output;
