@@ -4,8 +4,10 @@
 //                against the wall, rho g cos(theta) h^2 / 2 x width with h from the volume
 //                (the paper's Sec. 3 reservoir: h = 0.15 m -> 10.93 N);
 //   debris models (suite PaperDebris*, label "slow", ~2 min): each contact model runs to the
-//                wall and stays stable with every body rigid; the orderings the paper reports
-//                that hold at this setting are asserted, the others are printed (README).
+//                wall and stays stable with every body rigid (asserted); the orderings the
+//                paper reports are printed as held or not, none asserted: at the paper's
+//                resolution most do not hold (cases/debris_surge/README.md), and asserting a
+//                miss would make the test a record of our own output.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -156,8 +158,7 @@ TEST(PaperDebris, ContactModelsAndBodyCountsOnAShortFlume) {
     for (const char* name : {"debris_original", "debris_collision", "debris_floor_friction",
                              "debris_surge", "debris_20", "debris_100"})
         r[name] = run_debris(name);
-    // The paper's orderings (Sec. 4.2-4.6), printed as held / not held; see below for those
-    // asserted.
+    // The paper's orderings (Sec. 4.2-4.6), printed as held / not held (see the file's head).
     auto say = [](const char* what, bool held) {
         std::printf("  %-62s %s\n", what, held ? "holds" : "NOT REPRODUCED");
         return held;

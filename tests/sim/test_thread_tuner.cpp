@@ -111,13 +111,26 @@ TEST(ThreadTuner, StartsAtTheCoresAndTriesAboveThem) {
 TEST(ThreadTuner, StepsOfAnotherTeamAreNotCounted) {
     // The renderer's share of the cores runs some steps with a thread fewer: those say nothing
     // about the team the tuner chose.
-    ThreadTuner t(opts(2));
-    for (int s = 0; s < 400; ++s) {
-        const int team = (s % 3 == 0) ? 1 : t.team();
-        t.record(team, team == 2 ? 0.01 : 0.5);
+    // Two ways of getting it wrong, each with costs that would make the tuner switch: the
+    // foreign one-thread steps counted as steps of the chosen team (slow ones: the chosen team
+    // would look slower than a genuine one-thread team), or as one-thread trial steps (fast
+    // ones: one thread would look faster). A genuine one-thread step costs `one`; a trial of
+    // one thread meets foreign steps too, which are then one-thread steps like its own.
+    struct Scenario {
+        double foreign, one;
+    };
+    for (const Scenario& c : {Scenario{0.5, 0.02}, Scenario{0.001, 0.5}}) {
+        ThreadTuner t(opts(2));
+        for (int s = 0; s < 4000; ++s) {
+            // Two steps in three: more than the tuner's medians would shrug off.
+            const bool foreign = s % 3 != 0 && t.team() == 2;
+            const int team = foreign ? 1 : t.team();
+            t.record(team, foreign ? c.foreign : team == 2 ? 0.01 : c.one);
+        }
+        EXPECT_EQ(t.stats().final_team, 2) << c.foreign;
+        EXPECT_EQ(t.stats().switches, 0) << c.foreign;
+        EXPECT_GT(t.stats().trials, 0) << "the tuner never tried another team";
     }
-    EXPECT_EQ(t.stats().final_team, 2);
-    EXPECT_EQ(t.stats().switches, 0);
 }
 
 TEST(ThreadTuner, DisabledOrOneThreadMeansTheGivenTeam) {
