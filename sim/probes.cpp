@@ -140,9 +140,11 @@ LoadFigures load_figures(const std::vector<double>& t, const std::vector<double>
     f.peak_load = avg[ip];
     f.peak_time = t[ip];
     f.peak_time_after_impact = t[ip] - f.impact_time;
-    // Rise time: first crossing of 10 % and of 90 % of the peak after impact.
+    // Rise time: first crossing of 10 % and of 90 % of the peak. Searched from the start of
+    // the record, not from the impact: with a peak under 10 x the impact threshold the 10 %
+    // crossing comes before the impact (otherwise no earlier sample reaches it).
     double t10 = -1, t90 = -1;
-    for (std::size_t i = imp; i <= ip; ++i) {
+    for (std::size_t i = 0; i <= ip; ++i) {
         if (t10 < 0 && avg[i] >= 0.1 * f.peak_load) t10 = t[i];
         if (t90 < 0 && avg[i] >= 0.9 * f.peak_load) t90 = t[i];
     }

@@ -57,7 +57,7 @@ struct LoadFigures {
     double peak_time = -1;               // [s] of the peak, < 0: no impact
     double peak_time_after_impact = -1;  // [s]
     double final_load = 0;    // [N], mean of the averaged load over the last 10 % of the run
-    double rise_time = -1;    // [s], 10 % -> 90 % of the peak, after impact
+    double rise_time = -1;    // [s], first crossing of 10 % -> of 90 % of the peak
 };
 // Numbers for the paper's qualitative words ("surge forms", "bodies spread out"), taken at the
 // moment of impact: the share of bodies whose centre lies within `window` of the foremost

@@ -114,13 +114,15 @@ double Solver::body_kinetic_energy() const {
 }
 
 double Solver::next_dt() const {
-    if (!cfg_.adaptive_dt) return cfg_.dt_fixed * dt_scale_;
+    if (!cfg_.adaptive_dt)
+        return dt_cap_ > 0 ? std::min(cfg_.dt_fixed * dt_scale_, dt_cap_) : cfg_.dt_fixed * dt_scale_;
     double dt = cfg_.dt_max;
     const double umax = stats_.max_speed;
     if (umax > 0) dt = std::min(dt, cfg_.courant * cfg_.l0 / umax);
     if (cfg_.viscosity > 0)
         dt = std::min(dt, cfg_.diffusion_number * cfg_.l0 * cfg_.l0 / cfg_.viscosity);
-    return dt * dt_scale_;
+    dt *= dt_scale_;
+    return dt_cap_ > 0 ? std::min(dt, dt_cap_) : dt;
 }
 
 // ----------------------------------------------------------------------------------------------
@@ -132,6 +134,7 @@ void Solver::step(double dt_limit) {
     const double dt_want = next_dt();
     const double dt = dt_limit <= dt_want ? dt_limit
                                           : dt_limit / std::ceil(dt_limit / dt_want - 1e-9);
+    dt_taken_max_ = std::max(dt_taken_max_, dt);
     x_start_ = scene_.particles.x;
     v_start_ = scene_.particles.v;
 
@@ -671,6 +674,10 @@ void Solver::scale_dt(double factor) {
     if (!(factor > 0) || !std::isfinite(factor))
         throw std::invalid_argument("Solver::scale_dt: factor must be positive and finite");
     dt_scale_ *= factor;
+    // The steps from now on are also at most `factor` times the longest taken so far: a step
+    // that was cut short to land on a sample time (a fixed 4 ms step landing on 2 ms samples)
+    // would otherwise stay as it was, and the retry repeat the failure.
+    dt_cap_ = (dt_cap_ > 0 ? dt_cap_ : dt_taken_max_) * factor;
 }
 
 const char* kind_name(Kind k) {

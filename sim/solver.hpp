@@ -135,7 +135,8 @@ public:
     // when the particle or body count differs). The time-step scale is kept.
     void restore(const SolverSnapshot& s);
     // Multiplies every time step from now on by `factor` (0 < factor; cumulative): fixed dt,
-    // and the adaptive dt after its Courant, diffusion and dt_max limits.
+    // and the adaptive dt after its Courant, diffusion and dt_max limits; and caps the steps
+    // at `factor` times the longest one taken so far (a step cut to land on a sample time).
     void scale_dt(double factor);
     // Threads of the parallel loops from the next step on (at least 1). The particles come out
     // the same bit for bit with any count, so the step loop may change it between steps.
@@ -200,6 +201,10 @@ private:
     // contact (part of an instability's remedy).
     std::string dem_remedy(double dt) const;
     double dt_scale_ = 1.0;    // scale_dt(): reduced after an instability
+    // The longest step taken (kept through restore()) and, after scale_dt(), the cap it sets:
+    // a step cut to land on a sample time would otherwise not shrink with the scale.
+    double dt_taken_max_ = 0.0;
+    double dt_cap_ = 0.0;  // 0: none
     int ppe_fail_streak_ = 0;  // consecutive steps whose PPE did not converge
     int ppe_fail_seen_ = 0;    // stats_.ppe_not_converged at the previous check
 };

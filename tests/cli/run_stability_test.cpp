@@ -49,5 +49,25 @@ TEST(RunStability, ReduceDtRetriesSaysSoAndExitsZero) {
     EXPECT_GE(j["stability"]["retries"].size(), 1u);
 }
 
+// A retry halves the step actually taken, also when the step was cut to land on the 2 ms
+// load samples: a fixed 4 ms step runs as 2 ms steps, and halving the 4 ms alone would give
+// 2 ms again and the same failure (it took two retries). After one retry: 1 ms steps.
+TEST(RunStability, ARetryHalvesTheStepTakenNotOnlyTheOneAskedFor) {
+    const auto dir = test::fresh_dir();
+    const auto r = test::run_surge("run " + kDamBreak +
+                                       " --out out --no-render --end-time 0.1"
+                                       " --set time.dt_mode=fixed --set time.dt=4e-3"
+                                       " --set output.interval=4e-3"
+                                       " --set stability.on_instability=reduce_dt",
+                                   dir);
+    ASSERT_EQ(r.code, 0) << r.output;
+    const auto j = nlohmann::json::parse(test::slurp(dir / "out/summary.json"));
+    ASSERT_EQ(j["stability"]["retries"].size(), 1u) << r.output;
+    EXPECT_NE(j["stability"]["retries"][0]["message"].get<std::string>().find("dt = 0.002 s"),
+              std::string::npos);
+    EXPECT_NEAR(j["solver"]["dt_min_s"].get<double>(), 1e-3, 1e-12);
+    EXPECT_NEAR(j["solver"]["dt_max_s"].get<double>(), 2e-3, 1e-12);
+}
+
 }  // namespace
 }  // namespace surge::cli

@@ -14,6 +14,35 @@
 namespace fs = std::filesystem;
 using namespace surge::sim;
 
+// The load figures of a curve whose answers are known: a ramp from 0 at t = 1 s to P at 2 s,
+// then P until 5 s. Impact: the first sample above the threshold; peak P at 2 s; rise
+// 10 % -> 90 % of P: 0.8 s, also when 10 % of P lies under the threshold (P = 2 N against
+// 0.5 N: the 10 % crossing comes before the impact); final: P.
+TEST(LoadFigures, RampGivesItsKnownImpactPeakRiseAndFinal) {
+    for (const double P : {10.0, 2.0}) {
+        std::vector<double> t, avg;
+        for (int i = 0; i <= 500; ++i) {
+            const double ti = 0.01 * i;
+            t.push_back(ti);
+            avg.push_back(ti < 1 ? 0.0 : ti < 2 ? P * (ti - 1) : P);
+        }
+        const LoadFigures f = load_figures(t, avg, 0.5);
+        const double ramp_at = 1.0 + 0.5 / P;  // where the ramp passes the threshold
+        EXPECT_GT(f.impact_time, ramp_at - 1e-9) << P;
+        EXPECT_LT(f.impact_time, ramp_at + 0.01 + 1e-9) << P;
+        EXPECT_DOUBLE_EQ(f.peak_load, P);
+        EXPECT_NEAR(f.peak_time, 2.0, 1e-9);
+        EXPECT_NEAR(f.peak_time_after_impact, 2.0 - f.impact_time, 1e-12);
+        EXPECT_NEAR(f.rise_time, 0.8, 0.01 + 1e-9) << P;
+        EXPECT_DOUBLE_EQ(f.final_load, P);
+    }
+    // Never above the threshold: no impact, no peak, no rise.
+    const LoadFigures none = load_figures({0.0, 1.0, 2.0}, {0.1, 0.2, 0.1}, 0.5);
+    EXPECT_LT(none.impact_time, 0);
+    EXPECT_LT(none.rise_time, 0);
+    EXPECT_NEAR(none.final_load, 0.1, 1e-12);
+}
+
 TEST(LoadSampling, MeanIsTheTimeAverageOverTheInterval) {
     // Four steps of one interval, the third a one-step spike (as an MPS pressure spike is).
     LoadSampler mean, instant;
