@@ -1,6 +1,8 @@
 #include "sim/deposit.hpp"
 
+#include <charconv>
 #include <chrono>
+#include <cstring>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -38,16 +40,18 @@ std::uint64_t fnv1a(const std::string& s) {
     return h;
 }
 
-constexpr std::uint32_t kMagic = 0x53524750;  // "SRGP"
+// "SRG2": the layout below, ending with a checksum of all that precedes it and of the
+// deposit's key, so a damaged or foreign file is settled again instead of used.
+constexpr std::uint32_t kMagic = 0x32475253;
 
-void save(const std::string& file, const Scene& s, const DepositInfo& info) {
-    // A name of this process's own: two runs settling the same deposit at once (a bench with
-    // several jobs) each write their copy, and the rename keeps one whole file.
-    const std::string tmp = file + "." + std::to_string(::getpid()) + ".tmp";
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+// The file's bytes without the checksum.
+std::string encode(const Scene& s, const DepositInfo& info) {
+    std::string out;
     const Particles& p = s.particles;
     const RigidBodies& b = s.bodies;
-    auto put = [&](const void* d, std::size_t n) { f.write(static_cast<const char*>(d), n); };
+    auto put = [&](const void* d, std::size_t n) {
+        out.append(static_cast<const char*>(d), n);
+    };
     const std::uint64_t n = p.size(), nb = b.count();
     put(&kMagic, sizeof kMagic);
     put(&n, sizeof n);
@@ -64,6 +68,18 @@ void save(const std::string& file, const Scene& s, const DepositInfo& info) {
     put(&info.settle_time, sizeof(double));
     put(&info.ke_per_body, sizeof(double));
     put(&info.wall_time, sizeof(double));
+    return out;
+}
+
+void save(const std::string& file, const Scene& s, const DepositInfo& info) {
+    // A name of this process's own: two runs settling the same deposit at once (a bench with
+    // several jobs) each write their copy, and the rename keeps one whole file.
+    const std::string tmp = file + "." + std::to_string(::getpid()) + ".tmp";
+    std::string bytes = encode(s, info);
+    const std::uint64_t sum = fnv1a(bytes + info.key);
+    bytes.append(reinterpret_cast<const char*>(&sum), sizeof sum);
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    f.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
     f.close();
     std::error_code ec;
     if (f)
@@ -71,19 +87,33 @@ void save(const std::string& file, const Scene& s, const DepositInfo& info) {
     if (!f || ec) fs::remove(tmp, ec);  // the cache is an optimisation: a failed write is no error
 }
 
+// false: no file, or one that is not this scene's deposit whole (size, checksum, key).
 bool load(const std::string& file, Scene& s, DepositInfo& info) {
     std::ifstream f(file, std::ios::binary);
     if (!f) return false;
-    Particles& p = s.particles;
-    RigidBodies& b = s.bodies;
+    std::ostringstream all;
+    all << f.rdbuf();
+    const std::string bytes = all.str();
+    const std::size_t n = s.particles.size(), nb = s.bodies.count();
+    const std::size_t body = sizeof kMagic + 2 * sizeof(std::uint64_t) +
+                             n * (2 * sizeof(Vec) + sizeof(double)) +
+                             nb * (2 * sizeof(Vec) + 2 * sizeof(double)) + 1 + 3 * sizeof(double);
+    if (bytes.size() != body + sizeof(std::uint64_t)) return false;
+    std::uint64_t sum = 0;
+    std::memcpy(&sum, bytes.data() + body, sizeof sum);
+    if (sum != fnv1a(bytes.substr(0, body) + info.key)) return false;
+    const char* at = bytes.data();
+    auto get = [&](void* d, std::size_t k) {
+        std::memcpy(d, at, k);
+        at += k;
+    };
     std::uint32_t magic = 0;
-    std::uint64_t n = 0, nb = 0;
-    f.read(reinterpret_cast<char*>(&magic), sizeof magic);
-    f.read(reinterpret_cast<char*>(&n), sizeof n);
-    f.read(reinterpret_cast<char*>(&nb), sizeof nb);
-    if (!f || magic != kMagic || n != p.size() || nb != b.count()) return false;
+    std::uint64_t fn = 0, fnb = 0;
+    get(&magic, sizeof magic);
+    get(&fn, sizeof fn);
+    get(&fnb, sizeof fnb);
+    if (magic != kMagic || fn != n || fnb != nb) return false;
     Scene copy = s;
-    auto get = [&](void* d, std::size_t k) { f.read(static_cast<char*>(d), k); };
     get(copy.particles.x.data(), n * sizeof(Vec));
     get(copy.particles.v.data(), n * sizeof(Vec));
     get(copy.particles.p.data(), n * sizeof(double));
@@ -98,9 +128,19 @@ bool load(const std::string& file, Scene& s, DepositInfo& info) {
     double wall = 0;
     get(&wall, sizeof(double));  // the original settling's cost (info.wall_time stays 0)
     info.settled = settled != 0;
-    if (!f) return false;
     s = std::move(copy);
     return true;
+}
+
+// A parameter's value in the key: reals in their shortest exact form, so values that differ
+// in the 13th digit (and settle differently) get keys of their own.
+std::string key_text(const ParamValue& v) {
+    if (const auto* d = std::get_if<double>(&v)) {
+        char buf[32];
+        const auto r = std::to_chars(buf, buf + sizeof buf, *d);
+        return std::string(buf, r.ptr);
+    }
+    return format_value(v);
 }
 
 }  // namespace
@@ -113,7 +153,7 @@ std::string deposit_key(const Case& c) {
     os << SURGE_VERSION
        << "\nsettled with the defaults of every downstream key, bed in the DEM; CG sums by block\n";
     for (const auto& [k, v] : c.params.values())
-        if (!downstream_only(k)) os << k << "=" << format_value(v) << "\n";
+        if (!downstream_only(k)) os << k << "=" << key_text(v) << "\n";
     os.precision(17);
     for (const auto& b : c.fluid)
         os << b.shape << b.x0 << "," << b.x1 << "," << b.y0 << "," << b.y1 << ","

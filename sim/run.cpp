@@ -144,7 +144,19 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
     RunResult result;
 
     Scene scene = build_scene(c);
-    const DepositInfo deposit = prepare_deposit(c, scene, opts.threads, opts.fresh);
+    // A deposit whose settling goes unstable ends the run as an unstable run (exit 3, the
+    // diagnostic in summary.json), before a step of it: the scene is then the blown-up state.
+    DepositInfo deposit;
+    std::string settle_error, settle_quantity;
+    try {
+        deposit = prepare_deposit(c, scene, opts.threads, opts.fresh);
+    } catch (const InstabilityError& e) {
+        settle_error = std::string("while settling the deposit (deposit.*; the settling takes "
+                                   "the parameter table's stability.* defaults, without "
+                                   "retries): ") +
+                       e.what();
+        settle_quantity = e.quantity();
+    }
     Solver solver(scene, SolverConfig::from(P, opts.threads));
     const double t_end = opts.end_time > 0 ? opts.end_time : P.real("time.end");
     const double sample_dt = P.real("probes.interval");
@@ -327,68 +339,76 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
                              !sinks.empty();
     std::int64_t shared_steps = 0;
     ThreadTuner tuner(ThreadTuner::from(P, opts.threads));
-    // Sample and frame times are exact multiples of their intervals: the step is shortened to
-    // land on the next one.
-    sample();
-    emit_frame();
-    take_checkpoint();
-    for (;;) {
-        try {
-            while (solver.time() < t_end - 1e-12) {
-                const double t_next_sample = (n_sample + 1) * sample_dt;
-                const double t_next_frame = (n_frame + 1) * frame_dt;
-                const double target = std::min({t_next_sample, t_next_frame, t_end});
-                int team = tuner.team();  // parallel.adapt_threads
-                if (share_cores) {        // render.share_cores
-                    const bool busy = std::any_of(sinks.begin(), sinks.end(),
-                                                  [](const FrameSink* s) { return s->busy(); });
-                    if (busy) team = std::min(team, opts.threads - 1);
-                    shared_steps += busy;
+    if (!settle_error.empty()) {
+        events.push_back(settle_error);
+        result.completed = false;
+        failed_quantity = settle_quantity;
+        result.message = settle_error;
+    } else {
+        // Sample and frame times are exact multiples of their intervals: the step is shortened
+        // to land on the next one.
+        sample();
+        emit_frame();
+        take_checkpoint();
+        for (;;) {
+            try {
+                while (solver.time() < t_end - 1e-12) {
+                    const double t_next_sample = (n_sample + 1) * sample_dt;
+                    const double t_next_frame = (n_frame + 1) * frame_dt;
+                    const double target = std::min({t_next_sample, t_next_frame, t_end});
+                    int team = tuner.team();  // parallel.adapt_threads
+                    if (share_cores) {        // render.share_cores
+                        const bool busy = std::any_of(sinks.begin(), sinks.end(),
+                                                      [](const FrameSink* s) { return s->busy(); });
+                        if (busy) team = std::min(team, opts.threads - 1);
+                        shared_steps += busy;
+                    }
+                    solver.set_threads(team);
+                    solver.step(target - solver.time());
+                    tuner.record(team, solver.stats().step_seconds_last);
+                    if (sampler.mean) {
+                        auto t = out_timer.scope(Stage::Probes);
+                        sampler.add(wall_load(), solver.stats().dt_last);
+                    }
+                    if (solver.time() >= t_next_sample - 1e-12) {
+                        n_sample = std::lround(solver.time() / sample_dt);
+                        sample();
+                    }
+                    if (solver.time() >= t_next_frame - 1e-12) {
+                        n_frame = std::lround(solver.time() / frame_dt);
+                        emit_frame();
+                        take_checkpoint();
+                    }
+                    progress.update(solver.time(), team);
                 }
-                solver.set_threads(team);
-                solver.step(target - solver.time());
-                tuner.record(team, solver.stats().step_seconds_last);
-                if (sampler.mean) {
-                    auto t = out_timer.scope(Stage::Probes);
-                    sampler.add(wall_load(), solver.stats().dt_last);
-                }
-                if (solver.time() >= t_next_sample - 1e-12) {
-                    n_sample = std::lround(solver.time() / sample_dt);
-                    sample();
-                }
-                if (solver.time() >= t_next_frame - 1e-12) {
-                    n_frame = std::lround(solver.time() / frame_dt);
-                    emit_frame();
-                    take_checkpoint();
-                }
-                progress.update(solver.time(), team);
-            }
-            result.completed = true;
-            break;
-        } catch (const InstabilityError& e) {
-            events.push_back(e.what());
-            if (!reduce_dt || retries.size() >= max_retries) {
-                result.completed = false;
-                failed_quantity = e.quantity();
-                result.message = e.what();
-                if (!retries.empty())
-                    result.message += " (after " + std::to_string(retries.size()) +
-                                      " retries with a smaller time step, dt x " +
-                                      fmt(solver.dt_scale()) + ")";
-                emit_frame();  // the last state, for whoever looks at what went wrong
+                result.completed = true;
                 break;
+            } catch (const InstabilityError& e) {
+                events.push_back(e.what());
+                if (!reduce_dt || retries.size() >= max_retries) {
+                    result.completed = false;
+                    failed_quantity = e.quantity();
+                    result.message = e.what();
+                    if (!retries.empty())
+                        result.message += " (after " + std::to_string(retries.size()) +
+                                          (retries.size() == 1 ? " retry" : " retries") +
+                                          " with a smaller time step, dt x " +
+                                          fmt(solver.dt_scale()) + ")";
+                    emit_frame();  // the last state, for whoever looks at what went wrong
+                    break;
+                }
+                // reduce_dt: back to the older checkpoint with half the time step.
+                const std::int64_t discarded = e.step() - 1 - checkpoints.front().state.stats.steps;
+                go_back_to_checkpoint();
+                solver.scale_dt(0.5);
+                retries.push_back({e.time(), e.step(), e.quantity(), e.what(), solver.time(), discarded,
+                                   solver.dt_scale()});
+                progress.note("surge: " + std::string(e.what()));
+                progress.note("surge: retry " + std::to_string(retries.size()) + " of " +
+                              std::to_string(max_retries) +
+                              ": back to the checkpoint at t = " + fmt(solver.time()) +
+                              " s with the time step halved (dt x " + fmt(solver.dt_scale()) + ")");
             }
-            // reduce_dt: back to the older checkpoint with half the time step.
-            const std::int64_t discarded = e.step() - 1 - checkpoints.front().state.stats.steps;
-            go_back_to_checkpoint();
-            solver.scale_dt(0.5);
-            retries.push_back({e.time(), e.step(), e.quantity(), e.what(), solver.time(), discarded,
-                               solver.dt_scale()});
-            progress.note("surge: " + std::string(e.what()));
-            progress.note("surge: retry " + std::to_string(retries.size()) + " of " +
-                          std::to_string(max_retries) +
-                          ": back to the checkpoint at t = " + fmt(solver.time()) +
-                          " s with the time step halved (dt x " + fmt(solver.dt_scale()) + ")");
         }
     }
     progress.done();
@@ -447,7 +467,7 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
     // earlier run in the same folder is removed when this one completes.
     const fs::path checkpoint_dir = out / "checkpoint";
     try {
-        if (!result.completed) {
+        if (!result.completed && !checkpoints.empty()) {  // none when the settling failed
             write_checkpoint(checkpoint_dir, checkpoints.back().state);
             result.checkpoint_path = (checkpoint_dir / "last.csv").string();
             outputs.push_back("checkpoint/last.csv");
@@ -605,7 +625,10 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
                             {"dt_scale", r.dt_scale},
                             {"message", r.message}});
         stab["retries"] = list;
-        if (!result.completed) {
+        if (!result.completed && checkpoints.empty()) {  // the settling failed: no state
+            stab["quantity"] = failed_quantity;
+            stab["checkpoint"] = nlohmann::json();
+        } else if (!result.completed) {
             stab["quantity"] = failed_quantity;
             stab["checkpoint"] = {
                 {"file", result.checkpoint_path.empty() ? nlohmann::json()

@@ -49,6 +49,28 @@ TEST(RunStability, ReduceDtRetriesSaysSoAndExitsZero) {
     EXPECT_GE(j["stability"]["retries"].size(), 1u);
 }
 
+// Bodies dropped from 0.34-0.40 m into the small pool blow up while the deposit settles (the
+// energy check): an unstable run like any other, exit 3 and the diagnostic in summary.json,
+// not an uncaught exception.
+TEST(RunStability, AnInstabilityWhileSettlingTheDepositExitsThree) {
+    const auto dir = test::fresh_dir();
+    const auto r = test::run_surge(std::string("run '") + SURGE_SOURCE_DIR +
+                                       "/cases/stress/bodies_tank' --out out --no-render "
+                                       "--end-time 0.02 --set deposit.settle=true "
+                                       "--set deposit.max_time=0.4 --set flume.height=1 "
+                                       "--set bodies.region_y0=0.34 --set bodies.region_y1=0.40 "
+                                       "--set deposit.cache_dir=cache",
+                                   dir);
+    EXPECT_EQ(r.code, 3) << r.output;
+    EXPECT_NE(r.output.find("while settling the deposit"), std::string::npos) << r.output;
+    EXPECT_EQ(r.output.find("terminate called"), std::string::npos) << r.output;
+    const auto j = nlohmann::json::parse(test::slurp(dir / "out/summary.json"));
+    EXPECT_EQ(j["status"], "unstable");
+    EXPECT_EQ(j["stability"]["quantity"], "energy");
+    EXPECT_TRUE(j["stability"]["checkpoint"].is_null());
+    EXPECT_FALSE(fs::exists(dir / ".out.partial"));
+}
+
 // A retry halves the step actually taken, also when the step was cut to land on the 2 ms
 // load samples: a fixed 4 ms step runs as 2 ms steps, and halving the 4 ms alone would give
 // 2 ms again and the same failure (it took two retries). After one retry: 1 ms steps.

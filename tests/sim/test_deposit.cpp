@@ -33,6 +33,8 @@ TEST(Deposit, KeyFollowsUpstreamParametersOnly) {
     EXPECT_NE(k, deposit_key(load_case(d, {"bodies.density=1200"})));
     EXPECT_NE(k, deposit_key(load_case(d, {"bodies.seed=7"})));
     EXPECT_NE(k, deposit_key(load_case(d, {"floor.mu=0.5"})));
+    // Every digit counts: a stiffness 1e-12 off settles to other bits.
+    EXPECT_NE(k, deposit_key(load_case(d, {"dem.k_n=1000.000000001"})));
 }
 
 TEST(Deposit, SettlesOnceThenReusesTheCheckpoint) {
@@ -56,6 +58,26 @@ TEST(Deposit, SettlesOnceThenReusesTheCheckpoint) {
 
     Scene f = build_scene(c);
     EXPECT_FALSE(prepare_deposit(c, f, 1, true).reused);  // --fresh
+
+    // A damaged cache file (one byte of a pressure changed, or bytes appended) is not this
+    // deposit: it is settled again, to the same state, and the file rewritten whole.
+    std::string bytes;
+    {
+        std::ifstream in(first.file, std::ios::binary);
+        bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    }
+    for (const std::string& damaged : {bytes.substr(0, bytes.size() / 2) + "x" +
+                                           bytes.substr(bytes.size() / 2 + 1),
+                                       bytes + "junk"}) {
+        std::ofstream(first.file, std::ios::binary | std::ios::trunc) << damaged;
+        Scene d = build_scene(c);
+        const DepositInfo again = prepare_deposit(c, d, 1, false);
+        EXPECT_FALSE(again.reused);
+        for (std::size_t i = 0; i < a.particles.size(); ++i)
+            ASSERT_EQ(a.particles.x[i], d.particles.x[i]) << "particle " << i;
+    }
+    Scene e = build_scene(c);
+    EXPECT_TRUE(prepare_deposit(c, e, 1, false).reused);  // the rewritten file is whole
 }
 
 // The key leaves out every downstream parameter, so the settled state must not depend on any of
