@@ -360,8 +360,9 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
                     if (share_cores) {        // render.share_cores
                         const bool busy = std::any_of(sinks.begin(), sinks.end(),
                                                       [](const FrameSink* s) { return s->busy(); });
+                        const int chosen = team;
                         if (busy) team = std::min(team, opts.threads - 1);
-                        shared_steps += busy;
+                        shared_steps += team < chosen;  // a thread fewer than the tuner's
                     }
                     solver.set_threads(team);
                     solver.step(target - solver.time());

@@ -60,8 +60,8 @@ int ThreadTuner::next_candidate() {
 }
 
 void ThreadTuner::record(int threads, double seconds) {
-    if (threads != team()) return;
-    ++stats_.steps[threads];
+    ++stats_.steps[threads];  // every step, by the team it ran with
+    if (threads != team()) return;  // only the tuner's own team's steps time it
     if (!o_.enabled) return;
     if (trial_) {
         trial_times_.push_back(seconds);

@@ -45,12 +45,13 @@ public:
     // The team for the next step.
     int team() const { return trial_ ? trial_team_ : team_; }
     // A step ran with `threads` threads in `seconds`. Steps run with another team than team()
-    // (the renderer's share of the cores) are not counted.
+    // (the renderer's share of the cores) are counted in the statistics, by their team, but
+    // do not time the tuner's teams.
     void record(int threads, double seconds);
 
     struct Stats {
         bool enabled = false;               // trials were on (more than one thread, asked for)
-        std::map<int, std::int64_t> steps;  // steps recorded per team size
+        std::map<int, std::int64_t> steps;  // every step recorded, per team size it ran with
         int trials = 0;                     // trials run
         int switches = 0;                   // trials that changed the team
         int final_team = 1;

@@ -97,6 +97,16 @@ TEST(Render, OptionsOverrideTheRunsLook) {
     EXPECT_EQ(frame.width, 160);
     EXPECT_EQ(frame.height, 90);
     EXPECT_FALSE(fs::exists(run / "frames"));  // --out: the run's folder is left alone
+    // The camera and the colouring were those asked for: recorded, and drawn (the same frame
+    // with the run's own look, at the same size, comes out different).
+    const std::string info = test::slurp(dir / "again/render.json");
+    EXPECT_NE(info.find("\"camera\": \"overview\""), std::string::npos) << info;
+    EXPECT_NE(info.find("\"color_by\": \"velocity\""), std::string::npos) << info;
+    const auto plain = test::run_surge("render run --width 160 --height 90 --out plain", dir);
+    ASSERT_EQ(plain.code, 0) << plain.output;
+    const render::Image own = render::read_png((dir / "plain/frames/frame_00001.png").string());
+    ASSERT_EQ(own.width, 160);
+    EXPECT_NE(own.rgb, frame.rgb);
 }
 
 #endif

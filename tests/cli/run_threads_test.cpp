@@ -16,13 +16,22 @@ TEST(RunThreads, WithoutTheOptionTheTeamIsOmpNumThreadsAndTheOutputsAreTheSame) 
     const auto dir = test::fresh_dir();
     const char* old = std::getenv("OMP_NUM_THREADS");
     const std::string saved = old ? old : "";
+    const char* old_policy = std::getenv("OMP_WAIT_POLICY");
+    const std::string saved_policy = old_policy ? old_policy : "";
     setenv("OMP_NUM_THREADS", "3", 1);  // the child surge inherits it
+    // test.sh's passive policy would run the CG on one thread (sim/pressure_poisson.cpp):
+    // active, the CG's team is the run's and its block sums are what is compared.
+    setenv("OMP_WAIT_POLICY", "active", 1);
     const auto a =
         test::run_surge("run " + kDamBreak + " --out a --no-render --end-time 0.02", dir);
     if (old)
         setenv("OMP_NUM_THREADS", saved.c_str(), 1);
     else
         unsetenv("OMP_NUM_THREADS");
+    if (old_policy)
+        setenv("OMP_WAIT_POLICY", saved_policy.c_str(), 1);
+    else
+        unsetenv("OMP_WAIT_POLICY");
     const auto b = test::run_surge(
         "run " + kDamBreak + " --out b --no-render --end-time 0.02 --threads 1", dir);
     ASSERT_EQ(a.code, 0) << a.output;
@@ -31,6 +40,14 @@ TEST(RunThreads, WithoutTheOptionTheTeamIsOmpNumThreadsAndTheOutputsAreTheSame) 
     const auto jb = nlohmann::json::parse(test::slurp(dir / "b/summary.json"));
     EXPECT_EQ(ja["threads"].get<int>(), 3);
     EXPECT_EQ(jb["threads"].get<int>(), 1);
+    // Every step is counted by the team it ran with, and run a took more than one thread.
+    std::int64_t counted = 0, multi = 0;
+    for (const auto& [team, n] : ja["parallel"]["steps_by_team"].items()) {
+        counted += n.get<std::int64_t>();
+        if (std::stoi(team) > 1) multi += n.get<std::int64_t>();
+    }
+    EXPECT_EQ(counted, ja["steps"].get<std::int64_t>());
+    EXPECT_GT(multi, 0) << ja["parallel"].dump();
     EXPECT_EQ(test::slurp(dir / "a/probes.csv"), test::slurp(dir / "b/probes.csv"));
     EXPECT_EQ(test::slurp(dir / "a/load.csv"), test::slurp(dir / "b/load.csv"));
 }

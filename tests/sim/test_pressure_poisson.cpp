@@ -83,6 +83,39 @@ TEST_P(PpeSolve, RecoversKnownSolution) {
     }
 }
 
+// The assembled matrix itself, against the analytic Laplacian: A p = -<lap p> (A_ij = -a_ij,
+// A_ii = sum a_ij), and on the lattice the MPS Laplacian with lambda from the lattice is exact
+// for f = |x|^2 (lap f = 2d = 4; the linear part cancels by symmetry) at rows whose
+// neighbourhood is whole: their neighbours within re all unknowns, none Dirichlet. So A f = -4
+// there, with p = 0 at the Dirichlet neighbours of other rows counting as f's values missing.
+TEST(PpeAssembly, MatrixTimesAQuadraticIsMinusItsLaplacian) {
+    const double l0 = 0.01, re = 3.1 * l0;
+    const auto k = lattice_constants(l0, re);
+    Patch P = make_patch(30, 30, l0, re);
+    PressurePoisson ppe(PpeSettings{});
+    const double coef = 2.0 * kDim / (k.lambda * k.n0);
+    std::vector<double> p(P.x.size(), 0.0);
+    const Eigen::VectorXd b = Eigen::VectorXd::Zero(P.rows.size());
+    ppe.solve(P.x, P.pairs, P.rows, P.role, b, coef, re, 0.0, p, 1);
+    Eigen::VectorXd f(P.rows.size());
+    for (std::size_t r = 0; r < P.rows.size(); ++r) f[r] = P.x[P.rows[r]].squaredNorm();
+    const Eigen::VectorXd Af = ppe.matrix() * f;
+    int whole = 0;
+    for (std::size_t r = 0; r < P.rows.size(); ++r) {
+        const std::uint32_t i = P.rows[r];
+        bool inner = true;
+        for (std::uint32_t j = 0; j < P.x.size(); ++j)
+            if (j != i && (P.x[j] - P.x[i]).norm() < re && P.role[j] < 0) inner = false;
+        if (!inner) continue;
+        ++whole;
+        EXPECT_NEAR(Af[r], -2.0 * kDim, 1e-9) << "row " << r;
+    }
+    EXPECT_GT(whole, 100);  // 30 x 30 less a ring of 2 and the 3 l0 reach: 20 x 20 rows
+    // And with diag_extra (artificial compressibility) only the diagonal moves.
+    ppe.solve(P.x, P.pairs, P.rows, P.role, b, coef, re, 5.0, p, 1);
+    EXPECT_NEAR((ppe.matrix() * f - Af).norm(), 5.0 * f.norm(), 1e-9 * f.norm());
+}
+
 INSTANTIATE_TEST_SUITE_P(Preconditioners, PpeSolve,
                          ::testing::Values("jacobi", "ic", "twolevel"));
 
