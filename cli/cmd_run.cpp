@@ -30,8 +30,7 @@ struct RunArgs {
 int run(const RunArgs& a) {
     sim::Case c;
     try {
-        c = sim::load_case(a.case_path, a.sets);
-        if (a.end_time > 0) sim::check_run_size(c, a.end_time);  // --end-time replaces time.end
+        c = sim::load_case(a.case_path, a.sets, a.end_time);  // --end-time replaces time.end
     } catch (const sim::CaseError& e) {
         std::cerr << "surge run: " << e.what() << "\n";
         return kExitBadInput;

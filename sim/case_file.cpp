@@ -264,7 +264,8 @@ void validate_bodies(const Case& c) {
 
 }  // namespace
 
-Case load_case(const std::string& path, const std::vector<std::string>& overrides) {
+Case load_case(const std::string& path, const std::vector<std::string>& overrides,
+               double end_time) {
     Case c;
     const fs::path file = resolve_case_file(fs::path(path));
     c.file = file.string();
@@ -331,7 +332,7 @@ Case load_case(const std::string& path, const std::vector<std::string>& override
         s.vy = block_real(b, "body[].vy", false);
         c.bodies.push_back(s);
     }
-    validate_case(c);
+    validate_case(c, end_time);
     return c;
 }
 
@@ -495,7 +496,7 @@ bool any_lattice_point(double x0, double x1, double H, double l0, F&& f) {
 }
 }  // namespace
 
-void validate_case(const Case& c) {
+void validate_case(const Case& c, double end_time) {
     const long n_bodies = static_cast<long>(c.bodies.size()) + c.params.integer("bodies.count");
     for (const auto& p : c.probes)
         if (p.kind == "body_vx" && p.body >= n_bodies)
@@ -569,7 +570,7 @@ void validate_case(const Case& c) {
         if (has_gate && b.x0 < gate - eps && b.x1 > gate + eps)
             throw CaseError(b.where + ": the block crosses the gate at flume.gate_x");
     }
-    check_run_size(c);  // before the loops below, which walk the lattice
+    check_run_size(c, end_time);  // before the loops below, which walk the lattice
     // Overlap: the blocks may touch but not share a particle. Checked at the scene's lattice
     // points (i + 1/2) l0 in the shared x range, where particles would be generated twice.
     // And a block must hold at least one of those points: one thinner than a particle would

@@ -54,11 +54,13 @@ using CaseError = ParamError;
 
 // Loads `path` (a case folder or its case.toml), applies `overrides` ("key=value" from --set)
 // and validates everything. Throws CaseError naming the file, the key and what was expected.
-Case load_case(const std::string& path, const std::vector<std::string>& overrides = {});
+// end_time > 0: the run's --end-time, which replaces time.end in the check of the run's size.
+Case load_case(const std::string& path, const std::vector<std::string>& overrides = {},
+               double end_time = 0.0);
 
 // Checks the geometry against the flume (blocks inside the walls, no overlaps, probes sane) and
 // the size of the run (particles, steps) before anything is built.
-void validate_case(const Case& c);
+void validate_case(const Case& c, double end_time = 0.0);
 
 // Refuses a run too large to build or to finish (over 5e6 particles, over 1e8 steps) before
 // any work; end_time > 0 is a run's --end-time, which replaces time.end.

@@ -290,6 +290,12 @@ TEST(Bench, GroupsGiveCasesTheirOwnGrid) {
 
 
 namespace {
+// The index of a header's column (the header's size when it has none).
+std::size_t column(const std::vector<std::string>& header, const char* name) {
+    return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) -
+                                    header.begin());
+}
+
 std::vector<std::vector<std::string>> read_rows(const fs::path& csv) {
     std::ifstream in(csv);
     std::vector<std::vector<std::string>> rows;
@@ -415,8 +421,6 @@ TEST(Bench, ARerunReplacesThePreviousStudyAndKeepsTheGridOrder) {
               std::string::npos);
 }
 
-// A run that survived an instability by going back with a smaller time step did not run at
-// the grid's dt throughout, and its wall time holds the steps it threw away: the note says so.
 // An error is compared only with errors taken over the same simulated time: a dam break cut
 // short is measured on fewer of Martin & Moyce's points and must not pass for a faster, more
 // accurate run of the same case.
@@ -429,11 +433,8 @@ TEST(Bench, RunsOfDifferentLengthsAreNotOnOneFront) {
               kExitOk);
     const auto rows = read_rows(dir / "out/results.csv");
     ASSERT_EQ(rows.size(), 3u);
-    const auto& h = rows[0];
-    const auto col = [&](const char* name) {
-        return static_cast<std::size_t>(std::find(h.begin(), h.end(), name) - h.begin());
-    };
-    ASSERT_LT(col("pareto_front"), h.size());
+    const auto col = [&](const char* name) { return column(rows[0], name); };
+    ASSERT_LT(col("pareto_front"), rows[0].size());
     for (std::size_t i = 1; i < rows.size(); ++i) {
         EXPECT_EQ(rows[i][col("status")], "completed");
         EXPECT_EQ(rows[i][col("pareto_front")], "yes") << "row " << i;  // alone in its series
@@ -454,10 +455,7 @@ TEST(Bench, AnUnstableChildRunNotesItsDiagnostic) {
     ASSERT_EQ(r.code, kExitOk) << r.output;
     const auto rows = read_rows(dir / "out/results.csv");
     ASSERT_EQ(rows.size(), 3u);
-    const auto& h = rows[0];
-    const auto col = [&](const char* name) {
-        return static_cast<std::size_t>(std::find(h.begin(), h.end(), name) - h.begin());
-    };
+    const auto col = [&](const char* name) { return column(rows[0], name); };
     EXPECT_EQ(rows[1][col("status")], "unstable");
     EXPECT_EQ(rows[2][col("status")], "completed");
     const std::string csv = test::slurp(dir / "out/results.csv");  // the note is quoted
@@ -466,6 +464,8 @@ TEST(Bench, AnUnstableChildRunNotesItsDiagnostic) {
     EXPECT_EQ(csv.find("last output frame"), std::string::npos) << csv;
 }
 
+// A run that survived an instability by going back with a smaller time step did not run at
+// the grid's dt throughout, and its wall time holds the steps it threw away: the note says so.
 TEST(Bench, ARunRescuedByReduceDtSaysSo) {
     const auto dir = test::fresh_dir();
     ASSERT_EQ(bench_study(dir, "name = \"r\"\ncases = [\"" +

@@ -282,6 +282,11 @@ TEST(CaseFile, EndTimeMeetsTheStepLimit) {
     } catch (const CaseError& e) {
         expect_mentions(e.what(), {"--end-time 1000000000", "steps", "expected at most"});
     }
+    // And a shorter --end-time makes a run feasible that time.end would not be.
+    const fs::path d = write_case("end_time_short", kGood);
+    expect_mentions(error_of("end_time_short", kGood, {"probes.interval=1e-9", "time.end=1"}),
+                    {"time.end = 1 s", "expected at most"});
+    EXPECT_NO_THROW(load_case(d.string(), {"probes.interval=1e-9", "time.end=1"}, 0.01));
 }
 
 TEST(CaseFile, LoadWallMustExistAndNameMustBePlain) {
