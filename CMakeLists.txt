@@ -31,7 +31,7 @@ if(SURGE_OPENMP)
 endif()
 
 add_subdirectory(sim)
-if(SURGE_BUILD_RENDER AND EXISTS ${PROJECT_SOURCE_DIR}/render/CMakeLists.txt)
+if(SURGE_BUILD_RENDER)
   add_subdirectory(render)
 endif()
 add_subdirectory(cli)

@@ -5,4 +5,6 @@ set -euo pipefail
 cd "$(dirname "$0")"
 bash scripts/build.sh
 DEFAULT_CASE=${SURGE_CASE:-cases/debris_surge}
-exec build/cli/surge run "$DEFAULT_CASE" --threads "$(nproc)" "$@"
+# No --threads of its own: surge takes OMP_NUM_THREADS, else the core count, and a --threads
+# among the arguments wins.
+exec build/cli/surge run "$DEFAULT_CASE" "$@"

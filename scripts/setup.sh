@@ -7,7 +7,7 @@ PACKAGES=(
   cmake ninja-build g++ pkg-config
   libeigen3-dev libcli11-dev libtomlplusplus-dev nlohmann-json3-dev
   libgtest-dev googletest
-  libvtk9-dev libosmesa6-dev
+  libvtk9-dev libosmesa6-dev libpng-dev
   libavcodec-dev libavformat-dev libavutil-dev libswscale-dev
 )
 
@@ -19,7 +19,6 @@ if [ ${#missing[@]} -eq 0 ]; then
   exit 0
 fi
 
-echo "setup: installing ${missing[*]}" >&2
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then
   if command -v sudo >/dev/null 2>&1; then SUDO="sudo"; else
@@ -27,9 +26,11 @@ if [ "$(id -u)" -ne 0 ]; then
     exit 1
   fi
 fi
+echo "setup: installing ${missing[*]}${SUDO:+ (with sudo)}" >&2
 export DEBIAN_FRONTEND=noninteractive
 if ! $SUDO apt-get update -qq; then
-  echo "setup: apt-get update failed: is Debian's package mirror reachable?" >&2
+  echo "setup: apt-get update failed (its message is above): no root rights${SUDO:+ through sudo}," \
+       "another apt holding the lock, or Debian's package mirror not reachable" >&2
   exit 1
 fi
 if ! $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null; then

@@ -5,8 +5,6 @@ include(GoogleTest)
 file(GLOB SURGE_SIM_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sim/*.cpp)
 add_executable(surge_sim_tests ${SURGE_SIM_TESTS})
 target_link_libraries(surge_sim_tests PRIVATE surge_sim GTest::gtest_main)
-target_compile_definitions(surge_sim_tests PRIVATE
-  SURGE_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
 # The stability stress sweeps (tests/sim/test_stress.cpp, suites Stress*) are labelled "stress"
 # and the debris cases on a short flume (test_paper_cases.cpp, PaperDebris*) "slow"
 # (`ctest -L stress`, `ctest -L slow`; ./test.sh leaves both out); the rest is "sim".
