@@ -31,6 +31,10 @@ int run(const RunArgs& a) {
     sim::Case c;
     try {
         c = sim::load_case(a.case_path, a.sets, a.end_time);  // --end-time replaces time.end
+        // What the run does, in the parameters summary.json records (and a re-render or a
+        // report reads): the end it runs to, and no images when --no-render says so.
+        if (a.end_time > 0) c.params.set("time.end", a.end_time, "--end-time");
+        if (a.no_render) c.params.set("render.enabled", false, "--no-render");
     } catch (const sim::CaseError& e) {
         std::cerr << "surge run: " << e.what() << "\n";
         return kExitBadInput;

@@ -46,6 +46,9 @@ TEST(RunOutputs, ASecondRunReplacesTheFirstRunsOutputsAndKeepsOtherFiles) {
     EXPECT_EQ(test::slurp(dir / "out/notes.txt"), "mine\n");
     const auto j = nlohmann::json::parse(test::slurp(dir / "out/summary.json"));
     EXPECT_DOUBLE_EQ(j["simulated_time_s"].get<double>(), 0.01);
+    // The parameters recorded are those the run ran with: --end-time's end, no images.
+    EXPECT_DOUBLE_EQ(j["parameters"]["time.end"].get<double>(), 0.01);
+    EXPECT_EQ(j["parameters"]["render.enabled"], false);
     EXPECT_EQ(listed(), (std::vector<std::string>{"load.csv", "probes.csv", "summary.json"}));
     EXPECT_FALSE(fs::exists(dir / ".out.partial"));
 
