@@ -38,8 +38,7 @@ const char* const kOtherRunOutputs[] = {"summary.json", "load.csv",  "probes.csv
 CLI::Validator folder_path() {
     return CLI::Validator(
         [](std::string& text) -> std::string {
-            return text.empty() ? "'': expected a folder path (omit --out for the default)"
-                                : "";
+            return text.empty() ? "'': expected a folder path (omit --out for the default)" : "";
         },
         "DIR");
 }
@@ -162,12 +161,23 @@ std::string md_cell(const std::string& s) {
     std::string out;
     for (char c : s) {
         switch (c) {
-            case '|': out += "\\|"; break;
-            case '\n': out += ' '; break;
-            case '<': out += "&lt;"; break;  // raw HTML would be rendered
-            case '>': out += "&gt;"; break;
-            case '&': out += "&amp;"; break;
-            default: out += c;
+            case '|':
+                out += "\\|";
+                break;
+            case '\n':
+                out += ' ';
+                break;
+            case '<':
+                out += "&lt;";
+                break;  // raw HTML would be rendered
+            case '>':
+                out += "&gt;";
+                break;
+            case '&':
+                out += "&amp;";
+                break;
+            default:
+                out += c;
         }
     }
     return out;

@@ -13,7 +13,7 @@ std::string prepare_out_dir(const std::filesystem::path& dir);
 // Option checks whose messages say what was expected and what was given (CLI11's own print the
 // range in full, "0.000000 to 1.797693e+308", and call a word "not in range").
 CLI::Validator whole_number(long lo, long hi);  // an integer in [lo, hi]
-CLI::Validator folder_path();                    // a non-empty path (--out "" is a mistake)
+CLI::Validator folder_path();                   // a non-empty path (--out "" is a mistake)
 CLI::Validator positive_seconds();              // a finite time > 0 [s]
 
 // A run's outputs go to a staging folder beside the output folder (`.<name>.partial`; inside

@@ -20,9 +20,15 @@
 // before the first run, so a typo costs no simulation. A run that goes unstable is a result,
 // recorded as such, not a failure of the study. With --jobs N the runs go N at a time, each as
 // a child `surge run --no-render` process writing into its folder under runs/.
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <toml++/toml.h>
+#include <unistd.h>
+
 #include <algorithm>
-#include <chrono>
 #include <cerrno>
+#include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstring>
@@ -31,16 +37,10 @@
 #include <limits>
 #include <map>
 #include <memory>
-#include <set>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
-#include <toml++/toml.h>
 #include <variant>
-
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include "cli/bench_reference.hpp"
 #include "cli/cli_util.hpp"
@@ -57,7 +57,8 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr int kCsvDigits = 9;
-constexpr std::size_t kMaxRuns = 100000;  // a study larger is a mistake (days of runs)  // significant digits of results.csv's figures
+constexpr std::size_t kMaxRuns = 100000;  // a study larger is a mistake (days of runs)  //
+                                          // significant digits of results.csv's figures
 
 class StudyError : public std::runtime_error {
 public:
@@ -169,8 +170,9 @@ Grid parse_grid(Study& s, const toml::node& node) {
     const toml::table* t = node.as_table();
     if (!t) throw StudyError(where(s, node) + ": grid: expected a table of key = [values]");
     if (t->empty())
-        throw StudyError(where(s, node) + ": grid: no keys (expected key = [values]; leave the "
-                                          "grid out to run the cases as they are)");
+        throw StudyError(where(s, node) +
+                         ": grid: no keys (expected key = [values]; leave the "
+                         "grid out to run the cases as they are)");
     // In the file's order (toml++ keeps a table sorted by key): the first key varies slowest.
     std::vector<std::pair<std::string, const toml::node*>> entries;
     for (auto&& [k, v] : *t) entries.emplace_back(std::string(k.str()), &v);
@@ -184,7 +186,8 @@ Grid parse_grid(Study& s, const toml::node& node) {
         const sim::ParamSpec* spec = sim::find_scalar_param(key);
         if (!spec && v.is_table()) {  // particles.l0 = [...] unquoted: TOML's nested tables
             const toml::table& inner = *v.as_table();
-            const std::string name = inner.empty() ? "name" : std::string(inner.begin()->first.str());
+            const std::string name =
+                inner.empty() ? "name" : std::string(inner.begin()->first.str());
             throw StudyError(where(s, v) + ": grid: '" + key +
                              "' is a table: write a parameter's dotted key in quotes, e.g. \"" +
                              key + "." + name + "\" = [values]");
@@ -707,7 +710,8 @@ Outcome child_outcome(int wstatus, const fs::path& dir) {
         } catch (const std::exception&) {
         }
         if (first.empty()) first = last;
-        o.note = WIFEXITED(wstatus) ? first : "killed by signal " + std::to_string(WTERMSIG(wstatus));
+        o.note =
+            WIFEXITED(wstatus) ? first : "killed by signal " + std::to_string(WTERMSIG(wstatus));
     }
     return o;
 }

@@ -196,8 +196,8 @@ int render(const RenderArgs& a) {
             try {
                 summary = json::parse(read_file(summary_path));
             } catch (const json::exception& e) {
-                throw std::runtime_error(summary_path.string() + ": not valid JSON (" +
-                                         e.what() + ")");
+                throw std::runtime_error(summary_path.string() + ": not valid JSON (" + e.what() +
+                                         ")");
             }
         } else {
             std::cerr << "surge render: " << summary_path.string()

@@ -315,7 +315,8 @@ std::string html_report(const std::vector<CaseRun>& runs, const Columns& cols, c
     h << "</tr>\n";
     for (const auto& r : runs) {
         const std::string status = status_text(r.summary);
-        h << "<tr><td><a href=\"#case-" << html(url_path(r.label)) << "\">" << html(r.label) << "</a></td>"
+        h << "<tr><td><a href=\"#case-" << html(url_path(r.label)) << "\">" << html(r.label)
+          << "</a></td>"
           << "<td" << (status == "completed" ? "" : " class=\"bad\"") << ">" << html(status)
           << "</td>";
         for (std::size_t k = 0; k < cols.metrics.size(); ++k) {
@@ -337,7 +338,8 @@ std::string html_report(const std::vector<CaseRun>& runs, const Columns& cols, c
 
     for (const auto& r : runs) {
         const json& s = r.summary;
-        h << "<section id=\"case-" << html(url_path(r.label)) << "\">\n<h2>" << html(r.label) << "</h2>\n";
+        h << "<section id=\"case-" << html(url_path(r.label)) << "\">\n<h2>" << html(r.label)
+          << "</h2>\n";
         if (const std::string c = case_line(r); !c.empty()) h << "<p>" << html(c) << "</p>\n";
         if (const std::string d = description(r); !d.empty()) h << "<p>" << html(d) << "</p>\n";
         h << "<p>Status <b>" << html(status_text(s)) << "</b>; simulated "
@@ -455,8 +457,7 @@ std::string markdown_report(const std::vector<CaseRun>& runs, const Columns& col
             std::error_code ec;
             const auto bytes = fs::file_size(v, ec);
             m << "Video: [" << md_label(v.filename().string()) << "]("
-              << url_path(relative_link(v, out))
-              << ") (in the run folder";
+              << url_path(relative_link(v, out)) << ") (in the run folder";
             if (!ec) m << ", " << plain(std::round(bytes / 1e5) / 10.0) << " MB";
             m << "; not copied into the report)\n\n";
         }
@@ -525,8 +526,7 @@ void add_report_command(CLI::App& app, int& exit_code) {
     auto* cmd = app.add_subcommand(
         "report", "Write index.html and README.md comparing every run with the paper");
     cmd->add_option("run_root", args->run_root, "Folder holding <case>/summary.json (default out)");
-    cmd->add_option("--out", args->out, "Output directory (default report)")
-        ->check(folder_path());
+    cmd->add_option("--out", args->out, "Output directory (default report)")->check(folder_path());
     cmd->callback([args, &exit_code] { exit_code = write_report(*args); });
 }
 

@@ -2,8 +2,6 @@
 // frame from the step loop, a fraction of the raw size) and the ParaView .pvd collection.
 #include "render/vtp_writer.hpp"
 
-#include <cmath>
-#include <sstream>
 #include <vtkCallbackCommand.h>
 #include <vtkCellArray.h>
 #include <vtkCommand.h>
@@ -24,9 +22,11 @@
 #include <vtkXMLPolyDataWriter.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <stdexcept>
 
 namespace surge::render {

@@ -114,8 +114,9 @@ void read_file(const fs::path& file, RawCase& out, std::vector<std::string>& fil
         const fs::path parent_file = resolve_case_file(parent);
         std::error_code ec_parent;
         if (!fs::exists(parent_file, ec_parent))  // say who named it
-            throw CaseError(node_where(fname, *ext.node()) + ": extends = \"" + *s + "\": " +
-                            parent_file.string() + ": no such case file (expected a case folder "
+            throw CaseError(node_where(fname, *ext.node()) + ": extends = \"" + *s +
+                            "\": " + parent_file.string() +
+                            ": no such case file (expected a case folder "
                             "or its case.toml, relative to this file)");
         read_file(parent_file, out, files, depth + 1);
     }
@@ -397,8 +398,8 @@ std::vector<Vec> case_body_shape(const Case& c) {
         // wider than the flume is a mistyped radius, found at once.
         const double room = 0.5 * std::min(P.real("flume.length"), P.real("flume.height"));
         if (shape == "disc" && P.real("bodies.radius") > room)
-            throw CaseError(key_where(c, "bodies.radius") + ": bodies.radius = " +
-                            format_value(P.real("bodies.radius")) +
+            throw CaseError(key_where(c, "bodies.radius") +
+                            ": bodies.radius = " + format_value(P.real("bodies.radius")) +
                             ": expected a disc that fits in the flume (at most " +
                             format_value(room) + " m, half its smaller side)");
         constexpr double kMaxBodyParticles = 1e4;
@@ -421,8 +422,6 @@ bool case_has_gate(const Params& P) {
     return P.real("flume.gate_x") > 0.0 &&
            (P.real("flume.gate_open_time") > 0.0 || P.flag("deposit.settle"));
 }
-
-
 
 // Refuses a run too large to build or to finish (a mistyped l0 or interval), before any work.
 void check_run_size(const Case& c, double end_time) {
@@ -461,7 +460,8 @@ void check_run_size(const Case& c, double end_time) {
                         (override_end ? "--end-time " : "time.end = ") + format_value(t_end) +
                         " s needs at least " + sci(steps) +
                         " steps (every step ends on a sample and a frame time); expected at "
-                        "most " + sci(kMaxSteps));
+                        "most " +
+                        sci(kMaxSteps));
     }
 }
 
@@ -512,8 +512,8 @@ void validate_case(const Case& c, double end_time) {
                         ": expected at most a tenth of the flume's length and height");
     if (P.real("mps.re_grad") > P.real("mps.re_lap") + 1e-12 &&
         P.real("mps.re_grad") > P.real("mps.re_pnd") + 1e-12)
-        throw CaseError(key_where(c, "mps.re_grad") + ": mps.re_grad = " +
-                        format_value(P.real("mps.re_grad")) +
+        throw CaseError(key_where(c, "mps.re_grad") +
+                        ": mps.re_grad = " + format_value(P.real("mps.re_grad")) +
                         ": expected at most the larger of mps.re_pnd and mps.re_lap");
     if (P.integer("load.average_window") % 2 == 0)
         throw CaseError(key_where(c, "load.average_window") + ": load.average_window = " +
@@ -522,9 +522,9 @@ void validate_case(const Case& c, double end_time) {
     const double gate = P.real("flume.gate_x");
     const bool has_gate = case_has_gate(P);
     if (P.real("flume.gate_open_time") > 0 && gate <= 0)
-        throw CaseError(key_where(c, "flume.gate_open_time") + ": flume.gate_open_time = " +
-                        format_value(P.real("flume.gate_open_time")) + " with flume.gate_x = " +
-                        format_value(gate) +
+        throw CaseError(key_where(c, "flume.gate_open_time") +
+                        ": flume.gate_open_time = " + format_value(P.real("flume.gate_open_time")) +
+                        " with flume.gate_x = " + format_value(gate) +
                         ": expected a gate position inside the flume (0, flume.length) when "
                         "flume.gate_open_time > 0");
     if (has_gate && gate >= L)
@@ -534,7 +534,8 @@ void validate_case(const Case& c, double end_time) {
     if ((load_wall == "gate" && !has_gate) ||
         (load_wall == "end" && !P.flag("flume.end_wall")) ||
         (load_wall == "upstream" && !P.flag("flume.upstream_wall")))
-        throw CaseError(key_where(c, "load.wall") + ": load.wall = '" + load_wall + "': the case builds no such wall (" +
+        throw CaseError(key_where(c, "load.wall") + ": load.wall = '" + load_wall +
+                        "': the case builds no such wall (" +
                         (load_wall == "gate" ? "flume.gate_x" : "flume." + load_wall + "_wall") +
                         "); expected a wall the scene has");
     const std::string& name = P.str("case.name");
@@ -542,13 +543,13 @@ void validate_case(const Case& c, double end_time) {
         throw CaseError(key_where(c, "case.name") + ": case.name = '" + name +
                         "': expected a plain name (it names the output folder), no '/'");
     if (P.real("probes.interval") > P.real("time.end"))
-        throw CaseError(key_where(c, "probes.interval") + ": probes.interval = " +
-                        format_value(P.real("probes.interval")) + ": expected at most time.end (" +
-                        format_value(P.real("time.end")) + " s)");
+        throw CaseError(key_where(c, "probes.interval") +
+                        ": probes.interval = " + format_value(P.real("probes.interval")) +
+                        ": expected at most time.end (" + format_value(P.real("time.end")) + " s)");
     if (P.real("output.interval") > P.real("time.end"))
-        throw CaseError(key_where(c, "output.interval") + ": output.interval = " +
-                        format_value(P.real("output.interval")) + ": expected at most time.end (" +
-                        format_value(P.real("time.end")) + " s)");
+        throw CaseError(key_where(c, "output.interval") +
+                        ": output.interval = " + format_value(P.real("output.interval")) +
+                        ": expected at most time.end (" + format_value(P.real("time.end")) + " s)");
     if (c.fluid.empty() && n_bodies == 0)  // bodies alone (DEM in air) are a case too
         throw CaseError(f + ": no [[fluid_block]] block and no bodies: expected at least one "
                             "fluid block, [[body]] block or bodies.count > 0");

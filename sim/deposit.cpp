@@ -1,15 +1,15 @@
 #include "sim/deposit.hpp"
 
+#include <unistd.h>
+
 #include <charconv>
 #include <chrono>
-#include <cstring>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
-
-#include <unistd.h>
 
 #include "sim/solver.hpp"
 #include "sim/thread_tuner.hpp"
@@ -49,9 +49,7 @@ std::string encode(const Scene& s, const DepositInfo& info) {
     std::string out;
     const Particles& p = s.particles;
     const RigidBodies& b = s.bodies;
-    auto put = [&](const void* d, std::size_t n) {
-        out.append(static_cast<const char*>(d), n);
-    };
+    auto put = [&](const void* d, std::size_t n) { out.append(static_cast<const char*>(d), n); };
     const std::uint64_t n = p.size(), nb = b.count();
     put(&kMagic, sizeof kMagic);
     put(&n, sizeof n);

@@ -151,9 +151,10 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
     try {
         deposit = prepare_deposit(c, scene, opts.threads, opts.fresh);
     } catch (const InstabilityError& e) {
-        settle_error = std::string("while settling the deposit (deposit.*; the settling takes "
-                                   "the parameter table's stability.* defaults, without "
-                                   "retries): ") +
+        settle_error = std::string(
+                           "while settling the deposit (deposit.*; the settling takes "
+                           "the parameter table's stability.* defaults, without "
+                           "retries): ") +
                        e.what();
         settle_quantity = e.quantity();
     }
@@ -402,8 +403,8 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
                 const std::int64_t discarded = e.step() - 1 - checkpoints.front().state.stats.steps;
                 go_back_to_checkpoint();
                 solver.scale_dt(0.5);
-                retries.push_back({e.time(), e.step(), e.quantity(), e.what(), solver.time(), discarded,
-                                   solver.dt_scale()});
+                retries.push_back({e.time(), e.step(), e.quantity(), e.what(), solver.time(),
+                                   discarded, solver.dt_scale()});
                 progress.note("surge: " + std::string(e.what()));
                 progress.note("surge: retry " + std::to_string(retries.size()) + " of " +
                               std::to_string(max_retries) +

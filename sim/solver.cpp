@@ -115,7 +115,8 @@ double Solver::body_kinetic_energy() const {
 
 double Solver::next_dt() const {
     if (!cfg_.adaptive_dt)
-        return dt_cap_ > 0 ? std::min(cfg_.dt_fixed * dt_scale_, dt_cap_) : cfg_.dt_fixed * dt_scale_;
+        return dt_cap_ > 0 ? std::min(cfg_.dt_fixed * dt_scale_, dt_cap_)
+                           : cfg_.dt_fixed * dt_scale_;
     double dt = cfg_.dt_max;
     const double umax = stats_.max_speed;
     if (umax > 0) dt = std::min(dt, cfg_.courant * cfg_.l0 / umax);

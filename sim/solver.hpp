@@ -204,7 +204,7 @@ private:
     // The longest step taken (kept through restore()) and, after scale_dt(), the cap it sets:
     // a step cut to land on a sample time would otherwise not shrink with the scale.
     double dt_taken_max_ = 0.0;
-    double dt_cap_ = 0.0;  // 0: none
+    double dt_cap_ = 0.0;      // 0: none
     int ppe_fail_streak_ = 0;  // consecutive steps whose PPE did not converge
     int ppe_fail_seen_ = 0;    // stats_.ppe_not_converged at the previous check
 };

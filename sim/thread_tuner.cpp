@@ -60,7 +60,7 @@ int ThreadTuner::next_candidate() {
 }
 
 void ThreadTuner::record(int threads, double seconds) {
-    ++stats_.steps[threads];  // every step, by the team it ran with
+    ++stats_.steps[threads];        // every step, by the team it ran with
     if (threads != team()) return;  // only the tuner's own team's steps time it
     if (!o_.enabled) return;
     if (trial_) {

@@ -292,8 +292,7 @@ TEST(Bench, GroupsGiveCasesTheirOwnGrid) {
 namespace {
 // The index of a header's column (the header's size when it has none).
 std::size_t column(const std::vector<std::string>& header, const char* name) {
-    return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) -
-                                    header.begin());
+    return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
 }
 
 std::vector<std::vector<std::string>> read_rows(const fs::path& csv) {
@@ -426,11 +425,11 @@ TEST(Bench, ARerunReplacesThePreviousStudyAndKeepsTheGridOrder) {
 // accurate run of the same case.
 TEST(Bench, RunsOfDifferentLengthsAreNotOnOneFront) {
     const auto dir = test::fresh_dir();
-    ASSERT_EQ(bench_study(dir, "name = \"t\"\ncases = [\"" +
-                                   (kSource / "cases/dam_break").string() +
-                                   "\"]\n[grid]\n\"particles.l0\" = [0.003571875]\n"
-                                   "\"time.end\" = [0.03, 0.2]\n"),
-              kExitOk);
+    ASSERT_EQ(
+        bench_study(dir, "name = \"t\"\ncases = [\"" + (kSource / "cases/dam_break").string() +
+                             "\"]\n[grid]\n\"particles.l0\" = [0.003571875]\n"
+                             "\"time.end\" = [0.03, 0.2]\n"),
+        kExitOk);
     const auto rows = read_rows(dir / "out/results.csv");
     ASSERT_EQ(rows.size(), 3u);
     const auto col = [&](const char* name) { return column(rows[0], name); };

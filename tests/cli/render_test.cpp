@@ -149,8 +149,7 @@ TEST(Render, BadInputExitsTwoBeforeWriting) {
     r = test::run_surge("render run --out out4", dir);
     EXPECT_EQ(r.code, kExitBadInput) << r.output;
     EXPECT_NE(r.output.find("particles.pvd: DataSet file="), std::string::npos) << r.output;
-    EXPECT_NE(r.output.find("expected a finite number of seconds"), std::string::npos)
-        << r.output;
+    EXPECT_NE(r.output.find("expected a finite number of seconds"), std::string::npos) << r.output;
     test::write_text(run / "particles.pvd", pvd);
     const std::string summary = test::slurp(run / "summary.json");
     test::write_text(run / "summary.json", "{\"case\":");

@@ -169,8 +169,7 @@ TEST(Report, OddNamesGiveWorkingLinksAndNoRenderSaysSo) {
     EXPECT_NE(md.find("| [a&lt;b&amp;c y#z](#abc-yz) |"), std::string::npos) << md;
     EXPECT_NE(md.find("\n## a&lt;b&amp;c y#z\n"), std::string::npos) << md;
     EXPECT_NE(md.find("(../runs/sp%20ecial/a%3Cb%26c%20y%23z.mp4)"), std::string::npos) << md;
-    EXPECT_NE(md.find("&lt;img src=x onerror=alert(1)&gt; \\[x\\](evil)"), std::string::npos)
-        << md;
+    EXPECT_NE(md.find("&lt;img src=x onerror=alert(1)&gt; \\[x\\](evil)"), std::string::npos) << md;
     EXPECT_EQ(md.find("<img"), std::string::npos) << md;
     EXPECT_NE(md.find("made without rendering"), std::string::npos);
 }

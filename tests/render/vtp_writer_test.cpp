@@ -72,12 +72,16 @@ TEST(Vtp, NonFiniteValuesAndUnknownKindsAreRefused) {
         }
     };
     const double nan = std::numeric_limits<double>::quiet_NaN();
-    refused("nan_v.vtp", [&](sim::Frame& f) { f.v[1].x() = nan; }, "not a finite number");
-    refused("inf_p.vtp", [&](sim::Frame& f) { f.p[1] = std::numeric_limits<float>::infinity(); },
-            "not a finite number");
-    refused("nan_x.vtp", [&](sim::Frame& f) { f.x[1].y() = nan; }, "not a finite number");
-    refused("kind.vtp", [&](sim::Frame& f) { f.kind[1] = static_cast<sim::Kind>(7); },
-            "kind 7 (expected 0 fluid, 1 wall, 2 dummy or 3 rigid)");
+    refused(
+        "nan_v.vtp", [&](sim::Frame& f) { f.v[1].x() = nan; }, "not a finite number");
+    refused(
+        "inf_p.vtp", [&](sim::Frame& f) { f.p[1] = std::numeric_limits<float>::infinity(); },
+        "not a finite number");
+    refused(
+        "nan_x.vtp", [&](sim::Frame& f) { f.x[1].y() = nan; }, "not a finite number");
+    refused(
+        "kind.vtp", [&](sim::Frame& f) { f.kind[1] = static_cast<sim::Kind>(7); },
+        "kind 7 (expected 0 fluid, 1 wall, 2 dummy or 3 rigid)");
 }
 
 TEST(VtpSink, WritesAFilePerFrameAndTheCollection) {

@@ -99,22 +99,24 @@ TEST(CaseFile, ThinOverlapsTouchingBlocksAndEmptyBlocks) {
         return std::string("[[fluid_block]]\nx0 = ") + x0 + "\nx1 = " + x1 + "\ny0 = " + y0 +
                "\ny1 = " + y1 + "\n";
     };
-    expect_mentions(error_of("thin_x", base + rect("0", "0.1", "0", "0.1") +
-                                           rect("0.098", "0.2", "0", "0.1")),
-                    {"[[fluid_block]] #2", "overlaps", "#1"});
-    expect_mentions(error_of("thin_y", base + rect("0", "0.2", "0", "0.1") +
-                                           rect("0", "0.2", "0.099", "0.2")),
-                    {"overlaps"});
+    expect_mentions(
+        error_of("thin_x", base + rect("0", "0.1", "0", "0.1") + rect("0.098", "0.2", "0", "0.1")),
+        {"[[fluid_block]] #2", "overlaps", "#1"});
+    expect_mentions(
+        error_of("thin_y", base + rect("0", "0.2", "0", "0.1") + rect("0", "0.2", "0.099", "0.2")),
+        {"overlaps"});
     // Triangles whose sloping tops cross inside the common range.
-    const std::string tri_a = "[[fluid_block]]\nshape = \"triangle\"\nx0 = 0\nx1 = 0.2\n"
-                              "depth_upstream = 0.0\ndepth_downstream = 0.1\n";
-    const std::string tri_b = "[[fluid_block]]\nshape = \"triangle\"\nx0 = 0\nx1 = 0.2\n"
-                              "y0 = 0.05\ndepth_upstream = 0.05\ndepth_downstream = 0.0\n";
+    const std::string tri_a =
+        "[[fluid_block]]\nshape = \"triangle\"\nx0 = 0\nx1 = 0.2\n"
+        "depth_upstream = 0.0\ndepth_downstream = 0.1\n";
+    const std::string tri_b =
+        "[[fluid_block]]\nshape = \"triangle\"\nx0 = 0\nx1 = 0.2\n"
+        "y0 = 0.05\ndepth_upstream = 0.05\ndepth_downstream = 0.0\n";
     expect_mentions(error_of("tri", base + tri_a + tri_b), {"overlaps"});
-    EXPECT_EQ(error_of("touch", base + rect("0", "0.1", "0", "0.1") +
-                                    rect("0.1", "0.2", "0", "0.1") +
-                                    rect("0", "0.2", "0.1", "0.15")),
-              "");
+    EXPECT_EQ(
+        error_of("touch", base + rect("0", "0.1", "0", "0.1") + rect("0.1", "0.2", "0", "0.1") +
+                              rect("0", "0.2", "0.1", "0.15")),
+        "");
     expect_mentions(error_of("sliver", base + rect("0.1", "0.101", "0", "0.1")),
                     {"[[fluid_block]] #1", "holds no particle", "particles.l0 = 0.005"});
     // A disc body wider than the flume is refused before it is built (a mistyped radius).

@@ -66,9 +66,9 @@ TEST(Deposit, SettlesOnceThenReusesTheCheckpoint) {
         std::ifstream in(first.file, std::ios::binary);
         bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
     }
-    for (const std::string& damaged : {bytes.substr(0, bytes.size() / 2) + "x" +
-                                           bytes.substr(bytes.size() / 2 + 1),
-                                       bytes + "junk"}) {
+    for (const std::string& damaged :
+         {bytes.substr(0, bytes.size() / 2) + "x" + bytes.substr(bytes.size() / 2 + 1),
+          bytes + "junk"}) {
         std::ofstream(first.file, std::ios::binary | std::ios::trunc) << damaged;
         Scene d = build_scene(c);
         const DepositInfo again = prepare_deposit(c, d, 1, false);
