@@ -56,9 +56,8 @@ namespace surge::cli {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr int kCsvDigits = 9;
-constexpr std::size_t kMaxRuns = 100000;  // a study larger is a mistake (days of runs)  //
-                                          // significant digits of results.csv's figures
+constexpr int kCsvDigits = 9;             // significant digits of results.csv's figures
+constexpr std::size_t kMaxRuns = 100000;  // a study larger is a mistake (days of runs)
 
 class StudyError : public std::runtime_error {
 public:

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 #include <set>
 #include <sstream>
 #include <toml++/toml.h>
@@ -404,10 +405,11 @@ std::vector<Vec> case_body_shape(const Case& c) {
                             format_value(room) + " m, half its smaller side)");
         constexpr double kMaxBodyParticles = 1e4;
         const double r = P.real("bodies.radius") / l0;
-        if (shape == "disc" && 3.14159 * r * r > kMaxBodyParticles)
+        const double disc_particles = std::numbers::pi * r * r;
+        if (shape == "disc" && disc_particles > kMaxBodyParticles)
             throw CaseError(key_where(c, "bodies.radius") + ": bodies.radius = " +
                             format_value(P.real("bodies.radius")) + ": a disc of about " +
-                            sci(3.14159 * r * r) + " particles of l0 = " + format_value(l0) +
+                            sci(disc_particles) + " particles of l0 = " + format_value(l0) +
                             "; expected at most " + sci(kMaxBodyParticles) + " per body");
         off = make_shape(shape, l0, P.real("bodies.radius"));
     }
