@@ -93,9 +93,7 @@ bool load(const std::string& file, Scene& s, DepositInfo& info) {
     all << f.rdbuf();
     const std::string bytes = all.str();
     const std::size_t n = s.particles.size(), nb = s.bodies.count();
-    const std::size_t body = sizeof kMagic + 2 * sizeof(std::uint64_t) +
-                             n * (2 * sizeof(Vec) + sizeof(double)) +
-                             nb * (2 * sizeof(Vec) + 2 * sizeof(double)) + 1 + 3 * sizeof(double);
+    const std::size_t body = encode(s, info).size();  // this scene's layout, checksum aside
     if (bytes.size() != body + sizeof(std::uint64_t)) return false;
     std::uint64_t sum = 0;
     std::memcpy(&sum, bytes.data() + body, sizeof sum);
