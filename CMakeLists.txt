@@ -12,7 +12,10 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
-# Warnings and language level for every project target.
+# Warnings and language level for every project target. Standard C++20, not GNU's dialect:
+# -std=gnu++20 lets GCC contract a*b+c into an FMA (-ffp-contract=fast) wherever the target
+# has one (SURGE_NATIVE), which would change the results' rounding with the build machine.
+set(CMAKE_CXX_EXTENSIONS OFF)
 add_library(surge_warnings INTERFACE)
 target_compile_features(surge_warnings INTERFACE cxx_std_20)
 target_compile_options(surge_warnings INTERFACE
