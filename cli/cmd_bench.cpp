@@ -892,6 +892,12 @@ int bench(const BenchArgs& a) {
             int wstatus = 0;
             while (::waitpid(pid, &wstatus, 0) < 0 && errno == EINTR) {
             }
+            // A stopped `surge run` leaves its staging folder (runs/.<run>.partial); its run
+            // folder keeps only run.log, what it printed before it was stopped.
+            std::error_code ec;
+            const fs::path dir = out / "runs" / runs[i].name;
+            fs::remove_all(dir.parent_path() / ("." + runs[i].name + ".partial"), ec);
+            fs::remove_all(dir / ".surge-run.partial", ec);  // when beside it was not writable
         }
         if (!running.empty())
             std::cerr << "surge bench: stopped " << running.size() << " run(s) in progress\n";

@@ -508,6 +508,11 @@ TEST(Bench, ASignalToTheStudyStopsItsChildRuns) {
     ASSERT_EQ(std::system(cmd.c_str()), 0);
     EXPECT_EQ(test::slurp(dir / "rc.txt"), "143\n") << test::slurp(dir / "bench.log");
     EXPECT_EQ(processes_with(out + "/runs"), 0) << "child runs outlived the study";
+    // Nothing of the stopped runs is left but their run.log: no staging folders.
+    for (const auto& e : fs::recursive_directory_iterator(out + "/runs"))
+        if (e.is_regular_file() ? e.path().filename() != "run.log"
+                                : e.path().filename().string().starts_with("."))
+            ADD_FAILURE() << "left behind: " << e.path();
     EXPECT_NE(test::slurp(dir / "bench.log").find("stopped 2 run(s) in progress"),
               std::string::npos)
         << test::slurp(dir / "bench.log");
