@@ -46,6 +46,13 @@ void write_file_atomic(const std::string& path, const std::string& content) {
 
 namespace {
 
+// What a particle file (frame) carries, all finite: position, velocity, pressure.
+bool all_finite(const Particles& P) {
+    for (std::size_t i = 0; i < P.size(); ++i)
+        if (!P.x[i].allFinite() || !P.v[i].allFinite() || !std::isfinite(P.p[i])) return false;
+    return true;
+}
+
 class Progress {
 public:
     Progress(bool on, double t_end) : on_(on && isatty(2)), shown_(on), t_end_(t_end) {}
@@ -249,7 +256,8 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
     };
     int frame_index = 0;
     int frames_sent = 0;  // frames the sinks have had; a retry does not send them again
-    auto emit_frame = [&]() {
+    // time: the frame's time stamp, the solver's time unless given (the failed step's state).
+    auto emit_frame = [&](double time = -1) {
         if (sinks.empty()) return;
         if (frame_index < frames_sent) {  // sent before a retry went back past it
             ++frame_index;
@@ -257,7 +265,8 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
         }
         frames_sent = frame_index + 1;
         auto t = out_timer.scope(Stage::Output);
-        auto f = make_frame(scene, solver.stats().steps, frame_index++, solver.time());
+        auto f = make_frame(scene, solver.stats().steps, frame_index++,
+                            time >= 0 ? time : solver.time());
         f->load = rec.load.empty() ? 0 : rec.load.back();
         f->load_avg = rec.load_avg.empty() ? 0 : rec.load_avg.back();
         f->impact_time = impact_time;
@@ -396,7 +405,10 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
                                           (retries.size() == 1 ? " retry" : " retries") +
                                           " with a smaller time step, dt x " +
                                           fmt(solver.dt_scale()) + ")";
-                    emit_frame();  // the last state, for whoever looks at what went wrong
+                    // The failed step's state, for whoever looks at what went wrong, at the
+                    // time it was reached (the solver's clock stays at the step's start). Not
+                    // when it holds a NaN or Inf: a particle file with one cannot be read back.
+                    if (all_finite(scene.particles)) emit_frame(e.time());
                     break;
                 }
                 // reduce_dt: back to the older checkpoint with half the time step.

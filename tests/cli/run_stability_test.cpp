@@ -30,6 +30,31 @@ TEST(RunStability, StopExitsThreeAndLeavesTheCheckpoint) {
     EXPECT_EQ(j["stability"]["checkpoint"]["file"], "checkpoint/last.csv");
 }
 
+// The failed step's state goes to the particle files as a last frame, stamped with the time
+// that step reached: the frames' times keep increasing (it used to repeat the last frame's).
+TEST(RunStability, TheLastFrameOfAnUnstableRunHasItsOwnTime) {
+    const auto dir = test::fresh_dir();
+    const auto r = test::run_surge("run " + kDamBreak +
+                                       " --out out --no-render --set output.vtp=true"
+                                       " --set time.dt_mode=fixed --set time.dt=2e-3",
+                                   dir);
+    ASSERT_EQ(r.code, 3) << r.output;
+    const std::string pvd = test::slurp(dir / "out/particles.pvd");
+    std::vector<double> times;
+    const std::string key = "timestep=\"";
+    for (auto at = pvd.find(key); at != std::string::npos; at = pvd.find(key, at + 1))
+        times.push_back(std::stod(pvd.substr(at + key.size())));
+    ASSERT_GE(times.size(), 2u) << pvd;
+    for (std::size_t k = 1; k < times.size(); ++k)
+        EXPECT_GT(times[k], times[k - 1]) << "frame " << k << "\n" << pvd;
+    const auto j = nlohmann::json::parse(test::slurp(dir / "out/summary.json"));
+    const std::string event = j["stability"]["events"][0];
+    const auto t_at = event.find("t = ");
+    ASSERT_NE(t_at, std::string::npos) << event;
+    EXPECT_NEAR(times.back(), std::stod(event.substr(t_at + 4)), 1e-9) << event;
+    EXPECT_GT(times.back(), j["stability"]["checkpoint"]["time_s"].get<double>());
+}
+
 TEST(RunStability, ReduceDtRetriesSaysSoAndExitsZero) {
     const auto dir = test::fresh_dir();
     const auto r = test::run_surge("run " + kDamBreak +
