@@ -109,8 +109,6 @@ public:
     // Adds this sub-step's contact forces to `loads` and advances the shear springs.
     void accumulate(const MemberState& s, double h, BodyLoads& loads);
 
-    std::size_t candidates() const { return pairs_.size(); }
-
 private:
     struct Pair {
         std::uint64_t key;  // slot_a << 32 | slot_b, slot_a < slot_b

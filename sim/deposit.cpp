@@ -1,7 +1,5 @@
 #include "sim/deposit.hpp"
 
-#include <unistd.h>
-
 #include <charconv>
 #include <chrono>
 #include <cstdio>
@@ -11,6 +9,7 @@
 #include <sstream>
 #include <string>
 
+#include "sim/run.hpp"
 #include "sim/solver.hpp"
 #include "sim/thread_tuner.hpp"
 
@@ -70,19 +69,16 @@ std::string encode(const Scene& s, const DepositInfo& info) {
 }
 
 void save(const std::string& file, const Scene& s, const DepositInfo& info) {
-    // A name of this process's own: two runs settling the same deposit at once (a bench with
-    // several jobs) each write their copy, and the rename keeps one whole file.
-    const std::string tmp = file + "." + std::to_string(::getpid()) + ".tmp";
     std::string bytes = encode(s, info);
     const std::uint64_t sum = fnv1a(bytes + info.key);
     bytes.append(reinterpret_cast<const char*>(&sum), sizeof sum);
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    f.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    f.close();
-    std::error_code ec;
-    if (f)
-        fs::rename(tmp, file, ec);
-    if (!f || ec) fs::remove(tmp, ec);  // the cache is an optimisation: a failed write is no error
+    // Two runs settling the same deposit at once (a bench with several jobs) each write a copy
+    // of their own and rename it: one whole file stays.
+    try {
+        write_file_atomic(file, bytes);
+    } catch (const std::runtime_error&) {
+        // The cache is an optimisation: a failed write is no error.
+    }
 }
 
 // false: no file, or one that is not this scene's deposit whole (size, checksum, key).
@@ -188,7 +184,6 @@ DepositInfo prepare_deposit(const Case& c, Scene& scene, int threads, bool fresh
     Solver solver(scene, SolverConfig::from(settle_params, threads));
     solver.set_gates_enabled(false);
     const double t_max = P.real("deposit.max_time"), thr = P.real("deposit.ke_per_body");
-    // At least 0.2 s, so bodies released at rest have started to fall before we judge them.
     ThreadTuner tuner(ThreadTuner::from(P, threads));  // parallel.adapt_threads
     while (solver.time() < t_max) {
         const int team = tuner.team();
@@ -196,6 +191,7 @@ DepositInfo prepare_deposit(const Case& c, Scene& scene, int threads, bool fresh
         solver.step(t_max - solver.time());
         tuner.record(team, solver.stats().step_seconds_last);
         info.ke_per_body = solver.body_kinetic_energy();
+        // At least 0.2 s, so bodies released at rest have started to fall before we judge them.
         if (solver.time() > 0.2 && info.ke_per_body < thr) {
             info.settled = true;
             break;

@@ -44,7 +44,6 @@ void CellGrid::build(const std::vector<Vec>& x, const std::vector<std::uint32_t>
 
 void NeighborList::build(const std::vector<Vec>& x, const std::vector<std::uint32_t>& ids,
                          const std::vector<std::uint32_t>& owners, double radius, int threads) {
-    radius_ = radius;
     // Cells of half the radius: the 5 x 5 cells searched cover 30 % less area than 3 x 3 cells
     // of the full radius, so fewer candidates are tested.
     grid_.build(x, ids, 0.5 * radius);

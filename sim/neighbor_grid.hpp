@@ -27,8 +27,6 @@ public:
     template <class F>
     bool any_candidate(const Vec& p, double radius, F&& pred) const;
 
-    double cell_size() const { return cell_; }
-    bool empty() const { return sorted_.empty(); }
 
 private:
     double cell_ = 1.0;
@@ -63,11 +61,8 @@ public:
     std::uint32_t end(std::size_t i) const { return off_[i + 1]; }
     std::uint32_t operator[](std::uint32_t k) const { return idx_[k]; }
     std::size_t pairs() const { return idx_.size(); }
-    double radius() const { return radius_; }
-    const CellGrid& grid() const { return grid_; }
 
 private:
-    double radius_ = 0.0;
     CellGrid grid_;
     std::vector<std::uint32_t> off_;
     std::vector<std::uint32_t> idx_;

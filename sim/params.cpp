@@ -246,8 +246,8 @@ std::vector<ParamSpec> make_table() {
         text("stability.on_instability", "stop",
              "What an instability does: 'stop' (diagnostic, outputs so far, checkpoint/last.csv "
              "with the state at the last output frame, exit code 3) or 'reduce_dt' (go back to "
-             "that checkpoint, halve the time step and go on; at most stability.max_retries "
-             "times, listed in summary.json).",
+             "the state one output frame before that, halve the time step and go on; at most "
+             "stability.max_retries times, listed in summary.json).",
              {"stop", "reduce_dt"}),
         integer("stability.max_retries", "4", "",
                 "With on_instability = 'reduce_dt': retries allowed in one run (each halves dt "

@@ -305,8 +305,10 @@ PpeStats PressurePoisson::solve(const std::vector<Vec>& x, const PairList& pairs
         if (twolevel) {
             pos_.resize(n);
             for (std::ptrdiff_t k = 0; k < n; ++k) pos_[k] = x[rows[k]];
+            const long analyses = two_level_.analyses();
             twolevel = two_level_.setup(A_, pos_, s_.coarse_cell, team);
             st.coarse_unknowns = twolevel ? two_level_.coarse_size() : 0;
+            st.coarse_analysed = two_level_.analyses() > analyses;
         }
         sol_ = x0_;
         pcg(b, twolevel, team, st);

@@ -34,6 +34,7 @@ struct PpeStats {
     double residual = 0;  // relative, as Eigen reports it
     bool converged = true;
     int coarse_unknowns = 0;  // "twolevel": aggregates in the coarse system (0: fell back)
+    bool coarse_analysed = false;  // "twolevel": the coarse pattern changed, ordered anew
 };
 
 // Role of a particle in the PPE: its row, or one of these.

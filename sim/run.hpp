@@ -3,10 +3,11 @@
 // sinks -> at the end load.csv, probes.csv and summary.json (the output contract: README.md,
 // "Outputs").
 // At every output frame the loop keeps an in-memory checkpoint of the whole state (and of how
-// far the records had got). When the solver reports an instability, the run either stops and
-// writes that checkpoint to checkpoint/last.csv (stability.on_instability = "stop"), or goes
-// back to it, halves the time step and goes on ("reduce_dt", at most stability.max_retries
-// times); the records after the checkpoint are dropped, so load.csv and probes.csv keep
+// far the records had got), the last two of them. When the solver reports an instability, the
+// run either stops and writes the newer one, the state at the last output frame, to
+// checkpoint/last.csv (stability.on_instability = "stop"), or goes back to the older one, a
+// frame earlier, halves the time step and goes on ("reduce_dt", at most stability.max_retries
+// times); the records after that checkpoint are dropped, so load.csv and probes.csv keep
 // strictly increasing times and no frame is sent to the sinks twice.
 #include <functional>
 #include <memory>

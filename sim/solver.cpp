@@ -418,6 +418,9 @@ void Solver::pressure_poisson(double dt) {
     stats_.ppe_iterations += st.iterations;
     stats_.ppe_iterations_max = std::max(stats_.ppe_iterations_max, st.iterations);
     stats_.unknowns_last = st.unknowns;
+    stats_.nonzeros_last = st.nonzeros;
+    stats_.coarse_last = st.coarse_unknowns;
+    stats_.coarse_analyses += st.coarse_analysed;
     stats_.residual_last = st.residual;
     if (!st.converged) ++stats_.ppe_not_converged;
     // Free-surface particles and those outside the PPE this step (dummy, far walls) carry no

@@ -1,6 +1,11 @@
 #pragma once
-// The MPS time step (paper Sec. 2, flowchart Fig. 3). Solver::step is the algorithm; each
-// physical model lives in its own file and is called from there, one line per stage.
+// The MPS time step (paper Sec. 2, flowchart Fig. 3). Solver::step is the algorithm, one line
+// per stage. The MPS terms are Solver's own members, in solver.cpp: viscosity and gravity
+// (explicit_part), Koshizuka's collision model, PND and free surface (number_density), the
+// PPE source, the pressure gradient, the walls' no-penetration and the 10 G cap. The operators
+// and weights are in mps_kernel, the pressure solve in pressure_poisson / ppe_twolevel, the
+// rigid bodies in rigid_body, the DEM in dem_substep (sub-steps), dem_contact (body-body,
+// f_col) and floor_friction (bodies against the bed and end walls, f_fric).
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -65,6 +70,9 @@ struct SolverStats {
     std::int64_t body_wall_penetrations = 0;  // body-steps put back inside the wall faces
     double dt_min = 1e300, dt_max = 0, dt_last = 0;
     int active_last = 0, unknowns_last = 0, surface_last = 0;
+    long nonzeros_last = 0;  // PPE matrix
+    int coarse_last = 0;     // two-level coarse unknowns (0: Jacobi, or it fell back)
+    std::int64_t coarse_analyses = 0;  // steps whose coarse pattern changed (AMD ordering redone)
     double max_speed = 0;
     double residual_last = 0;
     std::int64_t capped = 0;  // particle-steps whose acceleration the cap limited
@@ -114,8 +122,6 @@ public:
     double time() const { return time_; }
     const SolverStats& stats() const { return stats_; }
     const StageTimer& timer() const { return timer_; }
-    const SolverConfig& config() const { return cfg_; }
-    const Scene& scene() const { return scene_; }
     // Time step the next call would take without a limit.
     double next_dt() const;
     bool uses_viscosity() const { return cfg_.viscosity > 0; }

@@ -133,6 +133,17 @@ TEST(RunOutputs, SummaryListsTheStagesRunAndSkipped) {
     EXPECT_FALSE(has(j["stages_skipped"], "viscosity"));
     EXPECT_TRUE(has(j["stages_run"], "ppe"));
     EXPECT_GT(j["stages_s"]["ppe"].get<double>(), 0.0);
+    // The PPE's size: each row couples to its neighbours within re (3.1 l0: ~28 in the bulk);
+    // the coarse system has an unknown per 3 l0 cell, and its ordering is redone only when its
+    // pattern changed (the first step at least, at most every step).
+    const auto& sv = j["solver"];
+    const auto unknowns = sv["ppe_unknowns_last"].get<long>();
+    EXPECT_GT(sv["ppe_nonzeros_last"].get<long>(), 10 * unknowns) << sv;
+    EXPECT_LT(sv["ppe_nonzeros_last"].get<long>(), 40 * unknowns) << sv;
+    EXPECT_GT(sv["ppe_coarse_unknowns_last"].get<long>(), unknowns / 20) << sv;
+    EXPECT_LT(sv["ppe_coarse_unknowns_last"].get<long>(), unknowns / 4) << sv;
+    EXPECT_GE(sv["ppe_coarse_analyses"].get<long>(), 1) << sv;
+    EXPECT_LE(sv["ppe_coarse_analyses"].get<long>(), j["steps"].get<long>()) << sv;
 
     j = stages("--no-render --set fluid.viscosity=0");
     EXPECT_TRUE(has(j["stages_skipped"], "viscosity")) << j["stages_skipped"];
