@@ -148,10 +148,12 @@ void Solver::step(double dt_limit) {
     {                                                              // 6. correction
         auto t = timer_.scope(Stage::Gradient);
         pressure_gradient(dt);
+        // 7. 10 G cap (paper), before the walls' condition: the cap moves a particle to
+        // x^n + dt u^{n+1}, which for a capped fluid particle (accel_cap_applies = "all") can lie
+        // beyond a wall face again.
+        if (cfg_.accel_cap > 0 && (has_bodies() || cfg_.accel_cap_fluid)) acceleration_cap(dt);
         wall_no_penetration();  // fluid centres back inside the wall faces
     }
-    if (cfg_.accel_cap > 0 && (has_bodies() || cfg_.accel_cap_fluid))
-        acceleration_cap(dt);                                      // 7. 10 G cap (paper)
     if (has_bodies()) {
         { auto t = timer_.scope(Stage::Rigid); restore_rigid_bodies(scene_.particles, scene_.bodies, dt); }  // 8.
         if (dem_) { auto t = timer_.scope(Stage::Dem); dem_->advance(scene_.particles, scene_.bodies, dt, Vec::Zero()); }  // 9. DEM sub-steps
@@ -520,7 +522,7 @@ void Solver::body_no_penetration() {
 
 // Paper Sec. 2.3: high-frequency spikes (MPS pressure oscillation, DEM) are limited by capping
 // any particle's acceleration over the step at accel_cap g. Applied before the rigid-body
-// restoration, which sums the member momenta. x^{n+1} = x^n + dt u^{n+1} holds before and after.
+// restoration, which sums the member momenta; a capped particle moves to x^n + dt u^{n+1}.
 void Solver::acceleration_cap(double dt) {
     Particles& P = scene_.particles;
     const double amax = cfg_.accel_cap * cfg_.gravity, dv_max = amax * dt;
