@@ -322,6 +322,11 @@ Case load_case(const std::string& path, const std::vector<std::string>& override
             throw CaseError(b.where + ": probe body = " + std::to_string(body) +
                             ": expected a whole body number");
         p.body = static_cast<int>(body);
+        // Reports and the bench find a front by its column's name (front_m).
+        if (p.kind == "front" && p.name.find("front") == std::string::npos)
+            throw CaseError(b.where + ": probe name = \"" + p.name +
+                            "\": a front probe's name must contain 'front' (e.g. \"front\" or "
+                            "\"front_lower\"): its probes.csv column is found by that word");
         c.probes.push_back(p);
     }
     for (const auto& b : raw.blocks["body"]) {

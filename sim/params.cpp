@@ -361,14 +361,14 @@ std::vector<ParamSpec> make_table() {
              {"front", "pressure", "body_vx"}),
         text("probe[].name", "",
              "Column name in probes.csv, with the unit appended ('front' -> front_m); a front "
-             "probe's name contains 'front'."),
+             "probe's name must contain 'front' (reports and the bench find it by that word)."),
         real("probe[].x", "0.0", "m", "Pressure probe position along the bed."),
         real("probe[].y", "0.0", "m", "Pressure probe height above the bed."),
         positive("probe[].radius", "0.01", "m",
                  "Pressure probe: mean over fluid particles within this radius."),
         real("probe[].body", "0", "",
-             "Body of a 'body_vx' probe: 0-based, [[body]] blocks in file order first, then the "
-             "bodies.count generated ones.",
+             "Body of a 'body_vx' probe, a whole number: 0-based, [[body]] blocks in file order "
+             "first, then the bodies.count generated ones.",
              0.0, 1e6),
         real("probe[].origin", "0.0", "m",
              "Front probe: distance is measured from this x (the upstream wall face)."),

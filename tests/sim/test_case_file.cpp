@@ -233,6 +233,13 @@ TEST(CaseFileBodies, NoFluidAndNoBodiesIsRefused) {
     EXPECT_EQ(error_of("bodies_only", t + "[[body]]\nx = 0.3\ny = 0.1\n"), "");
 }
 
+TEST(CaseFile, AFrontProbesNameContainsFront) {
+    const std::string probe = std::string(kGood) + "[[probe]]\nkind = \"front\"\n";
+    EXPECT_EQ(error_of("front_ok", probe + "name = \"front_toe\"\n"), "");
+    expect_mentions(error_of("front_tip", probe + "name = \"tip\"\n"),
+                    {"front_tip/case.toml", "probe name = \"tip\"", "must contain 'front'"});
+}
+
 TEST(CaseFile, NearMissesGetTheNearestKey) {
     expect_mentions(error_of("near1", std::string(kGood) + "[fluid]\nviscosty = 1e-6\n"),
                     {"fluid.viscosty", "did you mean 'fluid.viscosity'"});
