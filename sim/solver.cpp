@@ -85,7 +85,6 @@ Solver::Solver(Scene& scene, SolverConfig cfg)
     const std::size_t n = P.size();
     rho_.assign(n, cfg_.density);
     role_.assign(n, kPpeOutside);
-    stamp_.assign(n, 0);
     for (std::uint32_t i = 0; i < n; ++i) {
         if (P.kind[i] == Kind::Rigid) rho_[i] = scene_.bodies.density[P.body[i]];
         if (is_mobile(P.kind[i]))
@@ -202,8 +201,6 @@ void Solver::neighbours() {
     ++stats_.neighbour_rebuilds;
     const double radius = std::max(cfg_.re_pnd, cfg_.re_lap) + cfg_.skin * cfg_.l0;
     const double reach = activation_radius(), r2 = reach * reach;
-    ++stamp_now_;
-    left_.swap(active_);  // the particles active until now
     active_ = mobile_;
     // A wall or dummy particle is active when some mobile particle is within reach: searched
     // from the static side in a grid of the mobile particles, stopping at the first one found;
@@ -220,14 +217,13 @@ void Solver::neighbours() {
         near_[k] = mobile_grid_.any_candidate(
             xj, reach, [&](std::uint32_t i) { return (P.x[i] - xj).squaredNorm() < r2; });
     }
+    // The inactive ones keep no pressure (the wall load sums it): those that dropped out now,
+    // and after a restore() those whose snapshot pressure no step will overwrite.
     for (std::ptrdiff_t k = 0; k < ns; ++k)
-        if (near_[k]) {
-            stamp_[static_ids_[k]] = stamp_now_;
+        if (near_[k])
             active_.push_back(static_ids_[k]);
-        }
-    // Those that dropped out keep no pressure (the wall load sums it).
-    for (auto i : left_)
-        if (!is_mobile(P.kind[i]) && stamp_[i] != stamp_now_) P.p[i] = 0.0;
+        else
+            P.p[static_ids_[k]] = 0.0;
     // Dummies only serve as neighbours (the PND of the walls): they are in the grid but own no
     // list, so neither the list nor the per-step pair list spends time on them.
     owners_.clear();

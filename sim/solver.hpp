@@ -177,14 +177,11 @@ private:
         return re == pairs_.radius() ? pairs_.w(q) : weight(pairs_.d(q), re);
     }
     std::vector<std::uint32_t> active_;  // particles in the grid this step
-    std::vector<std::uint32_t> left_;    // scratch: the active set before the rebuild
     std::vector<std::uint32_t> mobile_;  // fluid + rigid
     std::vector<Vec> x_at_build_;        // mobile positions at the last list build
     bool rebuild_ = true;
     CellGrid mobile_grid_;  // mobile particles at the last rebuild, to find the active walls
     std::vector<std::uint32_t> static_ids_;
-    std::vector<std::uint32_t> stamp_;
-    std::uint32_t stamp_now_ = 0;
     std::vector<char> near_;  // neighbours(): static particle k within reach of a mobile one
 
     std::vector<double> rho_;   // particle density [kg/m^3]
