@@ -530,12 +530,10 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
                          {"final_team", ts.final_team}};
     }
     const double mobile = scene.count(Kind::Fluid) + scene.count(Kind::Rigid);
-    const double step_s = [&] {
-        double s = 0;
-        for (int k = 0; k < static_cast<int>(Stage::kCount); ++k)
-            s += solver.timer().seconds(static_cast<Stage>(k));
-        return s;
-    }();
+    // Throughput over the whole of Solver::step (stages_s leaves out what lies between them:
+    // the gates, the cap, the bodies' wall condition, the stability checks); the step loop's
+    // records and frames are not in it.
+    const double step_s = st.step_seconds;
     j["steps_per_second"] = step_s > 0 ? st.steps / step_s : 0.0;
     j["particle_steps_per_second"] = step_s > 0 ? st.steps * mobile / step_s : 0.0;
     auto& stages = j["stages_s"];

@@ -167,6 +167,7 @@ void Solver::step(double dt_limit) {
     stats_.dt_max = std::max(stats_.dt_max, dt);
     stats_.step_seconds_last =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+    stats_.step_seconds += stats_.step_seconds_last;
 }
 
 // ----------------------------------------------------------------------------------------------

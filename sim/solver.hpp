@@ -78,6 +78,7 @@ struct SolverStats {
     std::int64_t capped = 0;  // particle-steps whose acceleration the cap limited
     int capped_last = 0;
     double step_seconds_last = 0;  // wall time of the last step (parallel.adapt_threads)
+    double step_seconds = 0;       // wall time of all steps, the untimed parts between stages too
 };
 
 // Thrown when the run goes unstable: the message says what, where and what to try. quantity()
