@@ -43,8 +43,9 @@ struct PvdEntry {
     static const std::regex dataset(R"(<DataSet\b[^>]*>)");
     static const std::regex timestep(R"re(\btimestep\s*=\s*"([^"]*)")re");
     static const std::regex file(R"re(\bfile\s*=\s*"([^"]*)")re");
-    // VTK's writer ends the file with the collection's closing tags: without them the file
-    // was cut short, and its frames would be rendered as if they were the whole run.
+    // The collection's closing tags end the file (VtpSink writes it whole, as ParaView does):
+    // without them it was cut short, and its frames would be rendered as if they were the
+    // whole run.
     static const std::regex closing(R"(</Collection>\s*</VTKFile>\s*$)");
     if (!std::regex_search(text, closing))
         throw std::runtime_error(pvd.string() +

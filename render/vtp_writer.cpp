@@ -29,6 +29,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "sim/run.hpp"
+
 namespace surge::render {
 
 namespace {
@@ -301,8 +303,9 @@ void VtpSink::consume(std::shared_ptr<const sim::Frame> frame) {
 
 bool VtpSink::finish(const sim::RunRecord& /*record*/) {
     Impl& m = *impl_;
-    const auto pvd = m.out_dir / "particles.pvd";
-    std::ofstream out(pvd);
+    // ParaView's collection format, written whole (a temporary file renamed) so that a reader
+    // never sees it cut short.
+    std::ostringstream out;
     out << "<?xml version=\"1.0\"?>\n"
         << "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
         << "  <Collection>\n";
@@ -313,9 +316,12 @@ bool VtpSink::finish(const sim::RunRecord& /*record*/) {
             << "\"/>\n";
     }
     out << "  </Collection>\n</VTKFile>\n";
-    out.close();
-    if (!out && m.error.empty()) m.error = "cannot write " + pvd.string();
-    m.pvd_written = static_cast<bool>(out);
+    try {
+        sim::write_file_atomic((m.out_dir / "particles.pvd").string(), out.str());
+        m.pvd_written = true;
+    } catch (const std::exception& e) {
+        if (m.error.empty()) m.error = e.what();
+    }
     return m.error.empty();
 }
 
