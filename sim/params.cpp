@@ -284,8 +284,9 @@ std::vector<ParamSpec> make_table() {
              0.0, 1e6),
         text("mps.accel_cap_applies", "rigid",
              "Which particles the acceleration cap limits: 'rigid' (the bodies' particles) or "
-             "'all'. With 'all', fluid particles hitting the bed in water_slope need more than "
-             "10 G to stop within a particle diameter and went through the wall (t = 1.8 s).",
+             "'all'. With 'all', fluid particles hitting the bed or the wall in water_slope need "
+             "more than 10 G to stop within a particle diameter: the run completes, but its "
+             "impact load is a 146 N spike (docs/stability.md).",
              {"rigid", "all"}),
         // ---- DEM (paper Sec. 2.3)
         flag("dem.body_body", "true", "f_col: DEM collision and friction between bodies."),

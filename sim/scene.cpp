@@ -187,8 +187,7 @@ Scene build_scene(const Case& c) {
             const Kind k = d <= nw ? Kind::Wall : Kind::Dummy;
             const auto id = static_cast<std::uint32_t>(p.size());
             p.add(Vec((i + 0.5) * l0, (j + 0.5) * l0), k, -1, wall);
-            if (d == 1 && wall != 0) s.wall_face[wall].push_back(id);
-            if (d == 1 && wall == 0) s.wall_face[0].push_back(id);
+            if (d == 1) s.wall_face[wall].push_back(id);
         }
 
     if (gate) {
