@@ -18,6 +18,7 @@
 #include "sim/probes.hpp"
 #include "sim/scene.hpp"
 #include "sim/solver.hpp"
+#include "sim/summary.hpp"
 #include "sim/thread_tuner.hpp"
 
 namespace fs = std::filesystem;
@@ -111,12 +112,6 @@ std::shared_ptr<Frame> make_frame(const Scene& scene, std::int64_t step, int ind
         f->body.push_back(P.body[i]);
     }
     return f;
-}
-
-std::string fmt(double v) {
-    std::ostringstream os;
-    os << std::setprecision(9) << v;
-    return os.str();
 }
 
 // The checkpoint's particle state as CSV (id, kind, body, position, velocity, pressure), and
@@ -452,27 +447,7 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
     const fs::path out(opts.out_dir);
     std::vector<std::string> outputs;
     try {
-        std::ostringstream csv;
-        csv << "t_s,load_N,load_avg_N\n";
-        for (std::size_t i = 0; i < rec.t.size(); ++i)
-            csv << fmt(rec.t[i]) << "," << fmt(rec.load[i]) << "," << fmt(rec.load_avg[i]) << "\n";
-        write_file_atomic((out / "load.csv").string(), csv.str());
-        outputs.push_back("load.csv");
-        if (!probes.empty()) {
-            std::ostringstream pc;
-            pc << "t_s";
-            for (const auto& p : probes)
-                pc << "," << p.spec.name
-                   << (p.spec.kind == "front" ? "_m" : p.spec.kind == "body_vx" ? "_m_s" : "_Pa");
-            pc << "\n";
-            for (std::size_t i = 0; i < rec.t.size(); ++i) {
-                pc << fmt(rec.t[i]);
-                for (const auto& v : probe_values) pc << "," << fmt(v[i]);
-                pc << "\n";
-            }
-            write_file_atomic((out / "probes.csv").string(), pc.str());
-            outputs.push_back("probes.csv");
-        }
+        outputs = write_records(opts.out_dir, rec, probes, probe_values);
     } catch (const std::exception& e) {
         sink_errors.push_back(e.what());
     }
@@ -536,69 +511,9 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
     const double step_s = st.step_seconds;
     j["steps_per_second"] = step_s > 0 ? st.steps / step_s : 0.0;
     j["particle_steps_per_second"] = step_s > 0 ? st.steps * mobile / step_s : 0.0;
-    auto& stages = j["stages_s"];
-    std::vector<std::string> ran, skipped;
-    for (int k = 0; k < static_cast<int>(Stage::kCount); ++k) {
-        const auto s = static_cast<Stage>(k);
-        const double sec = solver.timer().seconds(s) + out_timer.seconds(s);
-        const long calls = solver.timer().calls(s) + out_timer.calls(s);
-        stages[std::string(kStageNames[k])] = sec;
-        (calls > 0 ? ran : skipped).push_back(std::string(kStageNames[k]));
-    }
-    if (!solver.uses_viscosity()) skipped.push_back("viscosity");
-    // The sinks' stages (render, encode, ...: on the render thread, beside the step loop) as
-    // totals over the frames they had, and per frame.
-    bool rendered = false, vtp = false;
-    for (auto* s : sinks) {
-        rendered = rendered || s->name() == "render";
-        vtp = vtp || s->name() == "vtp";
-        for (const auto& [name, ms] : s->timings()) {
-            j["sink_ms_per_frame"][s->name()][name] = ms;
-            const std::string stage = name == "queue_wait" ? "render_queue_wait" : name;
-            stages[stage] = ms * frames_sent / 1000.0;
-            ran.push_back(stage);
-        }
-    }
-    if (!rendered) skipped.push_back("render");  // no GL context, no image or video
-    if (!vtp) skipped.push_back("vtp");
-    j["stages_run"] = ran;
-    j["stages_skipped"] = skipped;
-    j["solver"] = {{"ppe_iterations_mean", st.steps ? double(st.ppe_iterations) / st.steps : 0.0},
-                   {"ppe_iterations_max", st.ppe_iterations_max},
-                   {"ppe_not_converged", st.ppe_not_converged},
-                   {"ppe_unknowns_last", st.unknowns_last},
-                   {"ppe_nonzeros_last", st.nonzeros_last},
-                   {"ppe_coarse_unknowns_last", st.coarse_last},
-                   {"ppe_coarse_analyses", st.coarse_analyses},
-                   {"ppe_residual_last", st.residual_last},
-                   {"preconditioner", P.str("ppe.preconditioner")},
-                   {"neighbour_rebuilds", st.neighbour_rebuilds},
-                   {"active_particles_last", st.active_last},
-                   {"surface_particles_last", st.surface_last},
-                   {"collisions", st.collisions},
-                   {"wall_penetrations", st.wall_penetrations},
-                   {"body_wall_penetrations", st.body_wall_penetrations},
-                   {"dt_min_s", st.steps ? st.dt_min : 0.0},
-                   {"dt_max_s", st.dt_max},
-                   {"dt_mean_s", st.steps ? solver.time() / st.steps : 0.0},
-                   {"max_speed_m_s", st.max_speed}};
-    if (solver.has_bodies()) {
-        nlohmann::ordered_json b;
-        b["bodies"] = scene.bodies.count();
-        b["shape"] = P.str("bodies.shape");
-        b["body_body"] = P.flag("dem.body_body");
-        b["body_floor"] = P.flag("dem.body_floor");
-        if (const DemSubstepper* d = solver.dem()) {
-            b["substep_mode"] = d->options().mode;
-            b["substeps_total"] = d->stats().substeps_total;
-            b["substeps_per_step_mean"] =
-                st.steps ? double(d->stats().substeps_total) / st.steps : 0.0;
-            b["substeps_last"] = d->stats().substeps_last;
-            b["contacts_last"] = d->stats().contacts_last;
-            b["max_overlap_over_l0"] = d->stats().max_overlap_ratio;
-        }
-        j["dem"] = b;
-    }
+    add_stages(j, solver, out_timer, sinks, frames_sent);
+    j["solver"] = solver_summary(st, P, solver.time());
+    if (solver.has_bodies()) j["dem"] = dem_summary(solver, scene, P);
     if (solver.has_bodies() && impact_time >= 0)
         j["surge"] = {{"at_time_s", impact_time},
                       {"front_x_m", surge.front_x},
@@ -655,29 +570,11 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
                 {"step", checkpoints.back().state.stats.steps}};
         }
         stab["events"] = events;
-        // Rigidity at the end: largest distance of a member from where the body's centre and
-        // angle put it (0 up to round-off: the shape is restored every step, paper eq. 13).
-        const RigidBodies& B = scene.bodies;
-        double shape_err = 0;
-        for (std::size_t b = 0; b < B.count(); ++b)
-            for (auto k = B.member_off[b]; k < B.member_off[b + 1]; ++k)
-                shape_err = std::max(shape_err, (scene.particles.x[B.members[k]] -
-                                                 member_position(B, b, k)).norm());
-        stab["body_shape_error_max_over_l0"] = shape_err / P.real("particles.l0");
+        // Rigidity at the end: 0 up to round-off.
+        stab["body_shape_error_max_over_l0"] = body_shape_error_over_l0(scene, P.real("particles.l0"));
         j["stability"] = stab;
     }
-    j["load"] = {{"wall", P.str("load.wall")},
-                 {"includes_body_contact", contact_surface >= 0 && solver.dem() != nullptr},
-                 {"samples", rec.t.size()},
-                 {"sampling", P.str("load.sampling")},
-                 {"sample_interval_s", sample_dt},
-                 {"average_window", window},
-                 {"impact_threshold_N", threshold},
-                 {"impact_time_s", lf.impact_time},
-                 {"peak_load_N", lf.peak_load},
-                 {"peak_time_after_impact_s", lf.peak_time_after_impact},
-                 {"final_load_N", lf.final_load},
-                 {"rise_time_s", lf.rise_time}};
+    j["load"] = load_summary(P, lf, rec.t.size(), contact_surface >= 0 && solver.dem() != nullptr);
     for (std::size_t k = 0; k < probes.size(); ++k) {
         const auto& v = probe_values[k];
         j["probes"][probes[k].spec.name] = {{"kind", probes[k].spec.kind},

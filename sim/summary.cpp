@@ -1,0 +1,140 @@
+#include "sim/summary.hpp"
+
+#include <iomanip>
+#include <sstream>
+
+#include "sim/rigid_body.hpp"
+#include "sim/run.hpp"
+
+namespace surge::sim {
+
+std::string fmt(double v) {
+    std::ostringstream os;
+    os << std::setprecision(9) << v;
+    return os.str();
+}
+
+std::vector<std::string> write_records(const std::string& out, const RunRecord& rec,
+                                       const std::vector<PointProbe>& probes,
+                                       const std::vector<std::vector<double>>& probe_values) {
+    std::vector<std::string> written;
+    std::ostringstream csv;
+    csv << "t_s,load_N,load_avg_N\n";
+    for (std::size_t i = 0; i < rec.t.size(); ++i)
+        csv << fmt(rec.t[i]) << "," << fmt(rec.load[i]) << "," << fmt(rec.load_avg[i]) << "\n";
+    write_file_atomic(out + "/load.csv", csv.str());
+    written.push_back("load.csv");
+    if (probes.empty()) return written;
+    std::ostringstream pc;
+    pc << "t_s";
+    for (const auto& p : probes)
+        pc << "," << p.spec.name
+           << (p.spec.kind == "front" ? "_m" : p.spec.kind == "body_vx" ? "_m_s" : "_Pa");
+    pc << "\n";
+    for (std::size_t i = 0; i < rec.t.size(); ++i) {
+        pc << fmt(rec.t[i]);
+        for (const auto& v : probe_values) pc << "," << fmt(v[i]);
+        pc << "\n";
+    }
+    write_file_atomic(out + "/probes.csv", pc.str());
+    written.push_back("probes.csv");
+    return written;
+}
+
+void add_stages(Json& j, const Solver& solver, const StageTimer& out_timer,
+                const std::vector<FrameSink*>& sinks, int frames_sent) {
+    auto& stages = j["stages_s"];
+    std::vector<std::string> ran, skipped;
+    for (int k = 0; k < static_cast<int>(Stage::kCount); ++k) {
+        const auto s = static_cast<Stage>(k);
+        const double sec = solver.timer().seconds(s) + out_timer.seconds(s);
+        const long calls = solver.timer().calls(s) + out_timer.calls(s);
+        stages[std::string(kStageNames[k])] = sec;
+        (calls > 0 ? ran : skipped).push_back(std::string(kStageNames[k]));
+    }
+    if (!solver.uses_viscosity()) skipped.push_back("viscosity");
+    // The sinks' stages (render, encode, ...: on the render thread, beside the step loop) as
+    // totals over the frames they had, and per frame.
+    bool rendered = false, vtp = false;
+    for (auto* s : sinks) {
+        rendered = rendered || s->name() == "render";
+        vtp = vtp || s->name() == "vtp";
+        for (const auto& [name, ms] : s->timings()) {
+            j["sink_ms_per_frame"][s->name()][name] = ms;
+            const std::string stage = name == "queue_wait" ? "render_queue_wait" : name;
+            stages[stage] = ms * frames_sent / 1000.0;
+            ran.push_back(stage);
+        }
+    }
+    if (!rendered) skipped.push_back("render");  // no GL context, no image or video
+    if (!vtp) skipped.push_back("vtp");
+    j["stages_run"] = ran;
+    j["stages_skipped"] = skipped;
+}
+
+Json solver_summary(const SolverStats& st, const Params& P, double simulated_time) {
+    return {{"ppe_iterations_mean", st.steps ? double(st.ppe_iterations) / st.steps : 0.0},
+            {"ppe_iterations_max", st.ppe_iterations_max},
+            {"ppe_not_converged", st.ppe_not_converged},
+            {"ppe_unknowns_last", st.unknowns_last},
+            {"ppe_nonzeros_last", st.nonzeros_last},
+            {"ppe_coarse_unknowns_last", st.coarse_last},
+            {"ppe_coarse_analyses", st.coarse_analyses},
+            {"ppe_residual_last", st.residual_last},
+            {"preconditioner", P.str("ppe.preconditioner")},
+            {"neighbour_rebuilds", st.neighbour_rebuilds},
+            {"active_particles_last", st.active_last},
+            {"surface_particles_last", st.surface_last},
+            {"collisions", st.collisions},
+            {"wall_penetrations", st.wall_penetrations},
+            {"body_wall_penetrations", st.body_wall_penetrations},
+            {"dt_min_s", st.steps ? st.dt_min : 0.0},
+            {"dt_max_s", st.dt_max},
+            {"dt_mean_s", st.steps ? simulated_time / st.steps : 0.0},
+            {"max_speed_m_s", st.max_speed}};
+}
+
+Json dem_summary(const Solver& solver, const Scene& scene, const Params& P) {
+    Json b;
+    b["bodies"] = scene.bodies.count();
+    b["shape"] = P.str("bodies.shape");
+    b["body_body"] = P.flag("dem.body_body");
+    b["body_floor"] = P.flag("dem.body_floor");
+    if (const DemSubstepper* d = solver.dem()) {
+        const auto steps = solver.stats().steps;
+        b["substep_mode"] = d->options().mode;
+        b["substeps_total"] = d->stats().substeps_total;
+        b["substeps_per_step_mean"] = steps ? double(d->stats().substeps_total) / steps : 0.0;
+        b["substeps_last"] = d->stats().substeps_last;
+        b["contacts_last"] = d->stats().contacts_last;
+        b["max_overlap_over_l0"] = d->stats().max_overlap_ratio;
+    }
+    return b;
+}
+
+Json load_summary(const Params& P, const LoadFigures& lf, std::size_t samples,
+                  bool includes_body_contact) {
+    return {{"wall", P.str("load.wall")},
+            {"includes_body_contact", includes_body_contact},
+            {"samples", samples},
+            {"sampling", P.str("load.sampling")},
+            {"sample_interval_s", P.real("probes.interval")},
+            {"average_window", P.integer("load.average_window")},
+            {"impact_threshold_N", P.real("load.impact_threshold")},
+            {"impact_time_s", lf.impact_time},
+            {"peak_load_N", lf.peak_load},
+            {"peak_time_after_impact_s", lf.peak_time_after_impact},
+            {"final_load_N", lf.final_load},
+            {"rise_time_s", lf.rise_time}};
+}
+
+double body_shape_error_over_l0(const Scene& scene, double l0) {
+    const RigidBodies& B = scene.bodies;
+    double err = 0;
+    for (std::size_t b = 0; b < B.count(); ++b)
+        for (auto k = B.member_off[b]; k < B.member_off[b + 1]; ++k)
+            err = std::max(err, (scene.particles.x[B.members[k]] - member_position(B, b, k)).norm());
+    return err / l0;
+}
+
+}  // namespace surge::sim
