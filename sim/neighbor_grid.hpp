@@ -27,7 +27,6 @@ public:
     template <class F>
     bool any_candidate(const Vec& p, double radius, F&& pred) const;
 
-
 private:
     double cell_ = 1.0;
     Vec origin_ = Vec::Zero();

@@ -571,7 +571,8 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
         }
         stab["events"] = events;
         // Rigidity at the end: 0 up to round-off.
-        stab["body_shape_error_max_over_l0"] = body_shape_error_over_l0(scene, P.real("particles.l0"));
+        stab["body_shape_error_max_over_l0"] =
+            body_shape_error_over_l0(scene, P.real("particles.l0"));
         j["stability"] = stab;
     }
     j["load"] = load_summary(P, lf, rec.t.size(), contact_surface >= 0 && solver.dem() != nullptr);

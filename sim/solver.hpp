@@ -70,8 +70,8 @@ struct SolverStats {
     std::int64_t body_wall_penetrations = 0;  // body-steps put back inside the wall faces
     double dt_min = 1e300, dt_max = 0, dt_last = 0;
     int active_last = 0, unknowns_last = 0, surface_last = 0;
-    long nonzeros_last = 0;  // PPE matrix
-    int coarse_last = 0;     // two-level coarse unknowns (0: Jacobi, or it fell back)
+    long nonzeros_last = 0;            // PPE matrix
+    int coarse_last = 0;               // two-level coarse unknowns (0: Jacobi, or it fell back)
     std::int64_t coarse_analyses = 0;  // steps whose coarse pattern changed (AMD ordering redone)
     double max_speed = 0;
     double residual_last = 0;

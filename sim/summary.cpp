@@ -29,7 +29,9 @@ std::vector<std::string> write_records(const std::string& out, const RunRecord& 
     pc << "t_s";
     for (const auto& p : probes)
         pc << "," << p.spec.name
-           << (p.spec.kind == "front" ? "_m" : p.spec.kind == "body_vx" ? "_m_s" : "_Pa");
+           << (p.spec.kind == "front"     ? "_m"
+               : p.spec.kind == "body_vx" ? "_m_s"
+                                          : "_Pa");
     pc << "\n";
     for (std::size_t i = 0; i < rec.t.size(); ++i) {
         pc << fmt(rec.t[i]);
@@ -133,7 +135,8 @@ double body_shape_error_over_l0(const Scene& scene, double l0) {
     double err = 0;
     for (std::size_t b = 0; b < B.count(); ++b)
         for (auto k = B.member_off[b]; k < B.member_off[b + 1]; ++k)
-            err = std::max(err, (scene.particles.x[B.members[k]] - member_position(B, b, k)).norm());
+            err =
+                std::max(err, (scene.particles.x[B.members[k]] - member_position(B, b, k)).norm());
     return err / l0;
 }
 
