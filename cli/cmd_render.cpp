@@ -12,7 +12,7 @@
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
-#include <regex>
+#include <cmath>
 
 #include "cli/cli_util.hpp"
 #include "cli/commands.hpp"
@@ -36,42 +36,25 @@ struct PvdEntry {
     fs::path file;
 };
 
-// The DataSet entries of a .pvd collection in time order. Only what VtpSink writes (and
-// ParaView reads) is needed: a timestep and a file attribute per DataSet, in any order.
-[[maybe_unused]] std::vector<PvdEntry> read_pvd(const fs::path& pvd) {
-    const std::string text = read_file(pvd);
-    static const std::regex dataset(R"(<DataSet\b[^>]*>)");
-    static const std::regex timestep(R"re(\btimestep\s*=\s*"([^"]*)")re");
-    static const std::regex file(R"re(\bfile\s*=\s*"([^"]*)")re");
-    // The collection's closing tags end the file (VtpSink writes it whole, as ParaView does):
-    // without them it was cut short, and its frames would be rendered as if they were the
-    // whole run.
-    static const std::regex closing(R"(</Collection>\s*</VTKFile>\s*$)");
-    if (!std::regex_search(text, closing))
-        throw std::runtime_error(pvd.string() +
-                                 ": truncated or not a ParaView collection (expected it to end "
-                                 "with </Collection></VTKFile>)");
+#ifdef SURGE_HAVE_RENDER
+// The DataSet entries of particles.pvd in time order, their files relative to it. A file cut
+// short is refused (render::read_pvd_collection), so that the frames it still lists are not
+// rendered as if they were the whole run.
+std::vector<PvdEntry> read_pvd(const fs::path& pvd) {
     std::vector<PvdEntry> out;
-    for (auto it = std::sregex_iterator(text.begin(), text.end(), dataset);
-         it != std::sregex_iterator(); ++it) {
-        const std::string tag = it->str();
-        std::smatch t, f;
-        if (!std::regex_search(tag, f, file))
-            throw std::runtime_error(pvd.string() + ": a DataSet without a file attribute");
+    for (const auto& d : render::read_pvd_collection(pvd.string())) {
         PvdEntry e;
-        e.file = pvd.parent_path() / f[1].str();
-        e.time = 0.0;
-        if (std::regex_search(tag, t, timestep)) {
-            const std::string v = t[1].str();
+        e.file = pvd.parent_path() / d.file;
+        if (!d.timestep.empty()) {
             std::size_t used = 0;
             try {
-                e.time = std::stod(v, &used);
+                e.time = std::stod(d.timestep, &used);
             } catch (const std::exception&) {
                 used = 0;
             }
-            if (used == 0 || used != v.size() || !std::isfinite(e.time))
-                throw std::runtime_error(pvd.string() + ": DataSet file=\"" + f[1].str() +
-                                         "\": timestep=\"" + v +
+            if (used == 0 || used != d.timestep.size() || !std::isfinite(e.time))
+                throw std::runtime_error(pvd.string() + ": DataSet file=\"" + d.file +
+                                         "\": timestep=\"" + d.timestep +
                                          "\": expected a finite number of seconds");
         }
         out.push_back(std::move(e));
@@ -80,6 +63,7 @@ struct PvdEntry {
                      [](const PvdEntry& a, const PvdEntry& b) { return a.time < b.time; });
     return out;
 }
+#endif
 
 // The run's parameters back into Params, checked like a case file's. Keys this surge does not
 // know (a newer or older version wrote the summary) are skipped and counted.

@@ -19,6 +19,8 @@
 #include <vtkTypeInt64Array.h>
 #include <vtkUnsignedCharArray.h>
 #include <vtkXMLPolyDataReader.h>
+#include <vtkXMLDataElement.h>
+#include <vtkXMLDataParser.h>
 #include <vtkXMLPolyDataWriter.h>
 
 #include <chrono>
@@ -188,6 +190,44 @@ void write_vtp_frame(const std::string& path, const sim::Frame& f, const sim::Sc
     if (writer->Write() != 1 || writer->GetErrorCode() != 0) {
         throw std::runtime_error("cannot write " + path);
     }
+}
+
+std::vector<PvdDataSet> read_pvd_collection(const std::string& path) {
+    if (!std::filesystem::exists(path)) throw std::runtime_error("no such file: " + path);
+    auto parser = vtkSmartPointer<vtkXMLDataParser>::New();
+    parser->SetFileName(path.c_str());
+    int parsed = 0;
+    {
+        // The parser prints its complaint about a damaged file through VTK's log: the message
+        // below says it once instead.
+        const auto verbosity = vtkLogger::GetCurrentVerbosityCutoff();
+        vtkOutputWindow* window = vtkOutputWindow::GetInstance();
+        const int mode = window->GetDisplayMode();
+        vtkLogger::SetStderrVerbosity(vtkLogger::VERBOSITY_OFF);
+        window->SetDisplayModeToNever();
+        parsed = parser->Parse();
+        window->SetDisplayMode(mode);
+        vtkLogger::SetStderrVerbosity(verbosity);
+    }
+    vtkXMLDataElement* root = parsed ? parser->GetRootElement() : nullptr;
+    vtkXMLDataElement* collection =
+        root && std::string(root->GetName()) == "VTKFile"
+            ? root->FindNestedElementWithName("Collection")
+            : nullptr;
+    if (!collection)
+        throw std::runtime_error(path +
+                                 ": truncated or not a ParaView collection (expected a "
+                                 "well-formed <VTKFile> with a <Collection>)");
+    std::vector<PvdDataSet> out;
+    for (int k = 0; k < collection->GetNumberOfNestedElements(); ++k) {
+        vtkXMLDataElement* e = collection->GetNestedElement(k);
+        if (std::string(e->GetName()) != "DataSet") continue;
+        const char* file = e->GetAttribute("file");
+        if (!file) throw std::runtime_error(path + ": a DataSet without a file attribute");
+        const char* timestep = e->GetAttribute("timestep");
+        out.push_back({timestep ? timestep : "", file});
+    }
+    return out;
 }
 
 sim::Frame read_vtp_frame(const std::string& path) {

@@ -39,6 +39,16 @@ void write_vtp_frame(const std::string& path, const sim::Frame& frame, const sim
 
 // Reads a file written by write_vtp_frame back into a Frame. Throws std::runtime_error.
 sim::Frame read_vtp_frame(const std::string& path);
+
+// The DataSet entries of a ParaView collection (.pvd, as VtpSink writes it), in file order:
+// each one's timestep attribute (as written, "" when absent) and file attribute. Parsed with
+// VTK's XML parser; a file that is not well-formed (cut short) or not a collection throws
+// std::runtime_error naming it.
+struct PvdDataSet {
+    std::string timestep;
+    std::string file;
+};
+std::vector<PvdDataSet> read_pvd_collection(const std::string& path);
 // The scene description stored in the same file. Throws std::runtime_error.
 sim::SceneInfo read_vtp_scene(const std::string& path);
 
