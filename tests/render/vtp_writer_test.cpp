@@ -109,6 +109,31 @@ TEST(VtpSink, WritesAFilePerFrameAndTheCollection) {
     EXPECT_NE(text.str().find("type=\"Collection\""), std::string::npos);
     EXPECT_NE(text.str().find("timestep=\"0.52\""), std::string::npos) << text.str();
     EXPECT_NE(text.str().find("file=\"particles/particles_00002.vtp\""), std::string::npos);
+
+    // Read back with VTK's XML parser: every frame, in order, with its time as written.
+    const auto sets = read_pvd_collection((dir / "particles.pvd").string());
+    ASSERT_EQ(sets.size(), 3u);
+    EXPECT_EQ(sets[2].timestep, "0.52");
+    EXPECT_EQ(sets[2].file, "particles/particles_00002.vtp");
+    // Cut short (a run killed while writing it, by hand), not XML, or a DataSet without a
+    // file: refused, naming the file.
+    const std::string whole = text.str();
+    auto refused = [&](const std::string& content, const char* what) {
+        const auto bad = (dir / "bad.pvd").string();
+        std::ofstream(bad) << content;
+        try {
+            read_pvd_collection(bad);
+            ADD_FAILURE() << "accepted: " << content;
+        } catch (const std::runtime_error& e) {
+            EXPECT_NE(std::string(e.what()).find(bad), std::string::npos) << e.what();
+            EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+        }
+    };
+    refused(whole.substr(0, whole.size() - 20), "truncated");
+    refused("hello", "not a ParaView collection");
+    refused("<VTKFile type=\"Collection\"><Collection><DataSet timestep=\"0\"/></Collection>"
+            "</VTKFile>",
+            "without a file attribute");
 }
 
 }  // namespace
