@@ -167,7 +167,8 @@ std::vector<ParamSpec> make_table() {
                 1, 100000),
         // ---- outputs
         positive("output.interval", "0.01", "s",
-                 "Interval of output frames (renderer, particle files)."),
+                 "Interval of output frames (renderer, particle files); a run that writes "
+                 "images or particle files may have at most 50,000 frames."),
         flag("output.vtp", "false", "Write particles/*.vtp and particles.pvd for ParaView."),
         positive("probes.interval", "0.002", "s",
                  "Sampling interval of load.csv and probes.csv."),

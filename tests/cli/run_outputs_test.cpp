@@ -174,6 +174,28 @@ TEST(RunOutputs, BadInputLeavesNoFolderBehind) {
               std::string::npos)
         << w.output;
     EXPECT_FALSE(fs::exists(dir / "out"));
+    // A mistyped frame interval (1e-6 s for 1e-2) would write 200,001 frames of images: refused
+    // before the first step; without images or particle files it costs only steps, and runs.
+    const auto many = test::run_surge(
+        "run " + kDamBreak + " --out out --set output.interval=1e-6", dir);
+    EXPECT_EQ(many.code, 2) << many.output;
+    EXPECT_NE(many.output.find("--set: output.interval = 1e-06 s: time.end = 0.2 s gives 200001 "
+                               "frames of images; expected at most 50000"),
+              std::string::npos)
+        << many.output;
+    EXPECT_FALSE(fs::exists(dir / "out"));
+    const auto vtp = test::run_surge("run " + kDamBreak +
+                                         " --out out --no-render --set output.vtp=true"
+                                         " --set output.interval=1e-6",
+                                     dir);
+    EXPECT_EQ(vtp.code, 2) << vtp.output;
+    EXPECT_NE(vtp.output.find("frames of particle files"), std::string::npos) << vtp.output;
+    const auto none = test::run_surge("run " + kDamBreak +
+                                          " --out out --no-render --end-time 0.001"
+                                          " --set output.interval=1e-6",
+                                      dir);
+    EXPECT_EQ(none.code, 0) << none.output;
+    fs::remove_all(dir / "out");
     // Found while the scene is built (the water a body displaces has no room above the
     // tank's brim): the folders made for the output are gone again, and an existing folder
     // above them stays.
