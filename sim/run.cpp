@@ -506,8 +506,8 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
     }
     const double mobile = scene.count(Kind::Fluid) + scene.count(Kind::Rigid);
     // Throughput over the whole of Solver::step (stages_s leaves out what lies between them:
-    // the gates, the cap, the bodies' wall condition, the stability checks); the step loop's
-    // records and frames are not in it.
+    // the gates, the bodies' wall condition, the stability checks; the cap is in "gradient");
+    // the step loop's records and frames are not in it.
     const double step_s = st.step_seconds;
     j["steps_per_second"] = step_s > 0 ? st.steps / step_s : 0.0;
     j["particle_steps_per_second"] = step_s > 0 ? st.steps * mobile / step_s : 0.0;
