@@ -8,6 +8,7 @@ namespace surge::cli {
 
 // Exit codes of the `surge` executable.
 inline constexpr int kExitOk = 0;
+inline constexpr int kExitDiffer = 1;      // surge compare: the images differ
 inline constexpr int kExitBadInput = 2;    // case file, --set value, output directory
 inline constexpr int kExitUnstable = 3;    // the run went unstable and stopped
 inline constexpr int kExitOutputFailed = 4;  // a requested output (video, images) failed
@@ -17,6 +18,7 @@ void add_params_command(CLI::App& app, int& exit_code);
 void add_render_command(CLI::App& app, int& exit_code);
 void add_report_command(CLI::App& app, int& exit_code);
 void add_bench_command(CLI::App& app, int& exit_code);
+void add_compare_command(CLI::App& app, int& exit_code);
 
 // The work of render, report and bench behind their CLI11 options, callable from tests. Each
 // returns an exit code above and reports problems on stderr; bad input is found before
@@ -49,5 +51,14 @@ struct BenchArgs {
     std::string exe;   // the surge binary the children run (the CLI sets /proc/self/exe)
 };
 int run_bench(const BenchArgs& args);
+
+// `surge compare ACTUAL REFERENCE`: an image smoke test, within a tolerance.
+struct CompareArgs {
+    std::string actual, reference;
+    int per_pixel = 24;  // render::ImageTolerance's defaults
+    double max_fraction = 0.002;
+    std::string diff;  // "": no difference picture
+};
+int compare_images_command(const CompareArgs& args);
 
 }  // namespace surge::cli

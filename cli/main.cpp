@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
     surge::cli::add_render_command(app, exit_code);
     surge::cli::add_report_command(app, exit_code);
     surge::cli::add_bench_command(app, exit_code);
+    surge::cli::add_compare_command(app, exit_code);
     // A mistyped command: CLI11 would only say that one is required.
     if (argc > 1 && argv[1][0] != '-') {
         std::string names;

@@ -12,6 +12,7 @@ find_package(PNG REQUIRED)
 set(SURGE_RENDER_SOURCES
   chart_canvas.cpp
   contact_sheet.cpp
+  image_compare.cpp
   load_plot.cpp
   offscreen_context.cpp
   particle_renderer.cpp

@@ -1,0 +1,77 @@
+// `surge compare ACTUAL REFERENCE`: an image-based smoke test. Compares a rendered PNG (a frame,
+// a contact sheet, load.png) with a reference kept from a good run, within a tolerance, and
+// exits 0 when they match, 1 when they differ, 2 when either cannot be read; with --diff it
+// writes a picture of where they differ. The image tests of the renderer use the same check
+// (render/image_compare.hpp).
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+#include "cli/cli_util.hpp"
+#include "cli/commands.hpp"
+
+#ifdef SURGE_HAVE_RENDER
+#include "render/image_compare.hpp"
+#include "render/png_writer.hpp"
+#endif
+
+namespace surge::cli {
+
+int compare_images_command(const CompareArgs& a) {
+#ifndef SURGE_HAVE_RENDER
+    (void)a;
+    std::cerr << "surge compare: this surge was built without render/ (SURGE_BUILD_RENDER=OFF)\n";
+    return kExitBadInput;
+#else
+    render::Image actual, reference;
+    try {
+        actual = render::read_png(a.actual);
+        reference = render::read_png(a.reference);
+    } catch (const std::exception& e) {
+        std::cerr << "surge compare: " << e.what() << "\n";
+        return kExitBadInput;
+    }
+    const render::ImageComparison c =
+        render::compare_images(actual, reference, {a.per_pixel, a.max_fraction});
+    if (!c.same_size) {
+        std::cout << "surge compare: " << a.actual << " is " << actual.width << "x" << actual.height
+                  << ", " << a.reference << " is " << reference.width << "x" << reference.height
+                  << ": differ\n";
+        return kExitDiffer;
+    }
+    std::cout << "surge compare: " << a.actual << " against " << a.reference << ": " << c.summary()
+              << " (tolerance " << a.per_pixel << " per channel, at most " << 100.0 * a.max_fraction
+              << " % of the pixels): " << (c.match ? "match" : "differ") << "\n";
+    if (!a.diff.empty()) {
+        try {
+            render::write_png(a.diff, c.diff, render::PngSpeed::Small);
+            std::cout << "surge compare: the differences are in " << a.diff
+                      << " (red: beyond the tolerance, amber: within it)\n";
+        } catch (const std::exception& e) {
+            std::cerr << "surge compare: " << e.what() << "\n";
+            return kExitOutputFailed;
+        }
+    }
+    return c.match ? kExitOk : kExitDiffer;
+#endif
+}
+
+void add_compare_command(CLI::App& app, int& exit_code) {
+    auto args = std::make_shared<CompareArgs>();
+    CLI::App* cmd = app.add_subcommand(
+        "compare",
+        "Compare a rendered PNG with a reference within a tolerance (image smoke test): exit 0 "
+        "when they match, 1 when they differ, 2 when one cannot be read");
+    cmd->add_option("actual", args->actual, "The image to check (PNG)")->required();
+    cmd->add_option("reference", args->reference, "The reference image (PNG)")->required();
+    cmd->add_option("--per-pixel", args->per_pixel,
+                    "A pixel differs when a channel is off by more than this (0-255, default 24)")
+        ->check(CLI::Range(0, 255));
+    cmd->add_option("--max-fraction", args->max_fraction,
+                    "At most this fraction of the pixels may differ (0-1, default 0.002)")
+        ->check(CLI::Range(0.0, 1.0));
+    cmd->add_option("--diff", args->diff, "Write a picture of the differences here (PNG)");
+    cmd->callback([args, &exit_code] { exit_code = compare_images_command(*args); });
+}
+
+}  // namespace surge::cli

@@ -1,0 +1,63 @@
+// `surge compare`: an image smoke test within a tolerance, through the real executable: exit 0
+// when the images match, 1 when they differ (or their sizes do), 2 when one cannot be read.
+#include <gtest/gtest.h>
+
+#include "cli_test_util.hpp"
+
+#ifdef SURGE_HAVE_RENDER
+#include "render/png_writer.hpp"
+
+namespace surge::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A 40 x 30 grey picture with `changed` pixels of the first row set to red.
+render::Image picture(int changed, int width = 40) {
+    render::Image im(width, 30);
+    for (auto& v : im.rgb) v = 128;
+    for (int x = 0; x < changed; ++x) {
+        std::uint8_t* p = im.pixel(x, 0);
+        p[0] = 255, p[1] = 0, p[2] = 0;
+    }
+    return im;
+}
+
+TEST(Compare, MatchDifferAndUnreadable) {
+    const auto dir = test::fresh_dir();
+    render::write_png((dir / "ref.png").string(), picture(0));
+    render::write_png((dir / "same.png").string(), picture(0));
+    render::write_png((dir / "two.png").string(), picture(2));   // 2 of 1200: 0.17 %
+    render::write_png((dir / "ten.png").string(), picture(10));  // 0.83 %
+    render::write_png((dir / "wide.png").string(), picture(0, 42));
+    auto r = test::run_surge("compare same.png ref.png", dir);
+    EXPECT_EQ(r.code, 0) << r.output;
+    EXPECT_NE(r.output.find("0 pixels (0 %) differ"), std::string::npos) << r.output;
+    r = test::run_surge("compare two.png ref.png", dir);  // within the default 0.2 %
+    EXPECT_EQ(r.code, 0) << r.output;
+    EXPECT_NE(r.output.find("2 pixels"), std::string::npos) << r.output;
+    r = test::run_surge("compare ten.png ref.png --diff diff.png", dir);
+    EXPECT_EQ(r.code, 1) << r.output;
+    EXPECT_NE(r.output.find("10 pixels"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("differ\n"), std::string::npos) << r.output;
+    // The difference picture: red where beyond the tolerance, the reference in grey elsewhere.
+    const render::Image diff = render::read_png((dir / "diff.png").string());
+    ASSERT_EQ(diff.width, 40);
+    EXPECT_EQ(diff.pixel(5, 0)[0], 255);
+    EXPECT_EQ(diff.pixel(5, 0)[1], 0);
+    EXPECT_EQ(diff.pixel(20, 10)[0], diff.pixel(20, 10)[1]);
+    // Looser tolerances let it pass: a larger share, or a channel difference up to 255.
+    EXPECT_EQ(test::run_surge("compare ten.png ref.png --max-fraction 0.01", dir).code, 0);
+    EXPECT_EQ(test::run_surge("compare ten.png ref.png --per-pixel 255", dir).code, 0);
+    r = test::run_surge("compare wide.png ref.png", dir);
+    EXPECT_EQ(r.code, 1) << r.output;
+    EXPECT_NE(r.output.find("is 42x30"), std::string::npos) << r.output;
+    r = test::run_surge("compare missing.png ref.png", dir);
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_NE(r.output.find("missing.png"), std::string::npos) << r.output;
+    EXPECT_EQ(test::run_surge("compare ten.png ref.png --max-fraction 2", dir).code, 2);
+}
+
+}  // namespace
+}  // namespace surge::cli
+#endif
