@@ -69,14 +69,29 @@ CLI::Validator positive_seconds() {
         "SECONDS > 0");
 }
 
+namespace {
+// The staging folder beside `dir`, and the one inside it, used when beside is not writable.
+fs::path staging_beside(const fs::path& dir) {
+    std::error_code ec;
+    fs::path abs = fs::absolute(dir, ec).lexically_normal();
+    if (!abs.has_filename()) abs = abs.parent_path();  // "out/case/"
+    return abs.parent_path() / ("." + abs.filename().string() + ".partial");
+}
+fs::path staging_inside(const fs::path& dir) { return dir / ".surge-run.partial"; }
+}  // namespace
+
+void remove_stale_staging(const fs::path& dir) {
+    std::error_code ec;
+    fs::remove_all(staging_beside(dir), ec);
+    fs::remove_all(staging_inside(dir), ec);
+}
+
 std::string begin_staged_output(const fs::path& dir, StagedOutput& s) {
     std::error_code ec;
     if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
         return dir.string() + ": cannot use it as the output directory: not a directory";
-    fs::path abs = fs::absolute(dir, ec).lexically_normal();
-    if (!abs.has_filename()) abs = abs.parent_path();  // "out/case/"
     s.dir = dir;
-    s.staging = abs.parent_path() / ("." + abs.filename().string() + ".partial");
+    s.staging = staging_beside(dir);
     if (fs::exists(dir, ec)) {  // the outputs are moved into it at the end
         const fs::path probe = dir / ".surge-write-test";
         if (!std::ofstream(probe)) return dir.string() + ": output directory is not writable";
@@ -92,7 +107,7 @@ std::string begin_staged_output(const fs::path& dir, StagedOutput& s) {
     }
     if (prepare_out_dir(s.staging).empty()) return "";
     // Beside it is not writable (`--out .` in a read-only parent): stage inside it.
-    s.staging = dir / ".surge-run.partial";
+    s.staging = staging_inside(dir);
     fs::remove_all(s.staging, ec);
     return prepare_out_dir(s.staging);
 }

@@ -38,6 +38,9 @@ std::string begin_staged_output(const std::filesystem::path& dir, StagedOutput& 
 std::string commit_staged_output(const StagedOutput& s);
 // Removes the staging folder (a run that did not start).
 void discard_staged_output(const StagedOutput& s);
+// Removes what a run into `dir` that was stopped (killed) left staged, in either place
+// begin_staged_output puts it.
+void remove_stale_staging(const std::filesystem::path& dir);
 
 // The whole file as bytes; throws std::runtime_error naming the path.
 std::string read_file(const std::filesystem::path& path);

@@ -894,10 +894,7 @@ int bench(const BenchArgs& a) {
             }
             // A stopped `surge run` leaves its staging folder (runs/.<run>.partial); its run
             // folder keeps only run.log, what it printed before it was stopped.
-            std::error_code ec;
-            const fs::path dir = out / "runs" / runs[i].name;
-            fs::remove_all(dir.parent_path() / ("." + runs[i].name + ".partial"), ec);
-            fs::remove_all(dir / ".surge-run.partial", ec);  // when beside it was not writable
+            remove_stale_staging(out / "runs" / runs[i].name);
         }
         if (!running.empty())
             std::cerr << "surge bench: stopped " << running.size() << " run(s) in progress\n";
