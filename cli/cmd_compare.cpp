@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <sstream>
 
 #include "cli/cli_util.hpp"
 #include "cli/commands.hpp"
@@ -31,8 +32,10 @@ int compare_images_command(const CompareArgs& a) {
         std::cerr << "surge compare: " << e.what() << "\n";
         return kExitBadInput;
     }
-    const render::ImageComparison c =
-        render::compare_images(actual, reference, {a.per_pixel, a.max_fraction});
+    render::ImageTolerance tol;
+    if (a.per_pixel >= 0) tol.per_pixel = a.per_pixel;
+    if (a.max_fraction >= 0) tol.max_fraction = a.max_fraction;
+    const render::ImageComparison c = render::compare_images(actual, reference, tol);
     if (!c.same_size) {
         std::cout << "surge compare: " << a.actual << " is " << actual.width << "x" << actual.height
                   << ", " << a.reference << " is " << reference.width << "x" << reference.height
@@ -40,8 +43,9 @@ int compare_images_command(const CompareArgs& a) {
         return kExitDiffer;
     }
     std::cout << "surge compare: " << a.actual << " against " << a.reference << ": " << c.summary()
-              << " (tolerance " << a.per_pixel << " per channel, at most " << 100.0 * a.max_fraction
-              << " % of the pixels): " << (c.match ? "match" : "differ") << "\n";
+              << " (tolerance " << tol.per_pixel << " per channel, at most "
+              << 100.0 * tol.max_fraction << " % of the pixels): " << (c.match ? "match" : "differ")
+              << "\n";
     if (!a.diff.empty()) {
         try {
             render::write_png(a.diff, c.diff, render::PngSpeed::Small);
@@ -64,11 +68,21 @@ void add_compare_command(CLI::App& app, int& exit_code) {
         "when they match, 1 when they differ, 2 when one cannot be read");
     cmd->add_option("actual", args->actual, "The image to check (PNG)")->required();
     cmd->add_option("reference", args->reference, "The reference image (PNG)")->required();
-    cmd->add_option("--per-pixel", args->per_pixel,
-                    "A pixel differs when a channel is off by more than this (0-255, default 24)")
+#ifdef SURGE_HAVE_RENDER
+    const render::ImageTolerance defaults;
+    const std::string per_pixel_default = " (default " + std::to_string(defaults.per_pixel) + ")";
+    std::ostringstream fraction_default;
+    fraction_default << " (default " << defaults.max_fraction << ")";
+#else
+    const std::string per_pixel_default;
+    const std::ostringstream fraction_default;
+#endif
+    cmd->add_option(
+           "--per-pixel", args->per_pixel,
+           "A pixel differs when a channel is off by more than this, 0-255" + per_pixel_default)
         ->check(CLI::Range(0, 255));
     cmd->add_option("--max-fraction", args->max_fraction,
-                    "At most this fraction of the pixels may differ (0-1, default 0.002)")
+                    "At most this fraction of the pixels may differ, 0-1" + fraction_default.str())
         ->check(CLI::Range(0.0, 1.0));
     cmd->add_option("--diff", args->diff, "Write a picture of the differences here (PNG)");
     cmd->callback([args, &exit_code] { exit_code = compare_images_command(*args); });

@@ -55,8 +55,8 @@ int run_bench(const BenchArgs& args);
 // `surge compare ACTUAL REFERENCE`: an image smoke test, within a tolerance.
 struct CompareArgs {
     std::string actual, reference;
-    int per_pixel = 24;  // render::ImageTolerance's defaults
-    double max_fraction = 0.002;
+    int per_pixel = -1;        // < 0: render::ImageTolerance's default
+    double max_fraction = -1;  // < 0: render::ImageTolerance's default
     std::string diff;  // "": no difference picture
 };
 int compare_images_command(const CompareArgs& args);
