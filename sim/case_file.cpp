@@ -206,7 +206,7 @@ FloorParams floor_params(const Params& P) {
     if (P.flag("floor.end_walls")) {
         // Wall faces: x = 0 looks downstream (+x), x = length looks upstream (-x).
         if (P.flag("flume.upstream_wall")) f.end_walls.push_back({0.0, +1, "upstream"});
-        if (P.flag("flume.end_wall")) f.end_walls.push_back({P.real("flume.length"), -1, "end"});
+        if (P.flag("flume.end_wall")) f.end_walls.push_back({end_wall_face(P), -1, "end"});
     }
     return f;
 }
@@ -423,6 +423,11 @@ std::vector<Vec> case_body_shape(const Case& c) {
         throw CaseError(c.file + ": " + (shape == "custom" ? "bodies.offsets" : "bodies.shape") +
                         ": " + err);
     return off;
+}
+
+double end_wall_face(const Params& P) {
+    const double l0 = P.real("particles.l0");
+    return static_cast<double>(std::lround(P.real("flume.length") / l0)) * l0;
 }
 
 bool case_has_gate(const Params& P) {

@@ -70,6 +70,11 @@ void check_run_size(const Case& c, double end_time = 0.0);
 // one that holds the water while a deposit settles (deposit.settle) and opens at t = 0.
 bool case_has_gate(const Params& p);
 
+// The face of the end wall (the force meter), flume frame [m]: flume.length on the particle
+// lattice, round(length / l0) l0, where the scene puts the wall's first layer. The fluid's
+// no-penetration plane, the DEM's end wall and the renderer's meter all use it.
+double end_wall_face(const Params& p);
+
 // The largest run load_case accepts: particles (an estimate from the geometry, before building)
 // and lattice points of the flume (what building the scene walks), and steps (time.end over
 // the smallest of the time step bound, probes.interval and output.interval).

@@ -93,7 +93,7 @@ Scene build_scene(const Case& c) {
     const int nd = static_cast<int>(P.integer("flume.dummy_layers"));
     const int layers = nw + nd;
     const bool up = P.flag("flume.upstream_wall"), end = P.flag("flume.end_wall");
-    const int nx = static_cast<int>(std::lround(L / l0));
+    const int nx = static_cast<int>(std::lround(L / l0));  // end_wall_face = nx l0
     const int ny = static_cast<int>(std::lround(H / l0));
 
     Scene s;
@@ -226,7 +226,7 @@ Scene build_scene(const Case& c) {
         info.domain_min = info.domain_min.cwiseMin(x);
         info.domain_max = info.domain_max.cwiseMax(x);
     }
-    info.meter_x = end ? L : 0.0;
+    info.meter_x = end ? end_wall_face(P) : 0.0;
     info.body_count = static_cast<int>(s.bodies.count());
     return s;
 }

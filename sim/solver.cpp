@@ -35,7 +35,7 @@ SolverConfig SolverConfig::from(const Params& p, int threads) {
     c.wall_no_penetration = p.flag("mps.wall_no_penetration");
     c.wall_free_slip = p.str("mps.wall_slip") == "free_slip";
     if (p.flag("flume.upstream_wall")) c.x_lo = 0.0;
-    if (p.flag("flume.end_wall")) c.x_hi = p.real("flume.length");
+    if (p.flag("flume.end_wall")) c.x_hi = end_wall_face(p);
     c.ppe.preconditioner = p.str("ppe.preconditioner");
     c.ppe.coarse_cell = p.real("ppe.coarse_cell") * c.l0;
     c.ppe.tolerance = p.real("ppe.tolerance");
