@@ -5,6 +5,8 @@ include(GoogleTest)
 file(GLOB SURGE_SIM_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sim/*.cpp)
 add_executable(surge_sim_tests ${SURGE_SIM_TESTS})
 target_link_libraries(surge_sim_tests PRIVATE surge_sim GTest::gtest_main)
+target_compile_definitions(surge_sim_tests PRIVATE
+  SURGE_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}/sim-output")
 # The stability stress sweeps (tests/sim/test_stress.cpp, suites Stress*) are labelled "stress"
 # and the debris cases on a short flume (test_paper_cases.cpp, PaperDebris*) "slow"
 # (`ctest -L stress`, `ctest -L slow`; ./test.sh leaves both out); the rest is "sim".

@@ -5,6 +5,7 @@
 #include <fstream>
 
 #include "sim/case_file.hpp"
+#include "test_dir.hpp"
 
 namespace fs = std::filesystem;
 using namespace surge::sim;
@@ -25,8 +26,7 @@ y1 = 0.2
 )";
 
 fs::path write_case(const std::string& name, const std::string& text) {
-    const fs::path dir = fs::temp_directory_path() / "surge-case-tests" / name;
-    fs::create_directories(dir);
+    const fs::path dir = surge::test::test_dir(name);
     std::ofstream(dir / "case.toml") << text;
     return dir;
 }
@@ -319,7 +319,7 @@ TEST(CaseFile, TheSettlingGateIsCheckedToo) {
 }
 
 TEST(CaseFile, AFolderOrDeviceIsNotACaseFile) {
-    const fs::path dir = fs::temp_directory_path() / "surge-case-tests" / "dir_toml";
+    const fs::path dir = surge::test::test_dir();
     fs::create_directories(dir / "case.toml");
     try {
         load_case(dir.string());

@@ -11,6 +11,7 @@
 #include "sim/case_file.hpp"
 #include "sim/scene.hpp"
 #include "sim/solver.hpp"
+#include "test_dir.hpp"
 
 namespace fs = std::filesystem;
 using namespace surge::sim;
@@ -18,8 +19,7 @@ using namespace surge::sim;
 namespace {
 
 Case tank_with_body(const std::string& name, double density, double y) {
-    const fs::path dir = fs::temp_directory_path() / "surge-coupled" / name;
-    fs::create_directories(dir);
+    const fs::path dir = surge::test::test_dir(name);
     std::ofstream(dir / "case.toml") << "[particles]\nl0 = 0.004\n"
                                         "[flume]\nlength = 0.16\nheight = 0.2\n"
                                         "[bodies]\ndensity = " << density << "\n"
@@ -125,8 +125,7 @@ TEST(CoupledBodies, BodiesDisplaceTheWaterInsteadOfRemovingIt) {
 // sinks into the bed (as bodies driven into a corner by others' contacts did): the walls hold
 // the bodies out as wholes, as they hold the fluid (mps.wall_no_penetration).
 TEST(CoupledBodies, WallsHoldAHeavyBodyOutWithoutTheBedInTheDem) {
-    const fs::path dir = fs::temp_directory_path() / "surge-coupled" / "heavy";
-    fs::create_directories(dir);
+    const fs::path dir = surge::test::test_dir();
     std::ofstream(dir / "case.toml") << "[particles]\nl0 = 0.004\n"
                                         "[flume]\nlength = 0.16\nheight = 0.2\n"
                                         "[bodies]\ndensity = 8000.0\n"

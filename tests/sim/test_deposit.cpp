@@ -7,19 +7,19 @@
 
 #include "sim/case_file.hpp"
 #include "sim/deposit.hpp"
+#include "test_dir.hpp"
 
 namespace fs = std::filesystem;
 using namespace surge::sim;
 
 namespace {
 fs::path deposit_case() {
-    const fs::path dir = fs::temp_directory_path() / "surge-deposit" / "case";
-    fs::create_directories(dir);
+    const fs::path dir = surge::test::test_dir("case");
     std::ofstream(dir / "case.toml")
         << "[particles]\nl0 = 0.006\n[flume]\nlength = 0.3\nheight = 0.3\ngate_x = 0.2\n"
            "[bodies]\ncount = 3\nregion_x0 = 0.02\nregion_x1 = 0.18\nregion_y0 = 0.01\n"
            "region_y1 = 0.1\n[deposit]\nsettle = true\nmax_time = 0.25\ncache_dir = \""
-        << (fs::temp_directory_path() / "surge-deposit" / "cache").string()
+        << surge::test::test_dir("cache", false).string()
         << "\"\n[[fluid_block]]\nshape = \"rect\"\nx0 = 0.0\nx1 = 0.2\ny1 = 0.08\n";
     return dir;
 }
@@ -38,7 +38,7 @@ TEST(Deposit, KeyFollowsUpstreamParametersOnly) {
 }
 
 TEST(Deposit, SettlesOnceThenReusesTheCheckpoint) {
-    fs::remove_all(fs::temp_directory_path() / "surge-deposit" / "cache");
+    surge::test::test_dir("cache");  // empty
     const Case c = load_case(deposit_case().string());
     Scene a = build_scene(c);
     const Vec start = a.bodies.xc[0];
@@ -84,8 +84,7 @@ TEST(Deposit, SettlesOnceThenReusesTheCheckpoint) {
 // them either: a case with a smaller dt_max (debris_floor_friction), or with f_fric or f_col off
 // (debris_collision, debris_original), settles exactly the deposit its base case settles.
 TEST(Deposit, SettlingIgnoresEveryDownstreamParameter) {
-    const fs::path cache = fs::temp_directory_path() / "surge-deposit" / "cache";
-    fs::remove_all(cache);
+    const fs::path cache = surge::test::test_dir("cache");
     // Heavy bodies, so that they reach the bed within the settling time and the bed's DEM
     // matters.
     const std::string heavy = "bodies.density=2500";

@@ -20,6 +20,7 @@
 #include "sim/case_file.hpp"
 #include "sim/run.hpp"
 #include "tests/sim/run_files.hpp"
+#include "test_dir.hpp"
 
 namespace fs = std::filesystem;
 using namespace surge::sim;
@@ -28,9 +29,7 @@ namespace {
 
 nlohmann::json run_and_read(const std::string& case_dir, const std::string& name,
                             const std::vector<std::string>& overrides) {
-    const fs::path out = fs::temp_directory_path() / "surge-paper-cases" / name;
-    fs::remove_all(out);
-    fs::create_directories(out);
+    const fs::path out = surge::test::test_dir(name);
     const Case c = load_case(std::string(SURGE_SOURCE_DIR) + "/cases/" + case_dir, overrides);
     RunOptions opts;
     opts.out_dir = out.string();
@@ -88,9 +87,7 @@ struct ImpactSink : FrameSink {
 }  // namespace
 
 TEST(PaperSurgeMeasures, TakenAtTheImpactTimeOfTheLoadFile) {
-    const fs::path out = fs::temp_directory_path() / "surge-paper-cases" / "impact";
-    fs::remove_all(out);
-    fs::create_directories(out);
+    const fs::path out = surge::test::test_dir();
     const Case c = load_case(std::string(SURGE_SOURCE_DIR) + "/cases/dam_break",
                              {"flume.length=0.12", "time.end=0.1", "output.interval=0.002",
                               "bodies.count=2", "bodies.region_x0=0.005", "bodies.region_x1=0.05",
@@ -120,7 +117,7 @@ struct DebrisFigures {
 };
 
 DebrisFigures run_debris(const std::string& name) {
-    const std::string cache = (fs::temp_directory_path() / "surge-paper-cases" / "cache").string();
+    const std::string cache = surge::test::test_dir("cache", false).string();
     const auto j = run_and_read(name, name,
                                 {"flume.length=2.92", "time.end=2.5", "render.enabled=false",
                                  "stability.on_instability=reduce_dt",
@@ -181,9 +178,7 @@ TEST(PaperDebris, ContactModelsAndBodyCountsOnAShortFlume) {
 // -e times their approach velocity; oracle the input e of the spring-dashpot (paper eq. 25).
 TEST(PaperRestitution, HeadOnContactReturnsTheInputRestitution) {
     for (const char* e : {"0.2", "0.9"}) {
-        const fs::path out = fs::temp_directory_path() / "surge-paper-cases" / "restitution";
-        fs::remove_all(out);
-        fs::create_directories(out);
+        const fs::path out = surge::test::test_dir();
         const Case c = load_case(std::string(SURGE_SOURCE_DIR) + "/cases/restitution",
                                  {std::string("dem.restitution=") + e});
         RunOptions opts;

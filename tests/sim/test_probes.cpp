@@ -10,6 +10,7 @@
 #include "sim/probes.hpp"
 #include "sim/run.hpp"
 #include "tests/sim/run_files.hpp"
+#include "test_dir.hpp"
 
 namespace fs = std::filesystem;
 using namespace surge::sim;
@@ -70,10 +71,7 @@ std::vector<std::vector<double>> tank_load(const std::string& sampling, double i
     c.params.set("probes.interval", interval, "test");
     c.params.set("time.dt_mode", std::string("fixed"), "test");
     c.params.set("time.dt", 2.5e-4, "test");
-    const fs::path out = fs::temp_directory_path() / "surge-load-sampling" /
-                         (sampling + "-" + std::to_string(interval));
-    fs::remove_all(out);
-    fs::create_directories(out);
+    const fs::path out = surge::test::test_dir(sampling + "-" + std::to_string(interval));
     RunOptions o;
     o.out_dir = out.string();
     o.threads = 1;
@@ -111,8 +109,7 @@ TEST(LoadSampling, MeanSampleIsTheAverageOfTheStepsLoads) {
 // it with M g sin(30) through the DEM end-wall contact, and the load probe, whose paper
 // definition sums the wall pressure, must show that push too (load.include_contact).
 TEST(LoadProbe, IncludesTheBodiesContactPushOnTheWall) {
-    const fs::path dir = fs::temp_directory_path() / "surge-load-contact";
-    fs::remove_all(dir);
+    const fs::path dir = surge::test::test_dir();
     fs::create_directories(dir / "case");
     std::ofstream(dir / "case/case.toml") << "[physics]\nslope_deg = 30.0\nthickness = 0.1\n"
                                              "[particles]\nl0 = 0.01\n"

@@ -26,6 +26,7 @@
 #include "tests/sim/run_files.hpp"
 #include "sim/scene.hpp"
 #include "sim/solver.hpp"
+#include "test_dir.hpp"
 
 namespace fs = std::filesystem;
 using namespace surge::sim;
@@ -153,10 +154,7 @@ using surge::test::read_json;
 
 
 fs::path out_dir(const std::string& name) {
-    fs::path d = fs::temp_directory_path() / "surge-stress" / name;
-    fs::remove_all(d);
-    fs::create_directories(d);
-    return d;
+    return surge::test::test_dir(name);
 }
 
 // Records the index and time of every frame the run sends, and keeps the first and the last.

@@ -14,6 +14,7 @@
 #include "sim/case_file.hpp"
 #include "sim/run.hpp"
 #include "tests/sim/run_files.hpp"
+#include "test_dir.hpp"
 
 namespace fs = std::filesystem;
 using namespace surge::sim;
@@ -57,10 +58,7 @@ double surface_height(const Frame& f, double l0, double x0, double x1) {
 }
 
 fs::path out_dir(const std::string& name) {
-    fs::path d = fs::temp_directory_path() / "surge-validation" / name;
-    fs::remove_all(d);
-    fs::create_directories(d);
-    return d;
+    return surge::test::test_dir(name);
 }
 
 }  // namespace

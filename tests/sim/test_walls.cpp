@@ -14,6 +14,7 @@
 #include "sim/run.hpp"
 #include "sim/scene.hpp"
 #include "sim/solver.hpp"
+#include "test_dir.hpp"
 
 namespace fs = std::filesystem;
 using namespace surge::sim;
@@ -27,9 +28,8 @@ struct FilmResult {
 };
 
 FilmResult run_film(bool no_penetration, const char* slip = "no_slip") {
-    const fs::path dir = fs::temp_directory_path() / "surge-walls" /
-                         (std::string(no_penetration ? "on-" : "off-") + slip);
-    fs::create_directories(dir);
+    const fs::path dir =
+        surge::test::test_dir(std::string(no_penetration ? "on-" : "off-") + slip);
     std::ofstream(dir / "case.toml")
         << "[physics]\nslope_deg = 8.0\n[particles]\nl0 = 0.007\n"
            "[fluid]\nviscosity = 5.0e-5\n[flume]\nlength = 2.0\nheight = 0.1\n"
@@ -122,8 +122,7 @@ public:
 }  // namespace
 
 TEST(Walls, OpenedGateIsLeftOutOfTheFrames) {
-    const fs::path dir = fs::temp_directory_path() / "surge-walls" / "gate";
-    fs::create_directories(dir);
+    const fs::path dir = surge::test::test_dir();
     std::ofstream(dir / "case.toml")
         << "[particles]\nl0 = 0.01\n[flume]\nlength = 0.6\nheight = 0.2\ngate_x = 0.2\n"
            "gate_open_time = 0.05\n[time]\nend = 0.1\n[output]\ninterval = 0.02\n"
