@@ -786,6 +786,18 @@ int bench(const BenchArgs& a) {
         return kExitBadInput;
     }
     const fs::path out = a.out.empty() ? fs::path("out") / "bench" / study.name : fs::path(a.out);
+    if (a.dry_run) {
+        // Every run's case loaded and checked (keys, values, geometry, size) above; nothing is
+        // written.
+        std::cout << "study " << study.name << " (" << a.study << "): " << runs.size()
+                  << " runs -> " << out.string() << "\n";
+        for (std::size_t i = 0; i < runs.size(); ++i) {
+            std::cout << "  [" << i + 1 << "] " << runs[i].name << ": " << runs[i].case_path.string();
+            for (const auto& set : runs[i].sets) std::cout << " --set " << set;
+            std::cout << "\n";
+        }
+        return kExitOk;
+    }
     // An earlier study's results in the folder (a rerun, or another study of the same name) are
     // replaced whole, so that no stale row, plot or run folder mixes with this study's. Other
     // files there stay. Nothing is removed from a folder that cannot be written.
@@ -937,6 +949,8 @@ void add_bench_command(CLI::App& app, int& exit_code) {
                     "Runs at once, each a child `surge run` process (default 1: one after the "
                     "other, in this process; wall times are only comparable within one setting)")
         ->check(whole_number(1, 64));
+    cmd->add_flag("--dry-run", args->dry_run,
+                  "Check the study and every run's case, list the runs, run and write nothing");
     cmd->callback([args, &exit_code] {
         std::error_code ec;
         args->exe = fs::read_symlink("/proc/self/exe", ec).string();

@@ -49,6 +49,7 @@ struct BenchArgs {
     int threads = 1;
     int jobs = 1;      // > 1: that many runs at once, each a child `surge run` process
     std::string exe;   // the surge binary the children run (the CLI sets /proc/self/exe)
+    bool dry_run = false;  // check the study and every run's case, list the runs, run nothing
 };
 int run_bench(const BenchArgs& args);
 

@@ -496,17 +496,22 @@ int processes_with(const std::string& text) {
 // too, and the study ends by that signal.
 TEST(Bench, ASignalToTheStudyStopsItsChildRuns) {
     const auto dir = test::fresh_dir();
-    // The dam break at l0 = 1 mm takes over 10 s: both runs are still going after 2 s.
+    // The dam break at l0 = 1 mm takes over 10 s: the study is stopped once both runs are going.
     test::write_text(dir / "study.toml", "name = \"sig\"\ncases = [\"" +
                                              (kSource / "cases/dam_break").string() +
                                              "\"]\n[grid]\n\"particles.l0\" = [0.001, 0.00101]\n");
     const std::string out = (dir / "out_sig").string();
-    const std::string cmd = "cd '" + dir.string() + "' && ('" + SURGE_EXE +
-                            "' bench study.toml --out '" + out +
-                            "' --jobs 2 > bench.log 2>&1 & p=$!; sleep 2; kill -TERM $p; wait $p; "
-                            "echo $? > rc.txt)";
-    ASSERT_EQ(std::system(cmd.c_str()), 0);
-    EXPECT_EQ(test::slurp(dir / "rc.txt"), "143\n") << test::slurp(dir / "bench.log");
+    const pid_t pid = test::spawn_surge({"bench", "study.toml", "--out", out, "--jobs", "2"}, dir,
+                                        dir / "bench.log");
+    ASSERT_GT(pid, 0);
+    const bool both = test::wait_until([&] { return processes_with(out + "/runs") >= 2; }, 60.0);
+    kill(pid, SIGTERM);
+    int status = 0;
+    ASSERT_EQ(waitpid(pid, &status, 0), pid);
+    ASSERT_TRUE(both) << "the two child runs did not start within 60 s: "
+                      << test::slurp(dir / "bench.log");
+    EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGTERM)
+        << "the study did not end by the signal: " << test::slurp(dir / "bench.log");
     EXPECT_EQ(processes_with(out + "/runs"), 0) << "child runs outlived the study";
     // Nothing of the stopped runs is left but their run.log: no staging folders.
     for (const auto& e : fs::recursive_directory_iterator(out + "/runs"))
@@ -516,6 +521,31 @@ TEST(Bench, ASignalToTheStudyStopsItsChildRuns) {
     EXPECT_NE(test::slurp(dir / "bench.log").find("stopped 2 run(s) in progress"),
               std::string::npos)
         << test::slurp(dir / "bench.log");
+}
+
+// --dry-run loads every committed study and every run's case with its overrides (keys, values,
+// geometry, size), lists the runs and writes nothing: a study broken by a renamed key is caught
+// here, not twenty minutes into the study.
+TEST(Bench, DryRunChecksEveryCommittedStudyAndWritesNothing) {
+    const auto dir = test::fresh_dir();
+    int studies = 0;
+    for (const auto& e : fs::directory_iterator(kSource / "cases/bench")) {
+        if (e.path().extension() != ".toml") continue;
+        ++studies;
+        const auto r = test::run_surge("bench '" + e.path().string() + "' --dry-run", dir);
+        EXPECT_EQ(r.code, 0) << e.path() << "\n" << r.output;
+        EXPECT_NE(r.output.find(" runs -> "), std::string::npos) << r.output;
+        EXPECT_NE(r.output.find("  [1] "), std::string::npos) << r.output;
+    }
+    EXPECT_GE(studies, 5);
+    EXPECT_FALSE(fs::exists(dir / "out")) << "a dry run wrote its output folder";
+    // A bad value in the grid is refused as in a real study, naming the key.
+    test::write_text(dir / "bad.toml", "name = \"bad\"\ncases = [\"" +
+                                           (kSource / "cases/dam_break").string() +
+                                           "\"]\n[grid]\n\"time.courant\" = [0.2, -1]\n");
+    const auto r = test::run_surge("bench bad.toml --dry-run", dir);
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_NE(r.output.find("time.courant"), std::string::npos) << r.output;
 }
 
 TEST(Bench, NoReferenceNoParetoPlot) {

@@ -2,9 +2,16 @@
 // Shared by the cli tests: a fresh folder per test and the `surge` executable run as a user
 // would run it (exit code and everything it printed).
 #include <gtest/gtest.h>
+#include <fcntl.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
+#include <chrono>
+#include <csignal>
 #include <cstdlib>
+#include <functional>
+#include <thread>
+#include <vector>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -54,6 +61,35 @@ inline Ran run_surge(const std::string& args, const fs::path& cwd) {
     r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
     r.output = slurp(log);
     return r;
+}
+
+// Starts `surge ARGS...` in `cwd` without waiting, stdout and stderr into `log`; the child keeps
+// the default action for every signal (a shell's background job would ignore SIGINT).
+inline pid_t spawn_surge(const std::vector<std::string>& args, const fs::path& cwd,
+                         const fs::path& log) {
+    const pid_t pid = fork();
+    if (pid != 0) return pid;
+    std::signal(SIGINT, SIG_DFL);
+    std::signal(SIGTERM, SIG_DFL);
+    const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd < 0 || chdir(cwd.c_str()) != 0) _exit(127);
+    dup2(fd, 1);
+    dup2(fd, 2);
+    std::vector<char*> argv{const_cast<char*>(SURGE_EXE)};
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execv(SURGE_EXE, argv.data());
+    _exit(127);
+}
+
+// Polls `ready` every 20 ms until it holds or `timeout_s` has passed; returns whether it held.
+inline bool wait_until(const std::function<bool()>& ready, double timeout_s) {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    while (!ready()) {
+        if (std::chrono::steady_clock::now() > end) return false;
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    return true;
 }
 
 }  // namespace surge::cli::test

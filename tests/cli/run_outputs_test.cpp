@@ -66,13 +66,26 @@ TEST(RunOutputs, AnInterruptedRunLeavesThePreviousOutputsWhole) {
     ASSERT_EQ(r.code, 0) << r.output;
     const std::string summary = test::slurp(dir / "out/summary.json");
     const std::string load = test::slurp(dir / "out/load.csv");
-    // The dam break at l0 = 1 mm takes over 10 s; SIGINT after 1 s, as Ctrl-C would.
-    const std::string cmd = "cd '" + dir.string() + "' && timeout -s INT 1 '" + SURGE_EXE +
-                            "' run " + kDamBreak +
-                            " --out out --threads 1 --set particles.l0=0.001 > interrupted.log 2>&1";
-    const int status = std::system(cmd.c_str());
-    ASSERT_TRUE(WIFEXITED(status));
-    ASSERT_EQ(WEXITSTATUS(status), 124) << "the run ended before the interrupt";
+    // The dam break at l0 = 1 mm takes over 10 s; SIGINT, as Ctrl-C would send, once its first
+    // frame is in the staging folder beside out/.
+    const pid_t pid = test::spawn_surge({"run", std::string(SURGE_SOURCE_DIR) + "/cases/dam_break",
+                                         "--out", "out", "--threads", "1", "--set",
+                                         "particles.l0=0.001"},
+                                        dir, dir / "interrupted.log");
+    ASSERT_GT(pid, 0);
+    const bool writing = test::wait_until(
+        [&] {
+            const fs::path frames = dir / ".out.partial/frames";
+            return fs::exists(frames) && !fs::is_empty(frames);
+        },
+        60.0);
+    kill(pid, SIGINT);
+    int status = 0;
+    ASSERT_EQ(waitpid(pid, &status, 0), pid);
+    ASSERT_TRUE(writing) << "no frame in the staging folder within 60 s: "
+                         << test::slurp(dir / "interrupted.log");
+    ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGINT)
+        << "the run ended before the interrupt: " << test::slurp(dir / "interrupted.log");
     EXPECT_EQ(test::slurp(dir / "out/summary.json"), summary);
     EXPECT_EQ(test::slurp(dir / "out/load.csv"), load);
     EXPECT_FALSE(fs::exists(dir / "out/frames")) << "the interrupted run's frames got in";

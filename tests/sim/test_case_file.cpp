@@ -164,11 +164,16 @@ TEST(CaseFile, ExtendsInheritsAndOverrides) {
     expect_mentions(error_of("cycle", "extends = \"../cycle\"\n"), {"extends"});
 }
 
+// Every committed case, also those in sub-folders (cases/stress/bodies_tank).
 TEST(CaseFile, ShippedCasesLoad) {
-    for (const auto& e : fs::directory_iterator(std::string(SURGE_SOURCE_DIR) + "/cases")) {
-        if (!fs::exists(e.path() / "case.toml")) continue;
-        EXPECT_NO_THROW(load_case(e.path().string())) << e.path();
+    int cases = 0;
+    for (const auto& e :
+         fs::recursive_directory_iterator(std::string(SURGE_SOURCE_DIR) + "/cases")) {
+        if (e.path().filename() != "case.toml") continue;
+        ++cases;
+        EXPECT_NO_THROW(load_case(e.path().parent_path().string())) << e.path();
     }
+    EXPECT_GE(cases, 11);
 }
 
 // ---- rigid bodies and DEM: bad input is refused before the run, naming the key

@@ -15,6 +15,35 @@
 namespace fs = std::filesystem;
 using namespace surge::sim;
 
+// The paper's smoothing (an 11-sample centred moving average): a single spike of height 11
+// becomes a plateau of height 1 over the 11 samples centred on it, a constant stays itself
+// (also at the ends, where the window shrinks symmetrically: the first sample is itself, the
+// second the mean of three), and a linear ramp is unchanged everywhere.
+TEST(LoadAverage, ElevenSampleCentredWindow) {
+    std::vector<double> spike(41, 0.0);
+    spike[20] = 11.0;
+    const std::vector<double> a = moving_average(spike, 11);
+    ASSERT_EQ(a.size(), spike.size());
+    for (std::size_t i = 0; i < a.size(); ++i)
+        EXPECT_NEAR(a[i], (i >= 15 && i <= 25) ? 1.0 : 0.0, 1e-12) << "sample " << i;
+
+    std::vector<double> ramp(30), ends = {6.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 3.0};
+    for (std::size_t i = 0; i < ramp.size(); ++i) ramp[i] = 2.0 + 0.5 * static_cast<double>(i);
+    const std::vector<double> r = moving_average(ramp, 11);
+    for (std::size_t i = 0; i < r.size(); ++i) EXPECT_NEAR(r[i], ramp[i], 1e-12) << i;
+
+    const std::vector<double> e = moving_average(ends, 11);
+    EXPECT_DOUBLE_EQ(e[0], 6.0);                    // a window of 1
+    EXPECT_DOUBLE_EQ(e[1], 2.0);                    // of 3: (6 + 0 + 0) / 3
+    EXPECT_DOUBLE_EQ(e[4], 6.0 / 9.0 + 3.0 / 9.0);  // of 9, the whole vector
+    EXPECT_DOUBLE_EQ(e[8], 3.0);
+    EXPECT_DOUBLE_EQ(e[7], 1.0);
+    // The live display's trailing mean of the last 11 (or fewer) samples.
+    EXPECT_DOUBLE_EQ(trailing_average(ends, 11), 1.0);
+    EXPECT_DOUBLE_EQ(trailing_average(ends, 2), 1.5);
+    EXPECT_DOUBLE_EQ(trailing_average({}, 11), 0.0);
+}
+
 // The load figures of a curve whose answers are known: a ramp from 0 at t = 1 s to P at 2 s,
 // then P until 5 s. Impact: the first sample above the threshold; peak P at 2 s; rise
 // 10 % -> 90 % of P: 0.8 s, also when 10 % of P lies under the threshold (P = 2 N against

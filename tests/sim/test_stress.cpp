@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <numeric>
@@ -323,6 +324,59 @@ TEST(Stability, PpeThatDoesNotConvergeStopsTheRun) {
         EXPECT_NE(e.quantity(), "ppe_not_converged") << e.what();
     }
     EXPECT_GE(sol.stats().ppe_not_converged, 5);
+}
+
+// A position, velocity or pressure that is not finite stops the run at the end of that step,
+// naming "non_finite" and a particle, before the next step builds its lists from it. The NaN is
+// put into one fluid particle's velocity of the hydrostatic tank.
+TEST(Stability, NonFiniteStateStopsTheRunNamingAParticle) {
+    const Case c = load_case(kCases + "hydrostatic");
+    Scene s = build_scene(c);
+    Solver sol(s, SolverConfig::from(c.params, 1));
+    for (int k = 0; k < 5; ++k) sol.step(1.0);
+    const std::int64_t steps = sol.stats().steps;
+    std::uint32_t victim = 0;
+    while (s.particles.kind[victim] != Kind::Fluid) ++victim;
+    victim += 800;  // in the bulk
+    ASSERT_EQ(s.particles.kind[victim], Kind::Fluid);
+    s.particles.v[victim].x() = std::numeric_limits<double>::quiet_NaN();
+    try {
+        sol.step(1.0);
+        FAIL() << "a NaN velocity did not stop the run";
+    } catch (const InstabilityError& e) {
+        EXPECT_EQ(e.quantity(), "non_finite") << e.what();
+        EXPECT_EQ(e.step(), steps + 1);
+        const std::string m = e.what();
+        EXPECT_NE(m.find("particle "), std::string::npos) << m;
+        EXPECT_NE(m.find("not finite"), std::string::npos) << m;
+        EXPECT_NE(m.find("Try: "), std::string::npos) << m;
+    }
+}
+
+// A particle beyond the domain (the scene's bounding box, with 4 l0 of margin and room for
+// splashes above) stops the run with "left_domain", even when it got there slowly: one fluid
+// particle of the hydrostatic tank is put 30 tank heights above the water, where it falls
+// freely within one step's displacement limit.
+TEST(Stability, AParticleOutsideTheDomainStopsTheRun) {
+    const Case c = load_case(kCases + "hydrostatic");
+    Scene s = build_scene(c);
+    Solver sol(s, SolverConfig::from(c.params, 1));
+    for (int k = 0; k < 5; ++k) sol.step(1.0);
+    std::uint32_t victim = 0;
+    while (s.particles.kind[victim] != Kind::Fluid) ++victim;
+    const double height = s.info.domain_max.y() - s.info.domain_min.y();
+    s.particles.x[victim] = Vec(0.1, s.info.domain_max.y() + 30.0 * height);
+    s.particles.v[victim] = Vec::Zero();
+    try {
+        sol.step(1.0);
+        FAIL() << "a particle far above the domain did not stop the run";
+    } catch (const InstabilityError& e) {
+        EXPECT_EQ(e.quantity(), "left_domain") << e.what();
+        const std::string m = e.what();
+        EXPECT_NE(m.find("particle " + std::to_string(victim) + " (fluid)"), std::string::npos)
+            << m;
+        EXPECT_NE(m.find("left the domain"), std::string::npos) << m;
+    }
 }
 
 // on_instability = "stop": exit status unstable, outputs up to the instability, and the last

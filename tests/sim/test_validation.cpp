@@ -2,6 +2,9 @@
 //   hydrostatic: p = rho g (H - y), wall load = 0.5 rho g H^2 width, surface stays put;
 //   dam break:   surge front Z(T) against Martin & Moyce (1952).
 #include <gtest/gtest.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 #include <cmath>
 #include <filesystem>
@@ -124,6 +127,10 @@ TEST(Validation, DamBreakFrontAgainstMartinMoyce) {
     const auto front = read_csv(out / "probes.csv", &hdr);
     ASSERT_EQ(hdr.at(1), "front_m");
     const double a = c.fluid[0].x1, g = c.params.real("physics.gravity");
+    // The front starts at the column width: the foremost particle's centre, l0 / 2 inside it.
+    const double l0 = c.params.real("particles.l0");
+    EXPECT_EQ(front.at(0)[0], 0.0);
+    EXPECT_NEAR(front.at(0)[1], a - 0.5 * l0, 1e-3 * l0);
     double se = 0;
     for (const auto& rr : ref) {
         const double t = rr[0] / std::sqrt(2 * g / a);
@@ -177,6 +184,15 @@ void expect_same_particles(const Frame& a, const Frame& b, const std::string& wh
 
 TEST(Threads, DamBreakIsTheSameBitForBitWithOneTwoAndThreeThreads) {
     const surge::test::ActiveWaitPolicy active;
+#ifndef _OPENMP
+    GTEST_SKIP() << "built without OpenMP (SURGE_OPENMP=OFF): every team is one thread";
+#else
+    int team = 0;  // the runtime gives a team of 3 when asked, also on 2 cores
+#pragma omp parallel num_threads(3)
+#pragma omp single
+    team = omp_get_num_threads();
+    ASSERT_EQ(team, 3);
+#endif
     Case c = load_case(std::string(SURGE_SOURCE_DIR) + "/cases/dam_break");
     c.params.set("parallel.adapt_threads", false, "test");  // each team as asked, every step
     std::vector<std::shared_ptr<const Frame>> last;
@@ -184,6 +200,9 @@ TEST(Threads, DamBreakIsTheSameBitForBitWithOneTwoAndThreeThreads) {
         FirstLastSink sink;
         const auto summary = run_with(c, "threads" + std::to_string(threads), threads, 0.06, sink);
         EXPECT_GT(summary["solver"]["ppe_unknowns_last"].get<int>(), 1000);
+        // Every step ran on the team asked for.
+        EXPECT_EQ(summary["parallel"]["steps_by_team"][std::to_string(threads)].get<long>(),
+                  summary["steps"].get<long>());
         ASSERT_TRUE(sink.last);
         last.push_back(sink.last);
     }

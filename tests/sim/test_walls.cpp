@@ -76,6 +76,10 @@ TEST(Walls, ThinFilmRunsDownTheSlope) {
                 100 * off.stuck_share, off.min_y);
     EXPECT_GE(on.min_y, 0.0) << "no fluid centre below the bed face";
     EXPECT_LT(on.stuck_share, 0.05);
+    // The condition is what holds the film out: without it centres sink into the bed's
+    // lattice (measured -0.0043 m, 0.6 l0) and some stay there.
+    EXPECT_LT(off.min_y, -0.25 * 0.007) << "without the condition no centre sank into the bed";
+    EXPECT_GT(off.stuck_share, on.stuck_share);
     // The film is one particle thick, so the Nusselt speed is a scale, not a tight oracle: the
     // film must move at least a third of it and not faster than free fall along the bed would.
     EXPECT_GT(on.mean_advance, nusselt / 3);
