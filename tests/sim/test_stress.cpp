@@ -154,6 +154,17 @@ using surge::test::read_json;
 
 
 
+// The outcome docs/stability.md records for a value away from its limit: completed, or stopped
+// on `quantity`. Values near a limit (marked borderline there) are not asserted.
+void expect_outcome(const Outcome& o, const std::string& quantity, const std::string& what) {
+    if (quantity.empty()) {
+        EXPECT_TRUE(o.completed) << what << ": " << o.message;
+    } else {
+        EXPECT_FALSE(o.completed) << what << ": expected a stop on " << quantity;
+        EXPECT_EQ(o.quantity, quantity) << what << ": " << o.message;
+    }
+}
+
 fs::path out_dir(const std::string& name) {
     return surge::test::test_dir(name);
 }
@@ -503,10 +514,12 @@ TEST(StressTime, CourantNumberUpToOne) {
     struct Run {
         const char* courant;
         const char* dt_max;
+        const char* expect;  // docs/stability.md: "" completes, a quantity, or "?" borderline
     };
-    for (const Run run : {Run{"0.2", "5e-4"}, Run{"0.5", "5e-4"}, Run{"1.0", "5e-4"},
-                          Run{"0.1", "2e-3"}, Run{"0.2", "2e-3"}, Run{"0.3", "2e-3"},
-                          Run{"0.4", "2e-3"}, Run{"0.6", "2e-3"}, Run{"1.0", "2e-3"}}) {
+    for (const Run run : {Run{"0.2", "5e-4", ""}, Run{"0.5", "5e-4", ""}, Run{"1.0", "5e-4", ""},
+                          Run{"0.1", "2e-3", ""}, Run{"0.2", "2e-3", ""}, Run{"0.3", "2e-3", ""},
+                          Run{"0.4", "2e-3", "?"}, Run{"0.6", "2e-3", ""},
+                          Run{"1.0", "2e-3", "displacement"}}) {
         const std::vector<std::string> sets = {std::string("time.courant=") + run.courant,
                                                std::string("time.dt_max=") + run.dt_max};
         const Case c = load_case(kCases + "dam_break", sets);
@@ -532,9 +545,7 @@ TEST(StressTime, CourantNumberUpToOne) {
         if (r.completed) {
             EXPECT_LT(rms, 0.5) << join(sets);
         }
-        if (std::string(run.courant) == "0.2") {
-            EXPECT_TRUE(r.completed) << r.message;
-        }
+        if (std::string(run.expect) != "?") expect_outcome(oc, run.expect, join(sets));
     }
 }
 
@@ -546,12 +557,8 @@ TEST(StressTime, FixedDtTooLarge) {
         const Outcome o = simulate(c, c.params.real("time.end"));
         print(sets, o, "dam_break");
         expect_sane(o, dt);
-        if (std::string(dt) == "2.5e-4") {
-            EXPECT_TRUE(o.completed) << o.message;
-        }
-        if (std::string(dt) == "2e-3") {
-            EXPECT_FALSE(o.completed);
-        }
+        const double v = std::stod(dt);
+        expect_outcome(o, v < 1e-3 ? "" : "displacement", "dam break, " + join(sets));
     }
     for (const char* dt : {"1e-3", "2e-3", "4e-3", "8e-3"}) {
         const std::vector<std::string> sets = {"time.dt_mode=fixed", std::string("time.dt=") + dt};
@@ -559,9 +566,8 @@ TEST(StressTime, FixedDtTooLarge) {
         const Outcome o = simulate(c, 1.0);
         print(sets, o, "hydrostatic");
         expect_sane(o, dt);
-        if (std::string(dt) == "1e-3") {
-            EXPECT_TRUE(o.completed) << o.message;
-        }
+        const double v = std::stod(dt);
+        expect_outcome(o, v < 4e-3 ? "" : "displacement", "hydrostatic, " + join(sets));
     }
 }
 
@@ -598,9 +604,10 @@ TEST(StressDem, FixedSubstepsTooFewForStiffSprings) {
         const Case c = load_case(kCases + kTank, sets);
         const Outcome o = simulate(c, 1.0);
         check_bodies_run(sets, c, o);
-        if (std::string(n) == "100") {
-            EXPECT_TRUE(o.completed) << o.message;
-        }
+        // 100, 10 and 5 complete, 2 stops on energy; 4 and 3 are borderline.
+        const int substeps = std::stoi(n);
+        if (substeps >= 5) expect_outcome(o, "", join(sets));
+        if (substeps == 2) expect_outcome(o, "energy", join(sets));
         // The remedy names the sub-steps, judged by the longest step so far (the step where
         // the check fires may be one cut short to land on a sample time).
         if (std::string(n) == "2" && !o.completed) {
@@ -621,6 +628,7 @@ TEST(StressDem, RestitutionNearZeroAndOne) {
         const Case c = load_case(kCases + kTank, sets);
         const Outcome o = simulate(c, 1.5);
         check_bodies_run(sets, c, o);
+        expect_outcome(o, "", join(sets));
     }
 }
 
@@ -639,6 +647,7 @@ TEST(StressDem, FloorFrictionZeroToTen) {
         print(sets, o, extra);
         expect_sane(o, join(sets));
         expect_bodies_in_pool(o, c, join(sets));
+        expect_outcome(o, "", join(sets));
     }
 }
 
@@ -652,9 +661,7 @@ TEST(StressBodies, AccelerationCapOff) {
         const Case c = load_case(kCases + kTank, sets);
         const Outcome o = simulate(c, h > 0 ? 0.6 + std::sqrt(2 * h / 9.81) : 1.0);
         check_bodies_run(sets, c, o);
-        if (h < 0) {
-            EXPECT_TRUE(o.completed) << o.message;
-        }
+        expect_outcome(o, "", join(sets));
     }
 }
 
@@ -666,9 +673,9 @@ TEST(StressBodies, DroppedFromHeightIntoWater) {
         const Case c = load_case(kCases + kTank, sets);
         const Outcome o = simulate(c, 0.6 + std::sqrt(2 * h / 9.81));
         check_bodies_run(sets, c, o);
-        if (h <= 0.05) {
-            EXPECT_TRUE(o.completed) << o.message;
-        }
+        // Up to 0.15 m the run completes; from 0.2 m the 10 G cap holds the bodies back at
+        // the entry and the splash gains energy (docs/stability.md).
+        expect_outcome(o, h <= 0.15 ? "" : "energy", join(sets));
     }
 }
 
@@ -691,9 +698,7 @@ TEST(StressBodies, DensePacking) {
         }
         const Outcome o = simulate(c, 1.0);
         check_bodies_run(sets, c, o);
-        if (n == 10) {
-            EXPECT_TRUE(o.completed) << o.message;
-        }
+        expect_outcome(o, "", join(sets));
     }
 }
 
