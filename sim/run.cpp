@@ -286,19 +286,10 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
         std::deque<SurgeMeasures> pending;
         double peak_avg = -1, peak_time = -1;
     };
-    // One instability survived by going back to the checkpoint with a smaller time step.
-    struct Retry {
-        double time;  // when the instability was detected [s]
-        std::int64_t step;
-        std::string quantity, message;
-        double restart_time;           // the checkpoint's time [s]
-        std::int64_t steps_discarded;  // steps between the checkpoint and the instability
-        double dt_scale;               // time-step factor from then on
-    };
     const bool reduce_dt = P.str("stability.on_instability") == "reduce_dt";
     const auto max_retries = static_cast<std::size_t>(P.integer("stability.max_retries"));
     std::deque<Checkpoint> checkpoints;  // oldest first, at most two
-    std::vector<Retry> retries;
+    std::vector<RetryRecord> retries;  // instabilities survived (sim/summary.hpp)
     std::vector<std::string> events;  // every instability message, survived or not
     std::string failed_quantity;
     long n_sample = 0, n_frame = 0;
@@ -493,17 +484,7 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
     j["share_cores"] = {{"active", share_cores},
                         {"threads_while_rendering", share_cores ? opts.threads - 1 : opts.threads},
                         {"steps", shared_steps}};
-    // parallel.adapt_threads: the steps each team size ran, the trials and the team kept.
-    {
-        const ThreadTuner::Stats ts = tuner.stats();
-        nlohmann::ordered_json by_team = nlohmann::ordered_json::object();
-        for (const auto& [team, n] : ts.steps) by_team[std::to_string(team)] = n;
-        j["parallel"] = {{"adapt_threads", ts.enabled},
-                         {"steps_by_team", by_team},
-                         {"trials", ts.trials},
-                         {"switches", ts.switches},
-                         {"final_team", ts.final_team}};
-    }
+    j["parallel"] = parallel_summary(tuner.stats());
     const double mobile = scene.count(Kind::Fluid) + scene.count(Kind::Rigid);
     // Throughput over the whole of Solver::step (stages_s leaves out what lies between them:
     // the gates, the bodies' wall condition, the stability checks; the cap is in "gradient");
@@ -515,65 +496,27 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
     j["solver"] = solver_summary(st, P, solver.time());
     if (solver.has_bodies()) j["dem"] = dem_summary(solver, scene, P);
     if (solver.has_bodies() && impact_time >= 0)
-        j["surge"] = {{"at_time_s", impact_time},
-                      {"front_x_m", surge.front_x},
-                      {"front_window_m", 0.3},
-                      {"front_body_share", surge.front_body_share},
-                      {"front_depth_m", surge.front_depth},
-                      {"bodies_on_bed_share", surge.bodies_on_bed_share},
-                      {"rise_time_s", lf.rise_time}};
-    if (P.real("render.reference_peak_N") > 0 || P.real("render.reference_final_N") > 0 ||
-        !P.str("case.paper_notes").empty()) {
-        auto opt = [](double v) { return v > 0 ? nlohmann::json(v) : nlohmann::json(); };
-        j["paper"] = {{"peak_load_N", opt(P.real("render.reference_peak_N"))},
-                      {"peak_time_after_impact_s", opt(P.real("render.reference_peak_time_s"))},
-                      {"final_load_N", opt(P.real("render.reference_final_N"))}};
-        if (!P.str("case.paper_notes").empty()) j["paper"]["notes"] = P.str("case.paper_notes");
-    }
+        j["surge"] = surge_summary(impact_time, surge, lf.rise_time);
+    if (Json paper = paper_summary(P); !paper.is_null()) j["paper"] = paper;
     j["acceleration_cap"] = {{"cap_g", P.real("mps.accel_cap")},
                              {"capped_particle_steps", st.capped}};
-    if (deposit.used)
-        j["deposit"] = {{"reused_checkpoint", deposit.reused}, {"settled", deposit.settled},
-                        {"settle_time_s", deposit.settle_time},
-                        {"settle_wall_time_s", deposit.wall_time},
-                        {"ke_per_body_J", deposit.ke_per_body}, {"key", deposit.key},
-                        {"file", deposit.file}};
+    if (deposit.used) j["deposit"] = deposit_summary(deposit);
     {
-        nlohmann::ordered_json stab;
-        stab["on_instability"] = P.str("stability.on_instability");
-        stab["max_retries"] = max_retries;
-        stab["outcome"] = std::string(result.completed ? "completed" : "stopped") +
-                          (retries.empty() ? "" : "_after_retries");
-        stab["dt_scale"] = solver.dt_scale();
-        nlohmann::ordered_json list = nlohmann::ordered_json::array();
-        for (const Retry& r : retries)
-            list.push_back({{"time_s", r.time},
-                            {"step", r.step},
-                            {"quantity", r.quantity},
-                            {"restart_time_s", r.restart_time},
-                            {"steps_discarded", r.steps_discarded},
-                            {"dt_scale", r.dt_scale},
-                            {"message", r.message}});
-        stab["retries"] = list;
-        if (!result.completed && checkpoints.empty()) {  // the settling failed: no state
-            stab["quantity"] = failed_quantity;
-            stab["checkpoint"] = nlohmann::json();
-        } else if (!result.completed) {
-            stab["quantity"] = failed_quantity;
-            stab["checkpoint"] = {
-                {"file", result.checkpoint_path.empty() ? nlohmann::json()
-                                                        : nlohmann::json("checkpoint/last.csv")},
-                {"bodies_file", scene.bodies.count() > 0
-                                    ? nlohmann::json("checkpoint/last_bodies.csv")
-                                    : nlohmann::json()},
-                {"time_s", checkpoints.back().state.time},
-                {"step", checkpoints.back().state.stats.steps}};
+        StabilityRecord sr;
+        sr.completed = result.completed;
+        sr.retries = retries;
+        sr.events = events;
+        sr.failed_quantity = failed_quantity;
+        sr.has_checkpoint = !checkpoints.empty();
+        sr.checkpoint_written = !result.checkpoint_path.empty();
+        sr.has_bodies = scene.bodies.count() > 0;
+        if (sr.has_checkpoint) {
+            sr.checkpoint_time = checkpoints.back().state.time;
+            sr.checkpoint_step = checkpoints.back().state.stats.steps;
         }
-        stab["events"] = events;
-        // Rigidity at the end: 0 up to round-off.
-        stab["body_shape_error_max_over_l0"] =
-            body_shape_error_over_l0(scene, P.real("particles.l0"));
-        j["stability"] = stab;
+        sr.dt_scale = solver.dt_scale();
+        sr.body_shape_error_over_l0 = body_shape_error_over_l0(scene, P.real("particles.l0"));
+        j["stability"] = stability_summary(P, sr);
     }
     j["load"] = load_summary(P, lf, rec.t.size(), contact_surface >= 0 && solver.dem() != nullptr);
     for (std::size_t k = 0; k < probes.size(); ++k) {

@@ -140,4 +140,78 @@ double body_shape_error_over_l0(const Scene& scene, double l0) {
     return err / l0;
 }
 
+Json parallel_summary(const ThreadTuner::Stats& ts) {
+    Json by_team = Json::object();
+    for (const auto& [team, n] : ts.steps) by_team[std::to_string(team)] = n;
+    return {{"adapt_threads", ts.enabled},
+            {"steps_by_team", by_team},
+            {"trials", ts.trials},
+            {"switches", ts.switches},
+            {"final_team", ts.final_team}};
+}
+
+Json surge_summary(double impact_time, const SurgeMeasures& s, double rise_time) {
+    return {{"at_time_s", impact_time},
+            {"front_x_m", s.front_x},
+            {"front_window_m", 0.3},
+            {"front_body_share", s.front_body_share},
+            {"front_depth_m", s.front_depth},
+            {"bodies_on_bed_share", s.bodies_on_bed_share},
+            {"rise_time_s", rise_time}};
+}
+
+Json paper_summary(const Params& P) {
+    const std::string notes = P.str("case.paper_notes");
+    if (!(P.real("render.reference_peak_N") > 0 || P.real("render.reference_final_N") > 0 ||
+          !notes.empty()))
+        return Json();
+    auto opt = [](double v) { return v > 0 ? Json(v) : Json(); };
+    Json j = {{"peak_load_N", opt(P.real("render.reference_peak_N"))},
+              {"peak_time_after_impact_s", opt(P.real("render.reference_peak_time_s"))},
+              {"final_load_N", opt(P.real("render.reference_final_N"))}};
+    if (!notes.empty()) j["notes"] = notes;
+    return j;
+}
+
+Json deposit_summary(const DepositInfo& d) {
+    return {{"reused_checkpoint", d.reused}, {"settled", d.settled},
+            {"settle_time_s", d.settle_time}, {"settle_wall_time_s", d.wall_time},
+            {"ke_per_body_J", d.ke_per_body}, {"key", d.key},
+            {"file", d.file}};
+}
+
+Json stability_summary(const Params& P, const StabilityRecord& r) {
+    Json stab;
+    stab["on_instability"] = P.str("stability.on_instability");
+    stab["max_retries"] = static_cast<std::size_t>(P.integer("stability.max_retries"));
+    stab["outcome"] = std::string(r.completed ? "completed" : "stopped") +
+                      (r.retries.empty() ? "" : "_after_retries");
+    stab["dt_scale"] = r.dt_scale;
+    Json list = Json::array();
+    for (const RetryRecord& t : r.retries)
+        list.push_back({{"time_s", t.time},
+                        {"step", t.step},
+                        {"quantity", t.quantity},
+                        {"restart_time_s", t.restart_time},
+                        {"steps_discarded", t.steps_discarded},
+                        {"dt_scale", t.dt_scale},
+                        {"message", t.message}});
+    stab["retries"] = list;
+    if (!r.completed && !r.has_checkpoint) {  // the settling failed: no state
+        stab["quantity"] = r.failed_quantity;
+        stab["checkpoint"] = Json();
+    } else if (!r.completed) {
+        stab["quantity"] = r.failed_quantity;
+        stab["checkpoint"] = {
+            {"file", r.checkpoint_written ? Json("checkpoint/last.csv") : Json()},
+            {"bodies_file", r.has_bodies ? Json("checkpoint/last_bodies.csv") : Json()},
+            {"time_s", r.checkpoint_time},
+            {"step", r.checkpoint_step}};
+    }
+    stab["events"] = r.events;
+    // Rigidity at the end: 0 up to round-off.
+    stab["body_shape_error_max_over_l0"] = r.body_shape_error_over_l0;
+    return stab;
+}
+
 }  // namespace surge::sim

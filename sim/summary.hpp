@@ -6,12 +6,14 @@
 #include <string>
 #include <vector>
 
+#include "sim/deposit.hpp"
 #include "sim/frame.hpp"
 #include "sim/params.hpp"
 #include "sim/probes.hpp"
 #include "sim/scene.hpp"
 #include "sim/solver.hpp"
 #include "sim/stage_timer.hpp"
+#include "sim/thread_tuner.hpp"
 
 namespace surge::sim {
 
@@ -41,6 +43,48 @@ Json dem_summary(const Solver& solver, const Scene& scene, const Params& P);
 // "load": the load probe's settings and the figures of the averaged load.
 Json load_summary(const Params& P, const LoadFigures& lf, std::size_t samples,
                   bool includes_body_contact);
+
+// "parallel": the steps each team size ran, the trials and the team kept (parallel.adapt_threads).
+Json parallel_summary(const ThreadTuner::Stats& ts);
+
+// "surge": the surge measures at the impact time (paper Sec. 4's words as numbers).
+Json surge_summary(double impact_time, const SurgeMeasures& s, double rise_time);
+
+// "paper": the figures and notes the case quotes from the paper (render.reference_*,
+// case.paper_notes); null when it quotes none.
+Json paper_summary(const Params& P);
+
+// "deposit": whether the settled deposit was reused from its checkpoint, and its settling.
+Json deposit_summary(const DepositInfo& d);
+
+// One instability survived by going back to a checkpoint with a smaller time step.
+struct RetryRecord {
+    double time;  // when the instability was detected [s]
+    std::int64_t step;
+    std::string quantity, message;
+    double restart_time;           // the checkpoint's time [s]
+    std::int64_t steps_discarded;  // steps between the checkpoint and the instability
+    double dt_scale;               // time-step factor from then on
+};
+
+// What "stability" reports of a run.
+struct StabilityRecord {
+    bool completed = false;
+    std::vector<RetryRecord> retries;
+    std::vector<std::string> events;  // every instability message, survived or not
+    std::string failed_quantity;      // when it stopped
+    bool has_checkpoint = false;      // a last checkpoint exists (not when the settling failed)
+    bool checkpoint_written = false;  // checkpoint/last.csv was written
+    bool has_bodies = false;
+    double checkpoint_time = 0;       // [s]
+    std::int64_t checkpoint_step = 0;
+    double dt_scale = 1;
+    double body_shape_error_over_l0 = 0;
+};
+
+// "stability": on_instability, the outcome, the retries, the stop's checkpoint, the events and
+// the bodies' rigidity at the end.
+Json stability_summary(const Params& P, const StabilityRecord& r);
 
 // Largest distance of a body's member from where the body's centre and angle put it, over l0
 // (0 up to round-off: the shape is restored every step, paper eq. 13).
