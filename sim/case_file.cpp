@@ -188,6 +188,16 @@ std::string block_str(const RawBlock& b, const std::string& key) {
 
 }  // namespace
 
+namespace {
+// dem.damping_mass as DemContactParams::damping_mass: 0 for "body", the mass of one body
+// particle (bodies.density l0^2 physics.thickness, as the scene gives it) for "particle".
+double dem_damping_mass(const Params& P) {
+    if (P.str("dem.damping_mass") != "particle") return 0.0;
+    const double l0 = P.real("particles.l0");
+    return P.real("bodies.density") * l0 * l0 * P.real("physics.thickness");
+}
+}  // namespace
+
 DemContactParams contact_params(const Params& P) {
     DemContactParams d;
     d.k_n = P.real("dem.k_n");
@@ -195,6 +205,7 @@ DemContactParams contact_params(const Params& P) {
     d.mu = P.real("dem.mu");
     d.restitution = P.real("dem.restitution");
     d.tangential_damping_ratio = P.real("dem.tangential_damping");
+    d.damping_mass = dem_damping_mass(P);
     return d;
 }
 FloorParams floor_params(const Params& P) {
@@ -203,6 +214,7 @@ FloorParams floor_params(const Params& P) {
     f.mu = P.real("floor.mu");
     f.restitution = P.real("floor.restitution");
     f.tangential_damping_ratio = P.real("floor.tangential_damping");
+    f.damping_mass = dem_damping_mass(P);
     if (P.flag("floor.end_walls")) {
         // Wall faces: x = 0 looks downstream (+x), x = length looks upstream (-x).
         if (P.flag("flume.upstream_wall")) f.end_walls.push_back({0.0, +1, "upstream"});

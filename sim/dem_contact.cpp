@@ -20,6 +20,7 @@ std::string check_contact_params(const DemContactParams& p) {
         bad("dem.restitution", "in (0, 1]", p.restitution);
     if (!(p.tangential_damping_ratio >= 0))
         bad("dem.tangential_damping", ">= 0", p.tangential_damping_ratio);
+    if (!(p.damping_mass >= 0)) bad("dem.damping_mass", ">= 0 [kg]", p.damping_mass);
     return msg.str();
 }
 
@@ -105,7 +106,9 @@ void BodyContacts::accumulate(const MemberState& s, double h, BodyLoads& loads) 
         const Vec ra = c - b.xc[A], rb = c - b.xc[B];
         const Vec v_rel =
             (b.vc[A] + omega_cross(b.omega[A], ra)) - (b.vc[B] + omega_cross(b.omega[B], rb));
-        const double m_eff = b.mass[A] * b.mass[B] / (b.mass[A] + b.mass[B]);
+        const double m_eff = params_.damping_mass > 0
+                                 ? params_.damping_mass
+                                 : b.mass[A] * b.mass[B] / (b.mass[A] + b.mass[B]);
         const ContactLaw law =
             ContactLaw::make(params_.k_n, params_.k_s, zeta_n_, zeta_s_, params_.mu, m_eff);
         double fn;

@@ -54,6 +54,10 @@ struct DemContactParams {
     double mu = 0.5;                        // Coulomb friction [-]    [dem.mu]
     double restitution = 0.2;               // e in (0, 1] [-]         [dem.restitution]
     double tangential_damping_ratio = 0.1;  // h_s >= 0 [-]            [dem.tangential_damping]
+    // The mass m in the dashpots' c = 2 h sqrt(m k) [kg]: 0 takes the contact's effective mass
+    // (the two bodies' reduced mass), so that one contact returns the restitution e; > 0 a
+    // fixed mass, the paper's particle mass (dem.damping_mass = "particle").
+    double damping_mass = 0.0;
 };
 
 // "" or one message per bad parameter ("; "-separated), each naming its key.

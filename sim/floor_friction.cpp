@@ -19,6 +19,7 @@ std::string check_floor_params(const FloorParams& p) {
     if (!(p.tangential_damping_ratio >= 0))
         bad("floor.tangential_damping", ">= 0", p.tangential_damping_ratio);
     if (!(p.wall_mu >= 0)) bad("end-wall mu", ">= 0", p.wall_mu);
+    if (!(p.damping_mass >= 0)) bad("dem.damping_mass", ">= 0 [kg]", p.damping_mass);
     for (std::size_t i = 0; i < p.end_walls.size(); ++i) {
         const auto& w = p.end_walls[i];
         const std::string key = "floor.end_walls[" + std::to_string(i) + "]";
@@ -60,8 +61,8 @@ void FloorContacts::accumulate(const MemberState& s, double h, BodyLoads& loads)
             const Vec c = s.x[k] - gap * pl.normal;
             const Vec r = c - b.xc[body];
             const Vec v = b.vc[body] + omega_cross(b.omega[body], r);
-            const ContactLaw law =
-                ContactLaw::make(params_.k, params_.k, zeta_n_, zeta_s_, pl.mu, b.mass[body]);
+            const double m = params_.damping_mass > 0 ? params_.damping_mass : b.mass[body];
+            const ContactLaw law = ContactLaw::make(params_.k, params_.k, zeta_n_, zeta_s_, pl.mu, m);
             double fn;
             const Vec f = contact_force(law, pl.normal, radius - gap, v, h, shear, fn);
             loads.force[body] += f;

@@ -310,6 +310,13 @@ std::vector<ParamSpec> make_table() {
              0.5, 2.0),
         real("dem.tangential_damping", "0.1", "",
              "Tangential damping ratio between bodies (paper: 0.1).", 0.0, 10.0),
+        text("dem.damping_mass", "body",
+             "The mass m in the dashpots' c = 2 h sqrt(m k), between bodies and against the bed "
+             "and end walls: 'body' (the two bodies' reduced mass, or the body's mass against a "
+             "wall: one contact then returns the restitution e) or 'particle' (one body "
+             "particle's mass, as the paper's text says: several members in contact at once "
+             "then damp less than 'body' does).",
+             {"body", "particle"}),
         text("dem.substep_mode", "adaptive",
              "'fixed' (dem.fixed_substeps per MPS step, the paper's 100) or 'adaptive' (a "
              "fraction of the contact's critical time step pi sqrt(m/k)).",

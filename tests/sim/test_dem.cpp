@@ -107,7 +107,7 @@ struct Collision {
 // no fluid: the "MPS step" moves every member particle by x += v dt, restore_rigid_bodies()
 // rebuilds the bodies, then the DEM runs with mps_moved_bodies = true.
 Collision collide(const std::string& shape, double e, DemOptions opt, double gap,
-                  bool coupled = false, double y_offset = 0.0) {
+                  bool coupled = false, double y_offset = 0.0, double damping_mass = 0.0) {
     const double reach = shape == "plus" ? 3 * kL0 : kL0;  // centre distance at first touch
     Particles p;
     RigidBodies b;
@@ -119,6 +119,7 @@ Collision collide(const std::string& shape, double e, DemOptions opt, double gap
     set_body_particles(p, b);
     DemContactParams c;
     c.restitution = e;
+    c.damping_mass = damping_mass;
     opt.body_floor = false;
     opt.mps_moved_bodies = coupled;
     DemSubstepper dem(c, FloorParams{}, opt, kL0);
@@ -163,6 +164,23 @@ TEST(DemCollision, RestitutionMatchesInputForSingleAndPlusBodies) {
                     EXPECT_NEAR(r.e, e, 0.05 * e) << shape << " e=" << e << " " << mode;
                     EXPECT_LT(r.momentum_error, 1e-10) << shape << " e=" << e << " " << mode;
                 }
+}
+
+// dem.damping_mass = "particle" (the paper's text: m in c = 2 h sqrt(m k) is the particle's
+// mass): the dashpot is sqrt(m_p / m_eff) as strong, so one contact of two plus bodies (5 and
+// 7.5 particle masses, m_eff = 3 m_p) returns the restitution of the damping ratio
+// h / sqrt(3): e' = exp(-pi h' / sqrt(1 - h'^2)), above the input e.
+TEST(DemCollision, ParticleDampingMassGivesTheWeakerDashpotsRestitution) {
+    for (double e : {0.2, 0.5})
+        for (double gap : phase_gaps()) {
+            const double h = damping_ratio(e) / std::sqrt(3.0);
+            const double expected = std::exp(-M_PI * h / std::sqrt(1 - h * h));
+            DemOptions opt;
+            const Collision r = collide("plus", e, opt, gap, false, 0.0, kParticleMass);
+            EXPECT_NEAR(r.e, expected, 0.05 * expected) << "input e = " << e;
+            EXPECT_GT(r.e, 1.3 * e) << "input e = " << e;
+            EXPECT_LT(r.momentum_error, 1e-10);
+        }
 }
 
 TEST(DemCollision, AdaptiveAndFixed100AgreeWithin2Percent) {
