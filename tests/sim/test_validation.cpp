@@ -105,6 +105,29 @@ TEST(Validation, HydrostaticTank) {
     EXPECT_NEAR(mean / expected, 1.0, 0.01);
     EXPECT_NEAR(load_mean / load_expected, 1.0, 0.02);
     EXPECT_LT(scatter, 0.03);  // the target (measured 1.3 % with re_grad = 3.1)
+    // The snapshot itself: in the last frame, each fluid particle's pressure against
+    // rho g (H - y) at its own depth, over the particles deeper than a quarter of the water (near
+    // the surface rho g (H - y) tends to 0 and the ratio is noise by construction).
+    {
+        const Frame& f = *sink.last;
+        double se = 0, sum = 0;
+        int n = 0;
+        for (std::size_t i = 0; i < f.x.size(); ++i) {
+            if (f.kind[i] != Kind::Fluid || H - f.x[i].y() < 0.25 * H) continue;
+            const double ratio = f.p[i] / (rho * g * (H - f.x[i].y()));
+            sum += ratio;
+            se += (ratio - 1) * (ratio - 1);
+            ++n;
+        }
+        ASSERT_GT(n, 1000);
+        const double particle_scatter = std::sqrt(se / n), particle_mean = sum / n;
+        RecordProperty("snapshot_particle_scatter", std::to_string(particle_scatter));
+        std::printf("hydrostatic: last frame, %d particles below a quarter depth: p / rho g (H - y) "
+                    "mean %.4f, RMS deviation from 1 %.2f%%\n",
+                    n, particle_mean, 100 * particle_scatter);
+        EXPECT_NEAR(particle_mean, 1.0, 0.01);
+        EXPECT_LT(particle_scatter, 0.03);
+    }
     // Free surface: no drift (less than half a particle diameter over the run).
     const double l0 = c.params.real("particles.l0");
     const double L = c.params.real("flume.length");
