@@ -1,21 +1,21 @@
 #pragma once
 // Shared by the cli tests: a fresh folder per test and the `surge` executable run as a user
 // would run it (exit code and everything it printed).
-#include <gtest/gtest.h>
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <csignal>
 #include <cstdlib>
-#include <functional>
-#include <thread>
-#include <vector>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <string>
+#include <thread>
+#include <vector>
 
 namespace surge::cli::test {
 

@@ -68,10 +68,10 @@ TEST(RunOutputs, AnInterruptedRunLeavesThePreviousOutputsWhole) {
     const std::string load = test::slurp(dir / "out/load.csv");
     // The dam break at l0 = 1 mm takes over 10 s; SIGINT, as Ctrl-C would send, once its first
     // frame is in the staging folder beside out/.
-    const pid_t pid = test::spawn_surge({"run", std::string(SURGE_SOURCE_DIR) + "/cases/dam_break",
-                                         "--out", "out", "--threads", "1", "--set",
-                                         "particles.l0=0.001"},
-                                        dir, dir / "interrupted.log");
+    const pid_t pid =
+        test::spawn_surge({"run", std::string(SURGE_SOURCE_DIR) + "/cases/dam_break", "--out",
+                           "out", "--threads", "1", "--set", "particles.l0=0.001"},
+                          dir, dir / "interrupted.log");
     ASSERT_GT(pid, 0);
     const bool writing = test::wait_until(
         [&] {

@@ -5,7 +5,7 @@
 #include <fstream>
 
 #include "sim/case_file.hpp"
-#include "test_dir.hpp"
+#include "tests/sim/test_dir.hpp"
 
 namespace fs = std::filesystem;
 using namespace surge::sim;

@@ -11,7 +11,7 @@
 #include "sim/case_file.hpp"
 #include "sim/scene.hpp"
 #include "sim/solver.hpp"
-#include "test_dir.hpp"
+#include "tests/sim/test_dir.hpp"
 
 namespace fs = std::filesystem;
 using namespace surge::sim;

@@ -7,7 +7,7 @@
 
 #include "sim/case_file.hpp"
 #include "sim/deposit.hpp"
-#include "test_dir.hpp"
+#include "tests/sim/test_dir.hpp"
 
 namespace fs = std::filesystem;
 using namespace surge::sim;

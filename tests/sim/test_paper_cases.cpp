@@ -20,7 +20,7 @@
 #include "sim/case_file.hpp"
 #include "sim/run.hpp"
 #include "tests/sim/run_files.hpp"
-#include "test_dir.hpp"
+#include "tests/sim/test_dir.hpp"
 
 namespace fs = std::filesystem;
 using namespace surge::sim;

@@ -10,7 +10,7 @@
 #include "sim/probes.hpp"
 #include "sim/run.hpp"
 #include "tests/sim/run_files.hpp"
-#include "test_dir.hpp"
+#include "tests/sim/test_dir.hpp"
 
 namespace fs = std::filesystem;
 using namespace surge::sim;

@@ -24,10 +24,10 @@
 
 #include "sim/case_file.hpp"
 #include "sim/run.hpp"
-#include "tests/sim/run_files.hpp"
 #include "sim/scene.hpp"
 #include "sim/solver.hpp"
-#include "test_dir.hpp"
+#include "tests/sim/run_files.hpp"
+#include "tests/sim/test_dir.hpp"
 
 namespace fs = std::filesystem;
 using namespace surge::sim;
@@ -152,8 +152,6 @@ void check_bodies_run(const std::vector<std::string>& sets, const Case& c, const
 using surge::test::read_csv;
 using surge::test::read_json;
 
-
-
 // The outcome docs/stability.md records for a value away from its limit: completed, or stopped
 // on `quantity`. Values near a limit (marked borderline there) are not asserted.
 void expect_outcome(const Outcome& o, const std::string& quantity, const std::string& what) {
@@ -165,9 +163,7 @@ void expect_outcome(const Outcome& o, const std::string& quantity, const std::st
     }
 }
 
-fs::path out_dir(const std::string& name) {
-    return surge::test::test_dir(name);
-}
+fs::path out_dir(const std::string& name) { return surge::test::test_dir(name); }
 
 // Records the index and time of every frame the run sends, and keeps the first and the last.
 class FrameLog : public FrameSink {
@@ -516,10 +512,10 @@ TEST(StressTime, CourantNumberUpToOne) {
         const char* dt_max;
         const char* expect;  // docs/stability.md: "" completes, a quantity, or "?" borderline
     };
-    for (const Run run : {Run{"0.2", "5e-4", ""}, Run{"0.5", "5e-4", ""}, Run{"1.0", "5e-4", ""},
-                          Run{"0.1", "2e-3", ""}, Run{"0.2", "2e-3", ""}, Run{"0.3", "2e-3", ""},
-                          Run{"0.4", "2e-3", "?"}, Run{"0.6", "2e-3", ""},
-                          Run{"1.0", "2e-3", "displacement"}}) {
+    for (const Run run :
+         {Run{"0.2", "5e-4", ""}, Run{"0.5", "5e-4", ""}, Run{"1.0", "5e-4", ""},
+          Run{"0.1", "2e-3", ""}, Run{"0.2", "2e-3", ""}, Run{"0.3", "2e-3", ""},
+          Run{"0.4", "2e-3", "?"}, Run{"0.6", "2e-3", ""}, Run{"1.0", "2e-3", "displacement"}}) {
         const std::vector<std::string> sets = {std::string("time.courant=") + run.courant,
                                                std::string("time.dt_max=") + run.dt_max};
         const Case c = load_case(kCases + "dam_break", sets);

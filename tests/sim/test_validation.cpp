@@ -17,7 +17,7 @@
 #include "sim/case_file.hpp"
 #include "sim/run.hpp"
 #include "tests/sim/run_files.hpp"
-#include "test_dir.hpp"
+#include "tests/sim/test_dir.hpp"
 
 namespace fs = std::filesystem;
 using namespace surge::sim;
@@ -60,9 +60,7 @@ double surface_height(const Frame& f, double l0, double x0, double x1) {
     return s / top.size();
 }
 
-fs::path out_dir(const std::string& name) {
-    return surge::test::test_dir(name);
-}
+fs::path out_dir(const std::string& name) { return surge::test::test_dir(name); }
 
 }  // namespace
 
@@ -122,9 +120,10 @@ TEST(Validation, HydrostaticTank) {
         ASSERT_GT(n, 1000);
         const double particle_scatter = std::sqrt(se / n), particle_mean = sum / n;
         RecordProperty("snapshot_particle_scatter", std::to_string(particle_scatter));
-        std::printf("hydrostatic: last frame, %d particles below a quarter depth: p / rho g (H - y) "
-                    "mean %.4f, RMS deviation from 1 %.2f%%\n",
-                    n, particle_mean, 100 * particle_scatter);
+        std::printf(
+            "hydrostatic: last frame, %d particles below a quarter depth: p / rho g (H - y) "
+            "mean %.4f, RMS deviation from 1 %.2f%%\n",
+            n, particle_mean, 100 * particle_scatter);
         EXPECT_NEAR(particle_mean, 1.0, 0.01);
         EXPECT_LT(particle_scatter, 0.03);
     }

@@ -14,7 +14,7 @@
 #include "sim/run.hpp"
 #include "sim/scene.hpp"
 #include "sim/solver.hpp"
-#include "test_dir.hpp"
+#include "tests/sim/test_dir.hpp"
 
 namespace fs = std::filesystem;
 using namespace surge::sim;
@@ -28,8 +28,7 @@ struct FilmResult {
 };
 
 FilmResult run_film(bool no_penetration, const char* slip = "no_slip") {
-    const fs::path dir =
-        surge::test::test_dir(std::string(no_penetration ? "on-" : "off-") + slip);
+    const fs::path dir = surge::test::test_dir(std::string(no_penetration ? "on-" : "off-") + slip);
     std::ofstream(dir / "case.toml")
         << "[physics]\nslope_deg = 8.0\n[particles]\nl0 = 0.007\n"
            "[fluid]\nviscosity = 5.0e-5\n[flume]\nlength = 2.0\nheight = 0.1\n"
