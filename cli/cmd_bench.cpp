@@ -23,6 +23,7 @@
 #include <fcntl.h>
 #include <spawn.h>
 #include <sys/wait.h>
+#include <time.h>
 #include <toml++/toml.h>
 #include <unistd.h>
 
@@ -586,7 +587,8 @@ struct Outcome {
 // --jobs: SIGINT, SIGTERM or SIGHUP sent to the study alone (a `kill`, a scheduler's time limit;
 // a terminal's Ctrl-C reaches the children too) stops its child runs before it ends, instead of
 // leaving them running on their own. While one of these is alive, such a signal interrupts
-// waitpid and is kept in `signal`; on destruction the previous handlers come back.
+// the wait for the children (a sleep between polls) and is kept in `g_stop_signal`; on
+// destruction the previous handlers come back.
 volatile std::sig_atomic_t g_stop_signal = 0;
 struct StopOnSignal {
     static constexpr int kSignals[] = {SIGINT, SIGTERM, SIGHUP};
@@ -792,7 +794,8 @@ int bench(const BenchArgs& a) {
         std::cout << "study " << study.name << " (" << a.study << "): " << runs.size()
                   << " runs -> " << out.string() << "\n";
         for (std::size_t i = 0; i < runs.size(); ++i) {
-            std::cout << "  [" << i + 1 << "] " << runs[i].name << ": " << runs[i].case_path.string();
+            std::cout << "  [" << i + 1 << "] " << runs[i].name << ": "
+                      << runs[i].case_path.string();
             for (const auto& set : runs[i].sets) std::cout << " --set " << set;
             std::cout << "\n";
         }
@@ -882,8 +885,18 @@ int bench(const BenchArgs& a) {
                     ++next;
                 }
                 if (running.empty()) continue;
+                // Not a blocking waitpid: a signal that came after the check above, while a
+                // child was being started, would leave it blocked until a run ends (minutes).
+                // A short sleep, cut short by a signal, bounds that to 50 ms.
                 int wstatus = 0;
-                const pid_t pid = ::waitpid(-1, &wstatus, 0);
+                const pid_t pid = ::waitpid(-1, &wstatus, WNOHANG);
+                if (pid == 0) {
+                    struct timespec pause {
+                        0, 50'000'000
+                    };
+                    nanosleep(&pause, nullptr);
+                    continue;
+                }
                 if (pid < 0) {
                     if (errno == EINTR) continue;
                     throw std::runtime_error(std::string("waitpid: ") + std::strerror(errno));
