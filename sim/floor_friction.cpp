@@ -62,7 +62,8 @@ void FloorContacts::accumulate(const MemberState& s, double h, BodyLoads& loads)
             const Vec r = c - b.xc[body];
             const Vec v = b.vc[body] + omega_cross(b.omega[body], r);
             const double m = params_.damping_mass > 0 ? params_.damping_mass : b.mass[body];
-            const ContactLaw law = ContactLaw::make(params_.k, params_.k, zeta_n_, zeta_s_, pl.mu, m);
+            const ContactLaw law =
+                ContactLaw::make(params_.k, params_.k, zeta_n_, zeta_s_, pl.mu, m);
             double fn;
             const Vec f = contact_force(law, pl.normal, radius - gap, v, h, shear, fn);
             loads.force[body] += f;

@@ -41,7 +41,7 @@ struct FloorParams {
     double mu = 10.0;                       // bed friction [-]               [floor.mu]
     double restitution = 0.2;               // e in (0, 1] [-]          [floor.restitution]
     double tangential_damping_ratio = 0.1;  // h_s >= 0 [-]      [floor.tangential_damping]
-    double damping_mass = 0.0;  // as DemContactParams::damping_mass; 0: the body's mass
+    double damping_mass = 0.0;              // as DemContactParams::damping_mass; 0: the body's mass
     std::vector<EndWall> end_walls{};       // none by default
     bool bed = true;                        // false: end walls only (f_fric off, walls on)
     double wall_mu = 0.0;                   // end-wall friction [-] (not a case key)

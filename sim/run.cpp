@@ -289,7 +289,7 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
     const bool reduce_dt = P.str("stability.on_instability") == "reduce_dt";
     const auto max_retries = static_cast<std::size_t>(P.integer("stability.max_retries"));
     std::deque<Checkpoint> checkpoints;  // oldest first, at most two
-    std::vector<RetryRecord> retries;  // instabilities survived (sim/summary.hpp)
+    std::vector<RetryRecord> retries;    // instabilities survived (sim/summary.hpp)
     std::vector<std::string> events;  // every instability message, survived or not
     std::string failed_quantity;
     long n_sample = 0, n_frame = 0;

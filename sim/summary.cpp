@@ -151,12 +151,9 @@ Json parallel_summary(const ThreadTuner::Stats& ts) {
 }
 
 Json surge_summary(double impact_time, const SurgeMeasures& s, double rise_time) {
-    return {{"at_time_s", impact_time},
-            {"front_x_m", s.front_x},
-            {"front_window_m", 0.3},
-            {"front_body_share", s.front_body_share},
-            {"front_depth_m", s.front_depth},
-            {"bodies_on_bed_share", s.bodies_on_bed_share},
+    return {{"at_time_s", impact_time},       {"front_x_m", s.front_x},
+            {"front_window_m", 0.3},          {"front_body_share", s.front_body_share},
+            {"front_depth_m", s.front_depth}, {"bodies_on_bed_share", s.bodies_on_bed_share},
             {"rise_time_s", rise_time}};
 }
 
@@ -174,9 +171,12 @@ Json paper_summary(const Params& P) {
 }
 
 Json deposit_summary(const DepositInfo& d) {
-    return {{"reused_checkpoint", d.reused}, {"settled", d.settled},
-            {"settle_time_s", d.settle_time}, {"settle_wall_time_s", d.wall_time},
-            {"ke_per_body_J", d.ke_per_body}, {"key", d.key},
+    return {{"reused_checkpoint", d.reused},
+            {"settled", d.settled},
+            {"settle_time_s", d.settle_time},
+            {"settle_wall_time_s", d.wall_time},
+            {"ke_per_body_J", d.ke_per_body},
+            {"key", d.key},
             {"file", d.file}};
 }
 

@@ -76,7 +76,7 @@ struct StabilityRecord {
     bool has_checkpoint = false;      // a last checkpoint exists (not when the settling failed)
     bool checkpoint_written = false;  // checkpoint/last.csv was written
     bool has_bodies = false;
-    double checkpoint_time = 0;       // [s]
+    double checkpoint_time = 0;  // [s]
     std::int64_t checkpoint_step = 0;
     double dt_scale = 1;
     double body_shape_error_over_l0 = 0;
