@@ -504,10 +504,9 @@ TEST(Bench, ASignalToTheStudyStopsItsChildRuns) {
     const pid_t pid = test::spawn_surge({"bench", "study.toml", "--out", out, "--jobs", "2"}, dir,
                                         dir / "bench.log");
     ASSERT_GT(pid, 0);
-    const bool both = test::wait_until([&] { return processes_with(out + "/runs") >= 2; }, 60.0);
-    kill(pid, SIGTERM);
     int status = 0;
-    ASSERT_EQ(waitpid(pid, &status, 0), pid);
+    const bool both = test::signal_when(
+        pid, [&] { return processes_with(out + "/runs") >= 2; }, SIGTERM, status);
     ASSERT_TRUE(both) << "the two child runs did not start within 60 s: "
                       << test::slurp(dir / "bench.log");
     EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGTERM)

@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <csignal>
 #include <cstdlib>
@@ -90,6 +91,18 @@ inline bool wait_until(const std::function<bool()>& ready, double timeout_s) {
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
     return true;
+}
+
+// Waits until `ready` holds (at most timeout_s), then sends `sig` to the child `pid` and reaps
+// it, its wait status in `status`; returns whether `ready` held before the signal.
+inline bool signal_when(pid_t pid, const std::function<bool()>& ready, int sig, int& status,
+                        double timeout_s = 60.0) {
+    const bool held = wait_until(ready, timeout_s);
+    kill(pid, sig);
+    status = 0;
+    while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    }
+    return held;
 }
 
 }  // namespace surge::cli::test

@@ -73,15 +73,14 @@ TEST(RunOutputs, AnInterruptedRunLeavesThePreviousOutputsWhole) {
                            "out", "--threads", "1", "--set", "particles.l0=0.001"},
                           dir, dir / "interrupted.log");
     ASSERT_GT(pid, 0);
-    const bool writing = test::wait_until(
+    int status = 0;
+    const bool writing = test::signal_when(
+        pid,
         [&] {
             const fs::path frames = dir / ".out.partial/frames";
             return fs::exists(frames) && !fs::is_empty(frames);
         },
-        60.0);
-    kill(pid, SIGINT);
-    int status = 0;
-    ASSERT_EQ(waitpid(pid, &status, 0), pid);
+        SIGINT, status);
     ASSERT_TRUE(writing) << "no frame in the staging folder within 60 s: "
                          << test::slurp(dir / "interrupted.log");
     ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGINT)
