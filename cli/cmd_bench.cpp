@@ -891,9 +891,7 @@ int bench(const BenchArgs& a) {
                 int wstatus = 0;
                 const pid_t pid = ::waitpid(-1, &wstatus, WNOHANG);
                 if (pid == 0) {
-                    struct timespec pause {
-                        0, 50'000'000
-                    };
+                    const timespec pause = {.tv_sec = 0, .tv_nsec = 50'000'000};
                     nanosleep(&pause, nullptr);
                     continue;
                 }

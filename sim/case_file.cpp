@@ -186,9 +186,6 @@ std::string block_str(const RawBlock& b, const std::string& key) {
     return spec->default_value;
 }
 
-}  // namespace
-
-namespace {
 // dem.damping_mass as DemContactParams::damping_mass: 0 for "body", the mass of one body
 // particle (bodies.density l0^2 physics.thickness, as the scene gives it) for "particle".
 double dem_damping_mass(const Params& P) {
@@ -216,7 +213,7 @@ FloorParams floor_params(const Params& P) {
     f.tangential_damping_ratio = P.real("floor.tangential_damping");
     f.damping_mass = dem_damping_mass(P);
     if (P.flag("floor.end_walls")) {
-        // Wall faces: x = 0 looks downstream (+x), x = length looks upstream (-x).
+        // Wall faces: x = 0 looks downstream (+x), the end wall's face upstream (-x).
         if (P.flag("flume.upstream_wall")) f.end_walls.push_back({0.0, +1, "upstream"});
         if (P.flag("flume.end_wall")) f.end_walls.push_back({end_wall_face(P), -1, "end"});
     }

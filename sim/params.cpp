@@ -328,7 +328,7 @@ std::vector<ParamSpec> make_table() {
                  "restitution within 1.4 %).",
                  1.0),
         flag("floor.end_walls", "true",
-             "Bodies also meet the end walls (x = 0 and x = flume.length) through the floor's "
+             "Bodies also meet the end walls (x = 0 and the end wall's face) through the floor's "
              "spring-dashpot, frictionless (the paper's meter wall is a frictionless boundary). "
              "Without it, 10 G-capped bodies were pushed through the end wall "
              "(debris_collision, t = 3.05 s)."),
