@@ -16,9 +16,9 @@ namespace fs = std::filesystem;
 using namespace surge::sim;
 
 // The paper's smoothing (an 11-sample centred moving average): a single spike of height 11
-// becomes a plateau of height 1 over the 11 samples centred on it, a constant stays itself
-// (also at the ends, where the window shrinks symmetrically: the first sample is itself, the
-// second the mean of three), and a linear ramp is unchanged everywhere.
+// becomes a plateau of height 1 over the 11 samples centred on it, a linear ramp is unchanged
+// everywhere (also at the ends), and near the ends the window shrinks symmetrically: the first
+// sample is itself, the second the mean of three.
 TEST(LoadAverage, ElevenSampleCentredWindow) {
     std::vector<double> spike(41, 0.0);
     spike[20] = 11.0;
