@@ -219,6 +219,8 @@ int render(const RenderArgs& a) {
         if (a.width > 0) c.params.set("render.width", std::int64_t{a.width}, "--width");
         if (a.height > 0) c.params.set("render.height", std::int64_t{a.height}, "--height");
         if (!a.color_by.empty()) c.params.set("render.color_by", a.color_by, "--color-by");
+        if (a.color_min) c.params.set("render.color_min", *a.color_min, "--color-min");
+        if (a.color_max) c.params.set("render.color_max", *a.color_max, "--color-max");
         if (camera.empty()) camera = c.params.str("render.camera");
         if (camera == "auto")
             camera = render::default_camera(scene, c.params.real("render.window_length"));
@@ -286,6 +288,8 @@ int render(const RenderArgs& a) {
                            {"frames", frames.size()},
                            {"camera", camera},
                            {"color_by", c.params.str("render.color_by")},
+                           {"color_min", c.params.real("render.color_min")},
+                           {"color_max", c.params.real("render.color_max")},
                            {"width", c.params.integer("render.width")},
                            {"height", c.params.integer("render.height")},
                            {"outputs", written}};
@@ -325,6 +329,11 @@ void add_render_command(CLI::App& app, int& exit_code) {
     cmd->add_option("--color-by", args->color_by,
                     "kind, velocity or pressure (default: the run's render.color_by)")
         ->check(CLI::IsMember(choices("render.color_by")));
+    cmd->add_option("--color-min", args->color_min,
+                    "Bottom of the velocity [m/s] or pressure [Pa] colour scale (default: the "
+                    "run's render.color_min; with --color-max 0 and this 0: automatic)");
+    cmd->add_option("--color-max", args->color_max,
+                    "Top of the colour scale (default: the run's render.color_max)");
     cmd->add_option("--width", args->width, "Frame width in pixels, even (default: the run's)")
         ->check(whole_number(16, 8192));
     cmd->add_option("--height", args->height, "Frame height in pixels, even (default: the run's)")

@@ -2,6 +2,7 @@
 // One file per subcommand; each registers itself on the CLI11 app and returns the exit code
 // through the shared `exit_code`.
 #include <CLI/CLI.hpp>
+#include <optional>
 #include <string>
 
 namespace surge::cli {
@@ -32,6 +33,7 @@ struct RenderArgs {
     std::string color_by;  // "": the run's render.color_by
     int width = 0;         // 0: the run's render.width
     int height = 0;
+    std::optional<double> color_min, color_max;  // unset: the run's render.color_min/max
 };
 int render_run(const RenderArgs& args);
 

@@ -50,6 +50,8 @@ Sinks make_sinks(const sim::Case& c, const sim::SceneInfo& scene, const std::str
         if (cam == "auto") cam = render::default_camera(scene, P.real("render.window_length"));
         o.render.camera = cam;
         o.render.color_by = P.str("render.color_by");
+        o.render.color_min = P.real("render.color_min");
+        o.render.color_max = P.real("render.color_max");
         o.render.window_length = P.real("render.window_length");
         o.frames_png = P.flag("render.frames_png");
         o.video = P.flag("render.video");

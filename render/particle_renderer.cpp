@@ -10,6 +10,7 @@
 #include <vtkCellArray.h>
 #include <vtkColorTransferFunction.h>
 #include <vtkCoordinate.h>
+#include <vtkDoubleArray.h>
 #include <vtkFloatArray.h>
 #include <vtkGenericOpenGLRenderWindow.h>
 #include <vtkPointData.h>
@@ -182,6 +183,35 @@ Eigen::Vector2d to_lab(const sim::Vec& flume, double slope_rad) {
     const double s = std::sin(slope_rad);
     // R(-th) * x
     return {c * flume.x() + s * flume.y(), -s * flume.x() + c * flume.y()};
+}
+
+ColorTicks color_ticks(double lo, double hi, bool extend_hi) {
+    ColorTicks t;
+    t.lo = lo;
+    t.hi = hi;
+    const double range = hi - lo;
+    if (!(range > 0.0) || !std::isfinite(range)) return t;
+    // The smallest round step with at most six intervals over the range.
+    const double raw = range / 6.0;
+    const double decade = std::pow(10.0, std::floor(std::log10(raw)));
+    double step = 10.0 * decade;
+    for (double m : {1.0, 2.0, 2.5, 5.0, 10.0})
+        if (m * decade >= raw * (1.0 - 1e-9)) {
+            step = m * decade;
+            break;
+        }
+    const double first = std::ceil(lo / step - 1e-9) * step;
+    if (extend_hi) t.hi = std::max(hi, std::ceil(hi / step - 1e-9) * step);
+    for (int k = 0;; ++k) {
+        const double v = first + k * step;
+        if (v > t.hi + 1e-9 * step) break;
+        t.values.push_back(std::abs(v) < 1e-9 * step ? 0.0 : v);
+    }
+    // Decimals that print the step exactly (2.5e-k needs one more than 1e-k).
+    const double mant = step / decade;
+    const int d = -static_cast<int>(std::floor(std::log10(step) + 1e-9));
+    t.decimals = std::max(0, d + (std::abs(mant - 2.5) < 1e-9 ? 1 : 0));
+    return t;
 }
 
 std::string default_camera(const sim::SceneInfo& scene, double window_length) {
@@ -371,6 +401,10 @@ struct ParticleRenderer::Impl {
             cmin = 0.0;
             cmax = velocity ? std::sqrt(2.0 * kGravity * h) : kWaterDensity * kGravity * h;
         }
+        // Round labels; an automatic range ends at one.
+        const bool automatic = !(options.color_max > options.color_min);
+        const ColorTicks ticks = color_ticks(cmin, cmax, automatic);
+        cmax = ticks.hi;
         // A viridis-like sequential map: ordered in lightness, readable on a light background.
         ctf = vtkSmartPointer<vtkColorTransferFunction>::New();
         const double stops[5][3] = {{0.267, 0.005, 0.329},
@@ -390,8 +424,12 @@ struct ParticleRenderer::Impl {
         color_bar = vtkSmartPointer<vtkScalarBarActor>::New();
         color_bar->SetLookupTable(ctf);
         color_bar->SetTitle(velocity ? "|v| [m/s]" : "p [Pa]");
-        color_bar->SetNumberOfLabels(5);
-        color_bar->SetLabelFormat(velocity ? "%.2f" : "%.0f");
+        auto labels = vtkSmartPointer<vtkDoubleArray>::New();
+        for (double v : ticks.values) labels->InsertNextValue(v);
+        color_bar->SetCustomLabels(labels);
+        color_bar->UseCustomLabelsOn();
+        const std::string format = "%." + std::to_string(ticks.decimals) + "f";
+        color_bar->SetLabelFormat(format.c_str());
         color_bar->UnconstrainedFontSizeOn();
         for (vtkTextProperty* tp :
              {color_bar->GetTitleTextProperty(), color_bar->GetLabelTextProperty()}) {
@@ -403,12 +441,14 @@ struct ParticleRenderer::Impl {
         }
         // VTK's embedded sans font draws '[' as '('; its serif font has brackets for the unit.
         color_bar->GetTitleTextProperty()->SetFontFamilyToTimes();
-        // Horizontal, top right: above the flow in every camera preset.
+        // Horizontal, at the top between the time stamp (with the impact time it reaches
+        // ~38 % across at 1280x720) and the meter wall (85 % across in the highspeed view;
+        // the overview's end wall is further right), above the flow in every camera preset.
         color_bar->SetOrientationToHorizontal();
         color_bar->SetTextPositionToPrecedeScalarBar();
         color_bar->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
-        color_bar->GetPositionCoordinate()->SetValue(0.60, 0.80);
-        color_bar->SetWidth(0.37);
+        color_bar->GetPositionCoordinate()->SetValue(0.47, 0.80);
+        color_bar->SetWidth(0.33);
         color_bar->SetHeight(0.17);
         color_bar->SetBarRatio(0.3);
         renderer->AddActor2D(color_bar);

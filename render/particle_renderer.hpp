@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "render/image.hpp"
 #include "sim/frame.hpp"
@@ -55,6 +56,17 @@ struct ViewWindow {
     double half_width = 0.0;
     double half_height = 0.0;
 };
+
+// Labels of a colour bar: values at a round step (1, 2, 2.5 or 5 times a power of ten) giving
+// at most six intervals over [lo, hi], and the decimals that print the step exactly. With
+// extend_hi the range's top is raised to the next label (an automatic range), so the bar ends
+// at a label; otherwise [lo, hi] is kept and the labels are the round values inside it.
+struct ColorTicks {
+    double lo = 0.0, hi = 1.0;
+    std::vector<double> values;
+    int decimals = 0;
+};
+ColorTicks color_ticks(double lo, double hi, bool extend_hi);
 
 // Flume frame -> lab frame: rotate by -slope, so gravity g(sin th, -cos th) points straight down.
 Eigen::Vector2d to_lab(const sim::Vec& flume, double slope_rad);

@@ -190,6 +190,15 @@ std::vector<ParamSpec> make_table() {
         integer("render.height", "720", "px", "Frame height (even).", 16, 8192),
         text("render.color_by", "kind", "Particle colours: 'kind', 'velocity' or 'pressure'.",
              {"kind", "velocity", "pressure"}),
+        real("render.color_min", "0.0", "m/s or Pa",
+             "Bottom of the colour scale with color_by = 'velocity' or 'pressure' (both 0: "
+             "automatic, 0 to the free-fall speed or hydrostatic pressure over the scene's "
+             "height, rounded up to a round label).",
+             -1e9, 1e9),
+        real("render.color_max", "0.0", "m/s or Pa",
+             "Top of the colour scale (above color_min, or both 0 for the automatic scale); one "
+             "scale for every frame of the run.",
+             -1e9, 1e9),
         positive("render.window_length", "0.4", "m",
                  "Width of the highspeed and follow camera windows along the flume."),
         real("render.fps", "30.0", "1/s", "Playback frame rate of the MP4.", 0.1, 240.0),

@@ -102,6 +102,18 @@ TEST(Render, OptionsOverrideTheRunsLook) {
     const std::string info = test::slurp(dir / "again/render.json");
     EXPECT_NE(info.find("\"camera\": \"overview\""), std::string::npos) << info;
     EXPECT_NE(info.find("\"color_by\": \"velocity\""), std::string::npos) << info;
+    // A colour scale of the user's: recorded, and drawn (the same frame with another scale
+    // comes out different).
+    const auto scaled = test::run_surge(
+        "render run --camera overview --color-by velocity --color-min 0 --color-max 0.05 "
+        "--width 160 --height 90 --out scaled",
+        dir);
+    ASSERT_EQ(scaled.code, 0) << scaled.output;
+    const std::string scaled_info = test::slurp(dir / "scaled/render.json");
+    EXPECT_NE(scaled_info.find("\"color_max\": 0.05"), std::string::npos) << scaled_info;
+    const render::Image scaled_frame =
+        render::read_png((dir / "scaled/frames/frame_00001.png").string());
+    EXPECT_NE(scaled_frame.rgb, frame.rgb);
     const auto plain = test::run_surge("render run --width 160 --height 90 --out plain", dir);
     ASSERT_EQ(plain.code, 0) << plain.output;
     const render::Image own = render::read_png((dir / "plain/frames/frame_00001.png").string());
@@ -134,6 +146,16 @@ TEST(Render, BadInputExitsTwoBeforeWriting) {
     EXPECT_EQ(r.code, kExitBadInput) << r.output;
     EXPECT_NE(r.output.find("even"), std::string::npos) << r.output;
     EXPECT_FALSE(fs::exists(dir / "out2"));
+    // A colour scale with its bottom above its top, or out of the table's range.
+    r = test::run_surge("render run --color-by pressure --color-min 5 --out out3", dir);
+    EXPECT_EQ(r.code, kExitBadInput) << r.output;
+    EXPECT_NE(r.output.find("render.color_max = 0"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("color_max > color_min"), std::string::npos) << r.output;
+    r = test::run_surge("render run --color-max 1e12 --out out3", dir);
+    EXPECT_EQ(r.code, kExitBadInput) << r.output;
+    EXPECT_NE(r.output.find("--color-max: render.color_max = 1e+12"), std::string::npos)
+        << r.output;
+    EXPECT_FALSE(fs::exists(dir / "out3"));
     // A collection cut short, a time that is not a number, a summary that is not JSON: each
     // named, before anything is written.
     const std::string pvd = test::slurp(run / "particles.pvd");

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 #include "image_compare.hpp"
 #include "render/offscreen_context.hpp"
@@ -186,6 +187,40 @@ TEST(ParticleRenderer, EmptyFrameIsBackground) {
     RenderOptions o = small_options("follow", "velocity");  // follow: no front to track either
     const Image img = render_image(sim::Frame{}, o, s.info);
     EXPECT_TRUE(pixel_near(img, o.width / 2, o.height / 2, background_rgb(), 0));
+}
+
+// The colour bar's labels: round steps, at most six intervals, an automatic range ending at a
+// label, a given range kept as it is.
+TEST(ColorTicks, RoundStepsAndAnAutomaticRangeEndingAtALabel) {
+    struct Want {
+        double lo, hi;
+        bool extend;
+        double want_hi;
+        std::vector<double> values;
+        int decimals;
+    };
+    const Want cases[] = {
+        {0.0, 2.02, true, 2.5, {0.0, 0.5, 1.0, 1.5, 2.0, 2.5}, 1},  // a dam break's free fall
+        {0.0, 2050.0, true, 2500.0, {0, 500, 1000, 1500, 2000, 2500}, 0},
+        {0.0, 1.0, false, 1.0, {0.0, 0.2, 0.4, 0.6, 0.8, 1.0}, 1},
+        {-3.0, 7.0, false, 7.0, {-2, 0, 2, 4, 6}, 0},
+        {0.0, 15.0, true, 15.0, {0, 2.5, 5, 7.5, 10, 12.5, 15}, 1},
+        {0.0, 0.25, true, 0.25, {0, 0.05, 0.1, 0.15, 0.2, 0.25}, 2},
+        {0.0, 3.1, true, 4.0, {0, 1, 2, 3, 4}, 0},  // a step of 0.5 would give 7 intervals
+    };
+    for (const Want& w : cases) {
+        const ColorTicks t = color_ticks(w.lo, w.hi, w.extend);
+        SCOPED_TRACE(testing::Message() << "[" << w.lo << ", " << w.hi << "]");
+        EXPECT_DOUBLE_EQ(t.lo, w.lo);
+        EXPECT_NEAR(t.hi, w.want_hi, 1e-12);
+        ASSERT_EQ(t.values.size(), w.values.size());
+        for (std::size_t k = 0; k < w.values.size(); ++k)
+            EXPECT_NEAR(t.values[k], w.values[k], 1e-9 * (w.hi - w.lo)) << k;
+        EXPECT_EQ(t.decimals, w.decimals);
+        EXPECT_LE(t.values.size(), 7u);  // at most six intervals
+    }
+    // No range: no labels, nothing divided by zero.
+    EXPECT_TRUE(color_ticks(1.0, 1.0, true).values.empty());
 }
 
 TEST(Validate, AcceptsTheDefaultsForASceneWithAMeter) {
