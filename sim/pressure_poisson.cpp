@@ -65,6 +65,7 @@ void PressurePoisson::pcg(const Eigen::VectorXd& b, bool twolevel, int team, Ppe
         t = omp_get_thread_num();
         nt = omp_get_num_threads();
 #endif
+        if (t == 0) st.team = nt;  // the team that formed, not the one asked for
         // Each thread's rows hold an equal share of the non-zeros (the mobile particles' rows
         // come first and are longer than the walls'), cut at the nearest block boundary.
         const int* const outer = A_.outerIndexPtr();

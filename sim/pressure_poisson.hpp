@@ -35,6 +35,7 @@ struct PpeStats {
     bool converged = true;
     int coarse_unknowns = 0;  // "twolevel": aggregates in the coarse system (0: fell back)
     bool coarse_analysed = false;  // "twolevel": the coarse pattern changed, ordered anew
+    int team = 1;  // threads the CG ran with (one below 1,000 rows or under a passive wait)
 };
 
 // Role of a particle in the PPE: its row, or one of these.

@@ -10,6 +10,7 @@
 #include "cli/cli_util.hpp"
 #include "cli/commands.hpp"
 #include "cli/csv_table.hpp"
+#include "cli/pareto_plot.hpp"
 #include "cli_test_util.hpp"
 #include "sim/case_file.hpp"
 
@@ -180,6 +181,14 @@ TEST(Bench, QuickStudyWritesResultsAndPareto) {
     // a / 24 has (16/24)^-2 = 2.25 times the fluid particles of a / 16: 512 -> 1152.
     EXPECT_EQ(rows[0][col("particles")], "512");
     EXPECT_EQ(rows[1][col("particles")], "1152");
+    // The results' front column says what mark_pareto_front makes of their own times and
+    // errors: the faster run is on it, the slower one only when it is also more accurate.
+    const double t0 = std::stod(rows[0][col("wall_time_s")]), t1 = std::stod(rows[1][col("wall_time_s")]);
+    const double e0 = std::stod(rows[0][col("error")]), e1 = std::stod(rows[1][col("error")]);
+    const std::size_t fast = t0 != t1 ? (t0 < t1 ? 0 : 1) : (e0 <= e1 ? 0 : 1), slow = 1 - fast;
+    EXPECT_EQ(rows[fast][col("pareto_front")], "yes");
+    const double e_fast = fast == 0 ? e0 : e1, e_slow = fast == 0 ? e1 : e0;
+    EXPECT_EQ(rows[slow][col("pareto_front")], e_slow < e_fast ? "yes" : "");  // "": off it
     EXPECT_NE(test::slurp(dir / "bench/results.md").find("| dam_break-1 | dam_break |"),
               std::string::npos);
 #ifdef SURGE_HAVE_RENDER
@@ -442,6 +451,21 @@ TEST(Bench, ARerunReplacesThePreviousStudyAndKeepsTheGridOrder) {
     EXPECT_NE(test::slurp(dir / "out/results.md").find("no Pareto plot"), std::string::npos);
     EXPECT_NE(test::slurp(dir / "out/results.md").find("# Study g\n\nTwo short runs.\n"),
               std::string::npos);
+}
+
+// The front is the runs no other run of the same measure beats in both wall time and error:
+// a slower, less accurate run is off it, and a measure is never compared with another.
+TEST(Bench, ParetoFrontLeavesOutRunsBeatenInBothTimeAndError) {
+    std::vector<ParetoPoint> pts = {
+        {"front_rms", 1.0, 0.30, false}, {"front_rms", 2.0, 0.20, false},
+        {"front_rms", 3.0, 0.25, false},  // slower and worse than the 2 s run
+        {"front_rms", 2.0, 0.22, false},  // as fast as the 2 s run, less accurate
+        {"load_error", 4.0, 0.10, false},  // slowest of all, alone in its measure
+        {"load_error", 5.0, std::nan(""), false},  // no error: never on a front
+    };
+    mark_pareto_front(pts);
+    const bool want[] = {true, true, false, false, true, false};
+    for (std::size_t i = 0; i < pts.size(); ++i) EXPECT_EQ(pts[i].on_front, want[i]) << i;
 }
 
 // An error is compared only with errors taken over the same simulated time: a dam break cut

@@ -126,12 +126,36 @@ TEST(RenderSink, OnlyTheRequestedOutputs) {
     EXPECT_FALSE(std::filesystem::exists(dir / "load.png"));
 }
 
+// A run that ends without finish() (an exception in the step loop) destroys the sink with
+// frames still queued: the render thread stops at once instead of drawing and encoding the
+// rest (64 full-size frames take over a second; the queue is handed over in microseconds).
 TEST(RenderSink, DestroyedWithoutFinishStopsCleanly) {
     const auto dir = test::output_dir() / "sink_abandoned";
+    std::filesystem::remove_all(dir);
     const auto s = test::small_scene();
-    RenderSink sink(small_sink(dir));
-    sink.begin(s.info);
-    sink.consume(std::make_shared<sim::Frame>(s.frame));
+    RenderSinkOptions o = small_sink(dir);
+    o.render.width = 1280;
+    o.render.height = 720;
+    const int n = 64;
+    o.queue_capacity = n;  // consume() never waits: every frame is queued before the end
+    {
+        RenderSink sink(o);
+        sink.begin(s.info);
+        for (int i = 0; i < n; ++i) {
+            auto f = std::make_shared<sim::Frame>(s.frame);
+            f->index = i;
+            f->time = 0.01 * i;
+            sink.consume(std::move(f));
+        }
+    }  // destroyed here: joins its thread
+    int pngs = 0;
+    if (std::filesystem::exists(dir / "frames"))
+        for (const auto& e : std::filesystem::directory_iterator(dir / "frames"))
+            pngs += e.path().extension() == ".png";
+    EXPECT_LT(pngs, n) << "the queued frames were drawn instead of dropped";
+    // Nothing of finish()'s: no contact sheet or load plot from a run that did not end.
+    EXPECT_FALSE(std::filesystem::exists(dir / "contact_sheet.png"));
+    EXPECT_FALSE(std::filesystem::exists(dir / "load.png"));
 }
 
 }  // namespace

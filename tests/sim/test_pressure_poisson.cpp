@@ -191,6 +191,10 @@ TEST_P(PpeThreads, AnyThreadCountGivesTheOneThreadPressureBitForBit) {
         solve(2, 1.0 * l0, p_fine2);
         EXPECT_TRUE(s1.converged);
         EXPECT_TRUE(sf.converged);
+        // The teams did form: the comparison is of one thread against two and three.
+        EXPECT_EQ(s1.team, 1);
+        EXPECT_EQ(s2.team, 2);
+        EXPECT_EQ(s3.team, 3);
         EXPECT_EQ(s2.iterations, s1.iterations);
         EXPECT_EQ(s3.iterations, s1.iterations);
         EXPECT_EQ(p2, p1) << "re = " << re / l0 << " l0";
