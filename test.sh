@@ -6,4 +6,7 @@ cd "$(dirname "$0")"
 bash scripts/build.sh
 cd build
 export OMP_WAIT_POLICY=PASSIVE
+# The image tests compare with media/reference/; this variable would rewrite the references
+# and pass instead of comparing (tests/render/image_compare.hpp), so the suite never has it.
+unset SURGE_UPDATE_REFERENCES
 ctest --output-on-failure --parallel 2 -LE "stress|slow" "$@"

@@ -58,11 +58,13 @@ std::vector<ParamSpec> make_table() {
         positive("particles.l0", "0.007", "m", "Particle diameter and lattice spacing.", 1.0),
         // ---- flume / tank
         positive("flume.length", "1.0", "m",
-                 "Length of the bed from the upstream end (x = 0) to the end wall face."),
+                 "Length of the bed from the upstream end (x = 0) to the end wall, whose face "
+                 "is put on the particle lattice: round(length / l0) l0."),
         positive("flume.height", "0.3", "m", "Height of the end walls above the bed."),
         flag("flume.upstream_wall", "true", "Wall at x = 0 (closed upstream end)."),
         flag("flume.end_wall", "true",
-             "Wall at x = flume.length (the force meter in the paper's flume). Frictionless."),
+             "Wall at x = round(flume.length / l0) l0 (the force meter in the paper's flume). "
+             "Frictionless."),
         integer("flume.wall_layers", "3", "layers",
                 "Layers of wall particles (in the PPE). 3 covers the gradient radius (3.1 l0), so "
                 "a particle on the bed sees every wall pressure within reach (with 2 a sinking "
@@ -118,7 +120,7 @@ std::vector<ParamSpec> make_table() {
              "Restitution of the particle collision model.", 0.0, 1.0),
         flag("mps.wall_no_penetration", "true",
              "Keep fluid particle centres inside the walls' faces (bed y >= 0, upstream x >= 0, "
-             "end x <= flume.length), removing the velocity into the wall. Without it a thin film "
+             "end x <= the end wall's face), removing the velocity into the wall. Without it a thin film "
              "sinks into the notches of the bed's particle lattice, where the collision model "
              "locks it: 15 % of water_slope's water stayed on the bed. Bodies are held in the "
              "same way, as wholes (without the bed in the DEM they were pushed through it)."),

@@ -244,7 +244,18 @@ TEST(Report, AWronglyTypedFieldShowsAsMissingAndARunFolderIsNotOverwritten) {
     args.run_root = (dir / "runs").string();
     args.out = (dir / "report").string();
     ASSERT_EQ(write_report(args), kExitOk);
-    EXPECT_NE(test::slurp(dir / "report/README.md").find("case_a"), std::string::npos);
+    const std::string md = test::slurp(dir / "report/README.md");
+    // The table's wall-time cell and the run's own line show the two fields as missing, not as
+    // "x" or null; the fields beside them are still read.
+    const auto row_at = md.find("| [case_a](#case_a) |");
+    ASSERT_NE(row_at, std::string::npos) << md;
+    const std::string row = md.substr(row_at, md.find('\n', row_at) - row_at);
+    EXPECT_TRUE(row.ends_with("| — |")) << row;  // wall time [s], the last column
+    EXPECT_NE(row.find("| 17.2 |"), std::string::npos) << row;
+    EXPECT_NE(md.find("simulated 8 s of — s"), std::string::npos) << md;
+    EXPECT_NE(md.find("wall time — s"), std::string::npos) << md;
+    EXPECT_EQ(md.find("\"x\""), std::string::npos);
+    EXPECT_EQ(md.find("null"), std::string::npos);
     // runs/case_a holds another run; the report's folder for "case_a" (runs/fine's label)
     // would be runs/case_a itself.
     test::write_text(dir / "runs/case_a/summary.json", summary("case_b", 3.0).dump(2));

@@ -4,6 +4,8 @@
 // 0.5 ms) is the unstable run (docs/stability.md).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <nlohmann/json.hpp>
 
 #include "cli_test_util.hpp"
@@ -42,6 +44,16 @@ TEST(RunStability, BodiesFlungApartInTheSubStepsStopWithADiagnostic) {
     EXPECT_EQ(r.code, 3) << r.output;
     EXPECT_NE(r.output.find("(rigid)"), std::string::npos) << r.output;
     EXPECT_NE(r.output.find("Try:"), std::string::npos) << r.output;
+    // The checkpoint has the bodies too: one row per body of the tank's 10, with its header,
+    // and summary.json names both files.
+    const std::string bodies = test::slurp(dir / "out/checkpoint/last_bodies.csv");
+    EXPECT_EQ(bodies.rfind("body,xc_m,yc_m,vx_m_s,vy_m_s,angle_rad,omega_rad_s\n", 0), 0u)
+        << bodies.substr(0, 200);
+    EXPECT_EQ(std::count(bodies.begin(), bodies.end(), '\n'), 11) << bodies;
+    EXPECT_TRUE(fs::is_regular_file(dir / "out/checkpoint/last.csv"));
+    const auto j = nlohmann::json::parse(test::slurp(dir / "out/summary.json"));
+    EXPECT_EQ(j["stability"]["checkpoint"]["bodies_file"], "checkpoint/last_bodies.csv");
+    EXPECT_EQ(j["stability"]["checkpoint"]["file"], "checkpoint/last.csv");
 }
 
 // The failed step's state goes to the particle files as a last frame, stamped with the time
@@ -86,6 +98,39 @@ TEST(RunStability, ReduceDtRetriesSaysSoAndExitsZero) {
     EXPECT_EQ(j["status"], "completed");
     EXPECT_EQ(j["stability"]["outcome"], "completed_after_retries");
     EXPECT_GE(j["stability"]["retries"].size(), 1u);
+}
+
+// The settled deposit is cached and reused by the next run of the same set-up; --fresh settles
+// it again; a damaged cache file fails its checksum and is settled again, not read. A settling
+// cut short by deposit.max_time says so (settled false, with the energy it reached).
+TEST(DepositCache, ReusedBySameSetUpAndSettledAgainWhenAskedOrDamaged) {
+    const auto dir = test::fresh_dir();
+    const std::string run = std::string("run '") + SURGE_SOURCE_DIR +
+                            "/cases/stress/bodies_tank' --out out --no-render --end-time 0.02 "
+                            "--set deposit.settle=true --set deposit.max_time=0.05 "
+                            "--set deposit.cache_dir=cache";
+    auto deposit = [&](const std::string& extra) {
+        const auto r = test::run_surge(run + extra, dir);
+        EXPECT_EQ(r.code, 0) << r.output;
+        return nlohmann::json::parse(test::slurp(dir / "out/summary.json"))["deposit"];
+    };
+    const auto first = deposit("");
+    EXPECT_EQ(first["reused_checkpoint"], false);
+    EXPECT_EQ(first["settled"], false);  // 0.05 s is too short to come to rest
+    EXPECT_GT(first["ke_per_body_J"].get<double>(), 1e-6);
+    EXPECT_DOUBLE_EQ(first["settle_time_s"].get<double>(), 0.05);
+    const fs::path file = dir / first["file"].get<std::string>();
+    ASSERT_TRUE(fs::is_regular_file(file)) << file;
+    const auto second = deposit("");
+    EXPECT_EQ(second["reused_checkpoint"], true);
+    EXPECT_EQ(second["key"], first["key"]);
+    const auto fresh = deposit(" --fresh");
+    EXPECT_EQ(fresh["reused_checkpoint"], false);
+    test::write_text(file, "not a deposit");
+    const auto damaged = deposit("");
+    EXPECT_EQ(damaged["reused_checkpoint"], false);
+    EXPECT_GT(fs::file_size(file), 100u);  // written again, whole
+    EXPECT_EQ(deposit("")["reused_checkpoint"], true);
 }
 
 // Bodies dropped from 0.34-0.40 m into the small pool blow up while the deposit settles (the

@@ -296,7 +296,9 @@ TEST(Stability, RestoredSnapshotRepeatsTheSameSteps) {
 }
 
 // The dam break at a fixed dt = 2 ms (4 times the case's dt_max) throws a particle more than a
-// diameter in one step within 0.04 s; the diagnostic names it and the remedy.
+// diameter in one step (docs/stability.md: at 0.048 s); the diagnostic names it and the
+// remedy. It is the scheme's failure, not a flow that fast: water falling freely from rest
+// reaches l0 / dt only at t = l0 / (g dt) = 0.091 s, and the run must stop before that.
 TEST(Stability, DamBreakAtTooLargeFixedDtStopsOnDisplacement) {
     const std::vector<std::string> sets = {"time.dt_mode=fixed", "time.dt=2e-3"};
     const Case c = load_case(kCases + "dam_break", sets);
@@ -304,7 +306,8 @@ TEST(Stability, DamBreakAtTooLargeFixedDtStopsOnDisplacement) {
     print(sets, o);
     ASSERT_FALSE(o.completed);
     EXPECT_EQ(o.quantity, "displacement");
-    EXPECT_LT(o.time, 0.05);
+    const double l0 = c.params.real("particles.l0"), g = c.params.real("physics.gravity");
+    EXPECT_LT(o.time, l0 / (g * 2e-3));
     EXPECT_NE(o.message.find("stability.max_step_displacement"), std::string::npos) << o.message;
     EXPECT_NE(o.message.find("time.dt in fixed mode"), std::string::npos) << o.message;
     expect_sane(o, "dt = 2e-3");
@@ -593,20 +596,26 @@ TEST(StressDem, SpringsUpTo1000NPerMmFixedAndAdaptiveSubsteps) {
 // Too few fixed sub-steps for a stiff spring: at k = 1000 N/mm the body-body contact's period
 // is t_c = pi sqrt(m_eff / k) = 0.37 ms; symplectic Euler needs h < 2 / omega = 0.24 ms.
 TEST(StressDem, FixedSubstepsTooFewForStiffSprings) {
-    for (const char* n : {"100", "10", "5", "4", "3", "2"}) {
+    for (const char* n : {"100", "10", "5", "4", "3", "2", "1"}) {
         const std::vector<std::string> sets = {"dem.substep_mode=fixed",
                                                std::string("dem.fixed_substeps=") + n,
                                                "dem.k_n=1e6", "dem.k_s=1e6", "floor.k=1e6"};
         const Case c = load_case(kCases + kTank, sets);
         const Outcome o = simulate(c, 1.0);
         check_bodies_run(sets, c, o);
-        // 100, 10 and 5 complete, 2 stops on energy; 4 and 3 are borderline.
+        // 100, 10 and 5 complete, 1 stops (a body's particle thrown more than l0 in a step,
+        // or the energy check first); 4, 3 and 2 are borderline (2 stopped on energy here and
+        // completed through the CLI, whose steps land on sample times: docs/stability.md).
         const int substeps = std::stoi(n);
         if (substeps >= 5) expect_outcome(o, "", join(sets));
-        if (substeps == 2) expect_outcome(o, "energy", join(sets));
+        if (substeps == 1) {
+            EXPECT_FALSE(o.completed) << join(sets);
+            EXPECT_TRUE(o.quantity == "displacement" || o.quantity == "energy")
+                << join(sets) << ": " << o.quantity;
+        }
         // The remedy names the sub-steps, judged by the longest step so far (the step where
         // the check fires may be one cut short to land on a sample time).
-        if (std::string(n) == "2" && !o.completed) {
+        if (substeps <= 2 && !o.completed) {
             EXPECT_NE(o.message.find("more DEM sub-steps"), std::string::npos) << o.message;
         }
     }
