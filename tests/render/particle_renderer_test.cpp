@@ -179,14 +179,21 @@ TEST(ParticleRenderer, PumiceBodiesGetDifferentShades) {
         EXPECT_GT(c[1], c[2]);
     }
     ASSERT_GE(shades.size(), 2u);
-    for (std::size_t i = 1; i < shades.size(); ++i) EXPECT_NE(shades[i], shades[0]);
+    for (std::size_t i = 0; i < shades.size(); ++i)
+        for (std::size_t j = i + 1; j < shades.size(); ++j)
+            EXPECT_NE(shades[i], shades[j]) << "bodies " << i << " and " << j;
 }
 
 TEST(ParticleRenderer, EmptyFrameIsBackground) {
     const auto s = test::small_scene();
     RenderOptions o = small_options("follow", "velocity");  // follow: no front to track either
     const Image img = render_image(sim::Frame{}, o, s.info);
-    EXPECT_TRUE(pixel_near(img, o.width / 2, o.height / 2, background_rgb(), 0));
+    // Every pixel between the scale bar and its label (bottom 12 %) and the time stamp and
+    // colour bar (top 20 %).
+    int other = 0;
+    for (int y = o.height * 15 / 100; y < o.height * 78 / 100; ++y)
+        for (int x = 0; x < o.width; ++x) other += !pixel_near(img, x, y, background_rgb(), 0);
+    EXPECT_EQ(other, 0);
 }
 
 // The colour bar's labels: round steps, at most six intervals, an automatic range ending at a

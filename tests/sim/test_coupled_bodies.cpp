@@ -110,11 +110,17 @@ TEST(CoupledBodies, ShapeIsPreservedInTheCoupledStep) {
     Scene s = build_scene(c);
     Solver sol(s, SolverConfig::from(c.params, 1));
     std::vector<std::uint32_t> m(s.bodies.members.begin(), s.bodies.members.end());
-    auto dist = [&](int a, int b) { return (s.particles.x[m[a]] - s.particles.x[m[b]]).norm(); };
-    const double d01 = dist(0, 1), d24 = dist(2, 4);
+    ASSERT_EQ(m.size(), 5u);
+    auto dist = [&](std::size_t a, std::size_t b) {
+        return (s.particles.x[m[a]] - s.particles.x[m[b]]).norm();
+    };
+    double d0[5][5];
+    for (std::size_t a = 0; a < 5; ++a)
+        for (std::size_t b = 0; b < 5; ++b) d0[a][b] = dist(a, b);
     while (sol.time() < 0.5) sol.step(0.5 - sol.time());
-    EXPECT_NEAR(dist(0, 1) / d01, 1.0, 1e-9);
-    EXPECT_NEAR(dist(2, 4) / d24, 1.0, 1e-9);
+    for (std::size_t a = 0; a < 5; ++a)  // all ten member distances
+        for (std::size_t b = a + 1; b < 5; ++b)
+            EXPECT_NEAR(dist(a, b) / d0[a][b], 1.0, 1e-9) << a << "-" << b;
 }
 
 // Bodies generated inside the impounded water keep its volume (the paper drops them into it,

@@ -51,7 +51,12 @@ TEST(MpsKernel, LatticeConstantsMatchHandCount) {
     EXPECT_NEAR(c.n0, n0, 1e-12);
 }
 
-TEST(MpsKernel, PndEqualsN0AndOperatorsExactOnLattice) {
+// The operator formulas with this kernel, lattice_constants' lambda and n0 and the neighbour
+// list: exact for a quadratic field's Laplacian and a linear field's gradient on the lattice.
+// The solver's own loops over its pair list (Solver::explicit_part, pressure_gradient) are
+// checked through the runs: the hydrostatic tank's pressure and wall load, the films on the
+// bed (test_walls.cpp), the dam break against Martin & Moyce.
+TEST(MpsKernel, PndEqualsN0AndTheOperatorFormulasAreExactOnLattice) {
     const double l0 = 0.01, re = 3.1 * l0;
     const auto c = lattice_constants(l0, re);
     const Lattice L = square(6, l0, Vec(0.3, -0.2));

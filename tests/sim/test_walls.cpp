@@ -79,10 +79,15 @@ TEST(Walls, ThinFilmRunsDownTheSlope) {
     // lattice (measured -0.0043 m, 0.6 l0) and some stay there.
     EXPECT_LT(off.min_y, -0.25 * 0.007) << "without the condition no centre sank into the bed";
     EXPECT_GT(off.stuck_share, on.stuck_share);
-    // The film is one particle thick, so the Nusselt speed is a scale, not a tight oracle: the
-    // film must move at least a third of it and not faster than free fall along the bed would.
-    EXPECT_GT(on.mean_advance, nusselt / 3);
-    EXPECT_LT(on.mean_advance, 0.5 * 9.81 * std::sin(8.0 * M_PI / 180.0));
+    // The Nusselt film of thickness h = l0 moves at g sin th h^2 / (3 nu); started from rest it
+    // gets there over the viscous time h^2 / nu (1 s here), so in 1 s it advances a little
+    // less than that speed times 1 s. A film one particle thick has no exact thickness (the
+    // centres lie l0/2 above the bed's face; the surface particles' PND is short), so the
+    // bound is 0.5-1.25 times the Nusselt advance, a thickness within about +-12 % of l0 at
+    // the top: measured 1.03 (0.460 m). A film the bed did not drag would slide 0.683 m (g sin
+    // th t^2 / 2, 1.53 times), one held back by the lattice's notches less than half.
+    EXPECT_GT(on.mean_advance, 0.5 * nusselt);
+    EXPECT_LT(on.mean_advance, 1.25 * nusselt);
 }
 
 // mps.wall_slip = free_slip leaves the walls out of the viscosity term, so nothing but the
@@ -91,7 +96,7 @@ TEST(Walls, ThinFilmRunsDownTheSlope) {
 // pushes on the film over the bumps of the bed's lattice: measured 0.58 m (re_grad 3.1; 0.54 m
 // with 2.1; the collision model and the acceleration cap make no difference), so the bound is
 // 80-100 % of the frictionless slide.
-TEST(Walls, FreeSlipFilmSlidesWithoutFriction) {
+TEST(Walls, FreeSlipFilmSlidesNearlyAsFarAsWithoutFriction) {
     const FilmResult free = run_film(true, "free_slip");
     const FilmResult drag = run_film(true, "no_slip");
     const double frictionless = 0.5 * 9.81 * std::sin(8.0 * M_PI / 180.0);
