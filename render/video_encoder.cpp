@@ -7,6 +7,7 @@ extern "C" {
 #include <libavutil/imgutils.h>
 #include <libavutil/log.h>
 #include <libavutil/opt.h>
+#include <libavutil/pixdesc.h>
 #include <libswscale/swscale.h>
 }
 
@@ -252,6 +253,9 @@ VideoInfo probe_video(const std::string& path) {
     info.height = stream->codecpar->height;
     info.fps = av_q2d(stream->avg_frame_rate);
     info.level = stream->codecpar->level;
+    if (const char* name =
+            av_get_pix_fmt_name(static_cast<AVPixelFormat>(stream->codecpar->format)))
+        info.pixel_format = name;
     // Count packets rather than trusting the header's nb_frames, so a truncated file shows.
     // Their sizes in decoding order give the bits of every window of one second of frames.
     std::vector<std::int64_t> bits;

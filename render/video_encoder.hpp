@@ -54,6 +54,7 @@ struct VideoInfo {
     int height = 0;
     std::int64_t frames = 0;  // counted packets of the video stream
     double fps = 0.0;
+    std::string pixel_format;  // libavutil's name, e.g. "yuv420p" (what players expect)
     int level = 0;             // the stream's H.264 level_idc, e.g. 41 for level 4.1
     double peak_kbit_s = 0.0;  // the largest bit count over any one second of frames
 };

@@ -46,6 +46,17 @@ TEST(Compare, MatchDifferAndUnreadable) {
     EXPECT_EQ(diff.pixel(5, 0)[0], 255);
     EXPECT_EQ(diff.pixel(5, 0)[1], 0);
     EXPECT_EQ(diff.pixel(20, 10)[0], diff.pixel(20, 10)[1]);
+    // Amber where a pixel differs within the tolerance: one grey pixel a little lighter.
+    render::Image near = picture(0);
+    near.pixel(30, 20)[1] = 138;  // 10 < the default 24 per channel
+    render::write_png((dir / "near.png").string(), near);
+    r = test::run_surge("compare near.png ref.png --diff near_diff.png", dir);
+    EXPECT_EQ(r.code, 0) << r.output;
+    const render::Image amber = render::read_png((dir / "near_diff.png").string());
+    EXPECT_EQ(amber.pixel(30, 20)[0], 255);
+    EXPECT_EQ(amber.pixel(30, 20)[1], 200);
+    EXPECT_EQ(amber.pixel(30, 20)[2], 0);
+    EXPECT_EQ(amber.pixel(31, 20)[0], amber.pixel(31, 20)[1]);  // the reference's grey beside it
     // Looser tolerances let it pass: a larger share, or a channel difference up to 255.
     EXPECT_EQ(test::run_surge("compare ten.png ref.png --max-fraction 0.01", dir).code, 0);
     EXPECT_EQ(test::run_surge("compare ten.png ref.png --per-pixel 255", dir).code, 0);

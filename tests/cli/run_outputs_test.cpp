@@ -345,6 +345,24 @@ TEST(RunCommandLine, OptionsAndCommandsSayWhatWasExpected) {
         EXPECT_NE(r.output.find(b.says), std::string::npos) << b.args << "\n" << r.output;
     }
     EXPECT_FALSE(fs::exists(dir / "out"));
+    // A folder name longer than a file name may be (255 bytes) is bad input, named.
+    const std::string long_name(300, 'a');
+    const auto too_long = test::run_surge("run " + kDamBreak + " --out " + long_name, dir);
+    EXPECT_EQ(too_long.code, 2) << too_long.output;
+    EXPECT_NE(too_long.output.find("cannot use it as the output directory"), std::string::npos)
+        << too_long.output;
+}
+
+// --version names the project's version; `surge params` prints docs/parameters.md as committed.
+TEST(RunCommandLine, VersionAndParams) {
+    const auto dir = test::fresh_dir();
+    const auto v = test::run_surge("--version", dir);
+    EXPECT_EQ(v.code, 0);
+    EXPECT_EQ(v.output, std::string("surge ") + SURGE_VERSION + "\n");
+    const auto p = test::run_surge("params", dir);
+    EXPECT_EQ(p.code, 0);
+    EXPECT_TRUE(p.output == test::slurp(fs::path(SURGE_SOURCE_DIR) / "docs/parameters.md"))
+        << "surge params differs from docs/parameters.md: run `surge params > docs/parameters.md`";
 }
 
 }  // namespace

@@ -100,6 +100,27 @@ TEST(RunStability, ReduceDtRetriesSaysSoAndExitsZero) {
     EXPECT_GE(j["stability"]["retries"].size(), 1u);
 }
 
+// At a fixed 2 ms the dam break needs two halvings (docs/stability.md); allowed one, the run
+// retries once, goes unstable again and stops as an unstable run does, saying it retried.
+TEST(RunStability, RetriesRunningOutStopTheRunAfterThem) {
+    const auto dir = test::fresh_dir();
+    const auto r = test::run_surge("run " + kDamBreak +
+                                       " --out out --no-render"
+                                       " --set time.dt_mode=fixed --set time.dt=2e-3"
+                                       " --set stability.on_instability=reduce_dt"
+                                       " --set stability.max_retries=1",
+                                   dir);
+    EXPECT_EQ(r.code, 3) << r.output;
+    EXPECT_NE(r.output.find("retry 1 of 1"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("after 1 retry with a smaller time step"), std::string::npos)
+        << r.output;
+    const auto j = nlohmann::json::parse(test::slurp(dir / "out/summary.json"));
+    EXPECT_EQ(j["status"], "unstable");
+    EXPECT_EQ(j["stability"]["outcome"], "stopped_after_retries");
+    EXPECT_EQ(j["stability"]["retries"].size(), 1u);
+    EXPECT_TRUE(fs::is_regular_file(dir / "out/checkpoint/last.csv"));
+}
+
 // The settled deposit is cached and reused by the next run of the same set-up; --fresh settles
 // it again; a damaged cache file fails its checksum and is settled again, not read. A settling
 // cut short by deposit.max_time says so (settled false, with the energy it reached).

@@ -68,6 +68,7 @@ TEST(RenderSink, WritesFramesVideoContactSheetAndLoadPlot) {
     EXPECT_EQ(first.height, 180);
     const VideoInfo info = probe_video((dir / "sinktest.mp4").string());
     EXPECT_EQ(info.codec, "h264");
+    EXPECT_EQ(info.pixel_format, "yuv420p");  // the README's promise: plays everywhere
     EXPECT_EQ(info.width, 320);
     EXPECT_EQ(info.height, 180);
     EXPECT_EQ(info.frames, n);
