@@ -35,7 +35,14 @@ int main(int argc, char** argv) {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
         const int rc = app.exit(e);
-        return rc == 0 ? 0 : surge::cli::kExitBadInput;
+        if (rc != 0) return surge::cli::kExitBadInput;
+        // --help or --version: printed on standard output, which must have taken it.
+        std::cout.flush();
+        if (!std::cout) {
+            std::cerr << "surge: cannot write to standard output\n";
+            return surge::cli::kExitOutputFailed;
+        }
+        return 0;
     } catch (const std::filesystem::filesystem_error& e) {
         // A path given that cannot be used (a link that loops, a name over 255 bytes) and
         // that a command met before its own checks.

@@ -363,6 +363,13 @@ TEST(RunCommandLine, VersionAndParams) {
     EXPECT_EQ(p.code, 0);
     EXPECT_TRUE(p.output == test::slurp(fs::path(SURGE_SOURCE_DIR) / "docs/parameters.md"))
         << "surge params differs from docs/parameters.md: run `surge params > docs/parameters.md`";
+    // Standard output that cannot take the text is a failed output (4), not a success.
+    for (const char* args : {"params", "--help", "--version"}) {
+        const std::string cmd =
+            std::string("'") + SURGE_EXE + "' " + args + " > /dev/full 2> /dev/null";
+        const int status = std::system(cmd.c_str());
+        EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 4) << args;
+    }
 }
 
 }  // namespace
