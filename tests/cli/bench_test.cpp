@@ -183,7 +183,8 @@ TEST(Bench, QuickStudyWritesResultsAndPareto) {
     EXPECT_EQ(rows[1][col("particles")], "1152");
     // The results' front column says what mark_pareto_front makes of their own times and
     // errors: the faster run is on it, the slower one only when it is also more accurate.
-    const double t0 = std::stod(rows[0][col("wall_time_s")]), t1 = std::stod(rows[1][col("wall_time_s")]);
+    const double t0 = std::stod(rows[0][col("wall_time_s")]),
+                 t1 = std::stod(rows[1][col("wall_time_s")]);
     const double e0 = std::stod(rows[0][col("error")]), e1 = std::stod(rows[1][col("error")]);
     const std::size_t fast = t0 != t1 ? (t0 < t1 ? 0 : 1) : (e0 <= e1 ? 0 : 1), slow = 1 - fast;
     EXPECT_EQ(rows[fast][col("pareto_front")], "yes");
@@ -457,10 +458,10 @@ TEST(Bench, ARerunReplacesThePreviousStudyAndKeepsTheGridOrder) {
 // a slower, less accurate run is off it, and a measure is never compared with another.
 TEST(Bench, ParetoFrontLeavesOutRunsBeatenInBothTimeAndError) {
     std::vector<ParetoPoint> pts = {
-        {"front_rms", 1.0, 0.30, false}, {"front_rms", 2.0, 0.20, false},
-        {"front_rms", 3.0, 0.25, false},  // slower and worse than the 2 s run
-        {"front_rms", 2.0, 0.22, false},  // as fast as the 2 s run, less accurate
-        {"load_error", 4.0, 0.10, false},  // slowest of all, alone in its measure
+        {"front_rms", 1.0, 0.30, false},          {"front_rms", 2.0, 0.20, false},
+        {"front_rms", 3.0, 0.25, false},           // slower and worse than the 2 s run
+        {"front_rms", 2.0, 0.22, false},           // as fast as the 2 s run, less accurate
+        {"load_error", 4.0, 0.10, false},          // slowest of all, alone in its measure
         {"load_error", 5.0, std::nan(""), false},  // no error: never on a front
     };
     mark_pareto_front(pts);
