@@ -1,13 +1,18 @@
 // `surge run CASE`: validate everything, then simulate and write the outputs of the contract in
 // README.md ("Outputs"). Bad input is reported (exit 2) before anything is written.
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
 
 #include "cli/cli_util.hpp"
 #include "cli/commands.hpp"
-#include "sim/case_file.hpp"
 #include "cli/sinks.hpp"
+#include "sim/case_file.hpp"
 #include "sim/run.hpp"
 #include "sim/scene.hpp"
 #include "sim/thread_tuner.hpp"
@@ -16,6 +21,53 @@ namespace fs = std::filesystem;
 
 namespace surge::cli {
 namespace {
+
+// One line with the run's load figures (summary.json "load"), and the paper's beside them
+// when the case gives them: what a user looks at first. Nothing when the summary has no
+// load figures (a field missing or of another type).
+std::string load_headline(const fs::path& summary_path) {
+    nlohmann::json j;
+    try {
+        std::ifstream in(summary_path);
+        j = nlohmann::json::parse(in);
+        const auto& l = j.at("load");
+        auto num = [](const nlohmann::json& o, const char* k) {
+            return o.contains(k) && o[k].is_number() ? o[k].get<double>() : std::nan("");
+        };
+        auto fmt = [](const char* f, double v) {
+            char b[64];
+            std::snprintf(b, sizeof b, f, v);
+            return std::string(b);
+        };
+        const double impact = num(l, "impact_time_s"), peak = num(l, "peak_load_N");
+        if (!std::isfinite(impact) || !std::isfinite(peak)) return "";
+        std::string s = "load on the " + l.value("wall", std::string("end")) + " wall: ";
+        if (impact < 0) {
+            s += "no impact (the averaged load stayed under " +
+                 fmt("%.3g", num(l, "impact_threshold_N")) + " N)";
+            return s;
+        }
+        s += "impact at " + fmt("%.3f", impact) + " s, peak " + fmt("%.1f", peak) + " N " +
+             fmt("%.2f", num(l, "peak_time_after_impact_s")) + " s after impact, final " +
+             fmt("%.1f", num(l, "final_load_N")) + " N, rise " +
+             fmt("%.2f", num(l, "rise_time_s")) + " s";
+        if (j.contains("paper") && j["paper"].is_object()) {
+            const auto& p = j["paper"];
+            const double pp = num(p, "peak_load_N"), pt = num(p, "peak_time_after_impact_s"),
+                         pf = num(p, "final_load_N");
+            std::string ref;
+            if (std::isfinite(pp))
+                ref += "peak " + fmt("%.3g", pp) + " N" +
+                       (std::isfinite(pt) ? " " + fmt("%.3g", pt) + " s after impact" : "");
+            if (std::isfinite(pf))
+                ref += (ref.empty() ? "" : ", ") + ("final " + fmt("%.3g", pf) + " N");
+            if (!ref.empty()) s += " (paper: " + ref + ")";
+        }
+        return s;
+    } catch (const std::exception&) {
+        return "";
+    }
+}
 
 struct RunArgs {
     std::string case_path;
@@ -89,6 +141,8 @@ int run(const RunArgs& a) {
         return kExitOutputFailed;
     }
     std::cerr << "surge run: " << c.name << " done; outputs in " << out.string() << "\n";
+    if (const std::string h = load_headline(out / "summary.json"); !h.empty())
+        std::cerr << "surge run: " << h << "\n";
     return kExitOk;
 }
 

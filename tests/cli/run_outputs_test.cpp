@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <nlohmann/json.hpp>
 
 #include "cli/cli_util.hpp"
@@ -351,6 +352,33 @@ TEST(RunCommandLine, OptionsAndCommandsSayWhatWasExpected) {
     EXPECT_EQ(too_long.code, 2) << too_long.output;
     EXPECT_NE(too_long.output.find("cannot use it as the output directory"), std::string::npos)
         << too_long.output;
+}
+
+// A finished run ends with its load figures on one line, the paper's beside them, as
+// summary.json has them: the dam break's water reaching the end wall of a tank 0.12 m long.
+TEST(RunCommandLine, AFinishedRunSaysItsLoadFigures) {
+    const auto dir = test::fresh_dir();
+    const auto r = test::run_surge("run " + kDamBreak +
+                                       " --out out --no-render --end-time 0.1"
+                                       " --set flume.length=0.12"
+                                       " --set render.reference_peak_N=5"
+                                       " --set render.reference_final_N=2",
+                                   dir);
+    ASSERT_EQ(r.code, 0) << r.output;
+    const auto j = nlohmann::json::parse(test::slurp(dir / "out/summary.json"))["load"];
+    char want[200];
+    std::snprintf(want, sizeof want, "load on the end wall: impact at %.3f s, peak %.1f N",
+                  j["impact_time_s"].get<double>(), j["peak_load_N"].get<double>());
+    EXPECT_GT(j["impact_time_s"].get<double>(), 0.0);
+    EXPECT_NE(r.output.find(want), std::string::npos) << want << "\n" << r.output;
+    EXPECT_NE(r.output.find("(paper: peak 5 N, final 2 N)"), std::string::npos) << r.output;
+    // No impact: said so, with the threshold.
+    const auto none =
+        test::run_surge("run " + kDamBreak + " --out none --no-render --end-time 0.05", dir);
+    ASSERT_EQ(none.code, 0) << none.output;
+    EXPECT_NE(none.output.find("no impact (the averaged load stayed under 0.5 N)"),
+              std::string::npos)
+        << none.output;
 }
 
 // --version names the project's version; `surge params` prints docs/parameters.md as committed.
