@@ -31,18 +31,20 @@ int main(int argc, char** argv) {
             return surge::cli::kExitBadInput;
         }
     }
+    // `surge params > /dev/full`, `surge --help > /dev/full`: the text was not written, which
+    // is not a success.
+    auto with_stdout_written = [](int code) {
+        std::cout.flush();
+        if (std::cout) return code;
+        std::cerr << "surge: cannot write to standard output\n";
+        return code == surge::cli::kExitOk ? surge::cli::kExitOutputFailed : code;
+    };
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
-        const int rc = app.exit(e);
-        if (rc != 0) return surge::cli::kExitBadInput;
-        // --help or --version: printed on standard output, which must have taken it.
-        std::cout.flush();
-        if (!std::cout) {
-            std::cerr << "surge: cannot write to standard output\n";
-            return surge::cli::kExitOutputFailed;
-        }
-        return 0;
+        // --help and --version end the parse too, with 0: printed on standard output.
+        return app.exit(e) == 0 ? with_stdout_written(surge::cli::kExitOk)
+                                : surge::cli::kExitBadInput;
     } catch (const std::filesystem::filesystem_error& e) {
         // A path given that cannot be used (a link that loops, a name over 255 bytes) and
         // that a command met before its own checks.
@@ -52,11 +54,5 @@ int main(int argc, char** argv) {
         std::cerr << "surge: unexpected error: " << e.what() << "\n";
         return surge::cli::kExitOutputFailed;
     }
-    // `surge params > /dev/full`: the table was not written, which is not a success.
-    std::cout.flush();
-    if (!std::cout) {
-        std::cerr << "surge: cannot write to standard output\n";
-        return exit_code == surge::cli::kExitOk ? surge::cli::kExitOutputFailed : exit_code;
-    }
-    return exit_code;
+    return with_stdout_written(exit_code);
 }
