@@ -54,20 +54,32 @@ bool all_finite(const Particles& P) {
     return true;
 }
 
+// On a terminal a bar redrawn in place; into a file or a pipe (a log, nohup, CI) a line every
+// 30 s, so a long run is never silent.
 class Progress {
 public:
     Progress(bool on, double t_end) : on_(on && isatty(2)), shown_(on), t_end_(t_end) {}
     void update(double t, int threads) {
-        if (!on_) return;
+        if (!shown_) return;
         const auto now = std::chrono::steady_clock::now();
-        if (now - last_ < std::chrono::milliseconds(200) && t < t_end_) return;
+        const auto every = on_ ? std::chrono::milliseconds(200) : std::chrono::milliseconds(30000);
+        if (now - last_ < every && (on_ ? t < t_end_ : true)) return;
+        if (!on_ && last_ == Clock::time_point{}) {  // the first line comes 30 s in, not at once
+            last_ = now;
+            return;
+        }
         last_ = now;
         const double el = std::chrono::duration<double>(now - start_).count();
         const double f = std::clamp(t / t_end_, 0.0, 1.0);
+        const double eta = f > 0 ? el * (1 - f) / f : 0;
+        if (!on_) {
+            std::fprintf(stderr, "surge: t = %.3f / %.3f s (%.0f %%), elapsed %.0f s, ETA %.0f s\n",
+                         t, t_end_, 100 * f, el, eta);
+            return;
+        }
         const int w = 30, filled = static_cast<int>(f * w);
         std::string bar(filled, '#');
         bar.resize(w, ' ');
-        const double eta = f > 0 ? el * (1 - f) / f : 0;
         std::fprintf(stderr,
                      "\r[%s] %3.0f%%  t = %.3f / %.3f s  elapsed %.0f s  ETA %.0f s  "
                      "threads %d ",
@@ -83,10 +95,11 @@ public:
     }
 
 private:
+    using Clock = std::chrono::steady_clock;
     bool on_;     // the bar (a terminal)
-    bool shown_;  // notes (also when stderr is a file)
+    bool shown_;  // notes and the 30 s lines (also when stderr is a file)
     double t_end_;
-    std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now(), last_{};
+    Clock::time_point start_ = Clock::now(), last_{};
 };
 
 // The particles as the renderer and the particle files see them: a removed gate's particles take
@@ -150,8 +163,33 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
     // diagnostic in summary.json), before a step of it: the scene is then the blown-up state.
     DepositInfo deposit;
     std::string settle_error, settle_quantity;
+    if (opts.progress) {
+        std::size_t fluid = 0, rigid = 0;
+        for (const Kind k : scene.particles.kind) {
+            fluid += k == Kind::Fluid;
+            rigid += k == Kind::Rigid;
+        }
+        std::fprintf(stderr, "surge: %s: %zu fluid and %zu body particles, to t = %g s\n",
+                     c.name.c_str(), fluid, rigid,
+                     opts.end_time > 0 ? opts.end_time : P.real("time.end"));
+        if (P.flag("deposit.settle") && scene.bodies.count() > 0)
+            std::fprintf(stderr,
+                         "surge: the deposit: reused from %s when this set-up settled before, "
+                         "else settled now (up to deposit.max_time = %g s simulated; 15-40 s "
+                         "for the paper's 80 bodies)\n",
+                         P.str("deposit.cache_dir").c_str(), P.real("deposit.max_time"));
+    }
     try {
         deposit = prepare_deposit(c, scene, opts.threads, opts.fresh);
+        if (opts.progress && deposit.used) {
+            const std::string what =
+                deposit.reused
+                    ? "was reused (" + deposit.file + ")"
+                    : "settled in " + std::to_string(std::lround(deposit.wall_time)) +
+                          " s, cached in " +
+                          (deposit.file.empty() ? "no file (see summary.json)" : deposit.file);
+            std::fprintf(stderr, "surge: the deposit %s\n", what.c_str());
+        }
     } catch (const InstabilityError& e) {
         settle_error = std::string(
                            "while settling the deposit (deposit.*; the settling takes "

@@ -129,9 +129,11 @@ TEST(DepositCache, ReusedBySameSetUpAndSettledAgainWhenAskedOrDamaged) {
                             "/cases/stress/bodies_tank' --out out --no-render --end-time 0.02 "
                             "--set deposit.settle=true --set deposit.max_time=0.05 "
                             "--set deposit.cache_dir=cache";
+    std::string said;  // what the last run printed
     auto deposit = [&](const std::string& extra) {
         const auto r = test::run_surge(run + extra, dir);
         EXPECT_EQ(r.code, 0) << r.output;
+        said = r.output;
         return nlohmann::json::parse(test::slurp(dir / "out/summary.json"))["deposit"];
     };
     const auto first = deposit("");
@@ -141,8 +143,16 @@ TEST(DepositCache, ReusedBySameSetUpAndSettledAgainWhenAskedOrDamaged) {
     EXPECT_DOUBLE_EQ(first["settle_time_s"].get<double>(), 0.05);
     const fs::path file = dir / first["file"].get<std::string>();
     ASSERT_TRUE(fs::is_regular_file(file)) << file;
+    // The run says what it does before the (possibly long) settling, and what came of it.
+    EXPECT_NE(said.find("surge: bodies_tank: 1200 fluid and 50 body particles"), std::string::npos)
+        << said;
+    EXPECT_NE(said.find("the deposit: reused from cache when this set-up settled before"),
+              std::string::npos)
+        << said;
+    EXPECT_NE(said.find("the deposit settled in"), std::string::npos) << said;
     const auto second = deposit("");
     EXPECT_EQ(second["reused_checkpoint"], true);
+    EXPECT_NE(said.find("the deposit was reused"), std::string::npos) << said;
     EXPECT_EQ(second["key"], first["key"]);
     const auto fresh = deposit(" --fresh");
     EXPECT_EQ(fresh["reused_checkpoint"], false);
