@@ -28,6 +28,24 @@ std::string dangling_link(const fs::path& dir) {
 }
 }  // namespace
 
+volatile std::sig_atomic_t g_stop_signal = 0;
+namespace {
+constexpr int kStopSignals[] = {SIGINT, SIGTERM, SIGHUP};
+}
+
+StopOnSignal::StopOnSignal(bool one_shot) {
+    struct sigaction sa {};
+    sa.sa_handler = [](int sig) { g_stop_signal = sig; };
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = one_shot ? SA_RESETHAND : 0;  // no SA_RESTART: waitpid returns with EINTR
+    g_stop_signal = 0;
+    for (int k = 0; k < 3; ++k) sigaction(kStopSignals[k], &sa, &previous_[k]);
+}
+
+StopOnSignal::~StopOnSignal() {
+    for (int k = 0; k < 3; ++k) sigaction(kStopSignals[k], &previous_[k], nullptr);
+}
+
 std::string prepare_out_dir(const fs::path& dir) {
     if (std::string err = dangling_link(dir); !err.empty()) return err;
     std::error_code ec;

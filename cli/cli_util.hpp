@@ -1,11 +1,28 @@
 #pragma once
 // Small pieces shared by the render, report and bench subcommands.
 #include <CLI/CLI.hpp>
+#include <csignal>
 #include <filesystem>
 #include <string>
 #include <vector>
 
 namespace surge::cli {
+
+// While one of these is alive, SIGINT, SIGTERM and SIGHUP are caught instead of ending the
+// process: the signal is kept in g_stop_signal (for the caller to stop at a good point), and a
+// blocking call it interrupts returns with EINTR (no SA_RESTART). With one_shot the handler
+// catches only the first: a second Ctrl-C ends the process as it would have. On destruction
+// the previous handlers come back.
+extern volatile std::sig_atomic_t g_stop_signal;
+struct StopOnSignal {
+    explicit StopOnSignal(bool one_shot = false);
+    ~StopOnSignal();
+    StopOnSignal(const StopOnSignal&) = delete;
+    StopOnSignal& operator=(const StopOnSignal&) = delete;
+
+private:
+    struct sigaction previous_[3];
+};
 
 // Creates the directory if needed and proves it writable; "" or the reason.
 std::string prepare_out_dir(const std::filesystem::path& dir);

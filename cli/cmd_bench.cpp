@@ -586,27 +586,7 @@ struct Outcome {
 
 // --jobs: SIGINT, SIGTERM or SIGHUP sent to the study alone (a `kill`, a scheduler's time limit;
 // a terminal's Ctrl-C reaches the children too) stops its child runs before it ends, instead of
-// leaving them running on their own. While one of these is alive, such a signal interrupts
-// the wait for the children (a sleep between polls) and is kept in `g_stop_signal`; on
-// destruction the previous handlers come back.
-volatile std::sig_atomic_t g_stop_signal = 0;
-struct StopOnSignal {
-    static constexpr int kSignals[] = {SIGINT, SIGTERM, SIGHUP};
-    struct sigaction previous[3];
-    StopOnSignal() {
-        struct sigaction sa {};
-        sa.sa_handler = [](int sig) { g_stop_signal = sig; };
-        sigemptyset(&sa.sa_mask);
-        sa.sa_flags = 0;  // no SA_RESTART: waitpid returns with EINTR
-        g_stop_signal = 0;
-        for (int k = 0; k < 3; ++k) sigaction(kSignals[k], &sa, &previous[k]);
-    }
-    ~StopOnSignal() {
-        for (int k = 0; k < 3; ++k) sigaction(kSignals[k], &previous[k], nullptr);
-    }
-    StopOnSignal(const StopOnSignal&) = delete;
-    StopOnSignal& operator=(const StopOnSignal&) = delete;
-};
+// leaving them running on their own (StopOnSignal, cli/cli_util.hpp).
 
 // The run's folder, empty: a failed run must not report an older one's summary, nor leave its
 // files among its own; "" or what went wrong.

@@ -1,7 +1,9 @@
 // `surge run CASE`: validate everything, then simulate and write the outputs of the contract in
 // README.md ("Outputs"). Bad input is reported (exit 2) before anything is written.
 #include <cmath>
+#include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -117,7 +119,27 @@ int run(const RunArgs& a) {
     opts.end_time = a.end_time;
     opts.progress = true;
     opts.fresh = a.fresh;
-    const sim::RunResult r = sim::run_case(c, opts, sinks.list());
+    sim::RunResult r;
+    {
+        // Ctrl-C (or a kill) stops the run between two steps; a second one ends the process
+        // at once (also while the deposit settles, where no step is taken).
+        const StopOnSignal stop_on_signal(/*one_shot=*/true);
+        opts.stop = &g_stop_signal;
+        r = sim::run_case(c, opts, sinks.list());
+    }
+    if (r.interrupted) {
+        const int sig = g_stop_signal;
+        sinks = Sinks();  // dropped unfinished: no video or sheet of a run cut short
+        discard_staged_output(staged);
+        std::cerr << "surge run: interrupted at t = " << r.time << " s (" << strsignal(sig)
+                  << "); nothing written, the previous outputs in " << out.string()
+                  << " are as they were\n";
+        // Ends as the signal would have ended it, so the caller sees the signal.
+        g_stop_signal = 0;
+        std::signal(sig, SIG_DFL);
+        std::raise(sig);
+        return kExitOutputFailed;
+    }
     sinks = Sinks();  // every file closed before the outputs move
     if (const std::string err = commit_staged_output(staged); !err.empty()) {
         std::cerr << "surge run: " << err << "\n";

@@ -387,6 +387,12 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
         for (;;) {
             try {
                 while (solver.time() < t_end - 1e-12) {
+                    if (opts.stop && *opts.stop) {
+                        progress.done();
+                        result.interrupted = true;
+                        result.time = solver.time();
+                        return result;  // the sinks are dropped unfinished by their owner
+                    }
                     const double t_next_sample = (n_sample + 1) * sample_dt;
                     const double t_next_frame = (n_frame + 1) * frame_dt;
                     const double target = std::min({t_next_sample, t_next_frame, t_end});
@@ -450,6 +456,7 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
         }
     }
     progress.done();
+    result.time = solver.time();
     rec.completed = result.completed;
     result.retries = static_cast<int>(retries.size());
     result.dt_scale = solver.dt_scale();

@@ -9,6 +9,7 @@
 // frame earlier, halves the time step and goes on ("reduce_dt", at most stability.max_retries
 // times); the records after that checkpoint are dropped, so load.csv and probes.csv keep
 // strictly increasing times and no frame is sent to the sinks twice.
+#include <csignal>
 #include <functional>
 #include <memory>
 #include <string>
@@ -25,10 +26,15 @@ struct RunOptions {
     double end_time = -1;  // < 0: the case's time.end
     bool progress = false;  // progress bar on stderr
     bool fresh = false;     // ignore a cached settled deposit
+    // Set (by a signal handler) to stop the run between two steps: run_case then returns at
+    // once with `interrupted`, finishing no sink and writing no file.
+    const volatile std::sig_atomic_t* stop = nullptr;
 };
 
 struct RunResult {
     bool completed = false;   // reached the end time
+    bool interrupted = false;  // stopped by RunOptions::stop; nothing was written
+    double time = 0;           // simulated time reached [s]
     bool outputs_ok = true;   // every requested output written
     std::string message;      // instability diagnostic or output failure
     std::string summary_path;

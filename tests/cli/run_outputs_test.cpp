@@ -89,7 +89,26 @@ TEST(RunOutputs, AnInterruptedRunLeavesThePreviousOutputsWhole) {
     EXPECT_EQ(test::slurp(dir / "out/summary.json"), summary);
     EXPECT_EQ(test::slurp(dir / "out/load.csv"), load);
     EXPECT_FALSE(fs::exists(dir / "out/frames")) << "the interrupted run's frames got in";
-    // The next run clears what the interrupted one left beside the folder.
+    // It stopped between two steps, said so, and took its staging folder with it.
+    const std::string said = test::slurp(dir / "interrupted.log");
+    EXPECT_NE(said.find("surge run: interrupted at t = "), std::string::npos) << said;
+    EXPECT_NE(said.find("the previous outputs in out are as they were"), std::string::npos) << said;
+    EXPECT_FALSE(fs::exists(dir / ".out.partial"));
+    // A run killed outright (SIGKILL: no handler) leaves its staging folder; the next run
+    // clears it.
+    const pid_t killed =
+        test::spawn_surge({"run", std::string(SURGE_SOURCE_DIR) + "/cases/dam_break", "--out",
+                           "out", "--threads", "1", "--set", "particles.l0=0.001"},
+                          dir, dir / "killed.log");
+    ASSERT_GT(killed, 0);
+    ASSERT_TRUE(test::signal_when(
+        killed,
+        [&] {
+            const fs::path frames = dir / ".out.partial/frames";
+            return fs::exists(frames) && !fs::is_empty(frames);
+        },
+        SIGKILL, status));
+    EXPECT_TRUE(fs::exists(dir / ".out.partial"));
     r = test::run_surge("run " + kDamBreak + " --out out --end-time 0.01 --no-render", dir);
     ASSERT_EQ(r.code, 0) << r.output;
     EXPECT_FALSE(fs::exists(dir / ".out.partial"));
