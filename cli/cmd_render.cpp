@@ -133,6 +133,18 @@ std::vector<PvdEntry> read_pvd(const fs::path& pvd) {
     return rec;
 }
 
+// The velocity or pressure scale the frames were drawn with ([lo, hi]; null for colours by
+// kind): an automatic one is the renderer's own, not the 0 0 of the parameters.
+json color_scale_drawn(const sim::Case& c, const sim::SceneInfo& scene) {
+    render::RenderOptions o;
+    o.color_by = c.params.str("render.color_by");
+    if (o.color_by == "kind") return nullptr;
+    o.color_min = c.params.real("render.color_min");
+    o.color_max = c.params.real("render.color_max");
+    const render::ColorTicks t = render::color_scale(o, scene);
+    return json::array({t.lo, t.hi});
+}
+
 int render(const RenderArgs& a) {
 #ifndef SURGE_HAVE_RENDER
     (void)a;
@@ -221,6 +233,10 @@ int render(const RenderArgs& a) {
         if (!a.color_by.empty()) c.params.set("render.color_by", a.color_by, "--color-by");
         if (a.color_min) c.params.set("render.color_min", *a.color_min, "--color-min");
         if (a.color_max) c.params.set("render.color_max", *a.color_max, "--color-max");
+        if ((a.color_min || a.color_max) && c.params.str("render.color_by") == "kind")
+            std::cerr << "surge render: --color-min/--color-max set the velocity or pressure "
+                         "scale; the colours are by kind (add --color-by velocity or "
+                         "pressure)\n";
         if (camera.empty()) camera = c.params.str("render.camera");
         if (camera == "auto")
             camera = render::default_camera(scene, c.params.real("render.window_length"));
@@ -290,6 +306,7 @@ int render(const RenderArgs& a) {
                            {"color_by", c.params.str("render.color_by")},
                            {"color_min", c.params.real("render.color_min")},
                            {"color_max", c.params.real("render.color_max")},
+                           {"color_scale", color_scale_drawn(c, scene)},
                            {"width", c.params.integer("render.width")},
                            {"height", c.params.integer("render.height")},
                            {"outputs", written}};

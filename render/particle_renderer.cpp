@@ -214,6 +214,16 @@ ColorTicks color_ticks(double lo, double hi, bool extend_hi) {
     return t;
 }
 
+ColorTicks color_scale(const RenderOptions& o, const sim::SceneInfo& scene) {
+    if (o.color_max > o.color_min) return color_ticks(o.color_min, o.color_max, false);
+    Eigen::Vector2d lo, hi;
+    lab_bounds(scene, lo, hi);
+    const double h = hi.y() - lo.y();
+    const double top =
+        o.color_by == "velocity" ? std::sqrt(2.0 * kGravity * h) : kWaterDensity * kGravity * h;
+    return color_ticks(0.0, top, true);  // an automatic range ends at a round label
+}
+
 std::string default_camera(const sim::SceneInfo& scene, double window_length) {
     const double length = scene.domain_max.x() - scene.domain_min.x();
     return scene.meter_x != 0.0 && length > 2.0 * window_length ? "highspeed" : "overview";
@@ -391,19 +401,8 @@ struct ParticleRenderer::Impl {
 
     void setup_color_scale() {
         const bool velocity = options.color_by == "velocity";
-        if (options.color_max > options.color_min) {
-            cmin = options.color_min;
-            cmax = options.color_max;
-        } else {
-            Eigen::Vector2d lo, hi;
-            lab_bounds(scene, lo, hi);
-            const double h = hi.y() - lo.y();
-            cmin = 0.0;
-            cmax = velocity ? std::sqrt(2.0 * kGravity * h) : kWaterDensity * kGravity * h;
-        }
-        // Round labels; an automatic range ends at one.
-        const bool automatic = !(options.color_max > options.color_min);
-        const ColorTicks ticks = color_ticks(cmin, cmax, automatic);
+        const ColorTicks ticks = color_scale(options, scene);
+        cmin = ticks.lo;
         cmax = ticks.hi;
         // A viridis-like sequential map: ordered in lightness, readable on a light background.
         ctf = vtkSmartPointer<vtkColorTransferFunction>::New();

@@ -67,6 +67,10 @@ struct ColorTicks {
     int decimals = 0;
 };
 ColorTicks color_ticks(double lo, double hi, bool extend_hi);
+// The scale colour_by = "velocity" or "pressure" draws with, one for every frame of a run:
+// [color_min, color_max] when given, else 0 to the free-fall speed sqrt(2 g H) or the
+// hydrostatic pressure rho g H over the scene's height H, raised to a round label.
+ColorTicks color_scale(const RenderOptions& options, const sim::SceneInfo& scene);
 
 // Flume frame -> lab frame: rotate by -slope, so gravity g(sin th, -cos th) points straight down.
 Eigen::Vector2d to_lab(const sim::Vec& flume, double slope_rad);

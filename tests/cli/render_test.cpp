@@ -2,6 +2,8 @@
 // particle files and no images, then re-rendered with the run's look and with other options.
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include "cli/commands.hpp"
 #include "cli_test_util.hpp"
 
@@ -111,6 +113,15 @@ TEST(Render, OptionsOverrideTheRunsLook) {
     ASSERT_EQ(scaled.code, 0) << scaled.output;
     const std::string scaled_info = test::slurp(dir / "scaled/render.json");
     EXPECT_NE(scaled_info.find("\"color_max\": 0.05"), std::string::npos) << scaled_info;
+    // The scale drawn: the given one; and the automatic one of the first re-render, 0 to a
+    // round value above the free-fall speed over the scene's height (never the 0 0 of the
+    // parameters).
+    const auto scale = nlohmann::json::parse(scaled_info)["color_scale"];
+    EXPECT_EQ(scale, nlohmann::json::array({0.0, 0.05})) << scaled_info;
+    const auto automatic = nlohmann::json::parse(info)["color_scale"];
+    ASSERT_TRUE(automatic.is_array()) << info;
+    EXPECT_EQ(automatic[0].get<double>(), 0.0);
+    EXPECT_GT(automatic[1].get<double>(), 0.1);
     const render::Image scaled_frame =
         render::read_png((dir / "scaled/frames/frame_00001.png").string());
     EXPECT_NE(scaled_frame.rgb, frame.rgb);
