@@ -53,6 +53,10 @@ std::string load_headline(const fs::path& summary_path) {
              fmt("%.2f", num(l, "peak_time_after_impact_s")) + " s after impact, final " +
              fmt("%.1f", num(l, "final_load_N")) + " N, rise " +
              fmt("%.2f", num(l, "rise_time_s")) + " s";
+        // A peak in the last 0.1 s is where the run stopped, not where the load turned.
+        const double end = num(j, "simulated_time_s");
+        if (std::isfinite(end) && end - (impact + num(l, "peak_time_after_impact_s")) < 0.1)
+            s += " (the peak is at the run's end: the load was still rising)";
         if (j.contains("paper") && j["paper"].is_object()) {
             const auto& p = j["paper"];
             const double pp = num(p, "peak_load_N"), pt = num(p, "peak_time_after_impact_s"),
