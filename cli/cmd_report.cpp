@@ -546,10 +546,13 @@ std::string markdown_report(const std::vector<CaseRun>& runs, const Columns& col
             else if (!optional_image(img))
                 m << md_cell(missing_image(r, img)) << "\n\n";
         if (const fs::path v = find_video(r); !v.empty()) {
-            auto megabytes = [](const fs::path& p) {
+            auto megabytes = [](const fs::path& p) {  // kB below 0.1 MB, never "0 MB"
                 std::error_code ec;
                 const auto bytes = fs::file_size(p, ec);
-                return ec ? std::string() : ", " + plain(std::round(bytes / 1e5) / 10.0) + " MB";
+                if (ec) return std::string();
+                if (bytes < 100000)
+                    return ", " + plain(std::max(1.0, std::round(bytes / 1e3))) + " kB";
+                return ", " + plain(std::round(bytes / 1e5) / 10.0) + " MB";
             };
             if (r.preview) {
                 const fs::path pv = preview_path(out, r);

@@ -212,6 +212,13 @@ TEST(Report, PreviewVideoFromTheRunsFrames) {
     EXPECT_NE(html.find("href=\"../runs/case_a/case_a.mp4\""), std::string::npos);
     const std::string md = test::slurp(dir / "report/README.md");
     EXPECT_NE(md.find("[case_a_preview.mp4](case_a/case_a_preview.mp4)"), std::string::npos) << md;
+    // A small preview's size in kB, not "0 MB".
+    const std::string size = std::to_string(static_cast<long>(
+                                 std::max<double>(1.0, std::round(fs::file_size(preview) / 1e3)))) +
+                             " kB";
+    ASSERT_LT(fs::file_size(preview), 100000u);
+    EXPECT_NE(md.find("in the report, " + size), std::string::npos) << size << "\n" << md;
+    EXPECT_EQ(md.find(" 0 MB"), std::string::npos) << md;
     EXPECT_NE(md.find("[case_a.mp4](../runs/case_a/case_a.mp4)"), std::string::npos);
 
     args.previews = false;
