@@ -261,9 +261,12 @@ void validate_bodies(const Case& c) {
         const double x0 = P.real("bodies.region_x0"), x1 = P.real("bodies.region_x1");
         const double y0 = P.real("bodies.region_y0"), y1 = P.real("bodies.region_y1");
         if (!(x1 - x0 > 2 * reach + l0) || !(y1 - y0 > 2 * reach + l0))
-            throw CaseError(c.file + ": bodies.region_x0..x1, region_y0..y1: expected a box "
-                            "wider and taller than one body (" + format_value(2 * reach + l0) +
-                            " m) for bodies.count = " + std::to_string(n));
+            throw CaseError(key_where(c, "bodies.count") + ": bodies.count = " + std::to_string(n) +
+                            " needs a generation box: bodies.region_x0..x1, region_y0..y1 = [" +
+                            format_value(x0) + ", " + format_value(x1) + "] x [" +
+                            format_value(y0) + ", " + format_value(y1) +
+                            "] m: expected a box wider and taller than one body (" +
+                            format_value(2 * reach + l0) + " m)");
         if (x0 < 0 || x1 > L || y0 < 0 || y1 > H)
             throw CaseError(c.file + ": bodies.region_*: expected the box inside the flume");
         // A body needs about its bounding square; random placement jams far below that.

@@ -259,6 +259,14 @@ TEST(CaseFile, NearMissesGetTheNearestKey) {
     EXPECT_EQ(block.find("did you mean"), std::string::npos) << block;
 }
 
+// Bodies asked for with --set in a case that has no generation box: the message names the
+// --set, the count and the box it found, not the case file.
+TEST(CaseFile, BodiesWithoutAGenerationBoxNameWhereTheCountCameFrom) {
+    expect_mentions(error_of("nobox", kGood, {"bodies.count=5"}),
+                    {"--set", "bodies.count = 5", "generation box", "[0, 0] x [0, 0] m",
+                     "wider and taller than one body"});
+}
+
 // A mistyped l0, flume length or interval is refused at once, not after minutes of allocating
 // (before this check, l0 = 1e-9 grew by 300 MB/s and flume.length = 1e9 overflowed an int).
 TEST(CaseFile, RunsTooLargeToBuildOrFinishAreRefused) {
