@@ -27,9 +27,11 @@
 #include "cli/base64.hpp"
 #include "cli/cli_util.hpp"
 #include "cli/commands.hpp"
+#include "cli/csv_table.hpp"
 #include "sim/run.hpp"
 
 #ifdef SURGE_HAVE_RENDER
+#include "render/load_plot.hpp"
 #include "render/png_writer.hpp"
 #include "render/video_encoder.hpp"
 #endif
@@ -43,6 +45,7 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr const char* kMissing = "—";
+constexpr const char* kOverlay = "loads.png";  // every run's averaged load after its impact
 // Of each run, if present. peak_sheet.png is optional: a run with no impact has none, and
 // runs made before it existed neither, so its absence is not reported.
 constexpr const char* kImages[] = {"load.png", "contact_sheet.png", "peak_sheet.png"};
@@ -378,7 +381,7 @@ section{border-top:2px solid #ccd;margin-top:2em}details{margin:1em 0}.bad{color
 )";
 
 std::string html_report(const std::vector<CaseRun>& runs, const Columns& cols, const fs::path& root,
-                        const fs::path& out) {
+                        const fs::path& out, bool overlay) {
     std::ostringstream h;
     h << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
       << "<title>surge report</title>\n<style>\n"
@@ -420,6 +423,11 @@ std::string html_report(const std::vector<CaseRun>& runs, const Columns& cols, c
           << plain(num(r.summary, "wall_time_s")) << "</td></tr>\n";
     }
     h << "</table>\n";
+    if (const fs::path p = out / kOverlay; overlay && fs::is_regular_file(p))
+        h << "<h2>Loads after impact</h2>\n<figure><img alt=\"every run's load\" "
+          << "src=\"data:image/png;base64," << base64_encode(read_file(p)) << "\"><figcaption>"
+          << kOverlay << ": " << average_phrase(runs)
+          << " of each run's wall load, from its impact</figcaption></figure>\n";
 
     for (const auto& r : runs) {
         const json& s = r.summary;
@@ -487,7 +495,7 @@ std::string html_report(const std::vector<CaseRun>& runs, const Columns& cols, c
 }
 
 std::string markdown_report(const std::vector<CaseRun>& runs, const Columns& cols,
-                            const fs::path& root, const fs::path& out) {
+                            const fs::path& root, const fs::path& out, bool overlay) {
     std::ostringstream m;
     m << "# surge report\n\n"
       << runs.size() << " run(s) from `" << root.string() << "`, written by surge " << SURGE_VERSION
@@ -520,6 +528,9 @@ std::string markdown_report(const std::vector<CaseRun>& runs, const Columns& col
         m << " " << md_cell(particles_text(r.summary)) << " | "
           << plain(num(r.summary, "wall_time_s")) << " |\n";
     }
+    if (overlay)
+        m << "\n## Loads after impact\n\n![every run's load](" << kOverlay << ")\n\n"
+          << kOverlay << ": " << average_phrase(runs) << " of each run's wall load, from its impact.\n";
     for (const auto& r : runs) {
         const json& s = r.summary;
         m << "\n## " << md_label(r.label) << "\n\n";
@@ -581,6 +592,40 @@ std::string markdown_report(const std::vector<CaseRun>& runs, const Columns& col
 }
 
 }  // namespace
+
+// loads.png: the averaged load of every run that had an impact, from its load.csv, against
+// the time after that impact; written when there are two or more (one is its own load.png).
+// An old loads.png is removed first, so the pages never show another report's runs. A
+// load.csv that cannot be read leaves its run out, said.
+bool write_overlay(const std::vector<CaseRun>& runs, const fs::path& to) {
+    std::error_code ec;
+    fs::remove(to, ec);
+#ifdef SURGE_HAVE_RENDER
+    std::vector<render::LoadCurve> curves;
+    for (const auto& r : runs) {
+        const double impact = number(r.summary, "load", "impact_time_s");
+        if (!(impact >= 0) || !fs::is_regular_file(r.dir / "load.csv")) continue;
+        try {
+            const CsvTable t = read_csv((r.dir / "load.csv").string());
+            const auto* ts = t.column("t_s");
+            const auto* avg = t.column("load_avg_N");
+            if (!ts || !avg) throw std::runtime_error("no t_s or load_avg_N column");
+            render::LoadCurve c{r.label, {}, *avg};
+            for (double v : *ts) c.t.push_back(v - impact);
+            curves.push_back(std::move(c));
+        } catch (const std::exception& e) {
+            std::cerr << "surge report: " << r.label << ": left out of " << to.filename().string()
+                      << ": " << e.what() << "\n";
+        }
+    }
+    if (curves.size() < 2) return false;
+    render::write_load_overlay(to.string(), curves, "wall load after impact");
+    return true;
+#else
+    (void)runs;
+    return false;
+#endif
+}
 
 int write_report(const ReportArgs& a) {
     const fs::path root(a.run_root);
@@ -648,9 +693,11 @@ int write_report(const ReportArgs& a) {
                 preview_failed = true;
             }
         }
-        sim::write_file_atomic((out / "index.html").string(), html_report(runs, cols, root, out));
+        const bool overlay = write_overlay(runs, out / kOverlay);
+        sim::write_file_atomic((out / "index.html").string(),
+                               html_report(runs, cols, root, out, overlay));
         sim::write_file_atomic((out / "README.md").string(),
-                               markdown_report(runs, cols, root, out));
+                               markdown_report(runs, cols, root, out, overlay));
     } catch (const std::exception& e) {
         std::cerr << "surge report: " << e.what() << "\n";
         return kExitOutputFailed;

@@ -166,4 +166,45 @@ void write_load_plot(const std::string& path, const sim::RunRecord& record,
     }
 }
 
+void write_load_overlay(const std::string& path, const std::vector<LoadCurve>& curves,
+                        const std::string& title, int width, int height) {
+    if (width < 16 || height < 16)
+        throw std::runtime_error("load plot size must be at least 16x16 pixels");
+    ChartCanvas canvas(width, height);
+    vtkChartXY* chart = canvas.chart();
+    const double scale = std::max(height / 700.0, 0.6);
+    if (!title.empty()) {
+        chart->SetTitle(title);
+        chart->GetTitleProperties()->SetFontSize(static_cast<int>(22 * scale));
+        chart->GetTitleProperties()->SetFontFamilyToTimes();
+    }
+    style_axis(chart->GetAxis(vtkAxis::BOTTOM), "time after impact [s]", scale);
+    style_axis(chart->GetAxis(vtkAxis::LEFT), "load [N]", scale);
+    chart->SetShowLegend(true);
+    chart->GetLegend()->GetLabelProperties()->SetFontSize(static_cast<int>(16 * scale));
+    chart->GetLegend()->GetLabelProperties()->SetFontFamilyToTimes();
+    // Distinct on white and for the common colour-vision deficiencies (Okabe & Ito 2008).
+    static const unsigned char palette[][3] = {{0, 114, 178},   {213, 94, 0},   {0, 158, 115},
+                                               {204, 121, 167}, {86, 180, 233}, {230, 159, 0},
+                                               {0, 0, 0},       {240, 228, 66}};
+    double largest = 0.0;
+    for (std::size_t k = 0; k < curves.size(); ++k) {
+        const LoadCurve& c = curves[k];
+        if (c.t.empty()) continue;
+        vtkPlot* line = chart->AddPlot(vtkChart::LINE);
+        line->SetInputData(make_table(c.t, c.load, "load_avg"), 0, 1);
+        const unsigned char* rgb = palette[k % 8];
+        line->SetColor(rgb[0], rgb[1], rgb[2], 255);
+        line->SetWidth(2.5f);
+        if (k >= 8) line->GetPen()->SetLineType(vtkPen::DASH_LINE);  // the colours again
+        line->SetLabel(c.label);
+        for (double v : c.load)
+            if (std::isfinite(v)) largest = std::max(largest, v);
+    }
+    vtkAxis* y = chart->GetAxis(vtkAxis::LEFT);
+    y->SetBehavior(vtkAxis::FIXED);
+    y->SetRange(0.0, largest > 1e-6 ? 1.08 * largest : 1.0);
+    canvas.write(path);
+}
+
 }  // namespace surge::render

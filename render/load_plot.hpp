@@ -38,4 +38,16 @@ struct LoadPlotOptions {
 void write_load_plot(const std::string& path, const sim::RunRecord& record,
                      const LoadPlotOptions& options = {});
 
+// One run's averaged load for the overlay: t on the plot's axis (seconds after its impact).
+struct LoadCurve {
+    std::string label;
+    std::vector<double> t, load;
+};
+
+// loads.png of a report: several runs' averaged loads after their impacts on one chart, a
+// colour each (the paper compares its models this way, Figs. 14-24). Throws like
+// write_load_plot.
+void write_load_overlay(const std::string& path, const std::vector<LoadCurve>& curves,
+                        const std::string& title, int width = 1200, int height = 700);
+
 }  // namespace surge::render

@@ -274,6 +274,52 @@ TEST(Report, AWronglyTypedFieldShowsAsMissingAndARunFolderIsNotOverwritten) {
     EXPECT_FALSE(fs::exists(dir / "runs/index.html"));
 }
 
+#ifdef SURGE_HAVE_RENDER
+// Two runs with an impact and a load.csv: loads.png holds both averaged loads from their
+// impacts, and both pages show it; with one such run it is not written, and an old one goes.
+TEST(Report, LoadsOfTheRunsOnOnePlot) {
+    const auto dir = test::fresh_dir();
+    for (const char* name : {"case_a", "case_b"}) {
+        test::write_text(dir / "runs" / name / "summary.json", summary(name, 5.0).dump(2));
+        std::string csv = "t_s,load_N,load_avg_N\n";
+        for (int i = 0; i <= 400; ++i) {
+            const double t = 0.02 * i, l = t > 3.25 ? (name[5] == 'a' ? 5.0 : 3.0) : 0.0;
+            csv += std::to_string(t) + "," + std::to_string(l) + "," + std::to_string(l) + "\n";
+        }
+        test::write_text(dir / "runs" / name / "load.csv", csv);
+    }
+    ReportArgs args;
+    args.run_root = (dir / "runs").string();
+    args.out = (dir / "report").string();
+    args.previews = false;
+    ASSERT_EQ(write_report(args), kExitOk);
+    const render::Image plot = render::read_png((dir / "report/loads.png").string());
+    EXPECT_EQ(plot.width, 1200);
+    EXPECT_EQ(plot.height, 700);
+    // The two curves in their own colours (the first two of the palette) somewhere on it.
+    auto has = [&](int r, int g, int b) {
+        for (int y = 0; y < plot.height; ++y)
+            for (int x = 0; x < plot.width; ++x) {
+                const std::uint8_t* p = plot.pixel(x, y);
+                if (std::abs(p[0] - r) < 8 && std::abs(p[1] - g) < 8 && std::abs(p[2] - b) < 8)
+                    return true;
+            }
+        return false;
+    };
+    EXPECT_TRUE(has(0, 114, 178));
+    EXPECT_TRUE(has(213, 94, 0));
+    const std::string md = test::slurp(dir / "report/README.md");
+    EXPECT_NE(md.find("![every run's load](loads.png)"), std::string::npos) << md;
+    const std::string html = test::slurp(dir / "report/index.html");
+    EXPECT_NE(html.find("<h2>Loads after impact</h2>"), std::string::npos);
+    // One run with an impact: no overlay, and the old one removed.
+    fs::remove(dir / "runs/case_b/load.csv");
+    ASSERT_EQ(write_report(args), kExitOk);
+    EXPECT_FALSE(fs::exists(dir / "report/loads.png"));
+    EXPECT_EQ(test::slurp(dir / "report/README.md").find("loads.png"), std::string::npos);
+}
+#endif
+
 TEST(Report, NoRunsIsBadInput) {
     const auto dir = test::fresh_dir();
     fs::create_directories(dir / "empty/not_a_run");
