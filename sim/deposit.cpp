@@ -160,7 +160,8 @@ std::string deposit_key(const Case& c) {
     return buf;
 }
 
-DepositInfo prepare_deposit(const Case& c, Scene& scene, int threads, bool fresh) {
+DepositInfo prepare_deposit(const Case& c, Scene& scene, int threads, bool fresh,
+                            const volatile std::sig_atomic_t* stop) {
     DepositInfo info;
     const Params& P = c.params;
     if (!P.flag("deposit.settle") || scene.bodies.count() == 0) return info;
@@ -189,6 +190,10 @@ DepositInfo prepare_deposit(const Case& c, Scene& scene, int threads, bool fresh
     const double t_max = P.real("deposit.max_time"), thr = P.real("deposit.ke_per_body");
     ThreadTuner tuner(ThreadTuner::from(P, threads));  // parallel.adapt_threads
     while (solver.time() < t_max) {
+        if (stop && *stop) {
+            info.interrupted = true;
+            return info;
+        }
         const int team = tuner.team();
         solver.set_threads(team);
         solver.step(t_max - solver.time());

@@ -6,6 +6,7 @@
 // (contact models, end time, outputs) reuse it; a changed parameter gives a new key.
 // Settling always runs with both contact models on, so the four contact-model cases of the
 // paper start from one and the same deposit.
+#include <csignal>
 #include <string>
 
 #include "sim/case_file.hpp"
@@ -20,12 +21,15 @@ struct DepositInfo {
     double settle_time = 0;   // simulated settling time [s]
     double wall_time = 0;     // [s] spent settling (0 when reused)
     double ke_per_body = 0;   // [J] at the end of settling
+    bool interrupted = false;  // *stop was set while settling: nothing cached, scene unusable
     std::string key, file;
 };
 
 std::string deposit_key(const Case& c);
 
 // Settles the scene's bodies in place (or loads the cached state) and returns what happened.
-DepositInfo prepare_deposit(const Case& c, Scene& scene, int threads, bool fresh);
+// A set *stop (a signal handler's flag) ends the settling between two steps.
+DepositInfo prepare_deposit(const Case& c, Scene& scene, int threads, bool fresh,
+                            const volatile std::sig_atomic_t* stop = nullptr);
 
 }  // namespace surge::sim

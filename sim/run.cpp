@@ -63,7 +63,7 @@ public:
         if (!shown_) return;
         const auto now = std::chrono::steady_clock::now();
         const auto every = on_ ? std::chrono::milliseconds(200) : std::chrono::milliseconds(30000);
-        if (now - last_ < every && (on_ ? t < t_end_ : true)) return;
+        if (now - last_ < every && (!on_ || t < t_end_)) return;  // the bar's end always drawn
         if (!on_ && last_ == Clock::time_point{}) {  // the first line comes 30 s in, not at once
             last_ = now;
             return;
@@ -163,6 +163,7 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
     // diagnostic in summary.json), before a step of it: the scene is then the blown-up state.
     DepositInfo deposit;
     std::string settle_error, settle_quantity;
+    const double t_end = opts.end_time > 0 ? opts.end_time : P.real("time.end");
     if (opts.progress) {
         std::size_t fluid = 0, rigid = 0;
         for (const Kind k : scene.particles.kind) {
@@ -170,17 +171,19 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
             rigid += k == Kind::Rigid;
         }
         std::fprintf(stderr, "surge: %s: %zu fluid and %zu body particles, to t = %g s\n",
-                     c.name.c_str(), fluid, rigid,
-                     opts.end_time > 0 ? opts.end_time : P.real("time.end"));
+                     c.name.c_str(), fluid, rigid, t_end);
         if (P.flag("deposit.settle") && scene.bodies.count() > 0)
             std::fprintf(stderr,
                          "surge: the deposit: reused from %s when this set-up settled before, "
-                         "else settled now (up to deposit.max_time = %g s simulated; 15-40 s "
-                         "for the paper's 80 bodies)\n",
+                         "else settled now (up to deposit.max_time = %g s simulated)\n",
                          P.str("deposit.cache_dir").c_str(), P.real("deposit.max_time"));
     }
     try {
-        deposit = prepare_deposit(c, scene, opts.threads, opts.fresh);
+        deposit = prepare_deposit(c, scene, opts.threads, opts.fresh, opts.stop);
+        if (deposit.interrupted) {
+            result.interrupted = true;
+            return result;  // before any sink began
+        }
         if (opts.progress && deposit.used) {
             const std::string what =
                 deposit.reused
@@ -199,7 +202,6 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
         settle_quantity = e.quantity();
     }
     Solver solver(scene, SolverConfig::from(P, opts.threads));
-    const double t_end = opts.end_time > 0 ? opts.end_time : P.real("time.end");
     const double sample_dt = P.real("probes.interval");
     const double frame_dt = P.real("output.interval");
     const int window = static_cast<int>(P.integer("load.average_window"));

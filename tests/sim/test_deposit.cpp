@@ -80,6 +80,23 @@ TEST(Deposit, SettlesOnceThenReusesTheCheckpoint) {
     EXPECT_TRUE(prepare_deposit(c, e, 1, false).reused);  // the rewritten file is whole
 }
 
+// A stop flag set (Ctrl-C in surge run) ends the settling before its next step: nothing is
+// cached, and the next run settles the deposit whole.
+TEST(Deposit, AStopFlagEndsTheSettlingAndCachesNothing) {
+    const Case c = load_case(deposit_case().string());
+    fs::remove(fs::path(c.params.str("deposit.cache_dir")) /
+               ("deposit-" + deposit_key(c) + ".bin"));
+    Scene a = build_scene(c);
+    const volatile std::sig_atomic_t stop = 1;
+    const DepositInfo info = prepare_deposit(c, a, 1, true, &stop);
+    EXPECT_TRUE(info.interrupted);
+    EXPECT_FALSE(fs::exists(info.file)) << info.file;
+    Scene b = build_scene(c);
+    const DepositInfo whole = prepare_deposit(c, b, 1, true);
+    EXPECT_FALSE(whole.interrupted);
+    EXPECT_TRUE(fs::exists(whole.file));
+}
+
 // The key leaves out every downstream parameter, so the settled state must not depend on any of
 // them either: a case with a smaller dt_max (debris_floor_friction), or with f_fric or f_col off
 // (debris_collision, debris_original), settles exactly the deposit its base case settles.
