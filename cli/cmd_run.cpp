@@ -125,8 +125,8 @@ int run(const RunArgs& a) {
     opts.fresh = a.fresh;
     sim::RunResult r;
     {
-        // Ctrl-C (or a kill) stops the run between two steps; a second one ends the process
-        // at once (also while the deposit settles, where no step is taken).
+        // Ctrl-C (or a kill) stops the run, or the deposit's settling, between two steps; a
+        // second one ends the process at once.
         const StopOnSignal stop_on_signal(/*one_shot=*/true);
         opts.stop = &g_stop_signal;
         r = sim::run_case(c, opts, sinks.list());
