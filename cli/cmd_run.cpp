@@ -49,13 +49,22 @@ std::string load_headline(const fs::path& summary_path) {
                  fmt("%.3g", num(l, "impact_threshold_N")) + " N)";
             return s;
         }
+        // One averaging window of samples, the span over which a load is judged.
+        const double window = num(l, "sample_interval_s") * num(l, "average_window");
+        if (impact <= window) {  // water against the wall from the start: no impact to time
+            s += "loaded from the start (water against it), peak " + fmt("%.1f", peak) +
+                 " N, final " + fmt("%.1f", num(l, "final_load_N")) + " N";
+            return s;
+        }
         s += "impact at " + fmt("%.3f", impact) + " s, peak " + fmt("%.1f", peak) + " N " +
              fmt("%.2f", num(l, "peak_time_after_impact_s")) + " s after impact, final " +
              fmt("%.1f", num(l, "final_load_N")) + " N, rise " +
              fmt("%.2f", num(l, "rise_time_s")) + " s";
-        // A peak in the last 0.1 s is where the run stopped, not where the load turned.
+        // A peak within the last averaging window is where the run stopped, not where the
+        // load turned.
         const double end = num(j, "simulated_time_s");
-        if (std::isfinite(end) && end - (impact + num(l, "peak_time_after_impact_s")) < 0.1)
+        if (std::isfinite(end) &&
+            end - (impact + num(l, "peak_time_after_impact_s")) <= window + 1e-9)
             s += " (the peak is at the run's end: the load was still rising)";
         if (j.contains("paper") && j["paper"].is_object()) {
             const auto& p = j["paper"];

@@ -398,6 +398,17 @@ TEST(RunCommandLine, AFinishedRunSaysItsLoadFigures) {
     EXPECT_NE(none.output.find("no impact (the averaged load stayed under 0.5 N)"),
               std::string::npos)
         << none.output;
+    // Still water against the wall from the first step: no impact to time, no peak "at the
+    // run's end" of a load that is flat.
+    const auto still = test::run_surge(std::string("run '") + SURGE_SOURCE_DIR +
+                                           "/cases/hydrostatic' --out still --no-render "
+                                           "--end-time 0.1",
+                                       dir);
+    ASSERT_EQ(still.code, 0) << still.output;
+    EXPECT_NE(still.output.find("load on the end wall: loaded from the start (water against it)"),
+              std::string::npos)
+        << still.output;
+    EXPECT_EQ(still.output.find("run's end"), std::string::npos) << still.output;
 }
 
 // --version names the project's version; `surge params` prints docs/parameters.md as committed.
