@@ -75,13 +75,12 @@ TEST(RunOutputs, AnInterruptedRunLeavesThePreviousOutputsWhole) {
                           dir, dir / "interrupted.log");
     ASSERT_GT(pid, 0);
     int status = 0;
-    const bool writing = test::signal_when(
-        pid,
-        [&] {
-            const fs::path frames = dir / ".out.partial/frames";
-            return fs::exists(frames) && !fs::is_empty(frames);
-        },
-        SIGINT, status);
+    // Its first frame is in the staging folder beside out/.
+    auto staging_has_a_frame = [&] {
+        const fs::path frames = dir / ".out.partial/frames";
+        return fs::exists(frames) && !fs::is_empty(frames);
+    };
+    const bool writing = test::signal_when(pid, staging_has_a_frame, SIGINT, status);
     ASSERT_TRUE(writing) << "no frame in the staging folder within 60 s: "
                          << test::slurp(dir / "interrupted.log");
     ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGINT)
@@ -101,13 +100,7 @@ TEST(RunOutputs, AnInterruptedRunLeavesThePreviousOutputsWhole) {
                            "out", "--threads", "1", "--set", "particles.l0=0.001"},
                           dir, dir / "killed.log");
     ASSERT_GT(killed, 0);
-    ASSERT_TRUE(test::signal_when(
-        killed,
-        [&] {
-            const fs::path frames = dir / ".out.partial/frames";
-            return fs::exists(frames) && !fs::is_empty(frames);
-        },
-        SIGKILL, status));
+    ASSERT_TRUE(test::signal_when(killed, staging_has_a_frame, SIGKILL, status));
     EXPECT_TRUE(fs::exists(dir / ".out.partial"));
     r = test::run_surge("run " + kDamBreak + " --out out --end-time 0.01 --no-render", dir);
     ASSERT_EQ(r.code, 0) << r.output;
