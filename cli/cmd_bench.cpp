@@ -584,9 +584,10 @@ struct Outcome {
     std::string note;
 };
 
-// --jobs: SIGINT, SIGTERM or SIGHUP sent to the study alone (a `kill`, a scheduler's time limit;
-// a terminal's Ctrl-C reaches the children too) stops its child runs before it ends, instead of
-// leaving them running on their own (StopOnSignal, cli/cli_util.hpp).
+// SIGINT, SIGTERM or SIGHUP (Ctrl-C, a `kill`, a scheduler's time limit) stops the study between
+// two steps of its run (StopOnSignal, cli/cli_util.hpp); with --jobs, sent to the study alone,
+// it stops its child runs before it ends, instead of leaving them running on their own. What
+// the study measured before is kept (bench(), the catch).
 
 // The run's folder, empty: a failed run must not report an older one's summary, nor leave its
 // files among its own; "" or what went wrong.
@@ -624,6 +625,7 @@ Outcome run_in_process(const PlannedRun& p, const fs::path& dir, int threads) {
     sim::RunOptions opts;
     opts.out_dir = dir.string();
     opts.threads = threads;
+    opts.stop = &g_stop_signal;  // a signal to the study stops the run between two steps
     try {
         const sim::RunResult r = sim::run_case(p.c, opts, {});
         Outcome o{r.completed ? "completed" : "unstable", ""};
@@ -757,6 +759,56 @@ std::vector<Row> measure(const PlannedRun& p, const fs::path& dir, const Outcome
     return rows;
 }
 
+// Where a study is measured, inside its output folder, and where a study that was stopped puts
+// what it measured when the folder holds an earlier study's results.
+constexpr const char* kStudyStaging = ".study.partial";
+constexpr const char* kInterruptedStudy = "interrupted-study";
+
+// A folder of runs/ that a study put there: a run's folder (its run.log or summary.json) or a
+// run's staging folder (`.<run>.partial`).
+bool is_study_run(const fs::path& p) {
+    std::error_code ec;
+    const std::string name = p.filename().string();
+    if (name.size() > 9 && name.front() == '.' && name.ends_with(".partial")) return true;
+    return fs::exists(p / "run.log", ec) || fs::exists(p / "summary.json", ec);
+}
+
+// Whether `out` holds a study's results: its tables, its plot or one of its run folders.
+bool has_study_results(const fs::path& out) {
+    std::error_code ec;
+    for (const char* n : {"results.csv", "results.md", "pareto.png"})
+        if (fs::exists(out / n, ec)) return true;
+    for (const auto& e : fs::directory_iterator(out / "runs", ec))
+        if (is_study_run(e.path())) return true;
+    return false;
+}
+
+// Removes a study's results from `out`, whole, so that no stale row, plot or run folder mixes
+// with the next study's. In runs/, only what a study puts there; anything else of the user's
+// stays, and so does the staging folder of a run another process is writing.
+void clear_study_results(const fs::path& out) {
+    std::error_code ec;
+    for (const char* n : {"results.csv", "results.md", "pareto.png"}) fs::remove(out / n, ec);
+    std::vector<fs::path> kept;
+    for (const auto& e : fs::directory_iterator(out / "runs", ec)) {
+        const fs::path p = e.path();
+        const bool staging = p.filename().string().front() == '.';
+        if (is_study_run(p) && !(staging && folder_in_use(p)))
+            fs::remove_all(p, ec);
+        else
+            kept.push_back(p);
+    }
+    for (const auto& p : kept)
+        std::cerr << "surge bench: keeping " << p.string() << " (not a run of a study)\n";
+}
+
+// How many runs the rows are of (a run has one row per error measure).
+std::size_t rows_runs(const std::vector<Row>& rows) {
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < rows.size(); ++i) n += i == 0 || rows[i].run != rows[i - 1].run;
+    return n;
+}
+
 int bench(const BenchArgs& a) {
     Study study;
     std::vector<PlannedRun> runs;
@@ -788,9 +840,10 @@ int bench(const BenchArgs& a) {
         }
         return kExitOk;
     }
-    // An earlier study's results in the folder (a rerun, or another study of the same name) are
-    // replaced whole, so that no stale row, plot or run folder mixes with this study's. Other
-    // files there stay. Nothing is removed from a folder that cannot be written.
+    // The study is measured in a staging folder inside `out` and moved into place when it ends,
+    // so an earlier study's results there (a rerun, or another study of the same name) stay
+    // whole until the new ones are complete (see conclude below). Nothing is written into a
+    // folder that cannot be written.
     if (const std::string err = prepare_out_dir(out); !err.empty()) {
         std::cerr << "surge bench: " << err << "\n";
         return kExitBadInput;
@@ -810,38 +863,16 @@ int bench(const BenchArgs& a) {
                   << "\n";
         return kExitBadInput;
     }
+    const fs::path stage = out / kStudyStaging;
     {
         std::error_code ec;
-        const char* const previous[] = {"results.csv", "results.md", "pareto.png", "runs"};
-        if (fs::is_directory(out, ec) &&
-            std::any_of(std::begin(previous), std::end(previous),
-                        [&](const char* n) { return fs::exists(out / n, ec); })) {
-            std::cerr << "surge bench: replacing the previous study's results in " << out.string()
-                      << "\n";
-            // In runs/, only what a study puts there: run folders (their run.log or
-            // summary.json) and staging folders; anything else of the user's stays.
-            for (const char* n : previous)
-                if (std::string(n) != "runs") fs::remove_all(out / n, ec);
-            std::vector<fs::path> kept;
-            for (const auto& e : fs::directory_iterator(out / "runs", ec)) {
-                const fs::path p = e.path();
-                const std::string name = p.filename().string();
-                const bool staging =
-                    name.size() > 9 && name.front() == '.' && name.ends_with(".partial");
-                if (staging && folder_in_use(p)) {  // a run of another process, writing
-                    kept.push_back(p);
-                } else if (staging || fs::exists(p / "run.log", ec) ||
-                           fs::exists(p / "summary.json", ec)) {
-                    fs::remove_all(p, ec);
-                } else {
-                    kept.push_back(p);
-                }
-            }
-            for (const auto& p : kept)
-                std::cerr << "surge bench: keeping " << p.string() << " (not a run of a study)\n";
+        if (fs::exists(stage, ec)) {  // the folder is locked: no study is writing into it now
+            std::cerr << "surge bench: removing " << stage.string()
+                      << ", an unfinished study whose process ended without finishing it\n";
+            fs::remove_all(stage, ec);
         }
     }
-    if (const std::string err = prepare_out_dir(out / "runs"); !err.empty()) {
+    if (const std::string err = prepare_out_dir(stage / "runs"); !err.empty()) {
         std::cerr << "surge bench: " << err << "\n";
         return kExitBadInput;
     }
@@ -871,31 +902,69 @@ int bench(const BenchArgs& a) {
         std::vector<Row> rows;
         for (const auto& d : done) rows.insert(rows.end(), d.begin(), d.end());
         mark_front(rows);
-        // After every run, so an interrupted study keeps what it has measured (a failed plot
-        // is reported at the end).
-        write_results(study, out, rows, a.threads, a.jobs, runs.size());
-        write_pareto(study, out, rows);
+        // After every run, so a study whose process is killed keeps what it has measured in
+        // the staging folder (a failed plot is reported at the end).
+        write_results(study, stage, rows, a.threads, a.jobs, runs.size());
+        write_pareto(study, stage, rows);
         return rows;
     };
+    // The staged study into `dest`: its run folders into dest/runs, results.csv, results.md
+    // and pareto.png written there (the notes naming the run folders where they now are), the
+    // staging folder removed. "" or what went wrong; the staging folder then stays.
     std::vector<Row> rows;
+    auto conclude = [&](const fs::path& dest) -> std::string {
+        std::error_code ec;
+        fs::create_directories(dest / "runs", ec);
+        for (const auto& e : fs::directory_iterator(stage / "runs", ec)) {
+            const fs::path p = e.path();
+            if (p.filename().string().starts_with(".")) continue;  // a killed run's staging
+            fs::rename(p, dest / "runs" / p.filename(), ec);
+            if (ec)
+                return "cannot move " + p.string() + " to " + (dest / "runs").string() + ": " +
+                       ec.message() + "; the study stays in " + stage.string();
+        }
+        if (!rows.empty()) {
+            for (Row& r : rows)
+                for (std::size_t at; (at = r.note.find(stage.string())) != std::string::npos;)
+                    r.note.replace(at, stage.string().size(), dest.string());
+            try {
+                write_results(study, dest, rows, a.threads, a.jobs, runs.size());
+            } catch (const std::exception& e) {
+                return std::string(e.what()) + "; the study stays in " + stage.string();
+            }
+        }
+        const std::string err = rows.empty() ? "" : write_pareto(study, dest, rows);
+        fs::remove_all(stage, ec);
+        return err;
+    };
     std::map<pid_t, std::size_t> running;  // --jobs: child runs in flight, pid -> run
     try {
+        const StopOnSignal stop_on_signal;
+        auto check_stop = [] {
+            if (g_stop_signal != 0)
+                throw std::runtime_error(std::string("stopped by signal ") +
+                                         std::to_string(g_stop_signal) + " (" +
+                                         strsignal(g_stop_signal) + ")");
+        };
         if (a.jobs <= 1) {
             for (std::size_t i = 0; i < runs.size(); ++i) {
                 std::cerr << "surge bench: " << describe(i) << " ..." << std::flush;
-                const fs::path dir = out / "runs" / runs[i].name;
-                rows = finish(i, measure(runs[i], dir, run_in_process(runs[i], dir, a.threads)));
+                const fs::path dir = stage / "runs" / runs[i].name;
+                Outcome o = run_in_process(runs[i], dir, a.threads);
+                if (g_stop_signal != 0) {  // the run was stopped: no row for it
+                    std::cerr << " stopped\n";
+                    std::error_code ec;
+                    fs::remove_all(dir, ec);
+                    check_stop();
+                }
+                rows = finish(i, measure(runs[i], dir, o));
             }
         } else {
-            const StopOnSignal stop_on_signal;
             std::size_t next = 0;
             while (next < runs.size() || !running.empty()) {
-                if (g_stop_signal != 0)
-                    throw std::runtime_error(std::string("stopped by signal ") +
-                                             std::to_string(g_stop_signal) + " (" +
-                                             strsignal(g_stop_signal) + ")");
+                check_stop();
                 while (next < runs.size() && static_cast<int>(running.size()) < a.jobs) {
-                    const fs::path dir = out / "runs" / runs[next].name;
+                    const fs::path dir = stage / "runs" / runs[next].name;
                     std::string err;
                     const pid_t pid = spawn_run(a.exe, runs[next], dir, a.threads, err);
                     if (pid < 0) {
@@ -925,7 +994,7 @@ int bench(const BenchArgs& a) {
                 if (it == running.end()) continue;
                 const std::size_t i = it->second;
                 running.erase(it);
-                const fs::path dir = out / "runs" / runs[i].name;
+                const fs::path dir = stage / "runs" / runs[i].name;
                 rows = finish(i, measure(runs[i], dir, child_outcome(wstatus, dir)));
             }
         }
@@ -939,10 +1008,27 @@ int bench(const BenchArgs& a) {
             }
             // A stopped `surge run` leaves its staging folder (runs/.<run>.partial); its run
             // folder keeps only run.log, what it printed before it was stopped.
-            remove_stale_staging(out / "runs" / runs[i].name);
+            remove_stale_staging(stage / "runs" / runs[i].name);
         }
         if (!running.empty())
             std::cerr << "surge bench: stopped " << running.size() << " run(s) in progress\n";
+        // An earlier study's results stay whole; what this one measured goes beside them, or
+        // where the results belong when there were none.
+        const bool earlier = has_study_results(out);
+        const fs::path dest = earlier ? out / kInterruptedStudy : out;
+        if (earlier) {
+            std::error_code ec;
+            fs::remove_all(dest, ec);  // an older interrupted study's
+        }
+        if (const std::string err = conclude(dest); !err.empty())
+            std::cerr << "surge bench: " << err << "\n";
+        else
+            std::cerr << "surge bench: " << rows_runs(rows) << " of " << runs.size()
+                      << " runs measured before the study stopped: " << dest.string()
+                      << (earlier ? "; the earlier study's results in " + out.string() +
+                                        " are left as they were"
+                                  : std::string())
+                      << "\n";
         if (const int sig = g_stop_signal; sig != 0) {
             // Ends as the signal would have ended it, so the caller sees the signal.
             g_stop_signal = 0;
@@ -952,8 +1038,18 @@ int bench(const BenchArgs& a) {
         return kExitOutputFailed;
     }
 
+    if (has_study_results(out)) {
+        std::cerr << "surge bench: replacing the previous study's results in " << out.string()
+                  << "\n";
+        clear_study_results(out);
+    }
+    if (std::error_code ec; fs::exists(out / kInterruptedStudy, ec)) {
+        std::cerr << "surge bench: removing " << (out / kInterruptedStudy).string()
+                  << ", a stopped study's results, superseded by this one's\n";
+        fs::remove_all(out / kInterruptedStudy, ec);
+    }
     int rc = kExitOk;
-    if (const std::string err = write_pareto(study, out, rows); !err.empty()) {
+    if (const std::string err = conclude(out); !err.empty()) {
         std::cerr << "surge bench: " << err << "\n";
         rc = kExitOutputFailed;
     }

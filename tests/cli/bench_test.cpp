@@ -424,6 +424,8 @@ TEST(Bench, ARerunReplacesThePreviousStudyAndKeepsTheGridOrder) {
     test::write_text(dir / "out/pareto.png", "a stale plot");
     test::write_text(dir / "out/results.csv", "run\nold-0\n");
     test::write_text(dir / "out/notes.txt", "mine\n");
+    test::write_text(dir / "out/.study.partial/runs/killed-0/run.log", "a killed study's\n");
+    test::write_text(dir / "out/interrupted-study/results.csv", "run\nstopped-0\n");
     // 10 ms of the dam break ends before Martin & Moyce's first point: no finite error.
     ASSERT_EQ(bench_study(dir, "name = \"g\"\ndescription = \"Two short runs.\"\ncases = [\"" +
                                    (kSource / "cases/dam_break").string() +
@@ -431,6 +433,8 @@ TEST(Bench, ARerunReplacesThePreviousStudyAndKeepsTheGridOrder) {
                                    "\"particles.l0\" = [0.0036]\n"),
               kExitOk);
     EXPECT_FALSE(fs::exists(dir / "out/runs/old-0"));
+    EXPECT_FALSE(fs::exists(dir / "out/.study.partial")) << "a killed study's staging folder";
+    EXPECT_FALSE(fs::exists(dir / "out/interrupted-study")) << "superseded by this study";
     EXPECT_FALSE(fs::exists(dir / "out/pareto.png")) << "stale or blank plot";
     EXPECT_EQ(test::slurp(dir / "out/notes.txt"), "mine\n");
     EXPECT_EQ(test::slurp(dir / "out/runs/mine/data.txt"), "not a run\n");
@@ -555,12 +559,13 @@ TEST(Bench, ASignalToTheStudyStopsItsChildRuns) {
     ASSERT_GT(pid, 0);
     int status = 0;
     const bool both = test::signal_when(
-        pid, [&] { return processes_with(out + "/runs") >= 2; }, SIGTERM, status);
+        pid, [&] { return processes_with(out + "/") >= 2; }, SIGTERM, status);
     ASSERT_TRUE(both) << "the two child runs did not start within 60 s: "
                       << test::slurp(dir / "bench.log");
     EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGTERM)
         << "the study did not end by the signal: " << test::slurp(dir / "bench.log");
-    EXPECT_EQ(processes_with(out + "/runs"), 0) << "child runs outlived the study";
+    EXPECT_EQ(processes_with(out + "/"), 0) << "child runs outlived the study";
+    EXPECT_FALSE(fs::exists(out + "/.study.partial")) << "the staging folder was left";
     // Nothing of the stopped runs is left but their run.log: no staging folders.
     for (const auto& e : fs::recursive_directory_iterator(out + "/runs"))
         if (e.is_regular_file() ? e.path().filename() != "run.log"
@@ -569,6 +574,46 @@ TEST(Bench, ASignalToTheStudyStopsItsChildRuns) {
     EXPECT_NE(test::slurp(dir / "bench.log").find("stopped 2 run(s) in progress"),
               std::string::npos)
         << test::slurp(dir / "bench.log");
+}
+
+// A study stopped by Ctrl-C (one run at a time, in the study's own process) leaves an earlier
+// study's results in the folder whole, and what it measured before it stopped beside them; the
+// run it stopped leaves nothing.
+TEST(Bench, AStoppedRerunLeavesTheEarlierStudyWhole) {
+    const auto dir = test::fresh_dir();
+    const fs::path out = dir / "out";
+    test::write_text(out / "results.csv", "run\nold-0\n");
+    test::write_text(out / "results.md", "# Study old\n");
+    test::write_text(out / "runs/old-0/summary.json", "{}\n");
+    // A short run, then the dam break at l0 = 1 mm (over 10 s), stopped once the first is in.
+    test::write_text(dir / "study.toml",
+                     "name = \"stop\"\ncases = [\"" + (kSource / "cases/dam_break").string() +
+                         "\"]\n[grid]\n\"particles.l0\" = [0.0036, 0.001]\n"
+                         "\"time.end\" = [0.01]\n");
+    const pid_t pid = test::spawn_surge({"bench", "study.toml", "--out", out.string()}, dir,
+                                        dir / "bench.log");
+    ASSERT_GT(pid, 0);
+    int status = 0;
+    const bool first = test::signal_when(
+        pid, [&] { return fs::exists(out / ".study.partial/results.csv"); }, SIGINT, status);
+    const std::string log = test::slurp(dir / "bench.log");
+    ASSERT_TRUE(first) << "the first run did not finish within 60 s: " << log;
+    EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGINT) << log;
+    EXPECT_EQ(test::slurp(out / "results.csv"), "run\nold-0\n");
+    EXPECT_EQ(test::slurp(out / "results.md"), "# Study old\n");
+    EXPECT_EQ(test::slurp(out / "runs/old-0/summary.json"), "{}\n");
+    EXPECT_FALSE(fs::exists(out / ".study.partial"));
+    const auto rows = read_rows(out / "interrupted-study/results.csv");
+    ASSERT_EQ(rows.size(), 2u) << "a header and the first run's row";
+    EXPECT_EQ(rows[1][column(rows[0], "status")], "completed");
+    std::vector<std::string> kept;
+    for (const auto& e : fs::directory_iterator(out / "interrupted-study/runs"))
+        kept.push_back(e.path().filename().string());
+    ASSERT_EQ(kept.size(), 1u) << "the stopped run left its folder";
+    EXPECT_TRUE(fs::exists(out / "interrupted-study/runs" / kept[0] / "summary.json"));
+    EXPECT_NE(log.find("1 of 2 runs measured before the study stopped"), std::string::npos)
+        << log;
+    EXPECT_NE(log.find("are left as they were"), std::string::npos) << log;
 }
 
 // --dry-run loads every committed study and every run's case with its overrides (keys, values,
