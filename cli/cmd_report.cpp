@@ -293,12 +293,18 @@ std::vector<CaseRun> find_runs(const fs::path& root, int& skipped) {
     return runs;
 }
 
-// "completed", or "completed, outputs failed" when some output could not be written.
+// "completed", or "completed, outputs failed" when some output could not be written; a run
+// that --end-time ended before the case's own time.end says so ("completed, cut short by
+// --end-time: 0.1 of the case's 9 s"): its figures are not the case's.
 std::string status_text(const json& s) {
     std::string st = str(s, "status", kMissing);
     if (s.contains("output_errors") && s["output_errors"].is_array() &&
         !s["output_errors"].empty())
         st += ", outputs failed";
+    const double end = num(s, "end_time_s"), case_end = num(s, "case_end_time_s");
+    if (std::isfinite(end) && std::isfinite(case_end) && end < case_end)
+        st += ", cut short by --end-time: " + plain(end) + " of the case's " + plain(case_end) +
+              " s";
     return st;
 }
 

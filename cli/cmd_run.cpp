@@ -96,8 +96,10 @@ struct RunArgs {
 
 int run(const RunArgs& a) {
     sim::Case c;
+    double case_end_time = -1;  // the case's own, before --end-time
     try {
         c = sim::load_case(a.case_path, a.sets, a.end_time);  // --end-time replaces time.end
+        case_end_time = c.params.real("time.end");
         // What the run does, in the parameters summary.json records (and a re-render or a
         // report reads): the end it runs to, and no images when --no-render says so.
         if (a.end_time > 0) c.params.set("time.end", a.end_time, "--end-time");
@@ -130,6 +132,7 @@ int run(const RunArgs& a) {
     opts.out_dir = staged.staging.string();
     opts.threads = a.threads > 0 ? a.threads : sim::default_threads();
     opts.end_time = a.end_time;
+    if (a.end_time > 0) opts.case_end_time = case_end_time;
     opts.progress = true;
     opts.fresh = a.fresh;
     sim::RunResult r;

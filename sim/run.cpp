@@ -525,6 +525,7 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
     j["steps"] = st.steps;
     j["simulated_time_s"] = solver.time();
     j["end_time_s"] = t_end;
+    if (opts.case_end_time > 0) j["case_end_time_s"] = opts.case_end_time;
     j["wall_time_s"] = wall_s;
     j["threads"] = opts.threads;
     // render.share_cores: steps run with a thread fewer while the renderer had a frame in hand.

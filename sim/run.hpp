@@ -24,6 +24,9 @@ struct RunOptions {
     std::string out_dir;
     int threads = 1;
     double end_time = -1;  // < 0: the case's time.end
+    // The case's own time.end when end_time (--end-time) replaced it, for summary.json: a run
+    // cut short says so. < 0: not replaced.
+    double case_end_time = -1;
     bool progress = false;  // progress bar on stderr
     bool fresh = false;     // ignore a cached settled deposit
     // Set (by a signal handler) to stop the run between two steps: run_case then returns at

@@ -45,7 +45,10 @@ std::vector<std::string> write_records(const std::string& out, const RunRecord& 
 
 void add_stages(Json& j, const Solver& solver, const StageTimer& out_timer,
                 const std::vector<FrameSink*>& sinks, int frames_sent) {
-    auto& stages = j["stages_s"];
+    // Built apart and put in last: j is an ordered_json, whose members live in a vector, so a
+    // reference to one of them dies with the next member added (sink_ms_per_frame below).
+    Json stages = Json::object();
+    Json sink_ms = Json::object();
     std::vector<std::string> ran, skipped;
     for (int k = 0; k < static_cast<int>(Stage::kCount); ++k) {
         const auto s = static_cast<Stage>(k);
@@ -62,7 +65,7 @@ void add_stages(Json& j, const Solver& solver, const StageTimer& out_timer,
         rendered = rendered || s->name() == "render";
         vtp = vtp || s->name() == "vtp";
         for (const auto& [name, ms] : s->timings()) {
-            j["sink_ms_per_frame"][s->name()][name] = ms;
+            sink_ms[s->name()][name] = ms;
             const std::string stage = name == "queue_wait" ? "render_queue_wait" : name;
             stages[stage] = ms * frames_sent / 1000.0;
             ran.push_back(stage);
@@ -70,6 +73,8 @@ void add_stages(Json& j, const Solver& solver, const StageTimer& out_timer,
     }
     if (!rendered) skipped.push_back("render");  // no GL context, no image or video
     if (!vtp) skipped.push_back("vtp");
+    j["stages_s"] = stages;
+    if (!sink_ms.empty()) j["sink_ms_per_frame"] = sink_ms;
     j["stages_run"] = ran;
     j["stages_skipped"] = skipped;
 }

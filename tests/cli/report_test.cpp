@@ -59,6 +59,10 @@ TEST(Report, TwoRunsSideBySideWithEmbeddedImages) {
     json b = summary("case_b", 3.5);
     b["load"]["impact_time_s"] = -1.0;  // never reached the wall
     test::write_text(dir / "runs/case_b/summary.json", b.dump(2));
+    json c = summary("case_c", 3.0);
+    c["simulated_time_s"] = c["end_time_s"] = 0.1;
+    c["case_end_time_s"] = 8.0;
+    test::write_text(dir / "runs/case_c/summary.json", c.dump(2));
     test::write_text(dir / "runs/broken/summary.json", "{ not json");
 
     ReportArgs args;
@@ -101,6 +105,16 @@ TEST(Report, TwoRunsSideBySideWithEmbeddedImages) {
     EXPECT_EQ(md.find("No peak_sheet.png"), std::string::npos);
     EXPECT_FALSE(fs::exists(dir / "report/case_b"));  // no images, no folder
     EXPECT_NE(md.find("[case_a.mp4](../runs/case_a/case_a.mp4) (in the run folder"),
+              std::string::npos);
+    // case_c: --end-time stopped it before the case's own end, and the status says so.
+    const auto from_c = md.substr(md.find("| [case_c]"));
+    EXPECT_EQ(from_c.rfind("| [case_c](#case_c) | completed, cut short by --end-time: 0.1 of "
+                           "the case's 8 s |",
+                           0),
+              0u)
+        << from_c.substr(0, from_c.find('\n'));
+    EXPECT_NE(html.find("<td class=\"bad\">completed, cut short by --end-time: 0.1 of the "
+                        "case's 8 s</td>"),
               std::string::npos);
     // case_b: no impact and no paper figures.
     const auto from_b = md.substr(md.find("| [case_b]"));

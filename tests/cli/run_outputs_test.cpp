@@ -49,6 +49,8 @@ TEST(RunOutputs, ASecondRunReplacesTheFirstRunsOutputsAndKeepsOtherFiles) {
     EXPECT_DOUBLE_EQ(j["simulated_time_s"].get<double>(), 0.01);
     // The parameters recorded are those the run ran with: --end-time's end, no images.
     EXPECT_DOUBLE_EQ(j["parameters"]["time.end"].get<double>(), 0.01);
+    // ... and the case's own end, so that a report can say the run was cut short.
+    EXPECT_DOUBLE_EQ(j.value("case_end_time_s", 0.0), 0.2) << "dam_break's time.end";
     EXPECT_EQ(j["parameters"]["render.enabled"], false);
     EXPECT_EQ(listed(), (std::vector<std::string>{"load.csv", "probes.csv", "summary.json"}));
     EXPECT_FALSE(fs::exists(dir / ".out.partial"));
