@@ -2,7 +2,7 @@
 # executable runs; the `surge` executable is main.cpp on top of it.
 add_library(surge_cli STATIC
   cmd_run.cpp cmd_params.cpp cmd_render.cpp cmd_report.cpp cmd_bench.cpp cmd_compare.cpp sinks.cpp
-  base64.cpp bench_reference.cpp cli_util.cpp csv_table.cpp pareto_plot.cpp)
+  base64.cpp bench_reference.cpp cli_util.cpp csv_table.cpp pareto_plot.cpp run_folder.cpp)
 target_include_directories(surge_cli PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(surge_cli
   PUBLIC surge_sim CLI11::CLI11 surge_warnings

@@ -17,6 +17,7 @@
 #include "cli/cli_util.hpp"
 #include "cli/commands.hpp"
 #include "cli/csv_table.hpp"
+#include "cli/run_folder.hpp"
 #include "cli/sinks.hpp"
 #include "sim/run.hpp"
 
@@ -64,74 +65,6 @@ std::vector<PvdEntry> read_pvd(const fs::path& pvd) {
     return out;
 }
 #endif
-
-// The run's parameters back into Params, checked like a case file's. Keys this surge does not
-// know (a newer or older version wrote the summary) are skipped and counted.
-// [[maybe_unused]]: without render/ (SURGE_BUILD_RENDER=OFF) only the stub below is compiled.
-[[maybe_unused]] void load_parameters(const json& params, sim::Params& p,
-                                      const std::string& source, int& skipped) {
-    for (auto it = params.begin(); it != params.end(); ++it) {
-        const sim::ParamSpec* spec = sim::find_scalar_param(it.key());
-        if (!spec) {
-            ++skipped;
-            continue;
-        }
-        const json& v = it.value();
-        sim::ParamValue value;
-        switch (spec->type) {
-            case sim::ParamType::Real:
-                if (!v.is_number())
-                    throw sim::ParamError(source + ": " + it.key() + ": not a number");
-                value = v.get<double>();
-                break;
-            case sim::ParamType::Int:
-                if (!v.is_number_integer())
-                    throw sim::ParamError(source + ": " + it.key() + ": not an integer");
-                value = v.get<std::int64_t>();
-                break;
-            case sim::ParamType::Bool:
-                if (!v.is_boolean())
-                    throw sim::ParamError(source + ": " + it.key() + ": not a boolean");
-                value = v.get<bool>();
-                break;
-            case sim::ParamType::String:
-                if (!v.is_string())
-                    throw sim::ParamError(source + ": " + it.key() + ": not a string");
-                value = v.get<std::string>();
-                break;
-        }
-        p.set(it.key(), value, source);
-    }
-}
-
-// load.csv as the run's record; missing columns leave the plot empty rather than failing.
-[[maybe_unused]] sim::RunRecord load_record(const fs::path& dir, const json& summary) {
-    sim::RunRecord rec;
-    rec.completed = summary.value("status", std::string("completed")) == "completed";
-    if (summary.contains("load") && summary["load"].is_object()) {
-        rec.impact_time = summary["load"].value("impact_time_s", -1.0);
-        const double after = summary["load"].value("peak_time_after_impact_s", -1.0);
-        if (rec.impact_time >= 0.0 && after >= 0.0) rec.peak_time = rec.impact_time + after;
-    }
-    const fs::path csv = dir / "load.csv";
-    if (!fs::is_regular_file(csv)) {
-        std::cerr << "surge render: " << csv.string() << ": missing; load.png will be empty\n";
-        return rec;
-    }
-    const CsvTable t = read_csv(csv.string());
-    const auto* ts = t.column("t_s");
-    const auto* load = t.column("load_N");
-    const auto* avg = t.column("load_avg_N");
-    if (ts && load && avg) {
-        rec.t = *ts;
-        rec.load = *load;
-        rec.load_avg = *avg;
-    } else {
-        std::cerr << "surge render: " << csv.string()
-                  << ": expected columns t_s,load_N,load_avg_N; load.png will be empty\n";
-    }
-    return rec;
-}
 
 // The velocity or pressure scale the frames were drawn with ([lo, hi]; null for colours by
 // kind): an automatic one is the renderer's own, not the 0 0 of the parameters.
@@ -242,7 +175,7 @@ int render(const RenderArgs& a) {
             camera = render::default_camera(scene, c.params.real("render.window_length"));
         make_sinks(c, scene, out.string(), true, camera);  // checks the options; writes nothing
         try {
-            record = load_record(dir, summary);
+            record = load_record(dir, summary, "surge render");
         } catch (const json::exception& e) {  // a field of the wrong type
             throw std::runtime_error((dir / "summary.json").string() + ": " + e.what());
         }

@@ -28,6 +28,8 @@
 #include "cli/cli_util.hpp"
 #include "cli/commands.hpp"
 #include "cli/csv_table.hpp"
+#include "cli/run_folder.hpp"
+#include "cli/sinks.hpp"
 #include "sim/run.hpp"
 
 #ifdef SURGE_HAVE_RENDER
@@ -82,7 +84,22 @@ struct CaseRun {
     fs::path dir;
     json summary;
     bool preview = false;  // the report has its preview video (preview_path)
+    bool drawn_load = false;  // the report drew its load.png (DIR/<label>/load.png): it had none
 };
+
+// Where the report finds a run's `img`: in the run's folder, or the load plot the report drew
+// for a run made without rendering.
+fs::path image_file(const CaseRun& r, const char* img, const fs::path& out) {
+    if (r.drawn_load && std::string(img) == "load.png") return out / r.label / img;
+    return r.dir / img;
+}
+
+std::string image_caption(const CaseRun& r, const char* img) {
+    if (r.drawn_load && std::string(img) == "load.png")
+        return "load.png, drawn by surge report from load.csv (the run was made without "
+               "rendering)";
+    return img;
+}
 
 // j[key] when it is a number, else NaN (a summary edited or damaged by hand: shown as missing).
 double num(const json& j, const char* key) {
@@ -457,7 +474,7 @@ std::string html_report(const std::vector<CaseRun>& runs, const Columns& cols, c
             h << "<p>Paper: " << html(scalar_text(s["paper"]["notes"])) << "</p>\n";
         if (const std::string rr = rerender_line(r); !rr.empty()) h << "<p>" << html(rr) << "</p>\n";
         for (const char* img : kImages) {
-            const fs::path p = r.dir / img;
+            const fs::path p = image_file(r, img, out);
             if (!fs::is_regular_file(p)) {
                 if (!optional_image(img)) h << "<p>" << html(missing_image(r, img)) << "</p>\n";
                 continue;
@@ -465,7 +482,8 @@ std::string html_report(const std::vector<CaseRun>& runs, const Columns& cols, c
             try {
                 h << "<figure><img alt=\"" << html(r.label) << " " << img
                   << "\" src=\"data:image/png;base64," << base64_encode(read_file(p))
-                  << "\"><figcaption>" << img << "</figcaption></figure>\n";
+                  << "\"><figcaption>" << html(image_caption(r, img))
+                  << "</figcaption></figure>\n";
             } catch (const std::exception& e) {
                 h << "<p class=\"bad\">" << html(e.what()) << "</p>\n";
             }
@@ -557,9 +575,11 @@ std::string markdown_report(const std::vector<CaseRun>& runs, const Columns& col
             m << "Paper: " << md_cell(scalar_text(s["paper"]["notes"])) << "\n\n";
         if (const std::string rr = rerender_line(r); !rr.empty()) m << md_cell(rr) << "\n\n";
         for (const char* img : kImages)
-            if (fs::is_regular_file(r.dir / img))  // copied by write_report
+            if (fs::is_regular_file(image_file(r, img, out))) {  // copied by write_report
                 m << "![" << md_label(r.label) << " " << img << "](" << url_path(r.label) << "/"
                   << img << ")\n\n";
+                if (image_caption(r, img) != img) m << md_cell(image_caption(r, img)) << ".\n\n";
+            }
             else if (!optional_image(img))
                 m << md_cell(missing_image(r, img)) << "\n\n";
         if (const fs::path v = find_video(r); !v.empty()) {
@@ -633,6 +653,32 @@ bool write_overlay(const std::vector<CaseRun>& runs, const fs::path& to) {
 #endif
 }
 
+// load.png of a run made without rendering, drawn from its load.csv into `to`; false (said)
+// when it cannot be.
+bool draw_load_plot(const CaseRun& r, const fs::path& to) {
+#ifdef SURGE_HAVE_RENDER
+    try {
+        sim::Params P;
+        int unknown = 0;
+        const json params = r.summary.value("parameters", json::object());
+        if (params.is_object())
+            load_parameters(params, P, (r.dir / "summary.json").string(), unknown);
+        fs::create_directories(to.parent_path());
+        render::write_load_plot(to.string(), load_record(r.dir, r.summary, "surge report"),
+                                load_plot_options(P, r.name));
+        return true;
+    } catch (const std::exception& e) {
+        std::cerr << "surge report: " << r.label << ": no load plot drawn from load.csv: "
+                  << e.what() << "\n";
+        return false;
+    }
+#else
+    (void)r;
+    (void)to;
+    return false;
+#endif
+}
+
 int write_report(const ReportArgs& a) {
     const fs::path root(a.run_root);
     if (!fs::is_directory(root)) {
@@ -673,6 +719,17 @@ int write_report(const ReportArgs& a) {
     const Columns cols = columns(runs);
     bool preview_failed = false;
     try {
+        // A run made without rendering has no load.png: the report draws it from load.csv, as
+        // the run's renderer would have (the same options, from the parameters summary.json
+        // recorded), beside README.md. One drawn by an earlier report is replaced or removed.
+        for (auto& r : runs) {
+            const fs::path to = out / r.label / "load.png";
+            if (fs::is_regular_file(r.dir / "load.png")) continue;  // the run's own, copied below
+            std::error_code ec;
+            fs::remove(to, ec);
+            if (!fs::is_regular_file(r.dir / "load.csv")) continue;
+            r.drawn_load = draw_load_plot(r, to);
+        }
         // README.md's images, beside it (index.html embeds its own).
         for (const auto& r : runs)
             for (const char* img : kImages)

@@ -17,6 +17,27 @@ namespace {
 constexpr long kMaxFrames = 50000;
 }  // namespace
 
+#ifdef SURGE_HAVE_RENDER
+render::LoadPlotOptions load_plot_options(const sim::Params& P, const std::string& case_name) {
+    render::LoadPlotOptions plot;
+    plot.title = case_name;
+    std::ostringstream lab;
+    lab << "load, " << P.real("probes.interval") * 1e3 << " ms "
+        << (P.str("load.sampling") == "mean" ? "means" : "samples");
+    plot.samples_label = lab.str();
+    plot.average_label = std::to_string(P.integer("load.average_window")) + "-sample average";
+    if (P.real("render.reference_peak_N") > 0) {
+        // Without a time (0, as in summary.json's paper part) the peak is a level.
+        const double t_peak = P.real("render.reference_peak_time_s");
+        plot.markers.push_back({t_peak > 0 ? "paper: peak" : "paper: peak (no time given)", t_peak,
+                                P.real("render.reference_peak_N"), !(t_peak > 0)});
+    }
+    if (P.real("render.reference_final_N") > 0)
+        plot.markers.push_back({"paper: final", std::nan(""), P.real("render.reference_final_N")});
+    return plot;
+}
+#endif
+
 Sinks make_sinks(const sim::Case& c, const sim::SceneInfo& scene, const std::string& out_dir,
                  bool render, const std::string& camera_override) {
     Sinks s;
@@ -60,24 +81,7 @@ Sinks make_sinks(const sim::Case& c, const sim::SceneInfo& scene, const std::str
         o.sheet.times = sim::contact_sheet_times(c);
         o.peak_sheet.times = sim::peak_sheet_times(c);
         o.peak_sheet_enabled = !o.peak_sheet.times.empty();
-        o.plot.title = c.name;
-        {
-            std::ostringstream lab;
-            lab << "load, " << P.real("probes.interval") * 1e3 << " ms "
-                << (P.str("load.sampling") == "mean" ? "means" : "samples");
-            o.plot.samples_label = lab.str();
-            o.plot.average_label = std::to_string(P.integer("load.average_window")) +
-                                   "-sample average";
-        }
-        if (P.real("render.reference_peak_N") > 0) {
-            // Without a time (0, as in summary.json's paper part) the peak is a level.
-            const double t_peak = P.real("render.reference_peak_time_s");
-            o.plot.markers.push_back({t_peak > 0 ? "paper: peak" : "paper: peak (no time given)",
-                                      t_peak, P.real("render.reference_peak_N"), !(t_peak > 0)});
-        }
-        if (P.real("render.reference_final_N") > 0)
-            o.plot.markers.push_back(
-                {"paper: final", std::nan(""), P.real("render.reference_final_N")});
+        o.plot = load_plot_options(P, c.name);
         // Named by the key and where its value came from (the case file's line, --set, an
         // option of surge render), as the table's own checks name theirs.
         std::string key;

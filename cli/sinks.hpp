@@ -8,6 +8,10 @@
 #include "sim/case_file.hpp"
 #include "sim/frame.hpp"
 
+#ifdef SURGE_HAVE_RENDER
+#include "render/load_plot.hpp"
+#endif
+
 namespace surge::cli {
 
 struct Sinks {
@@ -22,5 +26,12 @@ struct Sinks {
 // Throws sim::CaseError for a bad option (naming the key); `render` false drops image outputs.
 Sinks make_sinks(const sim::Case& c, const sim::SceneInfo& scene, const std::string& out_dir,
                  bool render, const std::string& camera_override = "");
+
+#ifdef SURGE_HAVE_RENDER
+// load.png's title, legend labels and the paper's markers (render.reference_*), from a case's
+// parameters: the run's renderer and `surge report` (for a run made without rendering) draw
+// the same plot.
+render::LoadPlotOptions load_plot_options(const sim::Params& P, const std::string& case_name);
+#endif
 
 }  // namespace surge::cli

@@ -332,6 +332,44 @@ TEST(Report, LoadsOfTheRunsOnOnePlot) {
     EXPECT_FALSE(fs::exists(dir / "report/loads.png"));
     EXPECT_EQ(test::slurp(dir / "report/README.md").find("loads.png"), std::string::npos);
 }
+
+// A run made with --no-render has no load.png: the report draws it from the run's load.csv and
+// parameters, the same picture the run's renderer draws (here against a rendered run of the
+// same case), says so under it, and removes it once the run has no load.csv to draw from.
+TEST(Report, DrawsTheLoadPlotOfARunMadeWithoutRendering) {
+    const auto dir = test::fresh_dir();
+    // The still-water tank: a load on its wall from the start, and a paper peak to mark.
+    const std::string tank = std::string("'") + SURGE_SOURCE_DIR + "/cases/hydrostatic'";
+    const std::string sets = " --end-time 0.05 --set render.frames_png=false "
+                             "--set render.video=false --set render.reference_peak_N=25";
+    auto r = test::run_surge("run " + tank + " --out shown/hydrostatic" + sets, dir);
+    ASSERT_EQ(r.code, 0) << r.output;
+    r = test::run_surge("run " + tank + " --out runs/hydrostatic --no-render" + sets, dir);
+    ASSERT_EQ(r.code, 0) << r.output;
+    ASSERT_FALSE(fs::exists(dir / "runs/hydrostatic/load.png"));
+    r = test::run_surge("report runs --out report --no-previews", dir);
+    ASSERT_EQ(r.code, 0) << r.output;
+    const render::Image drawn = render::read_png((dir / "report/hydrostatic/load.png").string());
+    const render::Image rendered =
+        render::read_png((dir / "shown/hydrostatic/load.png").string());
+    ASSERT_EQ(drawn.width, rendered.width);
+    ASSERT_EQ(drawn.height, rendered.height);
+    EXPECT_TRUE(drawn.rgb == rendered.rgb) << "not the plot the run's renderer draws";
+    EXPECT_FALSE(fs::exists(dir / "runs/hydrostatic/load.png")) << "written into the run's folder";
+    const std::string caption = "drawn by surge report from load.csv";
+    EXPECT_NE(test::slurp(dir / "report/index.html").find(caption), std::string::npos);
+    const std::string md = test::slurp(dir / "report/README.md");
+    EXPECT_NE(md.find("![hydrostatic load.png](hydrostatic/load.png)"), std::string::npos) << md;
+    EXPECT_NE(md.find(caption), std::string::npos) << md;
+    // Nothing to draw from: no stale plot of an earlier report.
+    fs::remove(dir / "runs/hydrostatic/load.csv");
+    r = test::run_surge("report runs --out report --no-previews", dir);
+    ASSERT_EQ(r.code, 0) << r.output;
+    EXPECT_FALSE(fs::exists(dir / "report/hydrostatic/load.png"));
+    EXPECT_NE(test::slurp(dir / "report/README.md").find("No load.png (the run was made without "
+                                                         "rendering)"),
+              std::string::npos);
+}
 #endif
 
 TEST(Report, NoRunsIsBadInput) {
