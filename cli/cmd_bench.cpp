@@ -127,7 +127,13 @@ std::string value_text(const Study& s, const toml::node& n, const sim::ParamSpec
     };
     switch (spec.type) {
         case sim::ParamType::Real:
-            if (auto v = n.value_exact<double>()) return shortest(*v);
+            if (auto v = n.value_exact<double>()) {
+                if (const std::string lit = *v == 0.0 ? sim::literal_underflows(n) : "";
+                    !lit.empty())
+                    throw fail("numbers a double can hold (about 2.2e-308 to 1.8e308 in "
+                               "magnitude, or 0); " + lit + " rounds to 0");
+                return shortest(*v);
+            }
             if (auto v = n.value_exact<std::int64_t>()) return std::to_string(*v);
             throw fail("numbers" + (spec.unit.empty() ? std::string() : " [" + spec.unit + "]"));
         case sim::ParamType::Int:

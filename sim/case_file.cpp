@@ -50,7 +50,15 @@ ParamValue to_value(const ParamSpec& spec, const toml::node& n, const std::strin
     };
     switch (spec.type) {
         case ParamType::Real:
-            if (auto v = n.value_exact<double>()) return *v;
+            if (auto v = n.value_exact<double>()) {
+                if (const std::string lit = *v == 0.0 ? literal_underflows(n) : "";
+                    !lit.empty())
+                    throw CaseError(where + ": " + spec.key + " = " + lit +
+                                    ": expected a number a double can hold (about 2.2e-308 to "
+                                    "1.8e308 in magnitude, or 0) [" + spec.unit +
+                                    "]; this one rounds to 0");
+                return *v;
+            }
             if (auto v = n.value_exact<int64_t>()) return static_cast<double>(*v);
             throw fail("a number [" + spec.unit + "]");
         case ParamType::Int:

@@ -1,5 +1,6 @@
 #pragma once
-// The one way a TOML syntax error is reported, for case files and bench studies.
+// The one way a TOML syntax error is reported, for case files and bench studies, and the one
+// check of a number TOML reads wrongly without a word.
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -30,6 +31,26 @@ inline std::string toml_syntax_error(const std::string& file, const toml::parse_
     os << file << ":" << e.source().begin.line << ":" << e.source().begin.column
        << ": TOML syntax error: " << what;
     return os.str();
+}
+
+// Whether a float node that reads as 0 was written as a non-zero number too small for a double
+// (1e-400): toml++ rounds it to 0 without a word, which would turn a mistyped tolerance or
+// viscosity into a different model. The literal is read back from the file.
+// Returns that literal, or "" when it is none.
+inline std::string literal_underflows(const toml::node& n) {
+    const toml::source_region& src = n.source();
+    if (!src.path || src.begin.line == 0 || src.begin.line != src.end.line) return "";
+    std::ifstream in(*src.path);
+    std::string line;
+    for (toml::source_index k = 0; k < src.begin.line && std::getline(in, line); ++k) {
+    }
+    if (!in || src.begin.column == 0 || src.end.column <= src.begin.column) return "";
+    const std::string literal = line.substr(src.begin.column - 1, src.end.column - src.begin.column);
+    for (char ch : literal) {
+        if (ch == 'e' || ch == 'E') break;  // only the mantissa's digits count
+        if (ch >= '1' && ch <= '9') return literal;
+    }
+    return "";
 }
 
 }  // namespace surge::sim

@@ -290,6 +290,18 @@ TEST(Bench, BadStudiesStopBeforeAnyRun) {
                   std::string::npos)
             << typed.output;
     }
+    {  // 1e-400 reads as 0 in TOML: a tolerance of 0 is not what the study meant
+        test::write_text(dir / "study.toml",
+                         dam + "[grid]\n\"fluid.viscosity\" = [1e-6, 1e-400]\n");
+        const auto tiny = test::run_surge("bench study.toml --out out", dir);
+        EXPECT_EQ(tiny.code, kExitBadInput);
+        EXPECT_NE(tiny.output.find("study.toml:3: grid: fluid.viscosity: expected numbers a double "
+                                   "can hold"),
+                  std::string::npos)
+            << tiny.output;
+        EXPECT_NE(tiny.output.find("1e-400 rounds to 0"), std::string::npos) << tiny.output;
+    }
+    EXPECT_FALSE(fs::exists(dir / "out"));
 }
 
 TEST(Bench, GroupsGiveCasesTheirOwnGrid) {

@@ -77,6 +77,23 @@ TEST(CaseFile, WrongTypeAndOutOfRange) {
                     {"ppe.preconditioner", "jacobi"});
 }
 
+// A non-zero number too small for a double (1e-400) reads as 0 in TOML: refused, naming the
+// literal; a written 0 (in any spelling) and a subnormal stay what they are.
+TEST(CaseFile, ANumberThatRoundsToZeroIsRefused) {
+    expect_mentions(error_of("underflow", std::string(kGood) + "[fluid]\nviscosity = 1e-400\n"),
+                    {"case.toml:", "fluid.viscosity = 1e-400", "rounds to 0"});
+    std::string block(kGood);
+    block.replace(block.find("x0 = 0.0"), 8, "x0 = 2.5e-400");
+    expect_mentions(error_of("underflow_block", block), {"x0 = 2.5e-400", "rounds to 0"});
+    for (const char* zero : {"0.0", "0e5", "-0.0", "0.000_0e-400"})
+        EXPECT_EQ(error_of("zero", std::string(kGood) + "[fluid]\nviscosity = " + zero + "\n"), "")
+            << zero;
+    const Case c = load_case(
+        write_case("subnormal", std::string(kGood) + "[fluid]\nviscosity = 5e-320 # tiny\n")
+            .string());
+    EXPECT_GT(c.params.real("fluid.viscosity"), 0.0);
+}
+
 TEST(CaseFile, SetOverridesAreCheckedToo) {
     expect_mentions(error_of("set1", kGood, {"time.end=-1"}), {"--set", "time.end"});
     expect_mentions(error_of("set2", kGood, {"nonsense.key=1"}), {"--set", "nonsense.key"});
