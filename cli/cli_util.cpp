@@ -33,11 +33,38 @@ namespace {
 constexpr int kStopSignals[] = {SIGINT, SIGTERM, SIGHUP};
 }
 
+namespace {
+volatile std::sig_atomic_t g_end_on_repeat = 0;  // StopOnSignal's one_shot
+timespec g_first_signal{};                       // when the first stop signal came
+
+// Async-signal-safe: clock_gettime, sigaction and raise are.
+void on_stop_signal(int sig) {
+    timespec now{};
+    clock_gettime(CLOCK_MONOTONIC, &now);
+    if (g_stop_signal == 0) {
+        g_stop_signal = sig;
+        g_first_signal = now;
+        return;
+    }
+    if (!g_end_on_repeat) return;
+    // The same stop sent twice at once (`timeout` signals the process, then its group) is one.
+    const double gap = static_cast<double>(now.tv_sec - g_first_signal.tv_sec) +
+                       1e-9 * static_cast<double>(now.tv_nsec - g_first_signal.tv_nsec);
+    if (gap < kRepeatSignalGap_s) return;
+    struct sigaction dfl {};
+    dfl.sa_handler = SIG_DFL;
+    sigemptyset(&dfl.sa_mask);
+    sigaction(sig, &dfl, nullptr);
+    raise(sig);
+}
+}  // namespace
+
 StopOnSignal::StopOnSignal(bool one_shot) {
     struct sigaction sa {};
-    sa.sa_handler = [](int sig) { g_stop_signal = sig; };
+    sa.sa_handler = on_stop_signal;
     sigemptyset(&sa.sa_mask);
-    sa.sa_flags = one_shot ? SA_RESETHAND : 0;  // no SA_RESTART: waitpid returns with EINTR
+    sa.sa_flags = 0;  // no SA_RESTART: waitpid returns with EINTR
+    g_end_on_repeat = one_shot;
     g_stop_signal = 0;
     for (int k = 0; k < 3; ++k) sigaction(kStopSignals[k], &sa, &previous_[k]);
 }

@@ -10,10 +10,13 @@ namespace surge::cli {
 
 // While one of these is alive, SIGINT, SIGTERM and SIGHUP are caught instead of ending the
 // process: the signal is kept in g_stop_signal (for the caller to stop at a good point), and a
-// blocking call it interrupts returns with EINTR (no SA_RESTART). With one_shot the handler
-// catches only the first: a second Ctrl-C ends the process as it would have. On destruction
-// the previous handlers come back.
+// blocking call it interrupts returns with EINTR (no SA_RESTART). With one_shot a second
+// signal ends the process as it would have (a second Ctrl-C), unless it comes within
+// kRepeatSignalGap_s of the first: `timeout` and some schedulers send their SIGTERM to the
+// process and then to its process group, one stop that arrives twice. On destruction the
+// previous handlers come back.
 extern volatile std::sig_atomic_t g_stop_signal;
+constexpr double kRepeatSignalGap_s = 1.0;
 struct StopOnSignal {
     explicit StopOnSignal(bool one_shot = false);
     ~StopOnSignal();

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -136,13 +137,13 @@ int run(const RunArgs& a) {
     opts.progress = true;
     opts.fresh = a.fresh;
     sim::RunResult r;
-    {
-        // Ctrl-C (or a kill) stops the run, or the deposit's settling, between two steps; a
-        // second one ends the process at once.
-        const StopOnSignal stop_on_signal(/*one_shot=*/true);
-        opts.stop = &g_stop_signal;
-        r = sim::run_case(c, opts, sinks.list());
-    }
+    // Ctrl-C (or a kill) stops the run, or the deposit's settling, between two steps; a second
+    // one, a second or more later, ends the process at once. Caught until the staging folder
+    // of a stopped run is gone.
+    std::optional<StopOnSignal> stop_on_signal(std::in_place, /*one_shot=*/true);
+    opts.stop = &g_stop_signal;
+    r = sim::run_case(c, opts, sinks.list());
+    if (!r.interrupted) stop_on_signal.reset();
     if (r.interrupted) {
         const int sig = g_stop_signal;
         sinks = Sinks();  // dropped unfinished: no video or sheet of a run cut short
@@ -151,6 +152,7 @@ int run(const RunArgs& a) {
                   << "); nothing written, the previous outputs in " << out.string()
                   << " are as they were\n";
         // Ends as the signal would have ended it, so the caller sees the signal.
+        stop_on_signal.reset();
         g_stop_signal = 0;
         std::signal(sig, SIG_DFL);
         std::raise(sig);

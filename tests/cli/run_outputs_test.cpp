@@ -5,7 +5,10 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <csignal>
 #include <cstdio>
+#include <cstdlib>
+#include <ctime>
 #include <nlohmann/json.hpp>
 
 #include "cli/cli_util.hpp"
@@ -107,6 +110,44 @@ TEST(RunOutputs, AnInterruptedRunLeavesThePreviousOutputsWhole) {
     r = test::run_surge("run " + kDamBreak + " --out out --end-time 0.01 --no-render", dir);
     ASSERT_EQ(r.code, 0) << r.output;
     EXPECT_FALSE(fs::exists(dir / ".out.partial"));
+}
+
+// The run's stop handler: `timeout` sends its SIGTERM to the run and then to the run's process
+// group, one stop that can arrive twice at once; it must not end the run outright, as a second
+// Ctrl-C a second or more later does. raise() delivers each signal before it returns.
+void sleep_1_2_s() {
+    const timespec later = {.tv_sec = 1, .tv_nsec = 200'000'000};
+    nanosleep(&later, nullptr);
+}
+
+// Each ends the (forked) process: 0 when the stop was taken as one, 1 when not; or by the signal.
+void repeat_at_once() {
+    const StopOnSignal stop(/*one_shot=*/true);
+    std::raise(SIGTERM);
+    std::raise(SIGTERM);
+    std::exit(g_stop_signal == SIGTERM ? 0 : 1);
+}
+void repeat_later() {
+    const StopOnSignal stop(/*one_shot=*/true);
+    std::raise(SIGINT);
+    sleep_1_2_s();
+    std::raise(SIGINT);
+    std::exit(0);
+}
+void repeat_later_not_one_shot() {
+    const StopOnSignal stop;
+    std::raise(SIGHUP);
+    sleep_1_2_s();
+    std::raise(SIGHUP);
+    std::exit(g_stop_signal == SIGHUP ? 0 : 1);
+}
+
+TEST(StopOnSignal, ASignalRepeatedAtOnceIsOneStopALaterOneEndsTheProcess) {
+    GTEST_FLAG_SET(death_test_style, "threadsafe");
+    EXPECT_EXIT(repeat_at_once(), testing::ExitedWithCode(0), "");
+    EXPECT_EXIT(repeat_later(), testing::KilledBySignal(SIGINT), "");
+    // Without one_shot (surge bench) every signal only asks for the stop.
+    EXPECT_EXIT(repeat_later_not_one_shot(), testing::ExitedWithCode(0), "");
 }
 
 // A second surge given the same --out while a run writes into it is refused (exit 2) and
