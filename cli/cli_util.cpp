@@ -216,12 +216,62 @@ int take_staging(const fs::path& staging, int& fd) {
 }
 }  // namespace
 
+std::set<std::string> previous_outputs(const fs::path& dir) {
+    std::set<std::string> names;
+    std::error_code ec;
+    auto every_run_output = [&] {
+        for (const char* n : kRenderOutputs) names.insert(n);
+        for (const char* n : kOtherRunOutputs) names.insert(n);
+    };
+    for (const char* record : {"summary.json", "render.json"}) {
+        const bool summary = std::string(record) == "summary.json";
+        if (!fs::is_regular_file(dir / record, ec)) continue;
+        names.insert(record);
+        try {
+            std::ifstream in(dir / record);
+            const auto j = nlohmann::json::parse(in);
+            if (j.contains("outputs") && j["outputs"].is_array()) {
+                for (const auto& o : j["outputs"]) {
+                    if (!o.is_string()) continue;
+                    const std::string entry = o.get<std::string>();
+                    const std::string top = entry.substr(0, entry.find('/'));  // "frames/"
+                    if (is_plain_name(top)) names.insert(top);
+                }
+            } else if (summary) {  // written by an older surge, which kept no list
+                every_run_output();
+                if (j.contains("case") && j["case"].is_string() &&
+                    is_plain_name(j["case"].get<std::string>()))
+                    names.insert(j["case"].get<std::string>() + ".mp4");
+            }
+        } catch (const std::exception&) {
+            if (summary) every_run_output();  // unreadable: as a run's; its video, if any, stays
+        }
+    }
+    return names;
+}
+
 std::string begin_staged_output(const fs::path& dir, StagedOutput& s) {
     if (std::string err = dangling_link(dir); !err.empty()) return err;
     std::error_code ec;
     if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
         return dir.string() + ": cannot use it as the output directory: not a directory";
     if (ec) return dir.string() + ": cannot use it as the output directory: " + ec.message();
+    // What has the name of an output but no run or re-render there wrote (a folder of the
+    // user's called frames/ or checkpoint/ in `--out .`) would be replaced at the end: refused
+    // now, before the run, rather than lost then.
+    if (fs::is_directory(dir, ec)) {
+        const std::set<std::string> previous = previous_outputs(dir);
+        std::vector<std::string> names(std::begin(kRenderOutputs), std::end(kRenderOutputs));
+        if (!s.pictures_only) names.insert(names.end(), std::begin(kOtherRunOutputs),
+                                           std::end(kOtherRunOutputs));
+        for (const auto& n : names)
+            if (fs::exists(fs::symlink_status(dir / n, ec)) && !previous.count(n))
+                return (dir / n).string() +
+                       ": has the name of an output, but no surge run there wrote it (no "
+                       "summary.json or render.json in " + dir.string() +
+                       " lists it), and the outputs would replace it: move it, or give "
+                       "another --out";
+    }
     s.dir = dir;
     // A run staging in the other place (inside the folder) holds it too.
     if (folder_in_use(staging_inside(dir))) return busy_message(dir);
@@ -265,27 +315,14 @@ std::string commit_staged_output(const StagedOutput& s) {
     for (const auto& e : fs::directory_iterator(s.staging, ec))
         if (e.path().filename() != kLockName) staged.push_back(e.path());
     if (ec) return s.staging.string() + ": cannot list the staged outputs: " + ec.message();
-    // What the new outputs supersede: the previous run's outputs, named by its summary.json
-    // (the video by its case name), and whatever has a staged output's name. A re-render
-    // replaces the pictures whether or not the folder holds a run.
+    // What the new outputs supersede: what the previous run (or re-render) wrote there, as its
+    // summary.json (render.json) lists it, and whatever has a staged output's name. A
+    // re-render supersedes the pictures and video only.
     std::set<fs::path> old;
-    if (s.pictures_only)
-        for (const char* name : kRenderOutputs) old.insert(s.dir / name);
-    if (fs::exists(s.dir / "summary.json", ec)) {
-        if (!s.pictures_only) {
-            for (const char* name : kRenderOutputs) old.insert(s.dir / name);
-            for (const char* name : kOtherRunOutputs) old.insert(s.dir / name);
-        }
-        try {
-            std::ifstream in(s.dir / "summary.json");
-            const auto j = nlohmann::json::parse(in);
-            if (j.contains("case") && j["case"].is_string() &&
-                is_plain_name(j["case"].get<std::string>()))
-                old.insert(s.dir / (j["case"].get<std::string>() + ".mp4"));
-        } catch (const std::exception&) {
-            // unreadable: its video, if any, stays
-        }
-    }
+    const std::set<std::string> render_names(std::begin(kRenderOutputs), std::end(kRenderOutputs));
+    for (const std::string& n : previous_outputs(s.dir))
+        if (!s.pictures_only || render_names.count(n) || n.ends_with(".mp4"))
+            old.insert(s.dir / n);
     for (const auto& p : staged) old.insert(s.dir / p.filename());
     // Move the previous outputs aside (into the staging folder, on the same disk), then the new
     // ones in; if a move fails, undo the moves made, so the folder is as it was.

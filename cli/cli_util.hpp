@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 #include <csignal>
 #include <filesystem>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -54,8 +55,14 @@ struct StagedOutput {
     // the staging folder as one left by an interrupted run. Released by commit and discard.
     int lock_fd = -1;
 };
+// The names of what the previous run (or re-render) in `dir` wrote there: the "outputs" its
+// summary.json lists (top level: "frames" for "frames/"), the same of a re-render's
+// render.json, and those two files. A summary without the list (an older surge) or one that
+// cannot be read counts as a run that wrote every name a run writes. Empty: no run there.
+std::set<std::string> previous_outputs(const std::filesystem::path& dir);
 // Checks `dir` (or where it would be created) and makes an empty staging folder; "" or the
-// reason.
+// reason. Set s.pictures_only before. Refused: an entry of `dir` with an output's name that
+// no run there wrote (previous_outputs), which the outputs would replace.
 std::string begin_staged_output(const std::filesystem::path& dir, StagedOutput& s);
 // Replaces the previous run's outputs (or pictures) in s.dir by the staged ones; "" or the
 // reason. The previous outputs are moved aside first and put back if any move fails, so the

@@ -188,6 +188,16 @@ int render(const RenderArgs& a) {
     StagedOutput staged;
     staged.pictures_only = true;
     const bool out_existed = fs::exists(out);
+    // Another run's folder would end with this run's pictures beside that run's summary and
+    // load (as `surge report` refuses to write over another run's).
+    if (std::error_code ec; fs::is_regular_file(out / "summary.json", ec) &&
+                            !fs::equivalent(out, dir, ec)) {
+        std::cerr << "surge render: " << out.string()
+                  << " holds another run (its summary.json); the pictures of " << dir.string()
+                  << " would mix with that run's: give another --out, or none to render into "
+                  << dir.string() << "\n";
+        return kExitBadInput;
+    }
     if (const std::string err = begin_staged_output(out, staged); !err.empty()) {
         std::cerr << "surge render: " << err << "\n";
         return kExitBadInput;

@@ -207,6 +207,15 @@ TEST(Render, BadInputExitsTwoBeforeWriting) {
     EXPECT_EQ(r.output.find("left as they were"), std::string::npos) << "no earlier pictures";
     EXPECT_FALSE(fs::exists(dir / "out5"));
     test::write_text(vtp, good);
+    // Another run's folder as --out: refused, that run's files as they were.
+    test::write_text(dir / "other/summary.json", "{\"case\": \"hydrostatic\"}");
+    test::write_text(dir / "other/load.png", "the other run's plot");
+    r = test::run_surge("render run --out other", dir);
+    EXPECT_EQ(r.code, kExitBadInput) << r.output;
+    EXPECT_NE(r.output.find("other holds another run (its summary.json)"), std::string::npos)
+        << r.output;
+    EXPECT_EQ(test::slurp(dir / "other/load.png"), "the other run's plot");
+    EXPECT_FALSE(fs::exists(dir / "other/frames"));
     // A particle file listed in particles.pvd but gone.
     fs::remove(run / "particles/particles_00001.vtp");
     r = test::run_surge("render run --out out3", dir);

@@ -38,8 +38,14 @@ TEST(RunOutputs, ASecondRunReplacesTheFirstRunsOutputsAndKeepsOtherFiles) {
                                                "summary.json"};
     EXPECT_EQ(listed(), rendered);
     for (const auto& o : listed()) EXPECT_TRUE(fs::exists(dir / "out" / o)) << o;
-    // As a run with an impact leaves it (this short one has none): a run's picture too.
+    // As a run with an impact leaves it and lists it (this short one has none): a run's
+    // picture too.
     test::write_text(dir / "out/peak_sheet.png", "an earlier run's sheet");
+    {
+        auto summary = nlohmann::json::parse(test::slurp(dir / "out/summary.json"));
+        summary["outputs"].push_back("peak_sheet.png");
+        test::write_text(dir / "out/summary.json", summary.dump(2));
+    }
 
     r = test::run_surge("run " + kDamBreak + " --out out --end-time 0.01 --no-render", dir);
     ASSERT_EQ(r.code, 0) << r.output;
@@ -110,6 +116,41 @@ TEST(RunOutputs, AnInterruptedRunLeavesThePreviousOutputsWhole) {
     r = test::run_surge("run " + kDamBreak + " --out out --end-time 0.01 --no-render", dir);
     ASSERT_EQ(r.code, 0) << r.output;
     EXPECT_FALSE(fs::exists(dir / ".out.partial"));
+}
+
+// A folder of the user's with an output's name (frames/ in `--out .`) that no run there wrote
+// is refused before the run, not replaced at its end; what a previous run wrote is replaced as
+// ever, and only that.
+TEST(RunOutputs, AnEntryWithAnOutputsNameThatNoRunWroteIsRefusedNotReplaced) {
+    const auto dir = test::fresh_dir();
+    test::write_text(dir / "out/frames/holiday.png", "mine\n");
+    test::write_text(dir / "out/notes.txt", "mine\n");
+    auto r = test::run_surge("run " + kDamBreak + " --out out --end-time 0.01 --no-render", dir);
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_NE(r.output.find("out/frames: has the name of an output, but no surge run there "
+                            "wrote it"),
+              std::string::npos)
+        << r.output;
+    EXPECT_FALSE(fs::exists(dir / "out/summary.json"));
+    EXPECT_FALSE(fs::exists(dir / ".out.partial"));
+    // After a run there (the user's folder moved away and back), the run's summary does not
+    // list frames/: still the user's, still refused.
+    fs::rename(dir / "out/frames", dir / "frames.mine");
+    r = test::run_surge("run " + kDamBreak + " --out out --end-time 0.01 --no-render", dir);
+    ASSERT_EQ(r.code, 0) << r.output;
+    fs::rename(dir / "frames.mine", dir / "out/frames");
+    r = test::run_surge("run " + kDamBreak + " --out out --end-time 0.01 --no-render", dir);
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_EQ(test::slurp(dir / "out/frames/holiday.png"), "mine\n");
+    // A rendered run's own frames are replaced by the next run.
+    fs::rename(dir / "out/frames", dir / "frames.mine");
+    r = test::run_surge("run " + kDamBreak + " --out out --end-time 0.01", dir);
+    ASSERT_EQ(r.code, 0) << r.output;
+    ASSERT_TRUE(fs::is_directory(dir / "out/frames"));
+    r = test::run_surge("run " + kDamBreak + " --out out --end-time 0.01 --no-render", dir);
+    ASSERT_EQ(r.code, 0) << r.output;
+    EXPECT_FALSE(fs::exists(dir / "out/frames")) << "the previous run's frames are left behind";
+    EXPECT_EQ(test::slurp(dir / "out/notes.txt"), "mine\n");
 }
 
 // The run's stop handler: `timeout` sends its SIGTERM to the run and then to the run's process
