@@ -11,11 +11,6 @@
 
 namespace surge::cli {
 
-namespace {
-// Frames a run may write files for: a mistyped output.interval (1e-6 for 1e-2) would otherwise
-// start writing 200,000 PNGs of ~200 KB each, 40 GB, for hours.
-constexpr long kMaxFrames = 50000;
-}  // namespace
 
 #ifdef SURGE_HAVE_RENDER
 render::LoadPlotOptions load_plot_options(const sim::Params& P, const std::string& case_name) {
@@ -42,23 +37,8 @@ Sinks make_sinks(const sim::Case& c, const sim::SceneInfo& scene, const std::str
                  bool render, const std::string& camera_override) {
     Sinks s;
     const sim::Params& P = c.params;
-    const bool images = render && P.flag("render.enabled");
-    if (images || P.flag("output.vtp")) {
-        const double t_end = P.real("time.end"), interval = P.real("output.interval");
-        const double frames = std::floor(t_end / interval + 1e-9) + 1;
-        if (frames > kMaxFrames) {
-            std::string where = P.source_of("output.interval");
-            if (where.empty()) where = c.file + " (output.interval at its default)";
-            std::ostringstream msg;
-            msg << where << ": output.interval = " << sim::format_value(interval)
-                << " s: time.end = " << sim::format_value(t_end) << " s gives "
-                << static_cast<long>(frames) << " frames of "
-                << (images ? "images" : "particle files") << "; expected at most " << kMaxFrames
-                << " (a larger output.interval, " << (images ? "--no-render, " : "")
-                << "or output.vtp = false)";
-            throw sim::CaseError(msg.str());
-        }
-    }
+    // (A frame interval that would write too many frames is refused with the case, before the
+    // sinks: sim::kMaxFrames.)
 #ifdef SURGE_HAVE_RENDER
     if (P.flag("output.vtp")) s.owned.push_back(std::make_unique<render::VtpSink>(out_dir));
     if (render && P.flag("render.enabled")) {

@@ -627,6 +627,30 @@ void validate_case(const Case& c, double end_time) {
             throw CaseError(b.where + ": the block crosses the gate at flume.gate_x");
     }
     check_run_size(c, end_time);  // before the loops below, which walk the lattice
+    // A mistyped interval (1e-6 for 1e-2): every sample and frame time ends a step, every frame
+    // time keeps a checkpoint (and writes a frame with rendering or output.vtp), every sample
+    // is a row of load.csv. Refused before any work rather than found hours into the run.
+    struct Many {
+        const char* key;
+        double most;
+        const char* what;
+        const char* fix;
+    };
+    for (const Many& m : {Many{"output.interval", kMaxFrames,
+                               "frame times (each ends a step and keeps a checkpoint; with "
+                               "rendering or output.vtp each writes a frame)",
+                               "a larger output.interval"},
+                          Many{"probes.interval", kMaxSamples,
+                               "load samples (each ends a step and is a row of load.csv)",
+                               "a larger probes.interval"}}) {
+        const double n = std::floor(t_end / P.real(m.key) + 1e-9);  // after t = 0
+        if (n > m.most)
+            throw CaseError(key_where(c, m.key) + ": " + m.key + " = " +
+                            format_value(P.real(m.key)) + " s: " + end_text + " gives " +
+                            std::to_string(static_cast<long>(n)) + " " + m.what +
+                            "; expected at most " + std::to_string(static_cast<long>(m.most)) +
+                            " (" + m.fix + ")");
+    }
     // Overlap: the blocks may touch but not share a particle. Checked at the scene's lattice
     // points (i + 1/2) l0 in the shared x range, where particles would be generated twice.
     // And a block must hold at least one of those points: one thinner than a particle would

@@ -81,6 +81,10 @@ double end_wall_face(const Params& p);
 inline constexpr double kMaxParticles = 5e6;
 inline constexpr double kMaxLatticePoints = 2e8;
 inline constexpr double kMaxSteps = 1e8;
+// Frame times (output.interval) and load samples (probes.interval) a run may have: a mistyped
+// interval would otherwise start hours of steps, or 40 GB of pictures.
+inline constexpr double kMaxFrames = 50000;
+inline constexpr double kMaxSamples = 1e6;
 
 // DEM parameters of the case (dem.*, floor.*), already checked by load_case.
 DemContactParams contact_params(const Params& p);

@@ -358,22 +358,33 @@ TEST(RunOutputs, BadInputLeavesNoFolderBehind) {
               std::string::npos)
         << w.output;
     EXPECT_FALSE(fs::exists(dir / "out"));
-    // A mistyped frame interval (1e-6 s for 1e-2) would write 200,001 frames of images: refused
-    // before the first step; without images or particle files it costs only steps, and runs.
+    // A mistyped frame interval (1e-6 s for 1e-2) would write 200,001 frames of images, or
+    // with neither images nor particle files end 200,001 steps on frame times and keep a
+    // checkpoint at each; a mistyped sample interval the same with rows of load.csv: refused
+    // before the first step. A short run with a fine interval runs.
     const auto many = test::run_surge(
         "run " + kDamBreak + " --out out --set output.interval=1e-6", dir);
     EXPECT_EQ(many.code, 2) << many.output;
-    EXPECT_NE(many.output.find("--set: output.interval = 1e-06 s: time.end = 0.2 s gives 200001 "
-                               "frames of images; expected at most 50000"),
+    EXPECT_NE(many.output.find("--set: output.interval = 1e-06 s: time.end (0.2 s) gives 200000 "
+                               "frame times"),
+              std::string::npos)
+        << many.output;
+    EXPECT_NE(many.output.find("expected at most 50000 (a larger output.interval)"),
               std::string::npos)
         << many.output;
     EXPECT_FALSE(fs::exists(dir / "out"));
-    const auto vtp = test::run_surge("run " + kDamBreak +
-                                         " --out out --no-render --set output.vtp=true"
-                                         " --set output.interval=1e-6",
-                                     dir);
-    EXPECT_EQ(vtp.code, 2) << vtp.output;
-    EXPECT_NE(vtp.output.find("frames of particle files"), std::string::npos) << vtp.output;
+    const auto bare = test::run_surge(
+        "run " + kDamBreak + " --out out --no-render --set output.interval=1e-6", dir);
+    EXPECT_EQ(bare.code, 2) << bare.output;
+    const auto samples = test::run_surge(
+        "run " + kDamBreak + " --out out --no-render --end-time 0.02 --set probes.interval=1e-9",
+        dir);
+    EXPECT_EQ(samples.code, 2) << samples.output;
+    EXPECT_NE(samples.output.find("probes.interval = 1e-09 s: --end-time (0.02 s) gives "
+                                  "20000000 load samples"),
+              std::string::npos)
+        << samples.output;
+    EXPECT_FALSE(fs::exists(dir / "out"));
     const auto none = test::run_surge("run " + kDamBreak +
                                           " --out out --no-render --end-time 0.001"
                                           " --set output.interval=1e-6 --set probes.interval=1e-3",

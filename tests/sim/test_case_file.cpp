@@ -328,9 +328,20 @@ TEST(CaseFile, EndTimeMeetsTheStepLimit) {
     }
     // And a shorter --end-time makes a run feasible that time.end would not be.
     const fs::path d = write_case("end_time_short", kGood);
-    expect_mentions(error_of("end_time_short", kGood, {"probes.interval=1e-9", "time.end=1"}),
-                    {"time.end = 1 s", "expected at most"});
-    EXPECT_NO_THROW(load_case(d.string(), {"probes.interval=1e-9", "time.end=1"}, 0.01));
+    expect_mentions(error_of("end_time_short", kGood, {"probes.interval=1e-8", "time.end=2"}),
+                    {"time.end = 2 s", "expected at most"});
+    EXPECT_NO_THROW(load_case(d.string(), {"probes.interval=1e-8", "time.end=2"}, 0.01));
+}
+
+// A mistyped frame or sample interval is refused with the counts it would give, whether or
+// not the run writes pictures: every frame and sample time ends a step.
+TEST(CaseFile, TooManyFramesOrSamplesAreRefused) {
+    expect_mentions(error_of("frames", kGood, {"output.interval=1e-6", "time.end=1"}),
+                    {"output.interval = 1e-06 s", "1000000 frame times", "at most 50000"});
+    expect_mentions(error_of("samples", kGood, {"probes.interval=1e-7", "time.end=1"}),
+                    {"probes.interval = 1e-07 s", "10000000 load samples", "at most 1000000"});
+    EXPECT_EQ(error_of("fine", kGood, {"output.interval=2e-5", "time.end=1"}), "");
+    EXPECT_EQ(error_of("fine_samples", kGood, {"probes.interval=1e-6", "time.end=1"}), "");
 }
 
 TEST(CaseFile, LoadWallMustExistAndNameMustBePlain) {
