@@ -172,11 +172,12 @@ std::vector<ParamSpec> make_table() {
                 1, 100000),
         // ---- outputs
         positive("output.interval", "0.01", "s",
-                 "Interval of output frames (renderer, particle files); a run that writes "
-                 "images or particle files may have at most 50,000 frames."),
+                 "Interval of output frames (renderer, particle files) and checkpoints; each "
+                 "frame time ends a step; a run may have at most 50,000 of them."),
         flag("output.vtp", "false", "Write particles/*.vtp and particles.pvd for ParaView."),
         positive("probes.interval", "0.002", "s",
-                 "Sampling interval of load.csv and probes.csv."),
+                 "Sampling interval of load.csv and probes.csv; each sample time ends a step; "
+                 "a run may have at most 1,000,000 samples."),
         // ---- rendering (render/): frames are captured every output.interval
         flag("render.enabled", "true",
              "Images: PNG frames, MP4, contact sheet and load plot (`--no-render` switches "
