@@ -8,6 +8,7 @@
 #include <set>
 #include <sstream>
 #include <toml++/toml.h>
+#include <unistd.h>
 
 #include "sim/body_shapes.hpp"
 #include "sim/dem_substep.hpp"
@@ -233,6 +234,33 @@ FloorParams floor_params(const Params& P) {
 }
 
 namespace {
+
+// The deposit's cache folder, where a settled deposit is written after 15-40 s of settling: a
+// path that cannot hold it is bad input now, not a note after the work.
+void validate_cache_dir(const Case& c) {
+    const Params& P = c.params;
+    const bool bodies = !c.bodies.empty() || P.integer("bodies.count") > 0;
+    if (!P.flag("deposit.settle") || !bodies) return;
+    const std::string text = P.str("deposit.cache_dir");
+    const std::string head = key_where(c, "deposit.cache_dir") + ": deposit.cache_dir = '" +
+                             text + "': ";
+    if (text.empty()) throw CaseError(head + "expected a folder path");
+    std::error_code ec;
+    fs::path up = fs::path(text);
+    if (fs::is_symlink(up, ec) && !fs::exists(up, ec))
+        throw CaseError(head + "a symbolic link to nothing: expected a folder");
+    // The folder, or the nearest folder above it that exists (the cache creates the rest).
+    while (!fs::exists(up, ec) && up.has_relative_path() && up != up.parent_path()) {
+        up = up.parent_path();
+        if (up.empty()) up = ".";
+    }
+    if (!fs::is_directory(up, ec))
+        throw CaseError(head + up.string() + " is not a folder: expected a folder for the " +
+                        "settled deposit (or a path where one can be created)");
+    if (::access(up.c_str(), W_OK | X_OK) != 0)
+        throw CaseError(head + up.string() + " is not writable: expected a folder the settled " +
+                        "deposit can be written into");
+}
 
 void validate_bodies(const Case& c) {
     const Params& P = c.params;
@@ -671,6 +699,7 @@ void validate_case(const Case& c, double end_time) {
         }
     }
     validate_bodies(c);
+    validate_cache_dir(c);
     contact_sheet_times(c);
     peak_sheet_times(c);
     std::set<std::string> names;

@@ -344,6 +344,33 @@ TEST(CaseFile, TooManyFramesOrSamplesAreRefused) {
     EXPECT_EQ(error_of("fine_samples", kGood, {"probes.interval=1e-6", "time.end=1"}), "");
 }
 
+// The settled deposit is cached after 15-40 s of settling: a cache folder that cannot hold it
+// is refused when the case loads, not found then.
+TEST(CaseFile, ADepositCacheFolderThatCannotBeMadeIsRefused) {
+    const std::string debris = std::string(SURGE_SOURCE_DIR) + "/cases/debris_surge";
+    const fs::path dir = surge::test::test_dir("cache_dir");
+    std::ofstream(dir / "afile") << "not a folder\n";
+    auto error = [&](const std::string& value) {
+        try {
+            load_case(debris, {"deposit.cache_dir=" + value});
+            return std::string();
+        } catch (const CaseError& e) {
+            return std::string(e.what());
+        }
+    };
+    expect_mentions(error((dir / "afile").string()),
+                    {"--set: deposit.cache_dir = '", "afile is not a folder"});
+    expect_mentions(error((dir / "afile/sub").string()), {"afile is not a folder"});
+    expect_mentions(error(""), {"deposit.cache_dir = '': expected a folder path"});
+    fs::remove(dir / "dangling");
+    fs::create_symlink(dir / "nowhere", dir / "dangling");
+    expect_mentions(error((dir / "dangling").string()), {"a symbolic link to nothing"});
+    EXPECT_EQ(error((dir / "new/deeper").string()), "");
+    EXPECT_FALSE(fs::exists(dir / "new")) << "loading a case creates nothing";
+    // Without settling, the folder is not used.
+    EXPECT_NO_THROW(load_case(debris, {"deposit.cache_dir=", "deposit.settle=false"}));
+}
+
 TEST(CaseFile, LoadWallMustExistAndNameMustBePlain) {
     expect_mentions(error_of("gate", kGood, {"load.wall=gate"}),
                     {"load.wall", "gate", "no such wall"});
