@@ -189,6 +189,20 @@ double block_real(const RawBlock& b, const std::string& key, bool required) {
                         spec->description + ")");
     return std::stod(spec->default_value);
 }
+// A block key that its shape or kind does not use ('y1' in a triangle, 'radius' in a front
+// probe) would be ignored without a word: refused, with the keys that do apply.
+void check_block_keys(const RawBlock& b, const std::string& block, const std::string& what,
+                      const std::string& variant, const std::vector<std::string>& keys) {
+    for (const auto& [full, v] : b.values) {
+        const std::string key = full.substr(full.find('.') + 1);
+        if (std::find(keys.begin(), keys.end(), key) != keys.end()) continue;
+        std::string list;
+        for (const auto& k : keys) list += (list.empty() ? "" : ", ") + k;
+        throw CaseError(b.where + ": " + key + " = " + format_value(v) + ": does not apply to a " +
+                        what + " = \"" + variant + "\" " + block + " (its keys: " + list + ")");
+    }
+}
+
 std::string block_str(const RawBlock& b, const std::string& key) {
     auto it = b.values.find(key);
     if (it != b.values.end()) return std::get<std::string>(it->second);
@@ -352,6 +366,11 @@ Case load_case(const std::string& path, const std::vector<std::string>& override
         f.x0 = block_real(b, "fluid_block[].x0", true);
         f.x1 = block_real(b, "fluid_block[].x1", true);
         f.y0 = block_real(b, "fluid_block[].y0", false);
+        if (f.shape == "rect")
+            check_block_keys(b, "block", "shape", f.shape, {"shape", "x0", "x1", "y0", "y1"});
+        else
+            check_block_keys(b, "block", "shape", f.shape,
+                             {"shape", "x0", "x1", "y0", "depth_upstream", "depth_downstream"});
         if (f.shape == "rect") {
             f.y1 = block_real(b, "fluid_block[].y1", true);
         } else {
@@ -365,6 +384,11 @@ Case load_case(const std::string& path, const std::vector<std::string>& override
         p.where = b.where;
         p.kind = block_str(b, "probe[].kind");
         p.name = block_str(b, "probe[].name");
+        check_block_keys(b, "probe", "kind", p.kind,
+                         p.kind == "pressure" ? std::vector<std::string>{"kind", "name", "x", "y",
+                                                                         "radius"}
+                         : p.kind == "front"  ? std::vector<std::string>{"kind", "name", "origin"}
+                                              : std::vector<std::string>{"kind", "name", "body"});
         p.x = block_real(b, "probe[].x", p.kind == "pressure");
         p.y = block_real(b, "probe[].y", p.kind == "pressure");
         p.radius = block_real(b, "probe[].radius", false);

@@ -143,6 +143,30 @@ TEST(CaseFile, ThinOverlapsTouchingBlocksAndEmptyBlocks) {
                     {"case.toml:13", "bodies.radius = 10", "fits in the flume"});
 }
 
+// A key another shape or kind uses is refused, not ignored: a rect turned into a triangle
+// that keeps its y1 would otherwise lose three quarters of its water without a word.
+TEST(CaseFile, BlockKeysOfAnotherShapeOrKindAreRefused) {
+    const std::string base = "[particles]\nl0 = 0.01\n[flume]\nlength = 1.0\nheight = 0.5\n";
+    expect_mentions(error_of("tri_y1", base + "[[fluid_block]]\nshape = \"triangle\"\nx0 = 0\n"
+                                              "x1 = 0.5\ndepth_downstream = 0.2\ny1 = 0.2\n"),
+                    {"[[fluid_block]] #1", "y1 = 0.2: does not apply to a shape = \"triangle\"",
+                     "depth_upstream, depth_downstream"});
+    expect_mentions(error_of("rect_depth", base + "[[fluid_block]]\nx0 = 0\nx1 = 0.5\ny1 = 0.2\n"
+                                                  "depth_downstream = 0.1\n"),
+                    {"depth_downstream = 0.1: does not apply to a shape = \"rect\""});
+    const std::string water = base + "[[fluid_block]]\nx0 = 0\nx1 = 0.5\ny1 = 0.2\n";
+    expect_mentions(error_of("front_radius", water + "[[probe]]\nkind = \"front\"\n"
+                                                     "name = \"front\"\nradius = 0.05\n"),
+                    {"[[probe]] #1", "radius = 0.05: does not apply to a kind = \"front\" probe",
+                     "its keys: kind, name, origin"});
+    expect_mentions(error_of("pressure_body", water + "[[probe]]\nkind = \"pressure\"\n"
+                                                      "name = \"p\"\nx = 0.1\ny = 0.1\nbody = 2\n"),
+                    {"body = 2: does not apply to a kind = \"pressure\" probe"});
+    EXPECT_EQ(error_of("front_ok", water + "[[probe]]\nkind = \"front\"\nname = \"front\"\n"
+                                           "origin = 0.0\n"),
+              "");
+}
+
 TEST(CaseFile, BlockOutsideTheWalls) {
     const std::string out = "[particles]\nl0 = 0.01\n[flume]\nlength = 1.0\nheight = 0.5\n"
                             "[[fluid_block]]\nshape = \"rect\"\nx0 = 0.5\nx1 = 1.2\ny1 = 0.2\n";
