@@ -312,8 +312,15 @@ std::vector<ParamSpec> make_table() {
         flag("dem.body_floor", "true", "f_fric: DEM friction between bodies and the bed."),
         flag("dem.torque", "false",
              "Contact forces also rotate the body (the paper: they do not)."),
-        real("dem.k_n", "1000.0", "N/m", "Normal spring between bodies (paper: 1 N/mm).", 0.0),
-        real("dem.k_s", "1000.0", "N/m", "Shear spring between bodies (paper: 1 N/mm).", 0.0),
+        positive("dem.k_n", "1000.0", "N/m",
+                 "Normal spring between bodies (paper: 1 N/mm; it found 1-1000 N/mm alike). 0 "
+                 "would let bodies pass through each other: dem.body_body = false turns the "
+                 "contact off.",
+                 1e8),
+        positive("dem.k_s", "1000.0", "N/m",
+                 "Shear spring between bodies (paper: 1 N/mm; dem.mu = 0 for frictionless "
+                 "contact).",
+                 1e8),
         real("dem.mu", "0.5", "", "Friction coefficient between bodies (paper: 0.5).", 0.0),
         real("dem.restitution", "0.2", "",
              "Restitution between bodies: normal damping ratio h = sqrt(ln^2 e / (pi^2 + "
@@ -341,16 +348,18 @@ std::vector<ParamSpec> make_table() {
              {"adaptive", "fixed"}),
         integer("dem.fixed_substeps", "100", "", "Sub-steps per MPS step in 'fixed' mode.", 1,
                 100000),
-        positive("dem.critical_fraction", "0.01", "",
-                 "Adaptive sub-step = this fraction of pi sqrt(m_eff / k) (0.01 keeps the "
-                 "restitution within 1.4 %).",
-                 1.0),
+        real("dem.critical_fraction", "0.01", "",
+             "Adaptive sub-step = this fraction of pi sqrt(m_eff / k) (0.01 keeps the "
+             "restitution within 1.4 %); at most 10,000 sub-steps a step.",
+             1e-4, 1.0),
         flag("floor.end_walls", "true",
              "Bodies also meet the end walls (x = 0 and the end wall's face) through the floor's "
              "spring-dashpot, frictionless (the paper's meter wall is a frictionless boundary). "
              "Without it, 10 G-capped bodies were pushed through the end wall "
              "(debris_collision, t = 3.05 s)."),
-        real("floor.k", "1000.0", "N/m", "Bed spring (paper: 1 N/mm).", 0.0),
+        positive("floor.k", "1000.0", "N/m",
+                 "Bed spring (paper: 1 N/mm; dem.body_floor = false turns the bed contact off).",
+                 1e8),
         real("floor.mu", "10.0", "", "Bed friction coefficient (paper: 10.0).", 0.0),
         real("floor.restitution", "0.2", "", "Restitution against the bed.", 0.0, 1.0, true),
         real("floor.tangential_damping", "0.1", "", "Tangential damping ratio against the bed.",

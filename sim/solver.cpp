@@ -624,7 +624,18 @@ void Solver::check_stability(double dt) {
 // Judged by the longest step so far: the energy builds up over the long steps, while the one
 // where a check fires may be a short step cut to land on a sample time.
 std::string Solver::dem_remedy(double dt) const {
-    if (!dem_ || dem_->options().mode != "fixed") return "";
+    if (!dem_) return "";
+    if (dem_->options().mode != "fixed") {
+        // Adaptive sub-steps follow the springs up to their bound; springs too stiff for it
+        // leave sub-steps too long for the contacts, which no smaller MPS step mends as well.
+        if (dem_->stats().substeps_last < dem_->options().max_substeps) return "";
+        std::ostringstream os;
+        os << "softer dem.k_n / dem.k_s / floor.k (the adaptive DEM took its most, "
+           << dem_->options().max_substeps
+           << " sub-steps, in the last step, and needed more), or a larger "
+              "dem.critical_fraction, or ";
+        return os.str();
+    }
     dt = std::max(dt, stats_.dt_max);
     DemOptions one_per_contact = dem_->options();
     one_per_contact.mode = "adaptive";

@@ -75,6 +75,11 @@ TEST(CaseFile, WrongTypeAndOutOfRange) {
                     {"mps.beta", "1.5", "expected a value in"});
     expect_mentions(error_of("choice", std::string(kGood) + "[ppe]\npreconditioner = \"amg\"\n"),
                     {"ppe.preconditioner", "jacobi"});
+    // Springs of 0 let bodies pass through each other; ones far past the paper's 1-1000 N/mm
+    // are beyond what the DEM's sub-steps can follow.
+    for (const char* spring : {"[dem]\nk_n = 0.0\n", "[dem]\nk_s = 1e300\n", "[floor]\nk = 0\n"})
+        expect_mentions(error_of("spring", std::string(kGood) + spring),
+                        {"expected a value in (0, 100000000] [N/m]"});
 }
 
 // A non-zero number too small for a double (1e-400) reads as 0 in TOML: refused, naming the
