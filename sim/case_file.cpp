@@ -132,6 +132,15 @@ void read_file(const fs::path& file, RawCase& out, std::vector<std::string>& fil
                             "\": " + parent_file.string() +
                             ": no such case file (expected a case folder "
                             "or its case.toml, relative to this file)");
+        // A file already in the chain: name the cycle rather than run into the depth bound.
+        for (std::size_t k = 0; k < files.size(); ++k)
+            if (fs::equivalent(files[k], parent_file, ec_parent)) {
+                std::string chain;
+                for (std::size_t m = k; m < files.size(); ++m) chain += files[m] + " -> ";
+                throw CaseError(node_where(fname, *ext.node()) + ": extends = \"" + *s +
+                                "\": a cycle: " + chain + parent_file.string() +
+                                " (expected a chain of cases that ends)");
+            }
         read_file(parent_file, out, files, depth + 1);
     }
     for (auto&& [k, node] : tbl) {

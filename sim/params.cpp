@@ -471,6 +471,10 @@ std::string unknown_parameter(const std::string& key) {
         return "'" + key + "' is a key of a [[" + key.substr(0, block) +
                "]] block, set in the case file's block; here only the scalar parameters of "
                "`surge params` can go";
+    } else if (name == "extends" && block == std::string::npos) {
+        // TOML puts a key that follows [section] into that table.
+        hint = " ('extends' is a top-level key: put it on the case file's first lines, before "
+               "any [table])";
     } else if (!nearest.empty()) {
         hint = " (did you mean '" + nearest + "'?)";
     } else if (!same_name.empty()) {

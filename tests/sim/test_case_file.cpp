@@ -63,6 +63,15 @@ TEST(CaseFile, MisspeltKeyNamesFileAndKey) {
     expect_mentions(err, {"case.toml", "mps.re_pdn", "unknown"});
 }
 
+// TOML puts a key after [case] into [case]: 'extends' there is said to go first.
+TEST(CaseFile, ExtendsAfterATableSaysWhereItGoes) {
+    write_case("extends_base", kGood);
+    expect_mentions(error_of("extends_late", "[case]\ndescription = \"x\"\n"
+                                             "extends = \"../extends_base\"\n"),
+                    {"case.toml:3", "case.extends", "'extends' is a top-level key",
+                     "before any [table]"});
+}
+
 TEST(CaseFile, KeyInWrongSectionSuggestsTheRightOne) {
     const std::string err = error_of("section", std::string(kGood) + "[ppe]\nbeta = 0.9\n");
     expect_mentions(err, {"ppe.beta", "mps.beta"});
@@ -208,6 +217,12 @@ TEST(CaseFile, ExtendsInheritsAndOverrides) {
     EXPECT_EQ(c.files.size(), 2u);
     write_case("cycle", "extends = \"../cycle\"\n");
     expect_mentions(error_of("cycle", "extends = \"../cycle\"\n"), {"extends"});
+    // Two files naming each other: the cycle named, file by file.
+    write_case("ping", "extends = \"../pong\"\n");
+    write_case("pong", "extends = \"../ping\"\n");
+    expect_mentions(error_of("ping", "extends = \"../pong\"\n"),
+                    {"pong/case.toml:1: extends = \"../ping\": a cycle: ", "ping/case.toml -> ",
+                     "pong/case.toml -> ", "expected a chain of cases that ends"});
 }
 
 // Every committed case, also those in sub-folders (cases/stress/bodies_tank).
