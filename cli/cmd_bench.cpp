@@ -80,6 +80,7 @@ struct Study {
     std::vector<Group> groups;
     std::vector<std::string> grid_keys;  // every grid key of the study, in first-seen order
     std::string spread_over;             // a grid key, or ""
+    std::map<std::string, std::string> grid_where;  // grid key -> "FILE:LINE" of its values
 };
 
 struct PlannedRun {
@@ -207,6 +208,7 @@ Grid parse_grid(Study& s, const toml::node& node) {
         }
         if (values.empty()) throw StudyError(where(s, v) + ": grid: '" + key + "' has no values");
         grid.emplace_back(key, std::move(values));
+        s.grid_where[key] = where(s, v);
         if (std::find(s.grid_keys.begin(), s.grid_keys.end(), key) == s.grid_keys.end())
             s.grid_keys.push_back(key);
     }
@@ -334,7 +336,20 @@ std::vector<PlannedRun> plan(const Study& s) {
                 try {
                     r.c = sim::load_case(case_path.string(), r.sets);
                 } catch (const sim::CaseError& e) {
-                    throw StudyError(s.file.string() + ": " + case_path.string() + ": " + e.what());
+                    // The grid's values reach the case as --set overrides: a message about one
+                    // names the study's line of that key, not "--set".
+                    std::string what = e.what();
+                    std::string at = s.file.string() + ": " + case_path.string();
+                    if (what.rfind("--set: ", 0) == 0) {
+                        what = what.substr(7);
+                        for (const auto& [key, values] : g.grid)
+                            if (what.rfind(key + " ", 0) == 0 || what.rfind(key + ":", 0) == 0) {
+                                const auto w = s.grid_where.find(key);
+                                at = (w != s.grid_where.end() ? w->second : s.file.string()) +
+                                     ": grid: " + case_path.string();
+                            }
+                    }
+                    throw StudyError(at + ": " + what);
                 }
                 r.name = r.c.name + "-" + std::to_string(per_case[r.c.name]++);
                 runs.push_back(std::move(r));

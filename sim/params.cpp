@@ -541,14 +541,21 @@ std::string check_value(const ParamSpec& spec, const ParamValue& value) {
                 return expected;
             if (!std::isfinite(x)) return "expected a finite number";
             if (x < spec.min || x > spec.max || (spec.min_exclusive && x == spec.min))
-                return "expected a value in " + range_text(spec);
+                return std::string(std::isfinite(spec.min) && std::isfinite(spec.max)
+                                       ? "expected a value in "
+                                       : "expected a value ") +
+                       range_text(spec);
             return "";
         }
         case ParamType::Int: {
             auto* i = std::get_if<std::int64_t>(&value);
             if (!i) return expected;
             const double x = static_cast<double>(*i);
-            if (x < spec.min || x > spec.max) return "expected an integer in " + range_text(spec);
+            if (x < spec.min || x > spec.max)
+                return std::string(std::isfinite(spec.min) && std::isfinite(spec.max)
+                                       ? "expected an integer in "
+                                       : "expected an integer ") +
+                       range_text(spec);
             return "";
         }
         case ParamType::Bool:

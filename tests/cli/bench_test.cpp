@@ -290,6 +290,16 @@ TEST(Bench, BadStudiesStopBeforeAnyRun) {
                   std::string::npos)
             << typed.output;
     }
+    {  // a grid value the case refuses: the study's line of the key, not "--set"
+        test::write_text(dir / "study.toml", dam + "[grid]\n\"time.end\" = [0.1, -1]\n");
+        const auto bad = test::run_surge("bench study.toml --out out", dir);
+        EXPECT_EQ(bad.code, kExitBadInput);
+        EXPECT_NE(bad.output.find("study.toml:3: grid: "), std::string::npos) << bad.output;
+        EXPECT_NE(bad.output.find("cases/dam_break: time.end = -1: expected a value > 0 [s]"),
+                  std::string::npos)
+            << bad.output;
+        EXPECT_EQ(bad.output.find("--set"), std::string::npos) << bad.output;
+    }
     {  // 1e-400 reads as 0 in TOML: a tolerance of 0 is not what the study meant
         test::write_text(dir / "study.toml",
                          dam + "[grid]\n\"fluid.viscosity\" = [1e-6, 1e-400]\n");
