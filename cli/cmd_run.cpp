@@ -115,6 +115,20 @@ int run(const RunArgs& a) {
         std::cerr << "surge run: " << err << "\n";
         return kExitBadInput;
     }
+    // A run of another case there is replaced when this one ends: said now, while Ctrl-C
+    // still leaves it as it is.
+    try {
+        std::ifstream in(out / "summary.json");
+        if (in) {
+            const auto j = nlohmann::json::parse(in);
+            if (j.contains("case") && j["case"].is_string() && j["case"] != c.name)
+                std::cerr << "surge run: " << out.string() << " holds a run of "
+                          << j["case"].get<std::string>() << "; this run of " << c.name
+                          << " replaces its outputs when it ends\n";
+        }
+    } catch (const std::exception&) {
+        // unreadable: replaced as any earlier outputs are
+    }
     // Sinks are built (and their options checked) before anything is simulated.
     Sinks sinks;
     try {

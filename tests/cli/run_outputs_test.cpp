@@ -70,6 +70,18 @@ TEST(RunOutputs, ASecondRunReplacesTheFirstRunsOutputsAndKeepsOtherFiles) {
     ASSERT_EQ(r.code, 0) << r.output;
     EXPECT_EQ(listed(), (std::vector<std::string>{"load.csv", "probes.csv", "particles/",
                                                   "particles.pvd", "summary.json"}));
+    EXPECT_EQ(r.output.find("holds a run of"), std::string::npos) << "the same case";
+
+    // Another case into the folder: said before the run, as it replaces that case's run.
+    r = test::run_surge(std::string("run '") + SURGE_SOURCE_DIR +
+                            "/cases/hydrostatic' --out out --end-time 0.01 --no-render",
+                        dir);
+    ASSERT_EQ(r.code, 0) << r.output;
+    EXPECT_NE(r.output.find("out holds a run of dam_break; this run of hydrostatic replaces its "
+                            "outputs when it ends"),
+              std::string::npos)
+        << r.output;
+    EXPECT_FALSE(fs::exists(dir / "out/particles")) << "dam_break's particle files";
 }
 
 TEST(RunOutputs, AnInterruptedRunLeavesThePreviousOutputsWhole) {
