@@ -16,6 +16,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <limits>
 #include <map>
@@ -92,6 +93,13 @@ struct CaseRun {
 fs::path image_file(const CaseRun& r, const char* img, const fs::path& out) {
     if (r.drawn_load && std::string(img) == "load.png") return out / r.label / img;
     return r.dir / img;
+}
+
+// Whether the file starts as a PNG does: a damaged or stray file is left out of the pages.
+bool is_png(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    char head[8] = {};
+    return in.read(head, 8) && std::string(head, 8) == std::string("\x89PNG\r\n\x1a\n", 8);
 }
 
 std::string image_caption(const CaseRun& r, const char* img) {
@@ -479,6 +487,10 @@ std::string html_report(const std::vector<CaseRun>& runs, const Columns& cols, c
                 if (!optional_image(img)) h << "<p>" << html(missing_image(r, img)) << "</p>\n";
                 continue;
             }
+            if (!is_png(p)) {
+                h << "<p class=\"bad\">" << html(p.string()) << ": not a PNG, left out</p>\n";
+                continue;
+            }
             try {
                 h << "<figure><img alt=\"" << html(r.label) << " " << img
                   << "\" src=\"data:image/png;base64," << base64_encode(read_file(p))
@@ -575,7 +587,9 @@ std::string markdown_report(const std::vector<CaseRun>& runs, const Columns& col
             m << "Paper: " << md_cell(scalar_text(s["paper"]["notes"])) << "\n\n";
         if (const std::string rr = rerender_line(r); !rr.empty()) m << md_cell(rr) << "\n\n";
         for (const char* img : kImages)
-            if (fs::is_regular_file(image_file(r, img, out))) {  // copied by write_report
+            if (fs::is_regular_file(image_file(r, img, out)) && !is_png(image_file(r, img, out)))
+                m << "> " << md_cell(image_file(r, img, out).string()) << ": not a PNG, left out\n\n";
+            else if (fs::is_regular_file(image_file(r, img, out))) {  // copied by write_report
                 m << "![" << md_label(r.label) << " " << img << "](" << url_path(r.label) << "/"
                   << img << ")\n\n";
                 if (image_caption(r, img) != img) m << md_cell(image_caption(r, img)) << ".\n\n";
@@ -636,6 +650,10 @@ bool write_overlay(const std::vector<CaseRun>& runs, const fs::path& to) {
             const auto* ts = t.column("t_s");
             const auto* avg = t.column("load_avg_N");
             if (!ts || !avg) throw std::runtime_error("no t_s or load_avg_N column");
+            for (const auto* col : {ts, avg})
+                for (double v : *col)
+                    if (!std::isfinite(v))
+                        throw std::runtime_error("a value that is not a finite number");
             render::LoadCurve c{r.label, {}, *avg};
             for (double v : *ts) c.t.push_back(v - impact);
             curves.push_back(std::move(c));
@@ -663,9 +681,15 @@ bool draw_load_plot(const CaseRun& r, const fs::path& to) {
         const json params = r.summary.value("parameters", json::object());
         if (params.is_object())
             load_parameters(params, P, (r.dir / "summary.json").string(), unknown);
+        const sim::RunRecord rec = load_record(r.dir, r.summary, "surge report");
+        if (rec.t.empty()) throw std::runtime_error("load.csv has no samples");
+        for (const auto* col : {&rec.t, &rec.load, &rec.load_avg})
+            for (std::size_t k = 0; k < col->size(); ++k)
+                if (!std::isfinite((*col)[k]))
+                    throw std::runtime_error("load.csv: a value that is not a finite number in "
+                                             "data row " + std::to_string(k + 1));
         fs::create_directories(to.parent_path());
-        render::write_load_plot(to.string(), load_record(r.dir, r.summary, "surge report"),
-                                load_plot_options(P, r.name));
+        render::write_load_plot(to.string(), rec, load_plot_options(P, r.name));
         return true;
     } catch (const std::exception& e) {
         std::cerr << "surge report: " << r.label << ": no load plot drawn from load.csv: "
@@ -699,18 +723,40 @@ int write_report(const ReportArgs& a) {
         return kExitBadInput;
     }
     const fs::path out(a.out);
-    // A run's own folder under --out (`surge report out --out out`) would get another run's
-    // pictures of the same label written over its own.
+    // Inside a run's folder (or a run's folder itself), the report's pages, pictures and
+    // folders would go among that run's outputs, where the next run there removes them.
+    {
+        std::error_code ec;
+        const fs::path out_abs = fs::weakly_canonical(fs::absolute(out, ec), ec);
+        for (const auto& r : runs) {
+            const fs::path run_abs = fs::weakly_canonical(fs::absolute(r.dir, ec), ec);
+            const auto [end, _] = std::mismatch(run_abs.begin(), run_abs.end(), out_abs.begin(),
+                                                out_abs.end());
+            if (end == run_abs.end()) {
+                std::cerr << "surge report: --out " << out.string() << " is inside the run folder "
+                          << r.dir.string()
+                          << ": the report would go among that run's outputs; give a folder "
+                             "of its own (default report/)\n";
+                return kExitBadInput;
+            }
+        }
+    }
+    // A run's folder under --out (`surge report out --out out`) would get the pictures of the
+    // run of the same label written into it: another run's over its own, or the run's own
+    // beside them (and the load plot drawn for a run made without rendering among its outputs).
     for (const auto& r : runs) {
         std::error_code ec;
         const fs::path target = out / r.label;
-        if (fs::is_regular_file(target / "summary.json", ec) &&
-            !fs::equivalent(target, r.dir, ec)) {
-            std::cerr << "surge report: " << out.string() << ": " << target.string()
-                      << " holds another run (its summary.json); the report would write "
-                      << r.dir.string() << "'s pictures over that run's: give another --out\n";
-            return kExitBadInput;
-        }
+        if (!fs::is_regular_file(target / "summary.json", ec)) continue;
+        std::cerr << "surge report: " << out.string() << ": " << target.string()
+                  << (fs::equivalent(target, r.dir, ec)
+                          ? " is the run's own folder; the report would write its pictures "
+                            "among the run's outputs: give a folder of its own (default "
+                            "report/)\n"
+                          : " holds another run (its summary.json); the report would write " +
+                                r.dir.string() + "'s pictures over that run's: give another "
+                                                 "--out\n");
+        return kExitBadInput;
     }
     if (const std::string err = prepare_out_dir(out); !err.empty()) {
         std::cerr << "surge report: " << err << "\n";
@@ -733,7 +779,12 @@ int write_report(const ReportArgs& a) {
         // README.md's images, beside it (index.html embeds its own).
         for (const auto& r : runs)
             for (const char* img : kImages)
-                if (fs::is_regular_file(r.dir / img)) {
+                if (fs::is_regular_file(r.dir / img) && !is_png(r.dir / img)) {
+                    std::cerr << "surge report: " << (r.dir / img).string()
+                              << ": not a PNG, left out\n";
+                    std::error_code ec;
+                    fs::remove(out / r.label / img, ec);  // an earlier report's copy
+                } else if (fs::is_regular_file(r.dir / img)) {
                     fs::create_directories(out / r.label);
                     const fs::path to = out / r.label / img;
                     sim::write_file_atomic(to.string(), read_file(r.dir / img));

@@ -59,6 +59,7 @@ TEST(Report, TwoRunsSideBySideWithEmbeddedImages) {
     json b = summary("case_b", 3.5);
     b["load"]["impact_time_s"] = -1.0;  // never reached the wall
     test::write_text(dir / "runs/case_b/summary.json", b.dump(2));
+    test::write_text(dir / "runs/case_b/load.png", "not a picture");  // damaged: left out
     json c = summary("case_c", 3.0);
     c["simulated_time_s"] = c["end_time_s"] = 0.1;
     c["case_end_time_s"] = 8.0;
@@ -104,6 +105,8 @@ TEST(Report, TwoRunsSideBySideWithEmbeddedImages) {
     EXPECT_NE(md.find("No contact_sheet.png"), std::string::npos);
     EXPECT_EQ(md.find("No peak_sheet.png"), std::string::npos);
     EXPECT_FALSE(fs::exists(dir / "report/case_b"));  // no images, no folder
+    EXPECT_NE(md.find("runs/case_b/load.png: not a PNG, left out"), std::string::npos) << md;
+    EXPECT_NE(html.find("runs/case_b/load.png: not a PNG, left out"), std::string::npos);
     EXPECT_NE(md.find("[case_a.mp4](../runs/case_a/case_a.mp4) (in the run folder"),
               std::string::npos);
     // case_c: --end-time stopped it before the case's own end, and the status says so.
@@ -286,6 +289,21 @@ TEST(Report, AWronglyTypedFieldShowsAsMissingAndARunFolderIsNotOverwritten) {
     EXPECT_EQ(write_report(args), kExitBadInput);
     EXPECT_EQ(test::slurp(dir / "runs/case_a/load.png"), "case_b's plot");
     EXPECT_FALSE(fs::exists(dir / "runs/index.html"));
+    // A run's own folder, or one inside it: the report would go among the run's outputs.
+    fs::remove_all(dir / "runs/case_a");
+    for (const char* inside : {"runs/fine", "runs/fine/report"}) {
+        args.out = (dir / inside).string();
+        EXPECT_EQ(write_report(args), kExitBadInput) << inside;
+    }
+    EXPECT_FALSE(fs::exists(dir / "runs/fine/index.html"));
+    EXPECT_FALSE(fs::exists(dir / "runs/fine/report"));
+    fs::rename(dir / "runs/fine", dir / "runs/case_a");  // the folder now has the run's label
+    args.out = (dir / "runs").string();
+    const auto own = test::run_surge("report runs --out runs", dir);
+    EXPECT_EQ(own.code, kExitBadInput) << own.output;
+    EXPECT_NE(own.output.find("runs/case_a is the run's own folder"), std::string::npos)
+        << own.output;
+    EXPECT_FALSE(fs::exists(dir / "runs/index.html"));
 }
 
 #ifdef SURGE_HAVE_RENDER
@@ -361,6 +379,18 @@ TEST(Report, DrawsTheLoadPlotOfARunMadeWithoutRendering) {
     const std::string md = test::slurp(dir / "report/README.md");
     EXPECT_NE(md.find("![hydrostatic load.png](hydrostatic/load.png)"), std::string::npos) << md;
     EXPECT_NE(md.find(caption), std::string::npos) << md;
+    // A damaged load.csv (a value that is not a number): no plot of garbage, said.
+    const std::string csv = test::slurp(dir / "runs/hydrostatic/load.csv");
+    std::string damaged = csv;
+    damaged.replace(damaged.rfind('\n', damaged.size() - 2) + 1, std::string::npos, "0.05,nan,nan\n");
+    test::write_text(dir / "runs/hydrostatic/load.csv", damaged);
+    r = test::run_surge("report runs --out report --no-previews", dir);
+    ASSERT_EQ(r.code, 0) << r.output;
+    EXPECT_NE(r.output.find("no load plot drawn from load.csv: load.csv: a value that is not a "
+                            "finite number"),
+              std::string::npos)
+        << r.output;
+    EXPECT_FALSE(fs::exists(dir / "report/hydrostatic/load.png"));
     // Nothing to draw from: no stale plot of an earlier report.
     fs::remove(dir / "runs/hydrostatic/load.csv");
     r = test::run_surge("report runs --out report --no-previews", dir);
