@@ -372,6 +372,12 @@ void discard_staged_output(const StagedOutput& s) {
     for (const fs::path& d : s.created) fs::remove(d, ec);  // deepest first; only if empty
 }
 
+bool is_png_file(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    char head[8] = {};
+    return in.read(head, 8) && std::string(head, 8) == std::string("\x89PNG\r\n\x1a\n", 8);
+}
+
 bool is_plain_name(const std::string& name) {
     return !name.empty() && name != "." && name != ".." &&
            name.find_first_of(std::string("/\\\0", 3)) == std::string::npos;

@@ -81,6 +81,9 @@ int lock_folder(const std::filesystem::path& folder);
 // begin_staged_output puts it.
 void remove_stale_staging(const std::filesystem::path& dir);
 
+// Whether the file starts with the PNG signature (a damaged or stray file does not).
+bool is_png_file(const std::filesystem::path& p);
+
 // A case name read from a summary.json is used as a file name (<case>.mp4, the report's
 // folder for the run): true when it is one, not empty, without '/' or '\\', not "." or "..".
 // A damaged or edited summary could otherwise name a file anywhere.

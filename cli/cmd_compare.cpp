@@ -8,6 +8,7 @@
 #include <iostream>
 #include <memory>
 #include <sstream>
+#include <unistd.h>
 
 #include "cli/cli_util.hpp"
 #include "cli/commands.hpp"
@@ -33,7 +34,24 @@ int compare_images_command(const CompareArgs& a) {
         return kExitBadInput;
     }
     if (!a.diff.empty()) {
+        // Checked before the comparison: a picture that cannot be written fails now, and an
+        // existing file that is not a PNG (someone's notes) is not written over.
         std::error_code ec;
+        const fs::path diff(a.diff);
+        const fs::path parent = diff.has_parent_path() ? diff.parent_path() : fs::path(".");
+        std::string why;
+        if (fs::is_directory(diff, ec))
+            why = "is a folder; expected the path of the PNG to write";
+        else if (!fs::is_directory(parent, ec))
+            why = "its folder " + parent.string() + " does not exist";
+        else if (::access(parent.c_str(), W_OK) != 0)
+            why = "its folder " + parent.string() + " is not writable";
+        else if (fs::exists(diff, ec) && !is_png_file(diff))
+            why = "exists and is not a PNG: not written over";
+        if (!why.empty()) {
+            std::cerr << "surge compare: --diff " << a.diff << ": " << why << "\n";
+            return kExitBadInput;
+        }
         for (const std::string& in : {a.actual, a.reference})
             if (a.diff == in || fs::equivalent(a.diff, in, ec)) {
                 std::cerr << "surge compare: --diff " << a.diff
@@ -97,11 +115,16 @@ void add_compare_command(CLI::App& app, int& exit_code) {
     cmd->add_option(
            "--per-pixel", args->per_pixel,
            "A pixel differs when a channel is off by more than this, 0-255" + per_pixel_default)
-        ->check(CLI::Range(0, 255));
+        ->check(whole_number(0, 255));
     cmd->add_option("--max-fraction", args->max_fraction,
                     "At most this fraction of the pixels may differ, 0-1" + fraction_default.str())
         ->check(CLI::Range(0.0, 1.0));
-    cmd->add_option("--diff", args->diff, "Write a picture of the differences here (PNG)");
+    cmd->add_option("--diff", args->diff, "Write a picture of the differences here (PNG)")
+        ->check(CLI::Validator(
+            [](std::string& text) -> std::string {
+                return text.empty() ? "'': expected the path of the PNG to write" : "";
+            },
+            "PNG"));
     cmd->callback([args, &exit_code] { exit_code = compare_images_command(*args); });
 }
 

@@ -95,13 +95,6 @@ fs::path image_file(const CaseRun& r, const char* img, const fs::path& out) {
     return r.dir / img;
 }
 
-// Whether the file starts as a PNG does: a damaged or stray file is left out of the pages.
-bool is_png(const fs::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    char head[8] = {};
-    return in.read(head, 8) && std::string(head, 8) == std::string("\x89PNG\r\n\x1a\n", 8);
-}
-
 std::string image_caption(const CaseRun& r, const char* img) {
     if (r.drawn_load && std::string(img) == "load.png")
         return "load.png, drawn by surge report from load.csv (the run was made without "
@@ -487,7 +480,7 @@ std::string html_report(const std::vector<CaseRun>& runs, const Columns& cols, c
                 if (!optional_image(img)) h << "<p>" << html(missing_image(r, img)) << "</p>\n";
                 continue;
             }
-            if (!is_png(p)) {
+            if (!is_png_file(p)) {
                 h << "<p class=\"bad\">" << html(p.string()) << ": not a PNG, left out</p>\n";
                 continue;
             }
@@ -587,7 +580,7 @@ std::string markdown_report(const std::vector<CaseRun>& runs, const Columns& col
             m << "Paper: " << md_cell(scalar_text(s["paper"]["notes"])) << "\n\n";
         if (const std::string rr = rerender_line(r); !rr.empty()) m << md_cell(rr) << "\n\n";
         for (const char* img : kImages)
-            if (fs::is_regular_file(image_file(r, img, out)) && !is_png(image_file(r, img, out)))
+            if (fs::is_regular_file(image_file(r, img, out)) && !is_png_file(image_file(r, img, out)))
                 m << "> " << md_cell(image_file(r, img, out).string()) << ": not a PNG, left out\n\n";
             else if (fs::is_regular_file(image_file(r, img, out))) {  // copied by write_report
                 m << "![" << md_label(r.label) << " " << img << "](" << url_path(r.label) << "/"
@@ -779,7 +772,7 @@ int write_report(const ReportArgs& a) {
         // README.md's images, beside it (index.html embeds its own).
         for (const auto& r : runs)
             for (const char* img : kImages)
-                if (fs::is_regular_file(r.dir / img) && !is_png(r.dir / img)) {
+                if (fs::is_regular_file(r.dir / img) && !is_png_file(r.dir / img)) {
                     std::cerr << "surge report: " << (r.dir / img).string()
                               << ": not a PNG, left out\n";
                     std::error_code ec;

@@ -76,6 +76,36 @@ TEST(Compare, MatchDifferAndUnreadable) {
     EXPECT_EQ(r.code, 2) << r.output;
     EXPECT_NE(r.output.find("is one of the images compared"), std::string::npos) << r.output;
     EXPECT_EQ(test::slurp(dir / "ten.png"), ten);
+    // --diff checked before the comparison: nowhere to write it, a folder, an empty path, or
+    // a file that is not a PNG (it is not written over).
+    test::write_text(dir / "notes.txt", "mine\n");
+    fs::create_directories(dir / "folder");
+    const struct {
+        const char* diff;
+        const char* said;
+    } bad_diffs[] = {{"no/such/dir/d.png", "its folder no/such/dir does not exist"},
+                     {"folder", "is a folder"},
+                     {"''", "expected the path of the PNG to write"},
+                     {"notes.txt", "exists and is not a PNG: not written over"}};
+    for (const auto& b : bad_diffs) {
+        r = test::run_surge(std::string("compare ten.png ref.png --diff ") + b.diff, dir);
+        EXPECT_EQ(r.code, 2) << b.diff << ": " << r.output;
+        EXPECT_NE(r.output.find(b.said), std::string::npos) << r.output;
+    }
+    EXPECT_EQ(test::slurp(dir / "notes.txt"), "mine\n");
+    // What cannot be read says why, not libpng's "Read Error".
+    for (const auto& [input, said] :
+         {std::pair<const char*, const char*>{"notes.txt", "not a PNG file"},
+          {"folder", "a folder, not a PNG file"}}) {
+        r = test::run_surge(std::string("compare ") + input + " ref.png", dir);
+        EXPECT_EQ(r.code, 2) << r.output;
+        EXPECT_NE(r.output.find(said), std::string::npos) << r.output;
+        EXPECT_EQ(r.output.find("Read Error"), std::string::npos) << r.output;
+    }
+    r = test::run_surge("compare ten.png ref.png --per-pixel abc", dir);
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_NE(r.output.find("'abc': expected a whole number from 0 to 255"), std::string::npos)
+        << r.output;
 }
 
 }  // namespace
