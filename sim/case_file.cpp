@@ -350,11 +350,15 @@ Case load_case(const std::string& path, const std::vector<std::string>& override
     RawCase raw;
     read_file(file, raw, c.files, 0);
     for (const auto& [key, vw] : raw.scalars) c.params.set(key, vw.first, vw.second);
+    std::map<std::string, std::string> given;  // key -> its --set, for a key given twice
     for (const auto& o : overrides) {
         const auto eq = o.find('=');
         if (eq == std::string::npos || eq == 0)
             throw CaseError("--set '" + o + "': expected key=value");
         const std::string key = o.substr(0, eq);
+        if (const auto [it, fresh] = given.emplace(key, o); !fresh)
+            throw CaseError("--set " + key + ": given twice ('" + it->second + "' and '" + o +
+                            "'): expected each key once");
         const ParamSpec* spec = find_scalar_param(key);
         if (!spec && find_param(key))
             throw CaseError("--set: " + key + ": a key of the case file's [[" +

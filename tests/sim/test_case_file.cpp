@@ -112,6 +112,9 @@ TEST(CaseFile, SetOverridesAreCheckedToo) {
     expect_mentions(error_of("set1", kGood, {"time.end=-1"}), {"--set", "time.end"});
     expect_mentions(error_of("set2", kGood, {"nonsense.key=1"}), {"--set", "nonsense.key"});
     expect_mentions(error_of("set3", kGood, {"time.end"}), {"--set", "key=value"});
+    // A key given twice (a long command line edited in place): which one was meant is unknown.
+    expect_mentions(error_of("set5", kGood, {"time.end=0.5", "time.end=0.7"}),
+                    {"--set time.end: given twice ('time.end=0.5' and 'time.end=0.7')"});
     const Case c = load_case(write_case("set4", kGood).string(), {"time.end=0.5"});
     EXPECT_DOUBLE_EQ(c.params.real("time.end"), 0.5);
 }
