@@ -302,8 +302,19 @@ std::string begin_staged_output(const fs::path& dir, StagedOutput& s) {
             return "";
         case -2:
             return busy_message(dir);
-        default:
-            return s.staging.string() + ": cannot create or lock the staging folder";
+        default: {
+            // Why, when the path runs through a file (--out notes.txt/run).
+            std::error_code e2;
+            for (fs::path up = dir; !up.empty() && up != up.parent_path(); up = up.parent_path())
+                if (fs::exists(up, e2)) {
+                    if (!fs::is_directory(up, e2))
+                        return dir.string() + ": cannot use it as the output directory: " +
+                               up.string() + " is a file, not a folder";
+                    break;
+                }
+            return s.staging.string() + ": cannot create or lock the staging folder (is " +
+                   dir.string() + " on a writable disk?)";
+        }
     }
 }
 

@@ -253,9 +253,15 @@ Study parse_study(const std::string& path) {
         const std::string key(k.str());
         if (key != "name" && key != "description" && key != "cases" && key != "grid" &&
             key != "group" && key != "spread_over")
-            throw StudyError(where(s, v) + ": unknown key '" + key +
-                             "' (expected name, description, cases, grid, [[group]], "
-                             "spread_over)");
+            throw StudyError(
+                where(s, v) + ": unknown key '" + key +
+                "' (expected name, description, cases, grid, [[group]], spread_over)" +
+                // A case file given for the study: its keys are a case's.
+                (tbl.contains("extends") || tbl.contains("particles") || tbl.contains("flume") ||
+                         tbl.contains("fluid_block") || tbl.contains("case")
+                     ? "; this looks like a case file: `surge run` runs a case, `surge bench` "
+                       "takes a study (cases/bench/*.toml) that lists cases"
+                     : ""));
     }
     s.name = s.file.stem().string();
     if (const toml::node* n = tbl.get("name")) {

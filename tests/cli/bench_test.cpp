@@ -290,6 +290,14 @@ TEST(Bench, BadStudiesStopBeforeAnyRun) {
                   std::string::npos)
             << typed.output;
     }
+    {  // a case file given for the study
+        const auto cf = test::run_surge(
+            "bench '" + (kSource / "cases/debris_20/case.toml").string() + "' --dry-run", dir);
+        EXPECT_EQ(cf.code, kExitBadInput);
+        EXPECT_NE(cf.output.find("this looks like a case file: `surge run` runs a case"),
+                  std::string::npos)
+            << cf.output;
+    }
     {  // a grid value the case refuses: the study's line of the key, not "--set"
         test::write_text(dir / "study.toml", dam + "[grid]\n\"time.end\" = [0.1, -1]\n");
         const auto bad = test::run_surge("bench study.toml --out out", dir);

@@ -154,6 +154,11 @@ TEST(RunOutputs, AnEntryWithAnOutputsNameThatNoRunWroteIsRefusedNotReplaced) {
     r = test::run_surge("run " + kDamBreak + " --out out --end-time 0.01 --no-render", dir);
     EXPECT_EQ(r.code, 2) << r.output;
     EXPECT_EQ(test::slurp(dir / "out/frames/holiday.png"), "mine\n");
+    // An --out through a file: said which.
+    r = test::run_surge("run " + kDamBreak + " --out out/notes.txt/run --end-time 0.01", dir);
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_NE(r.output.find("out/notes.txt is a file, not a folder"), std::string::npos)
+        << r.output;
     // A rendered run's own frames are replaced by the next run.
     fs::rename(dir / "out/frames", dir / "frames.mine");
     r = test::run_surge("run " + kDamBreak + " --out out --end-time 0.01", dir);
