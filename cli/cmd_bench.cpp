@@ -207,6 +207,11 @@ Grid parse_grid(Study& s, const toml::node& node) {
             values.push_back(value_text(s, v, *spec));  // a single value is a grid of one
         }
         if (values.empty()) throw StudyError(where(s, v) + ": grid: '" + key + "' has no values");
+        for (std::size_t i = 0; i < values.size(); ++i)
+            for (std::size_t j = 0; j < i; ++j)
+                if (values[i] == values[j])  // the same run twice, taken for two
+                    throw StudyError(where(s, v) + ": grid: '" + key + "' lists " + values[i] +
+                                     " twice: expected each value once");
         grid.emplace_back(key, std::move(values));
         s.grid_where[key] = where(s, v);
         if (std::find(s.grid_keys.begin(), s.grid_keys.end(), key) == s.grid_keys.end())
@@ -232,7 +237,16 @@ std::vector<fs::path> parse_cases(const Study& s, const toml::node& node) {
     if (!a || a->empty())
         throw StudyError(where(s, node) + ": cases: expected a non-empty list of case paths");
     std::vector<fs::path> out;
-    for (const auto& el : *a) out.push_back(resolve_case(s, el));
+    for (const auto& el : *a) {
+        const fs::path p = resolve_case(s, el);
+        std::error_code ec;
+        auto file = [&](const fs::path& c) { return fs::is_directory(c, ec) ? c / "case.toml" : c; };
+        for (const auto& q : out)
+            if (fs::equivalent(file(p), file(q), ec))
+                throw StudyError(where(s, el) + ": cases: " + p.string() +
+                                 " listed twice: expected each case once");
+        out.push_back(p);
+    }
     return out;
 }
 

@@ -565,10 +565,15 @@ void Solver::check_stability(double dt) {
         if (!x.allFinite() || !P.v[i].allFinite() || !std::isfinite(P.p[i]))
             fail(i, "non_finite", "position, velocity or pressure is not finite",
                  "a smaller time.courant or time.dt_max");
-        if ((x - x_start_[i]).squaredNorm() > lim2)
-            fail(i, "displacement",
-                 "moved more than stability.max_step_displacement l0 in one step",
+        if ((x - x_start_[i]).squaredNorm() > lim2) {
+            std::ostringstream moved;  // the velocity may be a wall's or a body's, not the move
+            moved.precision(3);
+            moved << "moved " << (x - x_start_[i]).norm() / cfg_.l0
+                  << " l0 in one step, more than stability.max_step_displacement = "
+                  << std::sqrt(lim2) / cfg_.l0 << " l0";
+            fail(i, "displacement", moved.str(),
                  dem_remedy(dt) + "a smaller time.courant (or time.dt in fixed mode)");
+        }
         if ((x.array() < lo.array()).any() || (x.array() > hi.array()).any())
             fail(i, "left_domain", "left the domain", "a smaller time step, or more wall layers");
         umax2 = std::max(umax2, P.v[i].squaredNorm());

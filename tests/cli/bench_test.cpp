@@ -290,6 +290,21 @@ TEST(Bench, BadStudiesStopBeforeAnyRun) {
                   std::string::npos)
             << typed.output;
     }
+    {  // a value or a case listed twice: the same run twice, counted as two
+        test::write_text(dir / "study.toml", dam + "[grid]\n\"time.end\" = [0.1, 0.2, 0.1]\n");
+        const auto twice = test::run_surge("bench study.toml --dry-run", dir);
+        EXPECT_EQ(twice.code, kExitBadInput);
+        EXPECT_NE(twice.output.find("grid: 'time.end' lists 0.1 twice"), std::string::npos)
+            << twice.output;
+        const std::string c = (kSource / "cases/dam_break").string();
+        test::write_text(dir / "study.toml",
+                         "cases = [\"" + c + "\", \"" + c + "/case.toml\"]\n[grid]\n"
+                         "\"time.end\" = [0.1]\n");
+        const auto cases = test::run_surge("bench study.toml --dry-run", dir);
+        EXPECT_EQ(cases.code, kExitBadInput);
+        EXPECT_NE(cases.output.find("listed twice: expected each case once"), std::string::npos)
+            << cases.output;
+    }
     {  // a case file given for the study
         const auto cf = test::run_surge(
             "bench '" + (kSource / "cases/debris_20/case.toml").string() + "' --dry-run", dir);
@@ -542,7 +557,9 @@ TEST(Bench, AnUnstableChildRunNotesItsDiagnostic) {
     EXPECT_EQ(rows[2][col("status")], "completed");
     const std::string csv = test::slurp(dir / "out/results.csv");  // the note is quoted
     EXPECT_NE(csv.find("unstable,,\"unstable at step 1, t = "), std::string::npos) << csv;
-    EXPECT_NE(csv.find("moved more than stability.max_step_displacement"), std::string::npos);
+    EXPECT_NE(csv.find(" l0 in one step, more than stability.max_step_displacement = 0.0001 l0"),
+              std::string::npos)
+        << csv;
     EXPECT_EQ(csv.find("last output frame"), std::string::npos) << csv;
 }
 
