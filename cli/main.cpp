@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "cli/commands.hpp"
+#include "sim/params.hpp"
 
 int main(int argc, char** argv) {
     CLI::App app{"surge: MPS debris-flow surge simulator and headless renderer "
@@ -43,8 +44,32 @@ int main(int argc, char** argv) {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
         // --help and --version end the parse too, with 0: printed on standard output.
-        return app.exit(e) == 0 ? with_stdout_written(surge::cli::kExitOk)
-                                : surge::cli::kExitBadInput;
+        const int code = app.exit(e);
+        // A mistyped option (--endtime): CLI11 lists it among the arguments it did not expect.
+        if (dynamic_cast<const CLI::ExtrasError*>(&e) && argc > 1) {
+            const CLI::App* sub = nullptr;
+            try {
+                sub = app.get_subcommand(argv[1]);
+            } catch (const CLI::OptionNotFound&) {
+            }
+            for (int k = 2; sub && k < argc; ++k) {
+                const std::string given = argv[k];
+                if (given.rfind("--", 0) != 0) continue;
+                const std::string name = given.substr(0, given.find('='));
+                std::string best;
+                std::size_t best_d = 3;  // at most two edits
+                for (const CLI::Option* o : sub->get_options())
+                    for (const std::string& l : o->get_lnames())
+                        if (const auto d = surge::sim::edit_distance(name, "--" + l); d < best_d) {
+                            best_d = d;
+                            best = "--" + l;
+                        }
+                if (!best.empty() && best != name)
+                    std::cerr << "surge " << argv[1] << ": " << name << ": did you mean " << best
+                              << "?\n";
+            }
+        }
+        return code == 0 ? with_stdout_written(surge::cli::kExitOk) : surge::cli::kExitBadInput;
     } catch (const std::filesystem::filesystem_error& e) {
         // A path given that cannot be used (a link that loops, a name over 255 bytes) and
         // that a command met before its own checks.

@@ -429,7 +429,6 @@ const ParamSpec* find_scalar_param(std::string_view key) {
     return s && s->key.find("[]") == std::string::npos ? s : nullptr;
 }
 
-namespace {
 std::size_t edit_distance(std::string_view a, std::string_view b) {
     std::vector<std::size_t> row(b.size() + 1);
     for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
@@ -444,7 +443,6 @@ std::size_t edit_distance(std::string_view a, std::string_view b) {
     }
     return row[b.size()];
 }
-}  // namespace
 
 std::string unknown_parameter(const std::string& key) {
     // Block keys ("probe[].x") are suggested for block keys, scalar keys for scalar ones.

@@ -41,6 +41,8 @@ const ParamSpec* find_param(std::string_view key);
 // A scalar parameter (a case-file [section] key or --set key), not a block key such as
 // "probe[].x"; nullptr when there is none.
 const ParamSpec* find_scalar_param(std::string_view key);
+// Levenshtein distance, for "did you mean" suggestions (keys, options).
+std::size_t edit_distance(std::string_view a, std::string_view b);
 // "unknown parameter 'key' (did you mean '...'?) (see `surge params`)": the hint names the
 // table's key nearest in spelling, or the keys of that name in other sections.
 std::string unknown_parameter(const std::string& key);

@@ -464,6 +464,8 @@ TEST(RunCommandLine, OptionsAndCommandsSayWhatWasExpected) {
              {"runn " + kDamBreak, "unknown command 'runn': expected one of run, params"},
              {"run " + kDamBreak + " --out ''", "'': expected a folder path"},
              {"report --out ''", "'': expected a folder path"},
+             {"run " + kDamBreak + " --endtime 0.01", "--endtime: did you mean --end-time?"},
+             {"compare a.png b.png --perpixel 3", "--perpixel: did you mean --per-pixel?"},
          }) {
         const auto r = test::run_surge(b.args, dir);
         EXPECT_EQ(r.code, 2) << b.args << "\n" << r.output;
