@@ -262,13 +262,14 @@ std::string begin_staged_output(const fs::path& dir, StagedOutput& s) {
     if (fs::is_directory(dir, ec)) {
         const std::set<std::string> previous = previous_outputs(dir);
         std::vector<std::string> names(std::begin(kRenderOutputs), std::end(kRenderOutputs));
-        if (!s.pictures_only) names.insert(names.end(), std::begin(kOtherRunOutputs),
-                                           std::end(kOtherRunOutputs));
+        if (!s.pictures_only)
+            names.insert(names.end(), std::begin(kOtherRunOutputs), std::end(kOtherRunOutputs));
         for (const auto& n : names)
             if (fs::exists(fs::symlink_status(dir / n, ec)) && !previous.count(n))
                 return (dir / n).string() +
                        ": has the name of an output, but no surge run there wrote it (no "
-                       "summary.json or render.json in " + dir.string() +
+                       "summary.json or render.json in " +
+                       dir.string() +
                        " lists it), and the outputs would replace it: move it, or give "
                        "another --out";
     }
@@ -308,8 +309,9 @@ std::string begin_staged_output(const fs::path& dir, StagedOutput& s) {
             for (fs::path up = dir; !up.empty() && up != up.parent_path(); up = up.parent_path())
                 if (fs::exists(up, e2)) {
                     if (!fs::is_directory(up, e2))
-                        return dir.string() + ": cannot use it as the output directory: " +
-                               up.string() + " is a file, not a folder";
+                        return dir.string() +
+                               ": cannot use it as the output directory: " + up.string() +
+                               " is a file, not a folder";
                     break;
                 }
             return s.staging.string() + ": cannot create or lock the staging folder (is " +
@@ -332,8 +334,7 @@ std::string commit_staged_output(const StagedOutput& s) {
     std::set<fs::path> old;
     const std::set<std::string> render_names(std::begin(kRenderOutputs), std::end(kRenderOutputs));
     for (const std::string& n : previous_outputs(s.dir))
-        if (!s.pictures_only || render_names.count(n) || n.ends_with(".mp4"))
-            old.insert(s.dir / n);
+        if (!s.pictures_only || render_names.count(n) || n.ends_with(".mp4")) old.insert(s.dir / n);
     for (const auto& p : staged) old.insert(s.dir / p.filename());
     // Move the previous outputs aside (into the staging folder, on the same disk), then the new
     // ones in; if a move fails, undo the moves made, so the folder is as it was.

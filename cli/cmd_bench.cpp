@@ -131,8 +131,10 @@ std::string value_text(const Study& s, const toml::node& n, const sim::ParamSpec
             if (auto v = n.value_exact<double>()) {
                 if (const std::string lit = *v == 0.0 ? sim::literal_underflows(n) : "";
                     !lit.empty())
-                    throw fail("numbers a double can hold (about 2.2e-308 to 1.8e308 in "
-                               "magnitude, or 0); " + lit + " rounds to 0");
+                    throw fail(
+                        "numbers a double can hold (about 2.2e-308 to 1.8e308 in "
+                        "magnitude, or 0); " +
+                        lit + " rounds to 0");
                 return shortest(*v);
             }
             if (auto v = n.value_exact<std::int64_t>()) return std::to_string(*v);
@@ -240,7 +242,9 @@ std::vector<fs::path> parse_cases(const Study& s, const toml::node& node) {
     for (const auto& el : *a) {
         const fs::path p = resolve_case(s, el);
         std::error_code ec;
-        auto file = [&](const fs::path& c) { return fs::is_directory(c, ec) ? c / "case.toml" : c; };
+        auto file = [&](const fs::path& c) {
+            return fs::is_directory(c, ec) ? c / "case.toml" : c;
+        };
         for (const auto& q : out)
             if (fs::equivalent(file(p), file(q), ec))
                 throw StudyError(where(s, el) + ": cases: " + p.string() +

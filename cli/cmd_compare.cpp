@@ -3,12 +3,13 @@
 // exits 0 when they match, 1 when they differ, 2 when either cannot be read; with --diff it
 // writes a picture of where they differ. The image tests of the renderer use the same check
 // (render/image_compare.hpp).
+#include <unistd.h>
+
 #include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <memory>
 #include <sstream>
-#include <unistd.h>
 
 #include "cli/cli_util.hpp"
 #include "cli/commands.hpp"

@@ -8,11 +8,11 @@
 // only what they name. load.csv and summary.json's impact time go into the RunRecord so load.png
 // and the contact sheet's times relative to the impact come out as in the run.
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
-#include <cmath>
 
 #include "cli/cli_util.hpp"
 #include "cli/commands.hpp"
@@ -190,8 +190,8 @@ int render(const RenderArgs& a) {
     const bool out_existed = fs::exists(out);
     // Another run's folder would end with this run's pictures beside that run's summary and
     // load (as `surge report` refuses to write over another run's).
-    if (std::error_code ec; fs::is_regular_file(out / "summary.json", ec) &&
-                            !fs::equivalent(out, dir, ec)) {
+    if (std::error_code ec;
+        fs::is_regular_file(out / "summary.json", ec) && !fs::equivalent(out, dir, ec)) {
         std::cerr << "surge render: " << out.string()
                   << " holds another run (its summary.json); the pictures of " << dir.string()
                   << " would mix with that run's: give another --out, or none to render into "

@@ -321,8 +321,8 @@ std::string status_text(const json& s) {
         st += ", outputs failed";
     const double end = num(s, "end_time_s"), case_end = num(s, "case_end_time_s");
     if (std::isfinite(end) && std::isfinite(case_end) && end < case_end)
-        st += ", cut short by --end-time: " + plain(end) + " of the case's " + plain(case_end) +
-              " s";
+        st +=
+            ", cut short by --end-time: " + plain(end) + " of the case's " + plain(case_end) + " s";
     return st;
 }
 
@@ -487,8 +487,7 @@ std::string html_report(const std::vector<CaseRun>& runs, const Columns& cols, c
             try {
                 h << "<figure><img alt=\"" << html(r.label) << " " << img
                   << "\" src=\"data:image/png;base64," << base64_encode(read_file(p))
-                  << "\"><figcaption>" << html(image_caption(r, img))
-                  << "</figcaption></figure>\n";
+                  << "\"><figcaption>" << html(image_caption(r, img)) << "</figcaption></figure>\n";
             } catch (const std::exception& e) {
                 h << "<p class=\"bad\">" << html(e.what()) << "</p>\n";
             }
@@ -580,14 +579,15 @@ std::string markdown_report(const std::vector<CaseRun>& runs, const Columns& col
             m << "Paper: " << md_cell(scalar_text(s["paper"]["notes"])) << "\n\n";
         if (const std::string rr = rerender_line(r); !rr.empty()) m << md_cell(rr) << "\n\n";
         for (const char* img : kImages)
-            if (fs::is_regular_file(image_file(r, img, out)) && !is_png_file(image_file(r, img, out)))
-                m << "> " << md_cell(image_file(r, img, out).string()) << ": not a PNG, left out\n\n";
+            if (fs::is_regular_file(image_file(r, img, out)) &&
+                !is_png_file(image_file(r, img, out)))
+                m << "> " << md_cell(image_file(r, img, out).string())
+                  << ": not a PNG, left out\n\n";
             else if (fs::is_regular_file(image_file(r, img, out))) {  // copied by write_report
                 m << "![" << md_label(r.label) << " " << img << "](" << url_path(r.label) << "/"
                   << img << ")\n\n";
                 if (image_caption(r, img) != img) m << md_cell(image_caption(r, img)) << ".\n\n";
-            }
-            else if (!optional_image(img))
+            } else if (!optional_image(img))
                 m << md_cell(missing_image(r, img)) << "\n\n";
         if (const fs::path v = find_video(r); !v.empty()) {
             auto megabytes = [](const fs::path& p) {  // kB below 0.1 MB, never "0 MB"
@@ -679,14 +679,16 @@ bool draw_load_plot(const CaseRun& r, const fs::path& to) {
         for (const auto* col : {&rec.t, &rec.load, &rec.load_avg})
             for (std::size_t k = 0; k < col->size(); ++k)
                 if (!std::isfinite((*col)[k]))
-                    throw std::runtime_error("load.csv: a value that is not a finite number in "
-                                             "data row " + std::to_string(k + 1));
+                    throw std::runtime_error(
+                        "load.csv: a value that is not a finite number in "
+                        "data row " +
+                        std::to_string(k + 1));
         fs::create_directories(to.parent_path());
         render::write_load_plot(to.string(), rec, load_plot_options(P, r.name));
         return true;
     } catch (const std::exception& e) {
-        std::cerr << "surge report: " << r.label << ": no load plot drawn from load.csv: "
-                  << e.what() << "\n";
+        std::cerr << "surge report: " << r.label
+                  << ": no load plot drawn from load.csv: " << e.what() << "\n";
         return false;
     }
 #else
@@ -723,8 +725,8 @@ int write_report(const ReportArgs& a) {
         const fs::path out_abs = fs::weakly_canonical(fs::absolute(out, ec), ec);
         for (const auto& r : runs) {
             const fs::path run_abs = fs::weakly_canonical(fs::absolute(r.dir, ec), ec);
-            const auto [end, _] = std::mismatch(run_abs.begin(), run_abs.end(), out_abs.begin(),
-                                                out_abs.end());
+            const auto [end, _] =
+                std::mismatch(run_abs.begin(), run_abs.end(), out_abs.begin(), out_abs.end());
             if (end == run_abs.end()) {
                 std::cerr << "surge report: --out " << out.string() << " is inside the run folder "
                           << r.dir.string()
@@ -747,8 +749,9 @@ int write_report(const ReportArgs& a) {
                             "among the run's outputs: give a folder of its own (default "
                             "report/)\n"
                           : " holds another run (its summary.json); the report would write " +
-                                r.dir.string() + "'s pictures over that run's: give another "
-                                                 "--out\n");
+                                r.dir.string() +
+                                "'s pictures over that run's: give another "
+                                "--out\n");
         return kExitBadInput;
     }
     if (const std::string err = prepare_out_dir(out); !err.empty()) {

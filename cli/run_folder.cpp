@@ -9,8 +9,7 @@ using nlohmann::json;
 
 namespace surge::cli {
 
-void load_parameters(const json& params, sim::Params& p, const std::string& source,
-                     int& skipped) {
+void load_parameters(const json& params, sim::Params& p, const std::string& source, int& skipped) {
     for (auto it = params.begin(); it != params.end(); ++it) {
         const sim::ParamSpec* spec = sim::find_scalar_param(it.key());
         if (!spec) {

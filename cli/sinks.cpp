@@ -11,7 +11,6 @@
 
 namespace surge::cli {
 
-
 #ifdef SURGE_HAVE_RENDER
 render::LoadPlotOptions load_plot_options(const sim::Params& P, const std::string& case_name) {
     render::LoadPlotOptions plot;

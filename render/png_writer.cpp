@@ -37,7 +37,8 @@ Image read_png(const std::string& path) {
     if (std::filesystem::is_directory(path, ec))
         throw std::runtime_error("cannot read PNG " + path + ": a folder, not a PNG file");
     std::ifstream probe(path, std::ios::binary);
-    if (!probe) throw std::runtime_error("cannot read PNG " + path + ": no such file (or unreadable)");
+    if (!probe)
+        throw std::runtime_error("cannot read PNG " + path + ": no such file (or unreadable)");
     char head[8] = {};
     if (!probe.read(head, 8) || std::memcmp(head, "\x89PNG\r\n\x1a\n", 8) != 0)
         throw std::runtime_error("cannot read PNG " + path +

@@ -1,5 +1,8 @@
 #include "sim/case_file.hpp"
 
+#include <toml++/toml.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -7,8 +10,6 @@
 #include <numbers>
 #include <set>
 #include <sstream>
-#include <toml++/toml.h>
-#include <unistd.h>
 
 #include "sim/body_shapes.hpp"
 #include "sim/dem_substep.hpp"
@@ -52,12 +53,11 @@ ParamValue to_value(const ParamSpec& spec, const toml::node& n, const std::strin
     switch (spec.type) {
         case ParamType::Real:
             if (auto v = n.value_exact<double>()) {
-                if (const std::string lit = *v == 0.0 ? literal_underflows(n) : "";
-                    !lit.empty())
+                if (const std::string lit = *v == 0.0 ? literal_underflows(n) : ""; !lit.empty())
                     throw CaseError(where + ": " + spec.key + " = " + lit +
                                     ": expected a number a double can hold (about 2.2e-308 to "
-                                    "1.8e308 in magnitude, or 0) [" + spec.unit +
-                                    "]; this one rounds to 0");
+                                    "1.8e308 in magnitude, or 0) [" +
+                                    spec.unit + "]; this one rounds to 0");
                 return *v;
             }
             if (auto v = n.value_exact<int64_t>()) return static_cast<double>(*v);
@@ -265,8 +265,8 @@ void validate_cache_dir(const Case& c) {
     const bool bodies = !c.bodies.empty() || P.integer("bodies.count") > 0;
     if (!P.flag("deposit.settle") || !bodies) return;
     const std::string text = P.str("deposit.cache_dir");
-    const std::string head = key_where(c, "deposit.cache_dir") + ": deposit.cache_dir = '" +
-                             text + "': ";
+    const std::string head =
+        key_where(c, "deposit.cache_dir") + ": deposit.cache_dir = '" + text + "': ";
     if (text.empty()) throw CaseError(head + "expected a folder path");
     std::error_code ec;
     fs::path up = fs::path(text);
@@ -398,10 +398,10 @@ Case load_case(const std::string& path, const std::vector<std::string>& override
         p.kind = block_str(b, "probe[].kind");
         p.name = block_str(b, "probe[].name");
         check_block_keys(b, "probe", "kind", p.kind,
-                         p.kind == "pressure" ? std::vector<std::string>{"kind", "name", "x", "y",
-                                                                         "radius"}
-                         : p.kind == "front"  ? std::vector<std::string>{"kind", "name", "origin"}
-                                              : std::vector<std::string>{"kind", "name", "body"});
+                         p.kind == "pressure"
+                             ? std::vector<std::string>{"kind", "name", "x", "y", "radius"}
+                         : p.kind == "front" ? std::vector<std::string>{"kind", "name", "origin"}
+                                             : std::vector<std::string>{"kind", "name", "body"});
         p.x = block_real(b, "probe[].x", p.kind == "pressure");
         p.y = block_real(b, "probe[].y", p.kind == "pressure");
         p.radius = block_real(b, "probe[].radius", false);

@@ -45,7 +45,8 @@ inline std::string literal_underflows(const toml::node& n) {
     for (toml::source_index k = 0; k < src.begin.line && std::getline(in, line); ++k) {
     }
     if (!in || src.begin.column == 0 || src.end.column <= src.begin.column) return "";
-    const std::string literal = line.substr(src.begin.column - 1, src.end.column - src.begin.column);
+    const std::string literal =
+        line.substr(src.begin.column - 1, src.end.column - src.begin.column);
     for (char ch : literal) {
         if (ch == 'e' || ch == 'E') break;  // only the mantissa's digits count
         if (ch >= '1' && ch <= '9') return literal;

@@ -297,9 +297,9 @@ TEST(Bench, BadStudiesStopBeforeAnyRun) {
         EXPECT_NE(twice.output.find("grid: 'time.end' lists 0.1 twice"), std::string::npos)
             << twice.output;
         const std::string c = (kSource / "cases/dam_break").string();
-        test::write_text(dir / "study.toml",
-                         "cases = [\"" + c + "\", \"" + c + "/case.toml\"]\n[grid]\n"
-                         "\"time.end\" = [0.1]\n");
+        test::write_text(dir / "study.toml", "cases = [\"" + c + "\", \"" + c +
+                                                 "/case.toml\"]\n[grid]\n"
+                                                 "\"time.end\" = [0.1]\n");
         const auto cases = test::run_surge("bench study.toml --dry-run", dir);
         EXPECT_EQ(cases.code, kExitBadInput);
         EXPECT_NE(cases.output.find("listed twice: expected each case once"), std::string::npos)
@@ -633,12 +633,12 @@ TEST(Bench, AStoppedRerunLeavesTheEarlierStudyWhole) {
     test::write_text(out / "results.md", "# Study old\n");
     test::write_text(out / "runs/old-0/summary.json", "{}\n");
     // A short run, then the dam break at l0 = 1 mm (over 10 s), stopped once the first is in.
-    test::write_text(dir / "study.toml",
-                     "name = \"stop\"\ncases = [\"" + (kSource / "cases/dam_break").string() +
-                         "\"]\n[grid]\n\"particles.l0\" = [0.0036, 0.001]\n"
-                         "\"time.end\" = [0.01]\n");
-    const pid_t pid = test::spawn_surge({"bench", "study.toml", "--out", out.string()}, dir,
-                                        dir / "bench.log");
+    test::write_text(dir / "study.toml", "name = \"stop\"\ncases = [\"" +
+                                             (kSource / "cases/dam_break").string() +
+                                             "\"]\n[grid]\n\"particles.l0\" = [0.0036, 0.001]\n"
+                                             "\"time.end\" = [0.01]\n");
+    const pid_t pid =
+        test::spawn_surge({"bench", "study.toml", "--out", out.string()}, dir, dir / "bench.log");
     ASSERT_GT(pid, 0);
     int status = 0;
     const bool first = test::signal_when(
@@ -658,8 +658,7 @@ TEST(Bench, AStoppedRerunLeavesTheEarlierStudyWhole) {
         kept.push_back(e.path().filename().string());
     ASSERT_EQ(kept.size(), 1u) << "the stopped run left its folder";
     EXPECT_TRUE(fs::exists(out / "interrupted-study/runs" / kept[0] / "summary.json"));
-    EXPECT_NE(log.find("1 of 2 runs measured before the study stopped"), std::string::npos)
-        << log;
+    EXPECT_NE(log.find("1 of 2 runs measured before the study stopped"), std::string::npos) << log;
     EXPECT_NE(log.find("are left as they were"), std::string::npos) << log;
 }
 

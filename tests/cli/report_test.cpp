@@ -358,8 +358,9 @@ TEST(Report, DrawsTheLoadPlotOfARunMadeWithoutRendering) {
     const auto dir = test::fresh_dir();
     // The still-water tank: a load on its wall from the start, and a paper peak to mark.
     const std::string tank = std::string("'") + SURGE_SOURCE_DIR + "/cases/hydrostatic'";
-    const std::string sets = " --end-time 0.05 --set render.frames_png=false "
-                             "--set render.video=false --set render.reference_peak_N=25";
+    const std::string sets =
+        " --end-time 0.05 --set render.frames_png=false "
+        "--set render.video=false --set render.reference_peak_N=25";
     auto r = test::run_surge("run " + tank + " --out shown/hydrostatic" + sets, dir);
     ASSERT_EQ(r.code, 0) << r.output;
     r = test::run_surge("run " + tank + " --out runs/hydrostatic --no-render" + sets, dir);
@@ -368,8 +369,7 @@ TEST(Report, DrawsTheLoadPlotOfARunMadeWithoutRendering) {
     r = test::run_surge("report runs --out report --no-previews", dir);
     ASSERT_EQ(r.code, 0) << r.output;
     const render::Image drawn = render::read_png((dir / "report/hydrostatic/load.png").string());
-    const render::Image rendered =
-        render::read_png((dir / "shown/hydrostatic/load.png").string());
+    const render::Image rendered = render::read_png((dir / "shown/hydrostatic/load.png").string());
     ASSERT_EQ(drawn.width, rendered.width);
     ASSERT_EQ(drawn.height, rendered.height);
     EXPECT_TRUE(drawn.rgb == rendered.rgb) << "not the plot the run's renderer draws";
@@ -382,7 +382,8 @@ TEST(Report, DrawsTheLoadPlotOfARunMadeWithoutRendering) {
     // A damaged load.csv (a value that is not a number): no plot of garbage, said.
     const std::string csv = test::slurp(dir / "runs/hydrostatic/load.csv");
     std::string damaged = csv;
-    damaged.replace(damaged.rfind('\n', damaged.size() - 2) + 1, std::string::npos, "0.05,nan,nan\n");
+    damaged.replace(damaged.rfind('\n', damaged.size() - 2) + 1, std::string::npos,
+                    "0.05,nan,nan\n");
     test::write_text(dir / "runs/hydrostatic/load.csv", damaged);
     r = test::run_surge("report runs --out report --no-previews", dir);
     ASSERT_EQ(r.code, 0) << r.output;
@@ -396,8 +397,9 @@ TEST(Report, DrawsTheLoadPlotOfARunMadeWithoutRendering) {
     r = test::run_surge("report runs --out report --no-previews", dir);
     ASSERT_EQ(r.code, 0) << r.output;
     EXPECT_FALSE(fs::exists(dir / "report/hydrostatic/load.png"));
-    EXPECT_NE(test::slurp(dir / "report/README.md").find("No load.png (the run was made without "
-                                                         "rendering)"),
+    EXPECT_NE(test::slurp(dir / "report/README.md")
+                  .find("No load.png (the run was made without "
+                        "rendering)"),
               std::string::npos);
 }
 #endif

@@ -66,10 +66,11 @@ TEST(CaseFile, MisspeltKeyNamesFileAndKey) {
 // TOML puts a key after [case] into [case]: 'extends' there is said to go first.
 TEST(CaseFile, ExtendsAfterATableSaysWhereItGoes) {
     write_case("extends_base", kGood);
-    expect_mentions(error_of("extends_late", "[case]\ndescription = \"x\"\n"
-                                             "extends = \"../extends_base\"\n"),
-                    {"case.toml:3", "case.extends", "'extends' is a top-level key",
-                     "before any [table]"});
+    expect_mentions(
+        error_of("extends_late",
+                 "[case]\ndescription = \"x\"\n"
+                 "extends = \"../extends_base\"\n"),
+        {"case.toml:3", "case.extends", "'extends' is a top-level key", "before any [table]"});
 }
 
 TEST(CaseFile, KeyInWrongSectionSuggestsTheRightOne) {
