@@ -157,7 +157,6 @@ int run(const RunArgs& a) {
     std::optional<StopOnSignal> stop_on_signal(std::in_place, /*one_shot=*/true);
     opts.stop = &g_stop_signal;
     r = sim::run_case(c, opts, sinks.list());
-    if (!r.interrupted) stop_on_signal.reset();
     if (r.interrupted) {
         const int sig = g_stop_signal;
         sinks = Sinks();  // dropped unfinished: no video or sheet of a run cut short
@@ -172,6 +171,7 @@ int run(const RunArgs& a) {
         std::raise(sig);
         return kExitOutputFailed;
     }
+    stop_on_signal.reset();
     sinks = Sinks();  // every file closed before the outputs move
     if (const std::string err = commit_staged_output(staged); !err.empty()) {
         std::cerr << "surge run: " << err << "\n";
