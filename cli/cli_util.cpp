@@ -250,7 +250,7 @@ std::set<std::string> previous_outputs(const fs::path& dir) {
     return names;
 }
 
-std::string begin_staged_output(const fs::path& dir, StagedOutput& s) {
+std::string check_output_dir(const fs::path& dir, bool pictures_only) {
     if (std::string err = dangling_link(dir); !err.empty()) return err;
     std::error_code ec;
     if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
@@ -262,7 +262,7 @@ std::string begin_staged_output(const fs::path& dir, StagedOutput& s) {
     if (fs::is_directory(dir, ec)) {
         const std::set<std::string> previous = previous_outputs(dir);
         std::vector<std::string> names(std::begin(kRenderOutputs), std::end(kRenderOutputs));
-        if (!s.pictures_only)
+        if (!pictures_only)
             names.insert(names.end(), std::begin(kOtherRunOutputs), std::end(kOtherRunOutputs));
         for (const auto& n : names)
             if (fs::exists(fs::symlink_status(dir / n, ec)) && !previous.count(n))
@@ -273,9 +273,16 @@ std::string begin_staged_output(const fs::path& dir, StagedOutput& s) {
                        " lists it), and the outputs would replace it: move it, or give "
                        "another --out";
     }
+    // A run staging in either place (beside the folder or inside it) holds it.
+    if (folder_in_use(staging_beside(dir)) || folder_in_use(staging_inside(dir)))
+        return busy_message(dir);
+    return "";
+}
+
+std::string begin_staged_output(const fs::path& dir, StagedOutput& s) {
+    if (std::string err = check_output_dir(dir, s.pictures_only); !err.empty()) return err;
+    std::error_code ec;
     s.dir = dir;
-    // A run staging in the other place (inside the folder) holds it too.
-    if (folder_in_use(staging_inside(dir))) return busy_message(dir);
     if (fs::exists(dir, ec)) {  // the outputs are moved into it at the end
         const fs::path probe = dir / ".surge-write-test";
         if (!std::ofstream(probe)) return dir.string() + ": output directory is not writable";

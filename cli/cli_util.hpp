@@ -60,6 +60,10 @@ struct StagedOutput {
 // render.json, and those two files. A summary without the list (an older surge) or one that
 // cannot be read counts as a run that wrote every name a run writes. Empty: no run there.
 std::set<std::string> previous_outputs(const std::filesystem::path& dir);
+// The checks begin_staged_output makes before it creates anything (what `dir` is, an entry
+// with an output's name that no run there wrote, another surge writing into it); "" or the
+// reason. Writes nothing: `surge run --dry-run` uses it as it is.
+std::string check_output_dir(const std::filesystem::path& dir, bool pictures_only);
 // Checks `dir` (or where it would be created) and makes an empty staging folder; "" or the
 // reason. Set s.pictures_only before. Refused: an entry of `dir` with an output's name that
 // no run there wrote (previous_outputs), which the outputs would replace.

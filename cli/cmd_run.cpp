@@ -10,12 +10,15 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <set>
+#include <sstream>
 #include <string>
 
 #include "cli/cli_util.hpp"
 #include "cli/commands.hpp"
 #include "cli/sinks.hpp"
 #include "sim/case_file.hpp"
+#include "sim/deposit.hpp"
 #include "sim/run.hpp"
 #include "sim/scene.hpp"
 #include "sim/thread_tuner.hpp"
@@ -93,7 +96,129 @@ struct RunArgs {
     double end_time = -1;
     bool no_render = false;
     bool fresh = false;
+    bool dry_run = false;
 };
+
+// A count with thousands separated by commas: 12,727.
+std::string grouped(std::size_t n) {
+    const std::string digits = std::to_string(n);
+    std::string s;
+    for (std::size_t i = 0; i < digits.size(); ++i) {
+        if (i > 0 && (digits.size() - i) % 3 == 0) s += ',';
+        s += digits[i];
+    }
+    return s;
+}
+
+// `surge run --dry-run`: what the run would do, from the case as loaded and checked (the same
+// checks as a run's, the output folder's included), on standard output; nothing is simulated
+// or written. The scene is built (particles, bodies placed) but not stepped.
+int dry_run(const RunArgs& a, const sim::Case& c, const sim::Scene& scene, const fs::path& out,
+            double case_end_time) {
+    const sim::Params& P = c.params;
+    std::ostringstream o;
+    o << "surge run --dry-run: " << c.name << " (" << c.file
+      << "); nothing is simulated or written\n";
+    if (c.files.size() > 1) {
+        o << "  files read:";
+        for (const auto& f : c.files) o << " " << f;
+        o << "\n";
+    }
+    std::size_t n[4] = {0, 0, 0, 0};  // fluid, rigid, wall, dummy
+    for (const sim::Kind k : scene.particles.kind)
+        ++n[k == sim::Kind::Fluid ? 0 : k == sim::Kind::Rigid ? 1 : k == sim::Kind::Wall ? 2 : 3];
+    o << "  particles: " << grouped(n[0]) << " fluid, "
+      << (scene.bodies.count() > 0 ? grouped(n[1]) + " in " + grouped(scene.bodies.count()) +
+                                         " bodies"
+                                   : std::string("no bodies"))
+      << ", " << grouped(n[2]) << " wall, " << grouped(n[3]) << " dummy ("
+      << grouped(scene.particles.size()) << " in all)\n";
+    const double t_end = P.real("time.end");
+    std::string step_key;
+    const double step = sim::largest_step(P, &step_key);
+    o << "  time: to " << shortest(t_end) << " s";
+    if (a.end_time > 0) o << " (--end-time; the case's own end is " << shortest(case_end_time) << " s)";
+    if (P.str("time.dt_mode") == "fixed")
+        o << "; fixed step " << shortest(P.real("time.dt")) << " s";
+    else
+        o << "; adaptive step (Courant " << shortest(P.real("time.courant")) << ", at most "
+          << shortest(P.real("time.dt_max")) << " s)";
+    o << ": at least " << grouped(static_cast<std::size_t>(std::ceil(t_end / step - 1e-9)))
+      << " steps";
+    if (step_key == "fluid.viscosity")
+        o << " (the viscous limit holds the step under " << shortest(step) << " s)";
+    else if (step_key != "time.dt" && step_key != "time.dt_max")
+        o << " (every step ends on a " << step_key << " time, " << shortest(step) << " s apart)";
+    o << "\n";
+    const double frame_dt = P.real("output.interval"), sample_dt = P.real("probes.interval");
+    const auto frames = static_cast<std::size_t>(std::floor(t_end / frame_dt + 1e-9)) + 1;
+    const auto samples = static_cast<std::size_t>(std::floor(t_end / sample_dt + 1e-9)) + 1;
+    o << "  frames: " << grouped(frames) << " (t = 0 and every " << shortest(frame_dt)
+      << " s); load samples (rows of load.csv): " << grouped(samples) << " (t = 0 and every "
+      << shortest(sample_dt) << " s)\n";
+    if (P.flag("deposit.settle") && scene.bodies.count() > 0) {
+        const fs::path file =
+            fs::path(P.str("deposit.cache_dir")) / ("deposit-" + sim::deposit_key(c) + ".bin");
+        std::error_code ec;
+        o << "  deposit: ";
+        const std::string settle =
+            "settled first, up to deposit.max_time = " + shortest(P.real("deposit.max_time")) +
+            " s simulated";
+        if (a.fresh)
+            o << settle << " (--fresh), and cached as " << file.string() << "\n";
+        else if (fs::is_regular_file(file, ec))
+            o << "reused from " << file.string()
+              << " (settled again if the file fails its checksum)\n";
+        else
+            o << settle << " (no cached deposit of this set-up: " << file.string() << ")\n";
+    }
+    // The outputs, as the sinks and the records name them (summary.json "outputs").
+    std::vector<std::string> outs = {"summary.json", "load.csv"};
+    if (!c.probes.empty()) outs.push_back("probes.csv");
+    if (P.flag("output.vtp")) {
+        outs.push_back("particles/");
+        outs.push_back("particles.pvd");
+    }
+    const bool pictures = !a.no_render && P.flag("render.enabled");
+    if (pictures) {
+        if (P.flag("render.frames_png")) outs.push_back("frames/ (" + grouped(frames) + " PNG)");
+        if (P.flag("render.video")) outs.push_back(c.name + ".mp4");
+        outs.push_back("contact_sheet.png");
+        if (!sim::peak_sheet_times(c).empty())
+            outs.push_back("peak_sheet.png (when the load has an impact)");
+        outs.push_back("load.png");
+    }
+    o << "  outputs into " << out.string() << "/:";
+    for (std::size_t i = 0; i < outs.size(); ++i) o << (i ? ", " : " ") << outs[i];
+    o << (pictures ? "" : " (no pictures)") << "; checkpoint/ if it goes unstable\n";
+    const std::set<std::string> previous = previous_outputs(out);
+    if (!previous.empty()) {
+        std::string of;
+        try {
+            std::ifstream in(out / "summary.json");
+            const auto j = nlohmann::json::parse(in);
+            if (j.contains("case") && j["case"].is_string()) of = j["case"].get<std::string>();
+        } catch (const std::exception&) {
+        }
+        o << "  " << out.string() << " holds the outputs of an earlier "
+          << (of.empty() ? std::string("run") : "run of " + of) << " (" << previous.size()
+          << " entries): the run replaces them when it ends\n";
+    }
+    o << "  parameters set by the case or the command line (the rest at the defaults of "
+         "`surge params`):\n";
+    for (const auto& [k, v] : P.values())
+        if (const std::string src = P.source_of(k); !src.empty()) {
+            std::string text = sim::format_value(v);
+            if (text.size() > 72) {  // a long text (case.paper_notes): its start
+                std::size_t cut = 60;
+                while (cut > 0 && (static_cast<unsigned char>(text[cut]) & 0xC0) == 0x80) --cut;
+                text = text.substr(0, cut) + "...\" (" + grouped(text.size()) + " bytes)";
+            }
+            o << "    " << k << " = " << text << "   (" << src << ")\n";
+        }
+    std::cout << o.str() << std::flush;
+    return std::cout ? kExitOk : kExitOutputFailed;
+}
 
 int run(const RunArgs& a) {
     sim::Case c;
@@ -110,6 +235,28 @@ int run(const RunArgs& a) {
         return kExitBadInput;
     }
     const fs::path out = a.out.empty() ? fs::path("out") / c.name : fs::path(a.out);
+    if (a.dry_run) {
+        if (const std::string err = check_output_dir(out, /*pictures_only=*/false);
+            !err.empty()) {
+            std::cerr << "surge run: " << err << "\n";
+            return kExitBadInput;
+        }
+        try {
+            const sim::Scene scene = sim::build_scene(c);
+#ifdef SURGE_HAVE_RENDER
+            // The renderer's options are checked as a run checks them; no sink is made.
+            if (!a.no_render && c.params.flag("render.enabled"))
+                check_render_options(c, scene.info);
+#else
+            // A build without render/ refuses pictures and particle files, as a run does.
+            (void)make_sinks(c, scene.info, "", !a.no_render);
+#endif
+            return dry_run(a, c, scene, out, case_end_time);
+        } catch (const sim::CaseError& e) {
+            std::cerr << "surge run: " << e.what() << "\n";
+            return kExitBadInput;
+        }
+    }
     StagedOutput staged;  // written beside `out`, moved into it when the run ends
     if (const std::string err = begin_staged_output(out, staged); !err.empty()) {
         std::cerr << "surge run: " << err << "\n";
@@ -217,6 +364,10 @@ void add_run_command(CLI::App& app, int& exit_code) {
         ->check(positive_seconds());
     cmd->add_flag("--no-render", args->no_render, "Switch every image output off");
     cmd->add_flag("--fresh", args->fresh, "Settle the deposit again instead of reusing the cache");
+    cmd->add_flag("--dry-run", args->dry_run,
+                  "Check the case and the output folder, say what the run would do (particles, "
+                  "steps, frames, the deposit, the outputs, the parameters set), and stop: "
+                  "nothing is simulated or written");
     cmd->callback([args, &exit_code] { exit_code = run(*args); });
 }
 

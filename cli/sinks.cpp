@@ -32,6 +32,59 @@ render::LoadPlotOptions load_plot_options(const sim::Params& P, const std::strin
 }
 #endif
 
+#ifdef SURGE_HAVE_RENDER
+namespace {
+// The renderer's options from the case, checked; throws sim::CaseError naming the key and
+// where its value came from (the case file's line, --set, an option of surge render), as the
+// table's own checks name theirs.
+render::RenderSinkOptions render_options(const sim::Case& c, const sim::SceneInfo& scene,
+                                         const std::string& out_dir,
+                                         const std::string& camera_override) {
+    const sim::Params& P = c.params;
+    render::RenderSinkOptions o;
+    o.out_dir = out_dir;
+    o.case_name = c.name;
+    o.render.width = static_cast<int>(P.integer("render.width"));
+    o.render.height = static_cast<int>(P.integer("render.height"));
+    std::string cam = camera_override.empty() ? P.str("render.camera") : camera_override;
+    if (cam == "auto") cam = render::default_camera(scene, P.real("render.window_length"));
+    o.render.camera = cam;
+    o.render.color_by = P.str("render.color_by");
+    o.render.color_min = P.real("render.color_min");
+    o.render.color_max = P.real("render.color_max");
+    o.render.window_length = P.real("render.window_length");
+    o.frames_png = P.flag("render.frames_png");
+    o.video = P.flag("render.video");
+    o.video_options.fps = P.real("render.fps");
+    o.raster_threads = static_cast<int>(P.integer("render.raster_threads"));
+    o.sheet.times = sim::contact_sheet_times(c);
+    o.peak_sheet.times = sim::peak_sheet_times(c);
+    o.peak_sheet_enabled = !o.peak_sheet.times.empty();
+    o.plot = load_plot_options(P, c.name);
+    std::string key;
+    if (const std::string err = render::validate(o.render, scene, &key); !err.empty()) {
+        if (key.empty()) throw sim::CaseError(c.file + ": render: " + err);
+        std::string where = P.source_of(key);
+        if (where.empty()) where = c.file + " (" + key + " at its default)";
+        std::string value;
+        for (const auto& [k, v] : P.values())
+            if (k == key) value = sim::format_value(v);
+        if (key == "render.camera" && !camera_override.empty()) {
+            where = "--camera";
+            value = camera_override;
+        }
+        throw sim::CaseError(where + ": " + key + " = " + value + ": " + err);
+    }
+    return o;
+}
+}  // namespace
+
+void check_render_options(const sim::Case& c, const sim::SceneInfo& scene,
+                          const std::string& camera_override) {
+    render_options(c, scene, "", camera_override);
+}
+#endif
+
 Sinks make_sinks(const sim::Case& c, const sim::SceneInfo& scene, const std::string& out_dir,
                  bool render, const std::string& camera_override) {
     Sinks s;
@@ -40,45 +93,9 @@ Sinks make_sinks(const sim::Case& c, const sim::SceneInfo& scene, const std::str
     // sinks: sim::kMaxFrames.)
 #ifdef SURGE_HAVE_RENDER
     if (P.flag("output.vtp")) s.owned.push_back(std::make_unique<render::VtpSink>(out_dir));
-    if (render && P.flag("render.enabled")) {
-        render::RenderSinkOptions o;
-        o.out_dir = out_dir;
-        o.case_name = c.name;
-        o.render.width = static_cast<int>(P.integer("render.width"));
-        o.render.height = static_cast<int>(P.integer("render.height"));
-        std::string cam = camera_override.empty() ? P.str("render.camera") : camera_override;
-        if (cam == "auto") cam = render::default_camera(scene, P.real("render.window_length"));
-        o.render.camera = cam;
-        o.render.color_by = P.str("render.color_by");
-        o.render.color_min = P.real("render.color_min");
-        o.render.color_max = P.real("render.color_max");
-        o.render.window_length = P.real("render.window_length");
-        o.frames_png = P.flag("render.frames_png");
-        o.video = P.flag("render.video");
-        o.video_options.fps = P.real("render.fps");
-        o.raster_threads = static_cast<int>(P.integer("render.raster_threads"));
-        o.sheet.times = sim::contact_sheet_times(c);
-        o.peak_sheet.times = sim::peak_sheet_times(c);
-        o.peak_sheet_enabled = !o.peak_sheet.times.empty();
-        o.plot = load_plot_options(P, c.name);
-        // Named by the key and where its value came from (the case file's line, --set, an
-        // option of surge render), as the table's own checks name theirs.
-        std::string key;
-        if (const std::string err = render::validate(o.render, scene, &key); !err.empty()) {
-            if (key.empty()) throw sim::CaseError(c.file + ": render: " + err);
-            std::string where = P.source_of(key);
-            if (where.empty()) where = c.file + " (" + key + " at its default)";
-            std::string value;
-            for (const auto& [k, v] : P.values())
-                if (k == key) value = sim::format_value(v);
-            if (key == "render.camera" && !camera_override.empty()) {
-                where = "--camera";
-                value = camera_override;
-            }
-            throw sim::CaseError(where + ": " + key + " = " + value + ": " + err);
-        }
-        s.owned.push_back(std::make_unique<render::RenderSink>(o));
-    }
+    if (render && P.flag("render.enabled"))
+        s.owned.push_back(std::make_unique<render::RenderSink>(
+            render_options(c, scene, out_dir, camera_override)));
 #else
     (void)scene;
     (void)out_dir;

@@ -28,6 +28,10 @@ Sinks make_sinks(const sim::Case& c, const sim::SceneInfo& scene, const std::str
                  bool render, const std::string& camera_override = "");
 
 #ifdef SURGE_HAVE_RENDER
+// The checks make_sinks makes of the renderer's options, without making a sink (no GL
+// context, no file): for `surge run --dry-run`. Throws sim::CaseError naming the key.
+void check_render_options(const sim::Case& c, const sim::SceneInfo& scene,
+                          const std::string& camera_override = "");
 // load.png's title, legend labels and the paper's markers (render.reference_*), from a case's
 // parameters: the run's renderer and `surge report` (for a run made without rendering) draw
 // the same plot.

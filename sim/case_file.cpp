@@ -524,6 +524,27 @@ bool case_has_gate(const Params& P) {
            (P.real("flume.gate_open_time") > 0.0 || P.flag("deposit.settle"));
 }
 
+double largest_step(const Params& P, std::string* key) {
+    const bool fixed = P.str("time.dt_mode") == "fixed";
+    const std::string dt_key = fixed ? "time.dt" : "time.dt_max";
+    // The fixed or largest dt, the viscous limit of the adaptive step (diffusion number
+    // l0^2 / nu), and the sample and frame intervals every step ends on.
+    double step = P.real(dt_key);
+    std::string k = dt_key;
+    const double l0 = P.real("particles.l0"), nu = P.real("fluid.viscosity");
+    if (!fixed && nu > 0 && P.real("time.diffusion_number") * l0 * l0 / nu < step) {
+        step = P.real("time.diffusion_number") * l0 * l0 / nu;
+        k = "fluid.viscosity";
+    }
+    for (const char* interval : {"probes.interval", "output.interval"})
+        if (P.real(interval) < step) {
+            step = P.real(interval);
+            k = interval;
+        }
+    if (key) *key = k;
+    return step;
+}
+
 // Refuses a run too large to build or to finish (a mistyped l0 or interval), before any work.
 void check_run_size(const Case& c, double end_time) {
     const Params& P = c.params;
@@ -546,22 +567,9 @@ void check_run_size(const Case& c, double end_time) {
                         " particles on " + sci(lattice) + " lattice points; expected at most " +
                         sci(kMaxParticles) + " particles and " + sci(kMaxLatticePoints) +
                         " lattice points (a larger l0 or a smaller flume)");
-    const bool fixed = P.str("time.dt_mode") == "fixed";
-    const std::string dt_key = fixed ? "time.dt" : "time.dt_max";
-    // The largest step the run can take: the fixed or largest dt, the viscous limit of the
-    // adaptive step (diffusion number l0^2 / nu), and the sample and frame intervals it ends on.
-    double step = P.real(dt_key);
-    std::string key = dt_key;
+    std::string key;
+    const double step = largest_step(P, &key);
     const double nu = P.real("fluid.viscosity");
-    if (!fixed && nu > 0 && P.real("time.diffusion_number") * l0 * l0 / nu < step) {
-        step = P.real("time.diffusion_number") * l0 * l0 / nu;
-        key = "fluid.viscosity";
-    }
-    for (const char* k : {"probes.interval", "output.interval"})
-        if (P.real(k) < step) {
-            step = P.real(k);
-            key = k;
-        }
     const bool override_end = end_time > 0;
     const double t_end = override_end ? end_time : P.real("time.end");
     // A deposit settled before the run adds its settling time (at most deposit.max_time).

@@ -66,6 +66,12 @@ void validate_case(const Case& c, double end_time = 0.0);
 // any work; end_time > 0 is a run's --end-time, which replaces time.end.
 void check_run_size(const Case& c, double end_time = 0.0);
 
+// The largest step a run of these parameters can take [s]: time.dt (fixed mode), else the
+// smallest of time.dt_max and the viscous limit diffusion_number l0^2 / nu; and never past
+// probes.interval or output.interval, since every sample and frame time ends a step. `key`,
+// when given, gets the key that sets it ("fluid.viscosity" for the viscous limit).
+double largest_step(const Params& p, std::string* key = nullptr);
+
 // Whether the scene has a gate at flume.gate_x: one that opens at flume.gate_open_time > 0, or
 // one that holds the water while a deposit settles (deposit.settle) and opens at t = 0.
 bool case_has_gate(const Params& p);

@@ -10,6 +10,8 @@
 #include <cstdlib>
 #include <ctime>
 #include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
 
 #include "cli/cli_util.hpp"
 #include "cli_test_util.hpp"
@@ -450,6 +452,146 @@ TEST(RunOutputs, BadInputLeavesNoFolderBehind) {
     EXPECT_NE(e.output.find("--end-time 1000000000 s needs at least"), std::string::npos)
         << e.output;
     EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
+// The line of a dry run's report that starts with `head` (after its indent), without it.
+std::string dry_line(const std::string& report, const std::string& head) {
+    const auto at = report.find("\n  " + head);
+    if (at == std::string::npos) return "";
+    const auto from = at + 3 + head.size();
+    return report.substr(from, report.find('\n', from) - from);
+}
+
+// 12727 -> "12,727", as the report writes counts.
+std::string grouped(long n) {
+    std::string d = std::to_string(n), s;
+    for (std::size_t i = 0; i < d.size(); ++i) {
+        if (i > 0 && (d.size() - i) % 3 == 0) s += ',';
+        s += d[i];
+    }
+    return s;
+}
+
+TEST(RunDryRun, SaysWhatTheRunWouldDoAndWritesNothing) {
+    const auto dir = test::fresh_dir();
+    const std::string args =
+        "run " + kDamBreak + " --out out --end-time 0.02 --set output.vtp=true";
+    const auto dry = test::run_surge(args + " --dry-run", dir);
+    ASSERT_EQ(dry.code, 0) << dry.output;
+    std::vector<std::string> left;
+    for (const auto& e : fs::directory_iterator(dir))
+        if (e.path().filename() != "surge-output.log") left.push_back(e.path().filename());
+    EXPECT_TRUE(left.empty()) << "the dry run wrote " << left.front();
+    EXPECT_NE(dry.output.find("nothing is simulated or written"), std::string::npos);
+
+    // The outputs it names are those the run then writes (summary.json's list), the one
+    // that depends on the run's load (a peak sheet needs an impact) said to depend on it.
+    const std::string listed = dry_line(dry.output, "outputs into out/: ");
+    ASSERT_FALSE(listed.empty()) << dry.output;
+    std::set<std::string> sure, maybe;
+    int frames = -1;
+    std::stringstream ss(listed.substr(0, listed.find(';')));
+    for (std::string item; std::getline(ss, item, ',');) {
+        item.erase(0, item.find_first_not_of(' '));
+        const std::string name = item.substr(0, item.find(' '));
+        if (item.find("when") != std::string::npos)
+            maybe.insert(name);
+        else
+            sure.insert(name);
+        if (name == "frames/") frames = std::stoi(item.substr(item.find('(') + 1));
+    }
+    const auto ran = test::run_surge(args, dir);
+    ASSERT_EQ(ran.code, 0) << ran.output;
+    const auto j = nlohmann::json::parse(test::slurp(dir / "out/summary.json"));
+    std::set<std::string> written;
+    for (const auto& o : j["outputs"]) written.insert(o.get<std::string>());
+    for (const auto& n : sure) EXPECT_TRUE(written.count(n)) << n << " named, not written";
+    for (const auto& n : written)
+        EXPECT_TRUE(sure.count(n) || maybe.count(n)) << n << " written, not named: " << listed;
+    EXPECT_FALSE(maybe.count("peak_sheet.png") && written.count("peak_sheet.png"))
+        << "this short run has no impact";
+    // Its counts are the run's: particles by kind, frames, rows of load.csv, and the steps
+    // at least as many as it says.
+    const auto& n = j["particles"];
+    EXPECT_EQ(dry_line(dry.output, "particles: "),
+              grouped(n["fluid"]) + " fluid, no bodies, " + grouped(n["wall"]) + " wall, " +
+                  grouped(n["dummy"]) + " dummy (" + grouped(n["total"]) + " in all)")
+        << dry.output;
+    long pngs = 0;
+    for (const auto& e : fs::directory_iterator(dir / "out/frames")) pngs += e.is_regular_file();
+    EXPECT_EQ(frames, pngs);
+    const std::string load = test::slurp(dir / "out/load.csv");
+    const long rows = std::count(load.begin(), load.end(), '\n') - 1;
+    EXPECT_NE(dry_line(dry.output, "frames: ")
+                  .find("load samples (rows of load.csv): " + grouped(rows) + " "),
+              std::string::npos)
+        << dry.output;
+    const std::string time = dry_line(dry.output, "time: ");
+    const auto least = std::stol(time.substr(time.find("at least ") + 9));
+    EXPECT_GE(j["steps"].get<long>(), least) << time;
+    EXPECT_NE(time.find("to 0.02 s (--end-time; the case's own end is 0.2 s)"), std::string::npos)
+        << time;
+    // The parameters the case and the command line set, each with where it was set.
+    EXPECT_NE(dry.output.find("    output.vtp = true   (--set)"), std::string::npos);
+    EXPECT_NE(dry.output.find("    particles.l0 = 0.0017859375   (" + std::string(SURGE_SOURCE_DIR) +
+                              "/cases/dam_break/case.toml:7)"),
+              std::string::npos)
+        << dry.output;
+    EXPECT_EQ(dry.output.find("fluid.density"), std::string::npos) << "a default is not listed";
+
+    // A second dry run sees the run there, and changes nothing in it.
+    const std::string before = test::slurp(dir / "out/summary.json");
+    const auto again = test::run_surge(args + " --dry-run --no-render", dir);
+    ASSERT_EQ(again.code, 0) << again.output;
+    EXPECT_NE(again.output.find("out holds the outputs of an earlier run of dam_break"),
+              std::string::npos)
+        << again.output;
+    EXPECT_NE(again.output.find("(no pictures)"), std::string::npos) << again.output;
+    EXPECT_EQ(test::slurp(dir / "out/summary.json"), before);
+    EXPECT_TRUE(fs::exists(dir / "out/frames"));
+    EXPECT_FALSE(fs::exists(dir / ".out.partial"));
+}
+
+TEST(RunDryRun, RefusesWhatTheRunWouldRefuseAndSaysWhetherTheDepositIsCached) {
+    const auto dir = test::fresh_dir();
+    // The renderer's options, the output folder's entries and the case's own checks.
+    auto r = test::run_surge("run " + kDamBreak + " --out out --dry-run --set render.width=3", dir);
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_NE(r.output.find("--set: render.width = 3: "), std::string::npos) << r.output;
+    r = test::run_surge("run " + kDamBreak + " --out out --dry-run --set time.courant=7", dir);
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_NE(r.output.find("time.courant"), std::string::npos) << r.output;
+    fs::create_directories(dir / "mine/frames");
+    r = test::run_surge("run " + kDamBreak + " --out mine --dry-run", dir);
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_NE(r.output.find("has the name of an output, but no surge run there wrote it"),
+              std::string::npos)
+        << r.output;
+    EXPECT_FALSE(fs::exists(dir / "out"));
+    EXPECT_FALSE(fs::exists(dir / ".mine.partial"));
+    // A case with a settled deposit: where its cache file is, and whether it is there (the
+    // folder is not made). A file there is named as reused; --fresh settles anew.
+    const std::string bodies = std::string("run '") + SURGE_SOURCE_DIR +
+                               "/cases/debris_surge' --out out --dry-run --no-render --set "
+                               "deposit.cache_dir=cache";
+    r = test::run_surge(bodies, dir);
+    ASSERT_EQ(r.code, 0) << r.output;
+    const std::string deposit = dry_line(r.output, "deposit: ");
+    EXPECT_NE(deposit.find("settled first, up to deposit.max_time = 4 s simulated (no cached "
+                           "deposit of this set-up: cache/deposit-"),
+              std::string::npos)
+        << r.output;
+    EXPECT_FALSE(fs::exists(dir / "cache"));
+    const std::string file = deposit.substr(deposit.find("cache/deposit-"),
+                                            std::string("cache/deposit-0123456789abcdef.bin").size());
+    test::write_text(dir / file, "not checked by a dry run");
+    r = test::run_surge(bodies, dir);
+    EXPECT_NE(dry_line(r.output, "deposit: ").find("reused from " + file), std::string::npos)
+        << r.output;
+    r = test::run_surge(bodies + " --fresh", dir);
+    EXPECT_NE(dry_line(r.output, "deposit: ").find("(--fresh)"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("particles: 2,901 fluid, 400 in 80 bodies, "), std::string::npos)
+        << r.output;
 }
 
 TEST(RunCommandLine, OptionsAndCommandsSayWhatWasExpected) {
