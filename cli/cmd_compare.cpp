@@ -41,7 +41,13 @@ int compare_images_command(const CompareArgs& a) {
         const fs::path diff(a.diff);
         const fs::path parent = diff.has_parent_path() ? diff.parent_path() : fs::path(".");
         std::string why;
-        if (fs::is_directory(diff, ec))
+        if (fs::is_symlink(diff, ec) && !fs::exists(diff, ec))
+            why = "a symbolic link to " + fs::read_symlink(diff, ec).string() +
+                  ", which does not exist (or loops); expected the path of the PNG to write";
+        else if (diff.filename().string().size() > 255)
+            why = "its name is " + std::to_string(diff.filename().string().size()) +
+                  " bytes long; expected at most 255";
+        else if (fs::is_directory(diff, ec))
             why = "is a folder; expected the path of the PNG to write";
         else if (!fs::is_directory(parent, ec))
             why = "its folder " + parent.string() + " does not exist";

@@ -80,17 +80,24 @@ TEST(Compare, MatchDifferAndUnreadable) {
     // a file that is not a PNG (it is not written over).
     test::write_text(dir / "notes.txt", "mine\n");
     fs::create_directories(dir / "folder");
+    fs::create_symlink("loop.png", dir / "loop.png");
+    fs::create_symlink("/nonexistent/q.png", dir / "nowhere.png");
+    const std::string long_name = std::string(300, 'b') + ".png";
     const struct {
         const char* diff;
         const char* said;
     } bad_diffs[] = {{"no/such/dir/d.png", "its folder no/such/dir does not exist"},
                      {"folder", "is a folder"},
                      {"''", "expected the path of the PNG to write"},
-                     {"notes.txt", "exists and is not a PNG: not written over"}};
+                     {"notes.txt", "exists and is not a PNG: not written over"},
+                     {"loop.png", "a symbolic link to loop.png, which does not exist (or loops)"},
+                     {"nowhere.png", "a symbolic link to /nonexistent/q.png"},
+                     {long_name.c_str(), "its name is 304 bytes long; expected at most 255"}};
     for (const auto& b : bad_diffs) {
         r = test::run_surge(std::string("compare ten.png ref.png --diff ") + b.diff, dir);
         EXPECT_EQ(r.code, 2) << b.diff << ": " << r.output;
         EXPECT_NE(r.output.find(b.said), std::string::npos) << r.output;
+        EXPECT_EQ(r.output.find(": match"), std::string::npos) << "compared first: " << r.output;
     }
     EXPECT_EQ(test::slurp(dir / "notes.txt"), "mine\n");
     // What cannot be read says why, not libpng's "Read Error".
