@@ -288,6 +288,18 @@ TEST(CaseFileBodies, RegionThatCannotHoldTheBodies) {
     expect_mentions(error_of("region", t), {"bodies.count", "region"});
 }
 
+TEST(CaseFileBodies, AGenerationBoxOutsideTheFlumeNamesTheEdgeAndWhereItWasSet) {
+    const std::string t = std::string(kTank) +
+                          "[bodies]\ncount = 5\nregion_x0 = 0.1\nregion_x1 = 0.3\n"
+                          "region_y0 = 0.0\nregion_y1 = 0.1\n";
+    expect_mentions(error_of("box_x1", t, {"bodies.region_x1=10"}),
+                    {"--set: bodies.region_x1 = 10 m", "inside the flume", "flume.length"});
+    const std::string below = std::string(kTank) +
+                              "[bodies]\ncount = 5\nregion_x0 = 0.1\nregion_x1 = 0.3\n"
+                              "region_y0 = -0.1\nregion_y1 = 0.1\n";
+    expect_mentions(error_of("box_y0", below), {"case.toml:", "bodies.region_y0 = -0.1 m", "the bed"});
+}
+
 TEST(CaseFileBodies, BodyProbeNeedsAnExistingWholeBodyNumber) {
     const std::string b = std::string(kTank) + "[[body]]\nx = 0.3\ny = 0.1\n";
     const std::string probe = "[[probe]]\nkind = \"body_vx\"\nname = \"b\"\n";
