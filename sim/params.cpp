@@ -50,7 +50,8 @@ std::vector<ParamSpec> make_table() {
              -60.0, 60.0),
         positive("physics.thickness", "0.1", "m",
                  "Out-of-plane thickness of the 2D slice: particle mass = density l0^2 thickness. "
-                 "Used for masses and DEM forces; pressures do not depend on it."),
+                 "Used for masses and DEM forces; pressures do not depend on it.",
+                 100.0),
         real("fluid.density", "1000.0", "kg/m^3", "Fluid density (from air to mercury's twice).",
              1.0, 30000.0),
         real("fluid.viscosity", "1.0e-6", "m^2/s",
@@ -112,8 +113,9 @@ std::vector<ParamSpec> make_table() {
              "Weight of the PND term in the mixed source term.", 0.0, 1.0),
         real("mps.compressibility", "0.0", "1/Pa",
              "Artificial compressibility added to the PPE diagonal (rho alpha / dt^2); 0 = "
-             "incompressible.",
-             0.0, 1e-3),
+             "incompressible. It softens the water: the hydrostatic tank's wall load is -2.6 % "
+             "with 1e-6 and -25 % with 1e-5 (2026-12-18), hence the upper bound.",
+             0.0, 1e-6),
         real("mps.collision_distance", "0.5", "l0",
              "Koshizuka's collision model acts on pairs closer than this.", 0.0, 1.0),
         real("mps.collision_restitution", "0.2", "",
@@ -238,7 +240,8 @@ std::vector<ParamSpec> make_table() {
              "must build it.",
              {"end", "upstream", "gate"}),
         positive("load.width", "0.1", "m",
-                 "Channel width: load = sum over the wall's face particles of p l0 width."),
+                 "Channel width: load = sum over the wall's face particles of p l0 width.",
+                 100.0),
         flag("load.include_contact", "true",
              "Add the bodies' DEM contact push on the load wall (floor.end_walls) to the load, "
              "scaled by load.width / physics.thickness. The paper's wall has no contact model: "

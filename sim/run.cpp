@@ -150,6 +150,31 @@ void write_checkpoint(const fs::path& dir, const SolverSnapshot& s) {
     write_file_atomic((dir / "last_bodies.csv").string(), b.str());
 }
 
+// The adaptive step shrinks with the fastest particle's speed (time.courant l0 / u_max). Far
+// too small a Courant number (1e-12 for 0.2), or a speed that grew without tripping a check,
+// makes it collapse, and the run would then take years at the ETA's pace: stopped as unstable
+// once the rest of the run needs more steps than a run may take (kMaxSteps, as load_case
+// refuses them before a run).
+void check_step_collapse(const Solver& solver, const Params& P, double t_end) {
+    const double dt = solver.next_dt();
+    const double left = t_end - solver.time();
+    if (!(dt > 0) || left / dt <= kMaxSteps) return;
+    const double u = solver.stats().max_speed;
+    std::ostringstream os;
+    os.precision(4);
+    os << "unstable at step " << solver.stats().steps << ", t = " << solver.time()
+       << " s: the time step fell to " << dt << " s";
+    if (P.str("time.dt_mode") == "adaptive" && u > 0)
+        os << " (time.courant = " << P.real("time.courant") << " x l0 / the fastest particle's "
+           << u << " m/s)";
+    os << ", so the remaining " << left << " s need about " << left / dt
+       << " steps, over the " << kMaxSteps << " a run may take. Try: "
+       << (P.str("time.dt_mode") == "adaptive"
+               ? "a larger time.courant (0.2 is the default), or look at what moves at that speed"
+               : "a larger time.dt");
+    throw InstabilityError(os.str(), "time_step", solver.stats().steps, solver.time());
+}
+
 }  // namespace
 
 RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<FrameSink*>& sinks) {
@@ -422,13 +447,15 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
                         emit_frame();
                         take_checkpoint();
                     }
+                    check_step_collapse(solver, P, t_end);
                     progress.update(solver.time(), team);
                 }
                 result.completed = true;
                 break;
             } catch (const InstabilityError& e) {
                 events.push_back(e.what());
-                if (!reduce_dt || retries.size() >= max_retries) {
+                // A collapsed time step is not helped by halving it.
+                if (!reduce_dt || retries.size() >= max_retries || e.quantity() == "time_step") {
                     result.completed = false;
                     failed_quantity = e.quantity();
                     result.message = e.what();

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <iomanip>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -568,9 +569,13 @@ void Solver::check_stability(double dt) {
         if ((x - x_start_[i]).squaredNorm() > lim2) {
             std::ostringstream moved;  // the velocity may be a wall's or a body's, not the move
             moved.precision(3);
-            moved << "moved " << (x - x_start_[i]).norm() / cfg_.l0
-                  << " l0 in one step, more than stability.max_step_displacement = "
-                  << std::sqrt(lim2) / cfg_.l0 << " l0";
+            moved << "moved " << (x - x_start_[i]).norm() / cfg_.l0 << " l0 in one step, from ("
+                  << std::setprecision(6) << x_start_[i].x() << ", " << x_start_[i].y() << ") m with velocity ("
+                  << v_start_[i].x() << ", " << v_start_[i].y()
+                  << ") m/s at the step's start (the position and velocity above are after "
+                     "the walls' and the bodies' corrections), more than "
+                     "stability.max_step_displacement = "
+                  << std::setprecision(3) << std::sqrt(lim2) / cfg_.l0 << " l0";
             fail(i, "displacement", moved.str(),
                  dem_remedy(dt) + "a smaller time.courant (or time.dt in fixed mode)");
         }

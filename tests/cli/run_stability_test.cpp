@@ -31,6 +31,38 @@ TEST(RunStability, StopExitsThreeAndLeavesTheCheckpoint) {
     EXPECT_EQ(j["stability"]["checkpoint"]["file"], "checkpoint/last.csv");
 }
 
+// A Courant number of 1e-12 (for 0.2) passes the table's (0, 5]: the adaptive step then
+// collapses to ~1e-15 s once the water moves, and the run went on at an ETA of hours while it
+// advanced by microseconds. It stops as unstable at once, with or without retries (halving a
+// collapsed step does not help). And a particle thrown far in one step is named with where it
+// started and how fast, not only with where the walls put it back.
+TEST(RunStability, ACollapsedTimeStepStopsTheRunAtOnce) {
+    const auto dir = test::fresh_dir();
+    for (const char* retry : {"stop", "reduce_dt"}) {
+        const auto r = test::run_surge("run " + kDamBreak +
+                                           " --out out --no-render --set time.courant=1e-12"
+                                           " --set stability.on_instability=" +
+                                           std::string(retry),
+                                       dir);
+        EXPECT_EQ(r.code, 3) << r.output;
+        EXPECT_NE(r.output.find("the time step fell to"), std::string::npos) << r.output;
+        EXPECT_NE(r.output.find("over the 1e+08 a run may take. Try: a larger time.courant"),
+                  std::string::npos)
+            << r.output;
+        EXPECT_EQ(r.output.find("retry 1 of"), std::string::npos) << r.output;
+        const auto j = nlohmann::json::parse(test::slurp(dir / "out/summary.json"));
+        EXPECT_EQ(j["status"], "unstable");
+        EXPECT_LT(j["steps"].get<long>(), 100) << "stopped once the water moved";
+    }
+    const auto far = test::run_surge("run " + kDamBreak +
+                                         " --out out --no-render --set time.courant=5"
+                                         " --set time.dt_max=0.05",
+                                     dir);
+    EXPECT_EQ(far.code, 3) << far.output;
+    EXPECT_NE(far.output.find("l0 in one step, from ("), std::string::npos) << far.output;
+    EXPECT_NE(far.output.find("m/s at the step's start"), std::string::npos) << far.output;
+}
+
 // Bodies 1e-8 as dense as air are flung apart within one step's DEM sub-steps: the sub-steps
 // stop and the step's checks stop the run (exit 3, a diagnostic). It died of std::bad_alloc
 // (exit 134), sizing the contact grid to the bodies' spread.

@@ -83,6 +83,10 @@ TEST(CaseFile, WrongTypeAndOutOfRange) {
                     {"time.end", "expected a number"});
     expect_mentions(error_of("range", std::string(kGood) + "[mps]\nbeta = 1.5\n"),
                     {"mps.beta", "1.5", "expected a value in"});
+    // A width or a thickness that makes the load overflow (1e300 m: inf N, then NaN).
+    expect_mentions(error_of("width", kGood, {"load.width=1e300"}), {"load.width", "(0, 100]"});
+    expect_mentions(error_of("thick", kGood, {"physics.thickness=1e300"}),
+                    {"physics.thickness", "(0, 100]"});
     expect_mentions(error_of("choice", std::string(kGood) + "[ppe]\npreconditioner = \"amg\"\n"),
                     {"ppe.preconditioner", "jacobi"});
     // Springs of 0 let bodies pass through each other; ones far past the paper's 1-1000 N/mm
