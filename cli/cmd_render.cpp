@@ -64,7 +64,6 @@ std::vector<PvdEntry> read_pvd(const fs::path& pvd) {
                      [](const PvdEntry& a, const PvdEntry& b) { return a.time < b.time; });
     return out;
 }
-#endif
 
 // The velocity or pressure scale the frames were drawn with ([lo, hi]; null for colours by
 // kind): an automatic one is the renderer's own, not the 0 0 of the parameters.
@@ -77,6 +76,7 @@ json color_scale_drawn(const sim::Case& c, const sim::SceneInfo& scene) {
     const render::ColorTicks t = render::color_scale(o, scene);
     return json::array({t.lo, t.hi});
 }
+#endif
 
 int render(const RenderArgs& a) {
 #ifndef SURGE_HAVE_RENDER

@@ -207,7 +207,8 @@ fs::path preview_path(const fs::path& out, const CaseRun& r) {
     return out / r.label / (r.name + "_preview.mp4");
 }
 
-// The run's frames/frame_NNNNN.png, in order.
+#ifdef SURGE_HAVE_RENDER
+// The run's frames/frame_NNNNN.png, in order (for the preview video).
 std::vector<fs::path> frame_files(const CaseRun& r) {
     std::vector<fs::path> frames;
     std::error_code ec;
@@ -219,6 +220,7 @@ std::vector<fs::path> frame_files(const CaseRun& r) {
     std::sort(frames.begin(), frames.end());
     return frames;
 }
+#endif
 
 // Encodes the preview from the run's PNG frames at the run's frame rate (written beside it and
 // renamed, so a failure leaves no half file). Returns false, writing nothing, for a run without
