@@ -89,7 +89,8 @@ std::string prepare_out_dir(const fs::path& dir) {
 
 namespace {
 // What a run writes into its folder (sim/run.cpp, render/render_sink.cpp, render/vtp_writer.cpp),
-// besides the video <case name>.mp4.
+// besides the video <case name>.mp4, and render.json, which only a re-render writes
+// (cli/cmd_render.cpp).
 const char* const kRenderOutputs[] = {"frames", "contact_sheet.png", "peak_sheet.png", "load.png",
                                       "render.json"};
 const char* const kOtherRunOutputs[] = {"summary.json", "load.csv",  "probes.csv",

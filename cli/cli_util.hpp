@@ -1,5 +1,5 @@
 #pragma once
-// Small pieces shared by the render, report and bench subcommands.
+// Small pieces shared by the subcommands (run, render, report, bench, compare).
 #include <CLI/CLI.hpp>
 #include <csignal>
 #include <filesystem>

@@ -16,7 +16,6 @@
 
 #include "cli/cli_util.hpp"
 #include "cli/commands.hpp"
-#include "cli/csv_table.hpp"
 #include "cli/run_folder.hpp"
 #include "cli/sinks.hpp"
 #include "sim/run.hpp"

@@ -21,7 +21,7 @@ void add_report_command(CLI::App& app, int& exit_code);
 void add_bench_command(CLI::App& app, int& exit_code);
 void add_compare_command(CLI::App& app, int& exit_code);
 
-// The work of render, report and bench behind their CLI11 options, callable from tests. Each
+// The work of render, report, bench and compare behind their CLI11 options, callable from tests. Each
 // returns an exit code above and reports problems on stderr; bad input is found before
 // anything is written.
 

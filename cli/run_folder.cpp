@@ -46,7 +46,6 @@ void load_parameters(const json& params, sim::Params& p, const std::string& sour
 
 sim::RunRecord load_record(const fs::path& dir, const json& summary, const std::string& who) {
     sim::RunRecord rec;
-    rec.completed = summary.value("status", std::string("completed")) == "completed";
     if (summary.contains("load") && summary["load"].is_object()) {
         rec.impact_time = summary["load"].value("impact_time_s", -1.0);
         const double after = summary["load"].value("peak_time_after_impact_s", -1.0);

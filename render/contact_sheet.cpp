@@ -254,8 +254,7 @@ Image ContactSheet::compose(double impact_time) const {
     const std::vector<ThumbPtr> chosen = m.choose(impact_time);
     if (chosen.empty()) throw std::runtime_error("contact sheet: no frames were rendered");
     const int n = static_cast<int>(chosen.size());
-    const int cols = m.options.columns > 0 ? std::min(m.options.columns, n) : n;
-    const int rows = (n + cols - 1) / cols;
+    const int cols = n, rows = 1;  // one row, in time order
     const int font = std::max(10, m.thumb_height / 10);
     const int gap = std::max(4, m.thumb_width / 48);
     const int label_h = font * 3 / 2 + gap;

@@ -28,7 +28,6 @@ struct ContactSheetOptions {
     // (render.contact_sheet_times).
     std::vector<double> times = {-0.2, -0.1, 0.0, 0.1, 0.2, 0.4};
     int thumb_width = 384;  // [px] width of each picture (height keeps the frame's aspect)
-    int columns = 0;        // pictures per row; 0: all in one row
 };
 
 class ContactSheet {

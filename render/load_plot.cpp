@@ -97,19 +97,6 @@ void write_load_plot(const std::string& path, const sim::RunRecord& record,
             avg->SetWidth(3.0f);
             avg->SetLabel(options.average_label);
         }
-        if (!options.reference_curve.empty()) {
-            std::vector<double> rt, rv;
-            for (const auto& [ti, vi] : options.reference_curve) {
-                rt.push_back(ti);
-                rv.push_back(vi);
-            }
-            vtkPlot* ref = chart->AddPlot(vtkChart::LINE);
-            ref->SetInputData(make_table(rt, rv, "reference"), 0, 1);
-            ref->SetColor(220, 90, 20, 255);
-            ref->SetWidth(2.0f);
-            ref->GetPen()->SetLineType(vtkPen::DASH_LINE);
-            ref->SetLabel(options.reference_label);
-        }
         // One plot per marker so each gets its own legend entry with its label.
         static const unsigned char palette[][3] = {
             {200, 30, 30}, {20, 140, 60}, {140, 60, 170}, {230, 140, 0}, {0, 0, 0}};
@@ -144,7 +131,7 @@ void write_load_plot(const std::string& path, const sim::RunRecord& record,
             points->SetLabel(r.label);
         }
         // The load axis from 0 (or the lowest load) to 8 % above the largest of the loads and
-        // the reference values, so a marker at the top is drawn whole (VTK's automatic range
+        // the paper's markers, so a marker at the top is drawn whole (VTK's automatic range
         // ends at the largest value: a paper peak of 16 N above a run's 11 N was cut in half).
         // A load that stays ~0 (a flow that never reached the wall, round-off of a few 1e-9 N)
         // gets a 0-1 N axis instead of VTK's automatic +-1e-7 N.

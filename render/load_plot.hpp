@@ -26,8 +26,6 @@ struct LoadPlotOptions {
     int height = 700;
     std::string title;  // e.g. the case name; empty for none
     std::vector<ReferencePoint> markers;
-    std::vector<std::pair<double, double>> reference_curve;  // (t [s], load [N]), same time axis
-    std::string reference_label = "reference";
     // Legend entries of the two curves: the load samples and their moving average.
     std::string samples_label = "load";
     std::string average_label = "11-sample average";

@@ -590,18 +590,17 @@ ParticleRenderer::ParticleRenderer(OffscreenContext& context, const RenderOption
     m.setup_disc_size();
 
     const double s = m.text_scale();
-    if (options.show_time) {
-        m.time_label = vtkSmartPointer<vtkTextActor>::New();
-        vtkTextProperty* tp = m.time_label->GetTextProperty();
-        tp->SetFontSize(static_cast<int>(std::lround(26 * s)));
-        tp->SetColor(0.1, 0.1, 0.1);
-        tp->SetFontFamilyToCourier();  // fixed width: the stamp does not jitter as digits change
-        tp->SetVerticalJustificationToTop();
-        m.time_label->SetDisplayPosition(static_cast<int>(24 * s),
-                                         options.height - static_cast<int>(20 * s));
-        m.renderer->AddActor2D(m.time_label);
-    }
-    if (options.show_scale_bar) m.setup_scale_bar();
+    // The time stamp and the scale bar, on every picture.
+    m.time_label = vtkSmartPointer<vtkTextActor>::New();
+    vtkTextProperty* tp = m.time_label->GetTextProperty();
+    tp->SetFontSize(static_cast<int>(std::lround(26 * s)));
+    tp->SetColor(0.1, 0.1, 0.1);
+    tp->SetFontFamilyToCourier();  // fixed width: the stamp does not jitter as digits change
+    tp->SetVerticalJustificationToTop();
+    m.time_label->SetDisplayPosition(static_cast<int>(24 * s),
+                                     options.height - static_cast<int>(20 * s));
+    m.renderer->AddActor2D(m.time_label);
+    m.setup_scale_bar();
     if (options.color_by != "kind") m.setup_color_scale();
 }
 
@@ -623,7 +622,6 @@ void ParticleRenderer::draw(const sim::Frame& frame) {
     m.context->render();
 }
 
-const ViewWindow& ParticleRenderer::view() const { return impl_->view; }
 
 Eigen::Vector2d ParticleRenderer::pixel_of(const sim::Vec& flume) const {
     const ViewWindow& w = impl_->view;

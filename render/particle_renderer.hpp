@@ -22,7 +22,7 @@ class OffscreenContext;
 struct RenderOptions {
     int width = 1280;  // [px], even (video), 16..8192
     int height = 720;
-    // "highspeed": fixed window on the last window_length before the force meter (meter_x),
+    // "highspeed": a fixed window_length wide window with the force meter (meter_x) 85 % across,
     // "overview": the whole domain, "follow": a window_length wide window on the flow front.
     std::string camera = "highspeed";
     std::string color_by = "kind";  // "kind", "velocity" (|v|), "pressure"
@@ -32,8 +32,6 @@ struct RenderOptions {
     // video uses the same scale.
     double color_min = 0.0;
     double color_max = 0.0;
-    bool show_time = true;
-    bool show_scale_bar = true;
 };
 
 // Empty when the options can be used for this scene, else a message naming the bad option. The
@@ -89,8 +87,6 @@ public:
     // OffscreenContext::read_rgb.
     void draw(const sim::Frame& frame);
 
-    // The view used for the last draw (for "follow" it moves with the front).
-    const ViewWindow& view() const;
     // Pixel coordinates (x right, y up from the bottom row, as in Image) of a flume position in
     // the last drawn view.
     Eigen::Vector2d pixel_of(const sim::Vec& flume) const;
@@ -100,7 +96,8 @@ private:
     std::unique_ptr<Impl> impl_;
 };
 
-// One-off convenience for tests and re-rendering: a context, one frame, the picture. Throws.
+// One-off convenience for the tests: a context, one frame, the picture. Throws. (surge render
+// draws through RenderSink, as a run does.)
 Image render_image(const sim::Frame& frame, const RenderOptions& options,
                    const sim::SceneInfo& scene);
 

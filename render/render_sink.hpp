@@ -64,7 +64,7 @@ public:
     // "queue_wait" (time the step loop was blocked per frame).
     std::vector<std::pair<std::string, double>> timings() const override;
 
-    // Frames rendered so far (for progress and tests).
+    // Frames rendered so far (read by the tests).
     std::size_t frames_rendered() const;
 
 private:

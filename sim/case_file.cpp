@@ -82,7 +82,7 @@ struct RawBlock {
 
 struct RawCase {
     std::vector<std::pair<std::string, std::pair<ParamValue, std::string>>> scalars;
-    std::map<std::string, std::vector<RawBlock>> blocks;  // "fluid" -> blocks
+    std::map<std::string, std::vector<RawBlock>> blocks;  // "fluid_block" -> blocks
 };
 
 const std::set<std::string> kBlockNames = {"fluid_block", "probe", "body"};

@@ -15,7 +15,7 @@ struct FluidBlock {
     std::string shape;  // "rect" or "triangle"
     double x0 = 0, x1 = 0, y0 = 0, y1 = 0;
     double depth_upstream = 0, depth_downstream = 0;  // triangle: depth at x0 and x1
-    std::string where;  // "case.toml: [[fluid]] #2", for messages
+    std::string where;  // "case.toml:12: [[fluid_block]] #2", for messages
     // Whether the point (flume frame) lies in the block.
     bool contains(double x, double y) const {
         if (x < x0 || x > x1 || y < y0) return false;

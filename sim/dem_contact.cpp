@@ -55,9 +55,9 @@ Vec contact_force(const ContactLaw& law, const Vec& n, double dn, const Vec& v_r
     return fn * n + ft;
 }
 
-BodyContacts::BodyContacts(const DemContactParams& params, double l0)
+BodyContacts::BodyContacts(const DemContactParams& params, double diameter)
     : params_(params),
-      l0_(l0),
+      diameter_(diameter),
       zeta_n_(damping_ratio(params.restitution)),
       zeta_s_(params.tangential_damping_ratio) {}
 
@@ -69,7 +69,7 @@ void BodyContacts::rebuild(const MemberState& s, double skin) {
     }
     std::swap(old_, pairs_);
     pairs_.clear();
-    const double range = l0_ + skin;
+    const double range = diameter_ + skin;
     grid_.build(s.x, ids_, range);
     for (std::uint32_t a = 0; a < n; ++a) {
         grid_.for_each_candidate(s.x[a], range, [&](std::uint32_t c) {
@@ -94,13 +94,13 @@ void BodyContacts::accumulate(const MemberState& s, double h, BodyLoads& loads) 
         const auto kb = static_cast<std::uint32_t>(pr.key & 0xffffffffu);
         const Vec d = s.x[ka] - s.x[kb];
         const double dist2 = d.squaredNorm();
-        if (dist2 >= l0_ * l0_ || dist2 == 0) {  // apart (or coincident: no normal defined)
+        if (dist2 >= diameter_ * diameter_ || dist2 == 0) {  // apart (or coincident: no normal defined)
             pr.shear.setZero();
             continue;
         }
         const double dist = std::sqrt(dist2);
         const Vec n = d / dist;
-        const double dn = l0_ - dist;
+        const double dn = diameter_ - dist;
         const std::uint32_t A = s.body[ka], B = s.body[kb];
         const Vec c = s.x[kb] + (0.5 * dist) * n;
         const Vec ra = c - b.xc[A], rb = c - b.xc[B];

@@ -1,8 +1,9 @@
 #pragma once
 // Body-body contact f_col (paper Sec. 2.3.1): DEM between rigid particles of DIFFERENT bodies.
 //
-// Two member particles i (body A) and j (body B) of diameter l0 touch when their centre distance
-// d < l0. With n = (x_i - x_j) / d (unit normal towards i), overlap dn = l0 - d [m], contact
+// Two member particles i (body A) and j (body B) of DEM diameter D (dem.contact_diameter x l0; l0
+// by default) touch when their centre distance d < D. With n = (x_i - x_j) / d (unit normal
+// towards i), overlap dn = D - d [m], contact
 // point c = midpoint, and v = v_A(c) - v_B(c) the relative velocity of the two bodies' material
 // points at c (v_X(c) = v_cX + omega_X x (c - x_cX)), the force on A (minus that on B) is
 //   normal:     f_n = k_n dn - c_n (v . n)                                                [N]
@@ -35,7 +36,7 @@
 // t_c/50, 2.2% -> 1.4% at t_c/100 (t_c = pi sqrt(m_eff / k_n)).
 //
 // Parameters (SI; paper values): k_n = k_s = 1000 N/m (1 N/mm), mu = 0.5, e = 0.2, h_s = 0.1.
-// Candidate pairs come from a CellGrid over the member particles only (cell = l0 + skin),
+// Candidate pairs come from a CellGrid over the member particles only (cell = D + skin),
 // rebuilt by the caller when bodies have moved more than skin/2 (Verlet list).
 #include <cstdint>
 #include <string>
@@ -104,9 +105,10 @@ struct BodyLoads {
 // Body-body contacts with their shear-spring history.
 class BodyContacts {
 public:
-    BodyContacts(const DemContactParams& params, double l0);
+    BodyContacts(const DemContactParams& params, double diameter);
 
-    // Candidate pairs: member slots of different bodies closer than l0 + skin. Shear springs of
+    // diameter: the members' DEM diameter D [m].
+    // Candidate pairs: member slots of different bodies closer than D + skin. Shear springs of
     // pairs that are still candidates are carried over.
     void rebuild(const MemberState& s, double skin);
 
@@ -119,7 +121,7 @@ private:
         Vec shear;          // on slot_a's body [N]
     };
     DemContactParams params_;
-    double l0_, zeta_n_, zeta_s_;
+    double diameter_, zeta_n_, zeta_s_;
     std::vector<Pair> pairs_;  // sorted by key
     std::vector<Pair> old_;    // scratch for rebuild
     std::vector<std::uint32_t> ids_;

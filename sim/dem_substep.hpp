@@ -45,7 +45,8 @@
 //
 // "Contact forces do NOT rotate the body" (paper Sec. 2.3): torque = false by default; the
 // bodies still turn at their current omega (from the MPS restoration).
-// Contact detection uses a Verlet list of member pairs within l0 + skin (skin = 0.2 l0), rebuilt
+// Contact detection uses a Verlet list of member pairs within D + skin (D the members' DEM
+// diameter, dem.contact_diameter x l0; skin = 0.2 l0), rebuilt
 // when a body has moved by more than skin / 2 since the last build (also by the MPS step between
 // calls) or the set of bodies has changed.
 #include <cstdint>

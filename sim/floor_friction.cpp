@@ -29,9 +29,9 @@ std::string check_floor_params(const FloorParams& p) {
     return msg.str();
 }
 
-FloorContacts::FloorContacts(const FloorParams& params, double l0)
+FloorContacts::FloorContacts(const FloorParams& params, double diameter)
     : params_(params),
-      l0_(l0),
+      diameter_(diameter),
       zeta_n_(damping_ratio(params.restitution)),
       zeta_s_(params.tangential_damping_ratio) {
     planes_.push_back({Vec(0, 0), Vec(0, 1), params.mu});
@@ -46,7 +46,7 @@ void FloorContacts::accumulate(const MemberState& s, double h, BodyLoads& loads)
     // Bodies are only ever appended, so old slots keep their history when this grows.
     if (shear_.size() != s.x.size() * np) shear_.resize(s.x.size() * np, Vec::Zero());
     std::fill(surface_force_.begin(), surface_force_.end(), Vec::Zero());
-    const double radius = 0.5 * l0_;
+    const double radius = 0.5 * diameter_;
     for (std::size_t k = 0; k < s.x.size(); ++k) {
         for (std::size_t q = 0; q < np; ++q) {
             if (q == 0 && !params_.bed) continue;

@@ -2,7 +2,8 @@
 // Body-floor contact f_fric (paper Sec. 2.3.2, eq. 21): each rigid particle against the bed.
 //
 // Flume frame: the bed SURFACE is the line y = 0 (bed wall particles sit at y = -l0/2 and below).
-// A member particle of diameter l0 at height y touches it when y < l0/2; overlap dn = l0/2 - y
+// A member particle of DEM diameter D (dem.contact_diameter x l0; l0 by default) at height y
+// touches it when y < D/2; overlap dn = D/2 - y
 // [m], normal n = (0, 1), contact point c = (x, 0). With v = v_c + omega x (c - x_c) the body's
 // velocity at c, the force on the body is the law of dem_contact.hpp (contact_force):
 //   f_n = k dn - c_n (v . n),  s <- s - k (v_t h),  f_s = s - c_s v_t,  |f_s| <= mu max(f_n, 0)
@@ -52,7 +53,7 @@ std::string check_floor_params(const FloorParams& p);
 
 class FloorContacts {
 public:
-    FloorContacts(const FloorParams& params, double l0);
+    FloorContacts(const FloorParams& params, double diameter);
 
     // Adds this sub-step's bed (and end-wall) forces to `loads`, advances the shear springs, and
     // records the force of the bodies on each surface (surface_force()).
@@ -69,7 +70,7 @@ private:
         double mu;
     };
     FloorParams params_;
-    double l0_, zeta_n_, zeta_s_;
+    double diameter_, zeta_n_, zeta_s_;
     std::vector<Plane> planes_;
     std::vector<Vec> shear_;  // [slot * planes + plane]
     std::vector<Vec> surface_force_;

@@ -50,7 +50,6 @@ struct RunRecord {
     std::vector<double> load_avg;  // [N]
     double impact_time = -1.0;     // [s]
     double peak_time = -1.0;       // [s] of the peak load after impact, < 0 none
-    bool completed = false;        // false when the run stopped early (instability, error)
 };
 
 class FrameSink {

@@ -9,7 +9,6 @@
 #include <deque>
 #include <filesystem>
 #include <fstream>
-#include <iomanip>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <thread>
@@ -486,7 +485,6 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
     }
     progress.done();
     result.time = solver.time();
-    rec.completed = result.completed;
     result.retries = static_cast<int>(retries.size());
     result.dt_scale = solver.dt_scale();
 
@@ -607,9 +605,8 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
     nlohmann::ordered_json params;
     for (const auto& [k, v] : P.values()) std::visit([&](const auto& x) { params[k] = x; }, v);
     j["parameters"] = params;
-    result.summary_path = (out / "summary.json").string();
     try {
-        write_file_atomic(result.summary_path, j.dump(2) + "\n");
+        write_file_atomic((out / "summary.json").string(), j.dump(2) + "\n");
     } catch (const std::exception& e) {
         sink_errors.push_back(e.what());
     }

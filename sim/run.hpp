@@ -10,8 +10,6 @@
 // times); the records after that checkpoint are dropped, so load.csv and probes.csv keep
 // strictly increasing times and no frame is sent to the sinks twice.
 #include <csignal>
-#include <functional>
-#include <memory>
 #include <string>
 #include <vector>
 
@@ -40,7 +38,6 @@ struct RunResult {
     double time = 0;           // simulated time reached [s]
     bool outputs_ok = true;   // every requested output written
     std::string message;      // instability diagnostic or output failure
-    std::string summary_path;
     int retries = 0;              // instabilities survived by going back with a smaller dt
     double dt_scale = 1.0;        // the time-step factor at the end (0.5^retries)
     std::string checkpoint_path;  // checkpoint/last.csv when the run stopped unstable

@@ -1,8 +1,9 @@
 #pragma once
 // Scene: the particles a case describes, built on one regular lattice of spacing l0 in the
 // flume frame (x along the bed, y normal to it, the bed surface at y = 0), plus the walls they
-// belong to. Lattice points sit at ((i + 1/2) l0, (j + 1/2) l0) so fluid fills [0, L] x [0, H]
-// exactly and wall layers follow outside it.
+// belong to. Lattice points sit at ((i + 1/2) l0, (j + 1/2) l0), so fluid fills [0, nx l0] x
+// [0, H] with nx = round(L / l0) (the end wall's face, end_wall_face in case_file.hpp: 6.419 m
+// for L = 6.42 m at l0 = 7 mm), and wall layers follow outside it.
 #include <string>
 #include <vector>
 

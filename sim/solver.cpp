@@ -118,7 +118,7 @@ double Solver::next_dt() const {
         return dt_cap_ > 0 ? std::min(cfg_.dt_fixed * dt_scale_, dt_cap_)
                            : cfg_.dt_fixed * dt_scale_;
     double dt = cfg_.dt_max;
-    const double umax = stats_.max_speed;
+    const double umax = stats_.max_speed;  // set by the last step's check_stability
     if (umax > 0) dt = std::min(dt, cfg_.courant * cfg_.l0 / umax);
     if (cfg_.viscosity > 0)
         dt = std::min(dt, cfg_.diffusion_number * cfg_.l0 * cfg_.l0 / cfg_.viscosity);
@@ -586,6 +586,8 @@ void Solver::check_stability(double dt) {
         ke += ke_i;
         if (P.kind[i] == Kind::Rigid) ke_rigid += ke_i;
     }
+    // The fastest mobile particle's speed, found in this pass over them: next_dt's Courant
+    // limit for the next step reads it.
     stats_.max_speed = std::sqrt(umax2);
     if (cfg_.check_energy) {
         // Work of gravity since the start bounds the kinetic energy (viscosity and collisions

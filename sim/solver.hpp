@@ -2,12 +2,11 @@
 // The MPS time step (paper Sec. 2, flowchart Fig. 3). Solver::step is the algorithm, one line
 // per stage. The MPS terms are Solver's own members, in solver.cpp: viscosity and gravity
 // (explicit_part), Koshizuka's collision model, PND and free surface (number_density), the
-// PPE source, the pressure gradient, the walls' no-penetration and the 10 G cap. The operators
-// and weights are in mps_kernel, the pressure solve in pressure_poisson / ppe_twolevel, the
+// PPE source, the pressure gradient, the walls' no-penetration and the 10 G cap. The weight and
+// the lattice constants are in mps_kernel, the pressure solve in pressure_poisson / ppe_twolevel, the
 // rigid bodies in rigid_body, the DEM in dem_substep (sub-steps), dem_contact (body-body,
 // f_col) and floor_friction (bodies against the bed and end walls, f_fric).
 #include <cstdint>
-#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -83,7 +82,8 @@ struct SolverStats {
 
 // Thrown when the run goes unstable: the message says what, where and what to try. quantity()
 // names what failed in one word ("non_finite", "displacement", "left_domain", "energy",
-// "ppe_not_converged"), for summary.json; step() and time() say when.
+// "ppe_not_converged"; the run loop's "time_step", sim/run.cpp), for summary.json; step() and
+// time() say when.
 class InstabilityError : public std::runtime_error {
 public:
     InstabilityError(const std::string& message, std::string quantity, std::int64_t step,

@@ -557,8 +557,8 @@ TEST(Bench, AnUnstableChildRunNotesItsDiagnostic) {
     EXPECT_EQ(rows[2][col("status")], "completed");
     const std::string csv = test::slurp(dir / "out/results.csv");  // the note is quoted
     EXPECT_NE(csv.find("unstable,,\"unstable at step 1, t = "), std::string::npos) << csv;
-    EXPECT_NE(csv.find(" l0 in one step, more than stability.max_step_displacement = 0.0001 l0"),
-              std::string::npos)
+    EXPECT_NE(csv.find(" l0 in one step, from ("), std::string::npos) << csv;
+    EXPECT_NE(csv.find("more than stability.max_step_displacement = 0.0001 l0"), std::string::npos)
         << csv;
     EXPECT_EQ(csv.find("last output frame"), std::string::npos) << csv;
 }

@@ -19,7 +19,6 @@ sim::RunRecord synthetic_record() {
     // load; noise on the raw signal, averaged over 11 samples as the simulator does.
     sim::RunRecord r;
     r.impact_time = 1.0;
-    r.completed = true;
     for (int i = 0; i <= 400; ++i) {
         const double t = 0.01 * i;
         const double s = t < 1.0 ? 0.0

@@ -54,7 +54,6 @@ TEST(RenderSink, WritesFramesVideoContactSheetAndLoadPlot) {
     }
     record.impact_time = impact;
     record.peak_time = 0.08;
-    record.completed = true;
     ASSERT_TRUE(sink.finish(record)) << sink.error();
     EXPECT_EQ(sink.frames_rendered(), static_cast<std::size_t>(n));
 
