@@ -128,16 +128,17 @@ int dry_run(const RunArgs& a, const sim::Case& c, const sim::Scene& scene, const
     for (const sim::Kind k : scene.particles.kind)
         ++n[k == sim::Kind::Fluid ? 0 : k == sim::Kind::Rigid ? 1 : k == sim::Kind::Wall ? 2 : 3];
     o << "  particles: " << grouped(n[0]) << " fluid, "
-      << (scene.bodies.count() > 0 ? grouped(n[1]) + " in " + grouped(scene.bodies.count()) +
-                                         " bodies"
-                                   : std::string("no bodies"))
+      << (scene.bodies.count() > 0
+              ? grouped(n[1]) + " in " + grouped(scene.bodies.count()) + " bodies"
+              : std::string("no bodies"))
       << ", " << grouped(n[2]) << " wall, " << grouped(n[3]) << " dummy ("
       << grouped(scene.particles.size()) << " in all)\n";
     const double t_end = P.real("time.end");
     std::string step_key;
     const double step = sim::largest_step(P, &step_key);
     o << "  time: to " << shortest(t_end) << " s";
-    if (a.end_time > 0) o << " (--end-time; the case's own end is " << shortest(case_end_time) << " s)";
+    if (a.end_time > 0)
+        o << " (--end-time; the case's own end is " << shortest(case_end_time) << " s)";
     if (P.str("time.dt_mode") == "fixed")
         o << "; fixed step " << shortest(P.real("time.dt")) << " s";
     else
@@ -236,8 +237,7 @@ int run(const RunArgs& a) {
     }
     const fs::path out = a.out.empty() ? fs::path("out") / c.name : fs::path(a.out);
     if (a.dry_run) {
-        if (const std::string err = check_output_dir(out, /*pictures_only=*/false);
-            !err.empty()) {
+        if (const std::string err = check_output_dir(out, /*pictures_only=*/false); !err.empty()) {
             std::cerr << "surge run: " << err << "\n";
             return kExitBadInput;
         }

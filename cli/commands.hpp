@@ -21,8 +21,8 @@ void add_report_command(CLI::App& app, int& exit_code);
 void add_bench_command(CLI::App& app, int& exit_code);
 void add_compare_command(CLI::App& app, int& exit_code);
 
-// The work of render, report, bench and compare behind their CLI11 options, callable from tests. Each
-// returns an exit code above and reports problems on stderr; bad input is found before
+// The work of render, report, bench and compare behind their CLI11 options, callable from tests.
+// Each returns an exit code above and reports problems on stderr; bad input is found before
 // anything is written.
 
 // `surge render RUN_DIR`: re-renders a finished run from its particle files.

@@ -622,7 +622,6 @@ void ParticleRenderer::draw(const sim::Frame& frame) {
     m.context->render();
 }
 
-
 Eigen::Vector2d ParticleRenderer::pixel_of(const sim::Vec& flume) const {
     const ViewWindow& w = impl_->view;
     const Eigen::Vector2d l = to_lab(flume, impl_->scene.slope_rad);

@@ -332,15 +332,16 @@ void validate_bodies(const Case& c) {
             double v;
             bool out;
             const char* expected;
-        } edges[] = {{"bodies.region_x0", x0, x0 < 0, "at or downstream of the upstream end, 0"},
-                     {"bodies.region_x1", x1, x1 > L, "at or upstream of the end wall, flume.length"},
-                     {"bodies.region_y0", y0, y0 < 0, "at or above the bed, 0"},
-                     {"bodies.region_y1", y1, y1 > H, "at or below the walls' top, flume.height"}};
+        } edges[] = {
+            {"bodies.region_x0", x0, x0 < 0, "at or downstream of the upstream end, 0"},
+            {"bodies.region_x1", x1, x1 > L, "at or upstream of the end wall, flume.length"},
+            {"bodies.region_y0", y0, y0 < 0, "at or above the bed, 0"},
+            {"bodies.region_y1", y1, y1 > H, "at or below the walls' top, flume.height"}};
         for (const auto& e : edges)
             if (e.out)
                 throw CaseError(key_where(c, e.key) + ": " + e.key + " = " + format_value(e.v) +
-                                " m: expected the generation box inside the flume, " +
-                                e.expected + " (the flume is [0, " + format_value(L) + "] x [0, " +
+                                " m: expected the generation box inside the flume, " + e.expected +
+                                " (the flume is [0, " + format_value(L) + "] x [0, " +
                                 format_value(H) + "] m)");
         // A body needs about its bounding square; random placement jams far below that.
         const double body_area = std::pow(2 * reach + l0, 2);

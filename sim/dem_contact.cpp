@@ -94,7 +94,8 @@ void BodyContacts::accumulate(const MemberState& s, double h, BodyLoads& loads) 
         const auto kb = static_cast<std::uint32_t>(pr.key & 0xffffffffu);
         const Vec d = s.x[ka] - s.x[kb];
         const double dist2 = d.squaredNorm();
-        if (dist2 >= diameter_ * diameter_ || dist2 == 0) {  // apart (or coincident: no normal defined)
+        if (dist2 >= diameter_ * diameter_ ||
+            dist2 == 0) {  // apart (or coincident: no normal defined)
             pr.shear.setZero();
             continue;
         }

@@ -166,8 +166,8 @@ void check_step_collapse(const Solver& solver, const Params& P, double t_end) {
     if (P.str("time.dt_mode") == "adaptive" && u > 0)
         os << " (time.courant = " << P.real("time.courant") << " x l0 / the fastest particle's "
            << u << " m/s)";
-    os << ", so the remaining " << left << " s need about " << left / dt
-       << " steps, over the " << kMaxSteps << " a run may take. Try: "
+    os << ", so the remaining " << left << " s need about " << left / dt << " steps, over the "
+       << kMaxSteps << " a run may take. Try: "
        << (P.str("time.dt_mode") == "adaptive"
                ? "a larger time.courant (0.2 is the default), or look at what moves at that speed"
                : "a larger time.dt");

@@ -1,7 +1,5 @@
 #include "sim/solver.hpp"
 
-#include "sim/case_file.hpp"
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -9,6 +7,8 @@
 #include <limits>
 #include <sstream>
 #include <stdexcept>
+
+#include "sim/case_file.hpp"
 
 namespace surge::sim {
 
@@ -570,8 +570,8 @@ void Solver::check_stability(double dt) {
             std::ostringstream moved;  // the velocity may be a wall's or a body's, not the move
             moved.precision(3);
             moved << "moved " << (x - x_start_[i]).norm() / cfg_.l0 << " l0 in one step, from ("
-                  << std::setprecision(6) << x_start_[i].x() << ", " << x_start_[i].y() << ") m with velocity ("
-                  << v_start_[i].x() << ", " << v_start_[i].y()
+                  << std::setprecision(6) << x_start_[i].x() << ", " << x_start_[i].y()
+                  << ") m with velocity (" << v_start_[i].x() << ", " << v_start_[i].y()
                   << ") m/s at the step's start (the position and velocity above are after "
                      "the walls' and the bodies' corrections), more than "
                      "stability.max_step_displacement = "

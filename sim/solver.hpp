@@ -3,8 +3,8 @@
 // per stage. The MPS terms are Solver's own members, in solver.cpp: viscosity and gravity
 // (explicit_part), Koshizuka's collision model, PND and free surface (number_density), the
 // PPE source, the pressure gradient, the walls' no-penetration and the 10 G cap. The weight and
-// the lattice constants are in mps_kernel, the pressure solve in pressure_poisson / ppe_twolevel, the
-// rigid bodies in rigid_body, the DEM in dem_substep (sub-steps), dem_contact (body-body,
+// the lattice constants are in mps_kernel, the pressure solve in pressure_poisson / ppe_twolevel,
+// the rigid bodies in rigid_body, the DEM in dem_substep (sub-steps), dem_contact (body-body,
 // f_col) and floor_friction (bodies against the bed and end walls, f_fric).
 #include <cstdint>
 #include <optional>

@@ -533,8 +533,8 @@ TEST(RunDryRun, SaysWhatTheRunWouldDoAndWritesNothing) {
         << time;
     // The parameters the case and the command line set, each with where it was set.
     EXPECT_NE(dry.output.find("    output.vtp = true   (--set)"), std::string::npos);
-    EXPECT_NE(dry.output.find("    particles.l0 = 0.0017859375   (" + std::string(SURGE_SOURCE_DIR) +
-                              "/cases/dam_break/case.toml:7)"),
+    EXPECT_NE(dry.output.find("    particles.l0 = 0.0017859375   (" +
+                              std::string(SURGE_SOURCE_DIR) + "/cases/dam_break/case.toml:7)"),
               std::string::npos)
         << dry.output;
     EXPECT_EQ(dry.output.find("fluid.density"), std::string::npos) << "a default is not listed";
@@ -582,8 +582,8 @@ TEST(RunDryRun, RefusesWhatTheRunWouldRefuseAndSaysWhetherTheDepositIsCached) {
               std::string::npos)
         << r.output;
     EXPECT_FALSE(fs::exists(dir / "cache"));
-    const std::string file = deposit.substr(deposit.find("cache/deposit-"),
-                                            std::string("cache/deposit-0123456789abcdef.bin").size());
+    const std::string file = deposit.substr(
+        deposit.find("cache/deposit-"), std::string("cache/deposit-0123456789abcdef.bin").size());
     test::write_text(dir / file, "not checked by a dry run");
     r = test::run_surge(bodies, dir);
     EXPECT_NE(dry_line(r.output, "deposit: ").find("reused from " + file), std::string::npos)

@@ -301,7 +301,8 @@ TEST(CaseFileBodies, AGenerationBoxOutsideTheFlumeNamesTheEdgeAndWhereItWasSet) 
     const std::string below = std::string(kTank) +
                               "[bodies]\ncount = 5\nregion_x0 = 0.1\nregion_x1 = 0.3\n"
                               "region_y0 = -0.1\nregion_y1 = 0.1\n";
-    expect_mentions(error_of("box_y0", below), {"case.toml:", "bodies.region_y0 = -0.1 m", "the bed"});
+    expect_mentions(error_of("box_y0", below),
+                    {"case.toml:", "bodies.region_y0 = -0.1 m", "the bed"});
 }
 
 TEST(CaseFileBodies, BodyProbeNeedsAnExistingWholeBodyNumber) {
