@@ -119,6 +119,10 @@ void read_file(const fs::path& file, RawCase& out, std::vector<std::string>& fil
     if (auto ext = tbl["extends"]) {
         auto s = ext.value<std::string>();
         if (!s) throw CaseError(node_where(fname, *ext.node()) + ": extends: expected a path string");
+        if (s->find('\0') != std::string::npos)
+            throw CaseError(node_where(fname, *ext.node()) +
+                            ": extends: the path holds a NUL character (\\u0000); expected the "
+                            "path of a case folder");
         if (s->empty())
             throw CaseError(node_where(fname, *ext.node()) +
                             ": extends = \"\": expected the path of a case folder (it named "
@@ -347,7 +351,7 @@ void validate_bodies(const Case& c) {
         const double body_area = std::pow(2 * reach + l0, 2);
         const double cap = 0.5 * (x1 - x0) * (y1 - y0) / body_area;
         if (n > cap)
-            throw CaseError(c.file + ": bodies.count = " + std::to_string(n) +
+            throw CaseError(key_where(c, "bodies.count") + ": bodies.count = " + std::to_string(n) +
                             ": the region bodies.region_* holds about " +
                             std::to_string(static_cast<int>(cap)) +
                             " bodies placed at random; expected a larger region or fewer bodies");
@@ -417,8 +421,9 @@ Case load_case(const std::string& path, const std::vector<std::string>& override
                              ? std::vector<std::string>{"kind", "name", "x", "y", "radius"}
                          : p.kind == "front" ? std::vector<std::string>{"kind", "name", "origin"}
                                              : std::vector<std::string>{"kind", "name", "body"});
-        p.x = block_real(b, "probe[].x", p.kind == "pressure");
-        p.y = block_real(b, "probe[].y", p.kind == "pressure");
+        // Only a pressure probe has (and needs) a position.
+        p.x = p.kind == "pressure" ? block_real(b, "probe[].x", true) : 0.0;
+        p.y = p.kind == "pressure" ? block_real(b, "probe[].y", true) : 0.0;
         p.radius = block_real(b, "probe[].radius", false);
         p.origin = block_real(b, "probe[].origin", false);
         const double body = block_real(b, "probe[].body", false);
@@ -492,7 +497,7 @@ std::vector<Vec> case_body_shape(const Case& c) {
             char comma;
             std::stringstream is(item);
             if (!(is >> x >> comma >> y) || comma != ',' || !(is >> std::ws).eof())
-                throw CaseError(c.file + ": bodies.offsets: '" + item +
+                throw CaseError(key_where(c, "bodies.offsets") + ": bodies.offsets: '" + item +
                                 "': expected 'x,y' pairs in units of l0 separated by ';'");
             off.push_back(Vec(x * l0, y * l0));
         }
@@ -524,8 +529,8 @@ std::vector<Vec> case_body_shape(const Case& c) {
     }
     const std::string err = check_shape(off, l0);
     if (!err.empty())
-        throw CaseError(c.file + ": " + (shape == "custom" ? "bodies.offsets" : "bodies.shape") +
-                        ": " + err);
+        throw CaseError(key_where(c, shape == "custom" ? "bodies.offsets" : "bodies.shape") + ": " +
+                        (shape == "custom" ? "bodies.offsets" : "bodies.shape") + ": " + err);
     return off;
 }
 
@@ -685,6 +690,25 @@ void validate_case(const Case& c, double end_time) {
     if (name.find('/') != std::string::npos || name == "." || name == "..")
         throw CaseError(key_where(c, "case.name") + ": case.name = '" + name +
                         "': expected a plain name (it names the output folder), no '/'");
+    // It names out/<name>/, the staging folder out/.<name>.partial and <name>.mp4: a file
+    // name of at most 255 bytes with room for those.
+    // Unset (""), the case's folder gives the name, c.name.
+    constexpr std::size_t kMaxNameBytes = 200;
+    const std::string what =
+        name.empty() ? "the case folder's name (case.name unset)" : "case.name";
+    if (!name.empty() && name.find_first_not_of(" \t") == std::string::npos)
+        throw CaseError(key_where(c, "case.name") +
+                        ": case.name: expected a name (it names the output folder), not blanks");
+    if (std::any_of(c.name.begin(), c.name.end(),
+                    [](char ch) { return static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f; }))
+        throw CaseError(key_where(c, "case.name") + ": " + what +
+                        " holds a control character (a tab, a newline, ...); expected a plain "
+                        "name (it names the output folder)");
+    if (c.name.size() > kMaxNameBytes)
+        throw CaseError(key_where(c, "case.name") + ": " + what + " is " +
+                        std::to_string(c.name.size()) + " bytes long; expected at most " +
+                        std::to_string(kMaxNameBytes) +
+                        " (it names the output folder, its staging folder and the video)");
     // Against the end the run goes to: --end-time when given.
     const double t_end = end_time > 0 ? end_time : P.real("time.end");
     const std::string end_text = end_time > 0 ? "--end-time (" + format_value(end_time) + " s)"
@@ -764,7 +788,14 @@ void validate_case(const Case& c, double end_time) {
     peak_sheet_times(c);
     std::set<std::string> names;
     for (const auto& p : c.probes) {
-        if (p.name.empty()) throw CaseError(p.where + ": name: expected a non-empty name");
+        if (p.name.find_first_not_of(" \t") == std::string::npos)
+            throw CaseError(p.where + ": name: expected a non-empty name (not blanks)");
+        if (std::any_of(p.name.begin(), p.name.end(), [](char ch) {
+                return static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f;
+            }))
+            throw CaseError(p.where +
+                            ": name: holds a control character (a tab, a newline, ...); "
+                            "expected a name for a column of probes.csv");
         if (!names.insert(p.name).second)
             throw CaseError(p.where + ": name '" + p.name + "': expected a unique probe name");
         if (p.name.find_first_of(",\"\n") != std::string::npos)

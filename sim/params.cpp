@@ -401,8 +401,8 @@ std::vector<ParamSpec> make_table() {
         text("probe[].name", "",
              "Column name in probes.csv, with the unit appended ('front' -> front_m); a front "
              "probe's name must contain 'front' (reports and the bench find it by that word)."),
-        real("probe[].x", "0.0", "m", "Pressure probe position along the bed."),
-        real("probe[].y", "0.0", "m", "Pressure probe height above the bed."),
+        real("probe[].x", "", "m", "Pressure probe position along the bed (required)."),
+        real("probe[].y", "", "m", "Pressure probe height above the bed (required)."),
         positive("probe[].radius", "0.01", "m",
                  "Pressure probe: mean over fluid particles within this radius."),
         real("probe[].body", "0", "",
@@ -624,6 +624,10 @@ Params::Params() {
 void Params::set(const std::string& key, const ParamValue& value, const std::string& source) {
     const ParamSpec* spec = find_scalar_param(key);
     if (!spec) throw ParamError(source + ": " + unknown_parameter(key));
+    // Said without the text itself: a message holding a NUL would end there when printed.
+    if (const auto* s = std::get_if<std::string>(&value); s && s->find('\0') != std::string::npos)
+        throw ParamError(source + ": " + key +
+                         ": the text holds a NUL character (\\u0000); expected text without one");
     const std::string err = check_value(*spec, value);
     if (!err.empty())
         throw ParamError(source + ": " + key + " = " + format_value(value) + ": " + err +

@@ -305,6 +305,43 @@ TEST(CaseFileBodies, AGenerationBoxOutsideTheFlumeNamesTheEdgeAndWhereItWasSet) 
                     {"case.toml:", "bodies.region_y0 = -0.1 m", "the bed"});
 }
 
+// Found by a fuzz of case files (2026-12-18): names that cannot name a folder or a column, a
+// NUL that cut the message short, and the body checks' errors without the line of the key.
+TEST(CaseFile, NamesAFolderOrAColumnCannotTakeAreRefusedAndErrorsKeepTheirLine) {
+    using namespace std::string_literals;
+    expect_mentions(error_of("nul_name", std::string(kGood) + "[case]\nname = \"a\\u0000b\"\n"),
+                    {"case.toml:", "case.name", "NUL character", "expected text without one"});
+    expect_mentions(error_of("tab_name", std::string(kGood) + "[case]\nname = \"a\\tb\"\n"),
+                    {"case.toml:", "case.name holds a control character"});
+    expect_mentions(error_of("long_name", kGood, {"case.name="s + std::string(300, 'n')}),
+                    {"--set", "case.name is 300 bytes long; expected at most 200"});
+    expect_mentions(error_of("blank_name", std::string(kGood) + "[case]\nname = \"  \"\n"),
+                    {"case.name", "not blanks"});
+    const std::string probe =
+        std::string(kGood) + "[[probe]]\nkind = \"pressure\"\nx = 0.1\ny = 0.05\nname = ";
+    expect_mentions(error_of("blank_probe", probe + "\"   \"\n"), {"[[probe]] #1", "not blanks"});
+    expect_mentions(error_of("nul_probe", probe + "\"a\\u0000b\"\n"),
+                    {"[[probe]] #1", "control character"});
+    // A pressure probe needs its position (the parameter table said x and y had defaults).
+    expect_mentions(error_of("no_x", std::string(kGood) + "[[probe]]\nkind = \"pressure\"\n"
+                                                          "name = \"p\"\ny = 0.05\n"),
+                    {"[[probe]] #1", "missing key 'x'", "(required)"});
+    expect_mentions(error_of("nul_extends", "extends = \"../a\\u0000b\"\n"),
+                    {"case.toml:1: extends", "NUL character", "expected the path"});
+    const std::string custom = std::string(kTank) +
+                               "[bodies]\nshape = \"custom\"\noffsets = \"a,b;1,0\"\n"
+                               "[[body]]\nx = 0.7\ny = 0.3\n";
+    expect_mentions(error_of("offsets", custom), {"case.toml:14: bodies.offsets: 'a,b'"});
+    const std::string apart = std::string(kTank) +
+                              "[bodies]\nshape = \"custom\"\noffsets = \"0,0;5,0\"\n"
+                              "[[body]]\nx = 0.7\ny = 0.3\n";
+    expect_mentions(error_of("apart", apart), {"case.toml:14: bodies.offsets: "});
+    const std::string many = std::string(kTank) +
+                             "[bodies]\ncount = 1000\nregion_x0 = 0.6\nregion_x1 = 0.7\n"
+                             "region_y0 = 0.05\nregion_y1 = 0.2\n";
+    expect_mentions(error_of("many", many), {"case.toml:13: bodies.count = 1000"});
+}
+
 TEST(CaseFileBodies, BodyProbeNeedsAnExistingWholeBodyNumber) {
     const std::string b = std::string(kTank) + "[[body]]\nx = 0.3\ny = 0.1\n";
     const std::string probe = "[[probe]]\nkind = \"body_vx\"\nname = \"b\"\n";
