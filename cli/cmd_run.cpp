@@ -99,6 +99,19 @@ struct RunArgs {
     bool dry_run = false;
 };
 
+// The case of the run whose summary.json is in `dir`; "" when there is none, or it cannot be
+// read (its outputs are replaced as any earlier outputs are).
+std::string case_of_run(const fs::path& dir) {
+    try {
+        std::ifstream in(dir / "summary.json");
+        if (!in) return "";
+        const auto j = nlohmann::json::parse(in);
+        if (j.contains("case") && j["case"].is_string()) return j["case"].get<std::string>();
+    } catch (const std::exception&) {
+    }
+    return "";
+}
+
 // A count with thousands separated by commas: 12,727.
 std::string grouped(std::size_t n) {
     const std::string digits = std::to_string(n);
@@ -194,13 +207,7 @@ int dry_run(const RunArgs& a, const sim::Case& c, const sim::Scene& scene, const
     o << (pictures ? "" : " (no pictures)") << "; checkpoint/ if it goes unstable\n";
     const std::set<std::string> previous = previous_outputs(out);
     if (!previous.empty()) {
-        std::string of;
-        try {
-            std::ifstream in(out / "summary.json");
-            const auto j = nlohmann::json::parse(in);
-            if (j.contains("case") && j["case"].is_string()) of = j["case"].get<std::string>();
-        } catch (const std::exception&) {
-        }
+        const std::string of = case_of_run(out);
         o << "  " << out.string() << " holds the outputs of an earlier "
           << (of.empty() ? std::string("run") : "run of " + of) << " (" << previous.size()
           << " entries): the run replaces them when it ends\n";
@@ -264,18 +271,9 @@ int run(const RunArgs& a) {
     }
     // A run of another case there is replaced when this one ends: said now, while Ctrl-C
     // still leaves it as it is.
-    try {
-        std::ifstream in(out / "summary.json");
-        if (in) {
-            const auto j = nlohmann::json::parse(in);
-            if (j.contains("case") && j["case"].is_string() && j["case"] != c.name)
-                std::cerr << "surge run: " << out.string() << " holds a run of "
-                          << j["case"].get<std::string>() << "; this run of " << c.name
-                          << " replaces its outputs when it ends\n";
-        }
-    } catch (const std::exception&) {
-        // unreadable: replaced as any earlier outputs are
-    }
+    if (const std::string other = case_of_run(out); !other.empty() && other != c.name)
+        std::cerr << "surge run: " << out.string() << " holds a run of " << other
+                  << "; this run of " << c.name << " replaces its outputs when it ends\n";
     // Sinks are built (and their options checked) before anything is simulated.
     Sinks sinks;
     try {

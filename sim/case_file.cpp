@@ -23,18 +23,17 @@ namespace {
 
 constexpr int kMaxExtendsDepth = 8;
 
+// A tab, a newline, a NUL, ...: nothing a folder or a CSV column should be named with.
+bool has_control_char(const std::string& s) {
+    return std::any_of(s.begin(), s.end(),
+                       [](char ch) { return static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f; });
+}
+
 std::string sci(double v) {
     std::ostringstream os;
     os.precision(2);
     os << v;
     return os.str();
-}
-
-// Where a key's value came from, for a message: the file and line that set it, or --set; the
-// case file when the key keeps its default.
-std::string key_where(const Case& c, const std::string& key) {
-    const std::string src = c.params.source_of(key);
-    return src.empty() ? c.file : src;
 }
 
 std::string node_where(const std::string& file, const toml::node& n) {
@@ -234,6 +233,11 @@ double dem_damping_mass(const Params& P) {
     return P.real("bodies.density") * l0 * l0 * P.real("physics.thickness");
 }
 }  // namespace
+
+std::string key_where(const Case& c, const std::string& key) {
+    const std::string src = c.params.source_of(key);
+    return src.empty() ? c.file : src;
+}
 
 DemContactParams contact_params(const Params& P) {
     DemContactParams d;
@@ -699,8 +703,7 @@ void validate_case(const Case& c, double end_time) {
     if (!name.empty() && name.find_first_not_of(" \t") == std::string::npos)
         throw CaseError(key_where(c, "case.name") +
                         ": case.name: expected a name (it names the output folder), not blanks");
-    if (std::any_of(c.name.begin(), c.name.end(),
-                    [](char ch) { return static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f; }))
+    if (has_control_char(c.name))
         throw CaseError(key_where(c, "case.name") + ": " + what +
                         " holds a control character (a tab, a newline, ...); expected a plain "
                         "name (it names the output folder)");
@@ -790,9 +793,7 @@ void validate_case(const Case& c, double end_time) {
     for (const auto& p : c.probes) {
         if (p.name.find_first_not_of(" \t") == std::string::npos)
             throw CaseError(p.where + ": name: expected a non-empty name (not blanks)");
-        if (std::any_of(p.name.begin(), p.name.end(), [](char ch) {
-                return static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f;
-            }))
+        if (has_control_char(p.name))
             throw CaseError(p.where +
                             ": name: holds a control character (a tab, a newline, ...); "
                             "expected a name for a column of probes.csv");

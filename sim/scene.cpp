@@ -17,11 +17,6 @@ int Scene::wall_index(const std::string& name) const {
 }
 
 namespace {
-// Where a key's value came from ("file:line", "--set"), or the case file for a default.
-std::string where_set(const Case& c, const std::string& key) {
-    const std::string src = c.params.source_of(key);
-    return src.empty() ? c.file : src;
-}
 
 struct PlacedBody {
     Vec centre;
@@ -79,7 +74,7 @@ std::vector<PlacedBody> place_bodies(const Case& c, const std::vector<Vec>& shap
             }
         }
         if (!ok)
-            throw CaseError(where_set(c, "bodies.count") + ": bodies.count = " + std::to_string(n) +
+            throw CaseError(key_where(c, "bodies.count") + ": bodies.count = " + std::to_string(n) +
                             ": only " + std::to_string(k) +
                             " bodies fit in the region bodies.region_* without overlap; expected a "
                             "larger region or fewer bodies");
@@ -168,7 +163,7 @@ Scene build_scene(const Case& c) {
             return a.z != b.z ? a.z < b.z : (a.i != b.i ? a.i < b.i : a.j < b.j);
         });
         if (static_cast<int>(free.size()) < displaced)
-            throw CaseError(where_set(c, "bodies.displace_water") +
+            throw CaseError(key_where(c, "bodies.displace_water") +
                             ": bodies.displace_water: the " + std::to_string(displaced) +
                             " fluid particles the bodies displace do not fit above the water "
                             "(flume.height too small?)");
