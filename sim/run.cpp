@@ -315,6 +315,7 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
     };
     int frame_index = 0;
     int frames_sent = 0;  // frames the sinks have had; a retry does not send them again
+    double last_frame_time = -1;  // the time stamp of the last frame sent
     // time: the frame's time stamp, the solver's time unless given (the failed step's state).
     auto emit_frame = [&](double time = -1) {
         if (sinks.empty()) return;
@@ -324,8 +325,8 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
         }
         frames_sent = frame_index + 1;
         auto t = out_timer.scope(Stage::Output);
-        auto f = make_frame(scene, solver.stats().steps, frame_index++,
-                            time >= 0 ? time : solver.time());
+        last_frame_time = time >= 0 ? time : solver.time();
+        auto f = make_frame(scene, solver.stats().steps, frame_index++, last_frame_time);
         f->load = rec.load.empty() ? 0 : rec.load.back();
         f->load_avg = rec.load_avg.empty() ? 0 : rec.load_avg.back();
         f->impact_time = impact_time;
@@ -466,7 +467,10 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
                     // The failed step's state, for whoever looks at what went wrong, at the
                     // time it was reached (the solver's clock stays at the step's start). Not
                     // when it holds a NaN or Inf: a particle file with one cannot be read back.
-                    if (all_finite(scene.particles)) emit_frame(e.time());
+                    // Nor when it is the state of the last frame (a collapsed time step is
+                    // found after a completed step, which may have ended on a frame time).
+                    if (all_finite(scene.particles) && e.time() > last_frame_time)
+                        emit_frame(e.time());
                     break;
                 }
                 // reduce_dt: back to the older checkpoint with half the time step.
