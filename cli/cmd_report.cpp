@@ -365,11 +365,46 @@ std::string missing_image(const CaseRun& r, const char* img) {
 }
 
 // Which metric columns the table has: the paper's load figures always, the rest where at least
-// one run (or paper object) has a value.
+// one run (or paper object) has a value; the still-water column where a run has that reference.
 struct Columns {
     std::vector<const Metric*> metrics;
     std::vector<bool> paper;
+    bool still = false;  // after the final load
 };
+constexpr const char* kStillLabel = "still water [N]";
+bool is_final(const Metric& m) { return std::string(m.key) == "final_load_N"; }
+
+// What the still-water column holds, under the table.
+constexpr const char* kStillNote =
+    "still water: the analytic load on the wall once the case's water has come to rest "
+    "against it, rho g cos(theta) h^2 / 2 x width with the pool's depth h at the wall from the "
+    "water's volume (rho g sin(theta) A x width when the pool is a triangle); for a case with "
+    "bodies, from the water alone (the bodies held upstream by the bed) to the water and the "
+    "bodies' whole weight along the bed on the wall (summary.json load.still_water_N, "
+    "still_water_with_bodies_N). The final load is the mean over the run's last 10 %: it "
+    "compares with the still water once the load has settled.";
+
+// The analytic still-water load a run's final load is compared with (summary.json
+// load.still_water_N, and with the bodies' weight load.still_water_with_bodies_N): "10.93
+// (final -1.5 %)", or "19.39 - 22.43 (final inside)" for a case with bodies; "—" without one.
+std::string still_text(const json& s) {
+    const double lo = number(s, "load", "still_water_N");
+    if (!std::isfinite(lo) || lo <= 0) return kMissing;
+    double hi = number(s, "load", "still_water_with_bodies_N");
+    if (!std::isfinite(hi) || hi < lo * (1 + 1e-9)) hi = lo;
+    const double fin = number(s, "load", "final_load_N");
+    std::string t = hi > lo ? sig(lo, 4) + " - " + sig(hi, 4) : sig(lo, 4);
+    if (!std::isfinite(fin)) return t;
+    auto pct = [](const char* f, double d) {
+        char buf[32];
+        std::snprintf(buf, sizeof buf, f, d);
+        return std::string(buf);
+    };
+    if (hi == lo) return t + " (final " + pct("%+.1f %%", 100.0 * (fin - lo) / lo) + ")";
+    if (fin < lo) return t + " (final " + pct("%.1f %%", 100.0 * (lo - fin) / lo) + " below)";
+    if (fin > hi) return t + " (final " + pct("%.1f %%", 100.0 * (fin - hi) / hi) + " above)";
+    return t + " (final inside)";
+}
 
 Columns columns(const std::vector<CaseRun>& runs) {
     Columns c;
@@ -383,6 +418,7 @@ Columns columns(const std::vector<CaseRun>& runs) {
         c.metrics.push_back(&m);
         c.paper.push_back(paper);
     }
+    for (const auto& r : runs) c.still = c.still || still_text(r.summary) != kMissing;
     return c;
 }
 
@@ -419,9 +455,12 @@ std::string html_report(const std::vector<CaseRun>& runs, const Columns& cols, c
 
     // The comparison table: one row per case, paper columns shaded.
     h << "<table>\n<tr><th rowspan=\"2\">case</th><th rowspan=\"2\">status</th>";
-    for (std::size_t k = 0; k < cols.metrics.size(); ++k)
+    for (std::size_t k = 0; k < cols.metrics.size(); ++k) {
         h << "<th" << (cols.paper[k] ? " colspan=\"2\"" : " rowspan=\"2\"") << ">"
           << html(cols.metrics[k]->label) << "</th>";
+        if (cols.still && is_final(*cols.metrics[k]))
+            h << "<th rowspan=\"2\">" << html(kStillLabel) << "</th>";
+    }
     h << "<th rowspan=\"2\">particles<br>fluid + rigid</th><th rowspan=\"2\">wall time [s]</th>"
       << "</tr>\n<tr>";
     for (std::size_t k = 0; k < cols.metrics.size(); ++k)
@@ -444,11 +483,14 @@ std::string html_report(const std::vector<CaseRun>& runs, const Columns& cols, c
                 h << "</td><td class=\"n paper\">" << show(paper, m);
             }
             h << "</td>";
+            if (cols.still && is_final(m))
+                h << "<td class=\"n\">" << html(still_text(r.summary)) << "</td>";
         }
         h << "<td class=\"n\">" << html(particles_text(r.summary)) << "</td><td class=\"n\">"
           << plain(num(r.summary, "wall_time_s")) << "</td></tr>\n";
     }
     h << "</table>\n";
+    if (cols.still) h << "<p>" << html(kStillNote) << "</p>\n";
     if (const fs::path p = out / kOverlay; overlay && fs::is_regular_file(p))
         h << "<h2>Loads after impact</h2>\n<figure><img alt=\"every run's load\" "
           << "src=\"data:image/png;base64," << base64_encode(read_file(p)) << "\"><figcaption>"
@@ -536,10 +578,13 @@ std::string markdown_report(const std::vector<CaseRun>& runs, const Columns& col
     for (std::size_t k = 0; k < cols.metrics.size(); ++k) {
         m << " " << md_cell(cols.metrics[k]->label) << " |";
         if (cols.paper[k]) m << " paper |";
+        if (cols.still && is_final(*cols.metrics[k])) m << " " << kStillLabel << " |";
     }
     m << " particles (fluid + rigid) | wall time [s] |\n|---|---|";
-    for (std::size_t k = 0; k < cols.metrics.size(); ++k)
+    for (std::size_t k = 0; k < cols.metrics.size(); ++k) {
         m << (cols.paper[k] ? "--:|--:|" : "--:|");
+        if (cols.still && is_final(*cols.metrics[k])) m << "--:|";
+    }
     m << "--:|--:|\n";
     for (const auto& r : runs) {
         m << "| [" << md_label(r.label) << "](#" << md_anchor(r.label) << ") | "
@@ -554,10 +599,12 @@ std::string markdown_report(const std::vector<CaseRun>& runs, const Columns& col
                 m << " | " << show(paper, mt);
             }
             m << " |";
+            if (cols.still && is_final(mt)) m << " " << md_cell(still_text(r.summary)) << " |";
         }
         m << " " << md_cell(particles_text(r.summary)) << " | "
           << plain(num(r.summary, "wall_time_s")) << " |\n";
     }
+    if (cols.still) m << "\n" << md_cell(kStillNote) << "\n";
     if (overlay)
         m << "\n## Loads after impact\n\n![every run's load](" << kOverlay << ")\n\n"
           << kOverlay << ": " << average_phrase(runs) << " of each run's wall load, from its impact.\n";

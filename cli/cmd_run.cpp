@@ -47,6 +47,15 @@ std::string load_headline(const fs::path& summary_path) {
         };
         const double impact = num(l, "impact_time_s"), peak = num(l, "peak_load_N");
         if (!std::isfinite(impact) || !std::isfinite(peak)) return "";
+        // The final load and, where the case has one, the analytic still-water load it settles
+        // to (a range with bodies: from the water alone to the water and the bodies' weight).
+        std::string final_text = "final " + fmt("%.1f", num(l, "final_load_N")) + " N";
+        if (const double lo = num(l, "still_water_N"); std::isfinite(lo)) {
+            const double hi = num(l, "still_water_with_bodies_N");
+            final_text += " (still water " + fmt("%.1f", lo) +
+                          (std::isfinite(hi) && hi > lo * (1 + 1e-9) ? fmt("-%.1f", hi) : "") +
+                          " N)";
+        }
         std::string s = "load on the " + l.value("wall", std::string("end")) + " wall: ";
         if (impact < 0) {
             s += "no impact (the averaged load stayed under " +
@@ -56,14 +65,13 @@ std::string load_headline(const fs::path& summary_path) {
         // One averaging window of samples, the span over which a load is judged.
         const double window = num(l, "sample_interval_s") * num(l, "average_window");
         if (impact <= window) {  // water against the wall from the start: no impact to time
-            s += "loaded from the start (water against it), peak " + fmt("%.1f", peak) +
-                 " N, final " + fmt("%.1f", num(l, "final_load_N")) + " N";
+            s += "loaded from the start (water against it), peak " + fmt("%.1f", peak) + " N, " +
+                 final_text;
             return s;
         }
         s += "impact at " + fmt("%.3f", impact) + " s, peak " + fmt("%.1f", peak) + " N " +
-             fmt("%.2f", num(l, "peak_time_after_impact_s")) + " s after impact, final " +
-             fmt("%.1f", num(l, "final_load_N")) + " N, rise " +
-             fmt("%.2f", num(l, "rise_time_s")) + " s";
+             fmt("%.2f", num(l, "peak_time_after_impact_s")) + " s after impact, " + final_text +
+             ", rise " + fmt("%.2f", num(l, "rise_time_s")) + " s";
         // A peak within the last averaging window is where the run stopped, not where the
         // load turned.
         const double end = num(j, "simulated_time_s");

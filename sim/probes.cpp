@@ -153,3 +153,36 @@ LoadFigures load_figures(const std::vector<double>& t, const std::vector<double>
 }
 
 }  // namespace surge::sim
+
+namespace surge::sim {
+
+StillWaterLoad still_water_load(const Params& P, const Scene& s) {
+    StillWaterLoad out;
+    const double theta = P.real("physics.slope_deg") * M_PI / 180.0;
+    const bool upstream = P.flag("flume.upstream_wall");
+    if (P.str("load.wall") != "end" || !P.flag("flume.end_wall") || theta < 0.0 ||
+        (theta == 0.0 && !upstream))
+        return out;
+    const double l0 = P.real("particles.l0"), rho = P.real("fluid.density");
+    const double g = P.real("physics.gravity"), width = P.real("load.width");
+    const double L = end_wall_face(P);  // from the upstream wall's face at x = 0
+    // The load of a pool of area A, or NaN where it would spill over the bed's upstream end.
+    auto load = [&](double A) {
+        const double t = std::tan(theta);
+        double h = theta > 0.0 ? std::sqrt(2.0 * A * t) : 0.0;
+        if (theta == 0.0 || h / t > L) {
+            if (!upstream) return std::numeric_limits<double>::quiet_NaN();
+            h = A / L + 0.5 * L * t;
+        }
+        return 0.5 * rho * g * std::cos(theta) * h * h * width;
+    };
+    const double fluid_area = s.count(Kind::Fluid) * l0 * l0;
+    double body_mass = 0;  // [kg] over physics.thickness
+    for (double m : s.bodies.mass) body_mass += m;
+    const double body_area = body_mass / (rho * P.real("physics.thickness"));
+    out.fluid = load(fluid_area);
+    out.with_bodies = load(fluid_area + body_area);
+    return out;
+}
+
+}  // namespace surge::sim

@@ -5,6 +5,7 @@
 //   front = max x over fluid particles - origin                                   [m]
 //   point pressure = mean p over fluid particles within a radius of a point       [Pa]
 // The load is smoothed with a centred moving average of an odd number of samples (paper: 11).
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -83,5 +84,26 @@ double flow_depth(const Scene& s, double x0, double x1, double l0);
 
 LoadFigures load_figures(const std::vector<double>& t, const std::vector<double>& avg,
                          double impact_threshold);
+
+// The load on the end wall once everything has come to rest against it: an analytic reference
+// for the final load (summary.json load.still_water_N and still_water_with_bodies_N). On a bed
+// sloping down to the wall at theta, water of area A (per unit channel width) pools as a
+// triangle of depth h at the wall, h^2 = 2 A tan(theta), when its length h / tan(theta) fits
+// between the walls' faces (L); else as a trapezoid, h = A / L + L tan(theta) / 2 (theta = 0:
+// the level pool A / L of a tank). Along the wall, normal to the bed, p = rho g cos(theta)
+// (h - y), so F = rho g cos(theta) h^2 / 2 x load.width; for the triangle that is
+// rho g sin(theta) A x load.width, the water's weight along the bed, which the wall alone holds.
+//   fluid:       the case's fluid particles, A = n l0^2;
+//   with_bodies: plus the bodies as water of the same weight, their whole weight along the bed
+//                on the wall (none held by the bed's friction). The bodies lift the load from
+//                `fluid` (all held upstream) by at least their volume's worth of water once
+//                they lie in the pool, and by at most this; equal to `fluid` without bodies.
+// NaN (no reference) unless the load wall is the end wall and the water pools against it: a bed
+// sloping down to it, or level with an upstream wall.
+struct StillWaterLoad {
+    double fluid = std::numeric_limits<double>::quiet_NaN();        // [N]
+    double with_bodies = std::numeric_limits<double>::quiet_NaN();  // [N]
+};
+StillWaterLoad still_water_load(const Params& P, const Scene& s);
 
 }  // namespace surge::sim

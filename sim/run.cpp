@@ -595,7 +595,8 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
         sr.body_shape_error_over_l0 = body_shape_error_over_l0(scene, P.real("particles.l0"));
         j["stability"] = stability_summary(P, sr);
     }
-    j["load"] = load_summary(P, lf, rec.t.size(), contact_surface >= 0 && solver.dem() != nullptr);
+    j["load"] = load_summary(P, lf, rec.t.size(), contact_surface >= 0 && solver.dem() != nullptr,
+                             still_water_load(P, scene));
     for (std::size_t k = 0; k < probes.size(); ++k) {
         const auto& v = probe_values[k];
         j["probes"][probes[k].spec.name] = {{"kind", probes[k].spec.kind},

@@ -1,5 +1,6 @@
 #include "sim/summary.hpp"
 
+#include <cmath>
 #include <iomanip>
 #include <sstream>
 
@@ -120,7 +121,8 @@ Json dem_summary(const Solver& solver, const Scene& scene, const Params& P) {
 }
 
 Json load_summary(const Params& P, const LoadFigures& lf, std::size_t samples,
-                  bool includes_body_contact) {
+                  bool includes_body_contact, const StillWaterLoad& still) {
+    auto opt = [](double v) { return std::isfinite(v) ? Json(v) : Json(); };
     return {{"wall", P.str("load.wall")},
             {"includes_body_contact", includes_body_contact},
             {"samples", samples},
@@ -132,6 +134,8 @@ Json load_summary(const Params& P, const LoadFigures& lf, std::size_t samples,
             {"peak_load_N", lf.peak_load},
             {"peak_time_after_impact_s", lf.peak_time_after_impact},
             {"final_load_N", lf.final_load},
+            {"still_water_N", opt(still.fluid)},
+            {"still_water_with_bodies_N", opt(still.with_bodies)},
             {"rise_time_s", lf.rise_time}};
 }
 

@@ -40,9 +40,10 @@ Json solver_summary(const SolverStats& st, const Params& P, double simulated_tim
 // "dem": bodies, contact models, sub-steps, contacts (a run with bodies).
 Json dem_summary(const Solver& solver, const Scene& scene, const Params& P);
 
-// "load": the load probe's settings and the figures of the averaged load.
+// "load": the load probe's settings, the figures of the averaged load and the still-water
+// loads to compare the final load with (null where the case has none).
 Json load_summary(const Params& P, const LoadFigures& lf, std::size_t samples,
-                  bool includes_body_contact);
+                  bool includes_body_contact, const StillWaterLoad& still);
 
 // "parallel": the steps each team size ran, the trials and the team kept (parallel.adapt_threads).
 Json parallel_summary(const ThreadTuner::Stats& ts);

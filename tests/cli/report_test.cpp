@@ -51,6 +51,7 @@ TEST(Report, TwoRunsSideBySideWithEmbeddedImages) {
     json a = summary("case_a", 17.2);
     a["paper"] = {{"peak_load_N", 16.0}, {"final_load_N", 10.0}, {"notes", "Fig. 12"}};
     a["surge"] = {{"front_body_share", 0.42}, {"front_depth_m", 0.051}};
+    a["load"]["still_water_N"] = a["load"]["still_water_with_bodies_N"] = 10.93;
     test::write_text(dir / "runs/case_a/summary.json", a.dump(2));
     test::write_text(dir / "runs/case_a/load.png", png);
     test::write_text(dir / "runs/case_a/contact_sheet.png", png);
@@ -58,11 +59,17 @@ TEST(Report, TwoRunsSideBySideWithEmbeddedImages) {
     test::write_text(dir / "runs/case_a/case_a.mp4", "not really a video");
     json b = summary("case_b", 3.5);
     b["load"]["impact_time_s"] = -1.0;  // never reached the wall
+    b["load"]["still_water_N"] = 10.0;  // with bodies: a range
+    b["load"]["still_water_with_bodies_N"] = 12.0;
     test::write_text(dir / "runs/case_b/summary.json", b.dump(2));
     test::write_text(dir / "runs/case_b/load.png", "not a picture");  // damaged: left out
     json c = summary("case_c", 3.0);
     c["simulated_time_s"] = c["end_time_s"] = 0.1;
     c["case_end_time_s"] = 8.0;
+    json d = summary("case_d", 3.0);  // a final load under the range
+    d["load"]["still_water_N"] = 12.0;
+    d["load"]["still_water_with_bodies_N"] = 14.0;
+    test::write_text(dir / "runs/case_d/summary.json", d.dump(2));
     test::write_text(dir / "runs/case_c/summary.json", c.dump(2));
     test::write_text(dir / "runs/broken/summary.json", "{ not json");
 
@@ -123,6 +130,15 @@ TEST(Report, TwoRunsSideBySideWithEmbeddedImages) {
     const auto from_b = md.substr(md.find("| [case_b]"));
     const auto row_b = from_b.substr(0, from_b.find('\n'));
     EXPECT_EQ(row_b.rfind("| [case_b](#case_b) | completed | — | 3.5 | — |", 0), 0u) << row_b;
+    // The still-water column after the final load's: the final load against it, a range for a
+    // case with bodies, missing where a run has none (case_c, a summary from before it).
+    EXPECT_NE(md.find("| final load [N] | paper | still water [N] |"), std::string::npos) << md;
+    EXPECT_NE(md.find("| 11 (+10 %) | 10 | 10.93 (final +0.6 %) |"), std::string::npos) << md;
+    EXPECT_NE(row_b.find("| 11 | — | 10 - 12 (final inside) |"), std::string::npos) << row_b;
+    EXPECT_NE(from_c.substr(0, from_c.find('\n')).find("| 11 | — | — |"), std::string::npos);
+    EXPECT_NE(md.find("| 12 - 14 (final 8.3 % below) |"), std::string::npos) << md;
+    EXPECT_NE(md.find("still water: the analytic load on the wall"), std::string::npos);
+    EXPECT_NE(html.find("<td class=\"n\">10.93 (final +0.6 %)</td>"), std::string::npos);
 }
 
 // A bench's runs/ holds several runs of one case: each keeps its own row, section, anchor and

@@ -640,6 +640,13 @@ TEST(RunCommandLine, AFinishedRunSaysItsLoadFigures) {
     EXPECT_GT(j["impact_time_s"].get<double>(), 0.0);
     EXPECT_NE(r.output.find(want), std::string::npos) << want << "\n" << r.output;
     EXPECT_NE(r.output.find("(paper: peak 5 N, final 2 N)"), std::string::npos) << r.output;
+    // The final load beside its analytic still water: the column's 2a x a pooled over the
+    // tank's floor (dam_break's 2,048 particles of a/32 fill the 2a x a column exactly).
+    // The floor runs to the end wall's face, round(0.12 m / l0) l0.
+    const double a = 0.05715, l0 = a / 32, h = 2.0 * a * a / (std::round(0.12 / l0) * l0);
+    std::snprintf(want, sizeof want, " N (still water %.1f N), rise ",
+                  0.5 * 1000.0 * 9.81 * h * h * 0.1);
+    EXPECT_NE(r.output.find(want), std::string::npos) << want << "\n" << r.output;
     // No impact: said so, with the threshold.
     const auto none =
         test::run_surge("run " + kDamBreak + " --out none --no-render --end-time 0.05", dir);
@@ -657,6 +664,7 @@ TEST(RunCommandLine, AFinishedRunSaysItsLoadFigures) {
     EXPECT_NE(still.output.find("load on the end wall: loaded from the start (water against it)"),
               std::string::npos)
         << still.output;
+    EXPECT_NE(still.output.find(" N (still water 19.6 N)"), std::string::npos) << still.output;
     EXPECT_EQ(still.output.find("run's end"), std::string::npos) << still.output;
 }
 

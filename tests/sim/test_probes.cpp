@@ -212,3 +212,58 @@ TEST(SurgeMeasures, BodiesOnTheBedAreThoseWithinTheFloorContactsReach) {
     // With the DEM's members 1.2 l0 across, the bed reaches 0.6 l0: both are on it.
     EXPECT_DOUBLE_EQ(surge_measures(s, l0, 0.3, 0.6 * l0).bodies_on_bed_share, 1.0);
 }
+
+// The still-water load (summary.json load.still_water_N): the wall holds the water's weight
+// along the bed, rho g sin(theta) A x width, when the pool against it is a triangle; a level
+// tank gives 0.5 rho g H^2 x width; a pool that reaches the upstream wall is a trapezoid; the
+// bodies raise the upper figure by their weight in water; no reference without an end wall to
+// pool against. The areas are the particles' count x l0^2, the oracle's the blocks' own.
+TEST(StillWaterLoad, TriangleTankTrapezoidBodiesAndNone) {
+    const double rho = 1000, g = 9.81, w = 0.1;
+    {  // water_slope's reservoir: the paper's 10.93 N for a wall normal to the bed
+        const Case c = load_case(std::string(SURGE_SOURCE_DIR) + "/cases/water_slope", {});
+        const Scene s = build_scene(c);
+        const StillWaterLoad f = still_water_load(c.params, s);
+        const double th = 8.0 * M_PI / 180.0, A = s.count(Kind::Fluid) * 0.007 * 0.007;
+        EXPECT_NEAR(A, 0.5 * 1.067 * 0.15, 0.02 * 0.5 * 1.067 * 0.15);
+        EXPECT_NEAR(f.fluid, rho * g * std::sin(th) * A * w, 1e-9);
+        EXPECT_NEAR(f.fluid, 10.93, 0.25);
+        EXPECT_EQ(f.with_bodies, f.fluid);  // no bodies
+    }
+    {  // the hydrostatic tank: level, 0.2 m of water in 0.2 m
+        const Case c = load_case(std::string(SURGE_SOURCE_DIR) + "/cases/hydrostatic", {});
+        const StillWaterLoad f = still_water_load(c.params, build_scene(c));
+        EXPECT_NEAR(f.fluid, 0.5 * rho * g * 0.2 * 0.2 * w, 1e-6);
+    }
+    {  // the tank tilted by 8 degrees: the triangle (0.75 m long) does not fit in its 0.2 m
+        const Case c = load_case(std::string(SURGE_SOURCE_DIR) + "/cases/hydrostatic",
+                                 {"physics.slope_deg=8"});
+        const Scene s = build_scene(c);
+        const double th = 8.0 * M_PI / 180.0, L = 0.2;
+        const double A = s.count(Kind::Fluid) * 0.005 * 0.005;
+        const double h = A / L + 0.5 * L * std::tan(th);
+        EXPECT_NEAR(still_water_load(c.params, s).fluid, 0.5 * rho * g * std::cos(th) * h * h * w,
+                    1e-9);
+    }
+    {  // 80 bodies: their weight as water on top of the water's
+        const Case c = load_case(std::string(SURGE_SOURCE_DIR) + "/cases/debris_surge",
+                                 {"deposit.settle=false"});
+        const Scene s = build_scene(c);
+        const double th = 8.0 * M_PI / 180.0, l2 = 0.007 * 0.007;
+        const StillWaterLoad f = still_water_load(c.params, s);
+        const double Aw = s.count(Kind::Fluid) * l2, Ab = s.count(Kind::Rigid) * l2;
+        EXPECT_EQ(s.count(Kind::Rigid), 400);
+        EXPECT_NEAR(f.fluid, rho * g * std::sin(th) * Aw * w, 1e-9);
+        EXPECT_NEAR(f.with_bodies, g * std::sin(th) * (rho * Aw + 1140.0 * Ab) * w, 1e-9);
+    }
+    {  // the load on the upstream wall, which the water runs away from
+        const Case c =
+            load_case(std::string(SURGE_SOURCE_DIR) + "/cases/water_slope", {"load.wall=upstream"});
+        EXPECT_TRUE(std::isnan(still_water_load(c.params, build_scene(c)).fluid));
+    }
+    {  // level and open upstream: the water runs off
+        const Case c = load_case(std::string(SURGE_SOURCE_DIR) + "/cases/hydrostatic",
+                                 {"flume.upstream_wall=false"});
+        EXPECT_TRUE(std::isnan(still_water_load(c.params, build_scene(c)).fluid));
+    }
+}
