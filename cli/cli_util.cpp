@@ -485,6 +485,13 @@ std::string sig(double v, int digits) {
     return buf;
 }
 
+std::string still_water_text(double lo, double hi, int digits, const char* sep, double* hi_out) {
+    if (!std::isfinite(lo) || lo <= 0) return "";
+    if (!std::isfinite(hi) || hi < lo * (1 + 1e-9)) hi = lo;
+    if (hi_out) *hi_out = hi;
+    return hi > lo ? sig(lo, digits) + sep + sig(hi, digits) : sig(lo, digits);
+}
+
 std::string relative_link(const fs::path& path, const fs::path& base) {
     std::error_code ec;
     const fs::path p = fs::weakly_canonical(fs::absolute(path), ec);

@@ -116,6 +116,13 @@ std::string md_anchor(const std::string& heading);
 // `v` with `digits` significant digits, for tables.
 std::string sig(double v, int digits = 4);
 
+// A summary's still-water load (load.still_water_N `lo`, load.still_water_with_bodies_N `hi`,
+// either NaN when absent) as "lo" or, for a case with bodies, "lo<sep>hi", each with `digits`
+// significant digits; "" when the case has none. hi_out gets the range's top (lo without
+// bodies).
+std::string still_water_text(double lo, double hi, int digits, const char* sep,
+                             double* hi_out = nullptr);
+
 // `path` relative to `base` (both made absolute first); for links between output folders.
 std::string relative_link(const std::filesystem::path& path, const std::filesystem::path& base);
 

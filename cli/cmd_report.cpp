@@ -389,11 +389,11 @@ constexpr const char* kStillNote =
 // (final -1.5 %)", or "19.39 - 22.43 (final inside)" for a case with bodies; "—" without one.
 std::string still_text(const json& s) {
     const double lo = number(s, "load", "still_water_N");
-    if (!std::isfinite(lo) || lo <= 0) return kMissing;
-    double hi = number(s, "load", "still_water_with_bodies_N");
-    if (!std::isfinite(hi) || hi < lo * (1 + 1e-9)) hi = lo;
+    double hi = lo;
+    const std::string t =
+        still_water_text(lo, number(s, "load", "still_water_with_bodies_N"), 4, " - ", &hi);
+    if (t.empty()) return kMissing;
     const double fin = number(s, "load", "final_load_N");
-    std::string t = hi > lo ? sig(lo, 4) + " - " + sig(hi, 4) : sig(lo, 4);
     if (!std::isfinite(fin)) return t;
     auto pct = [](const char* f, double d) {
         char buf[32];

@@ -50,12 +50,10 @@ std::string load_headline(const fs::path& summary_path) {
         // The final load and, where the case has one, the analytic still-water load it settles
         // to (a range with bodies: from the water alone to the water and the bodies' weight).
         std::string final_text = "final " + fmt("%.1f", num(l, "final_load_N")) + " N";
-        if (const double lo = num(l, "still_water_N"); std::isfinite(lo)) {
-            const double hi = num(l, "still_water_with_bodies_N");
-            final_text += " (still water " + fmt("%.1f", lo) +
-                          (std::isfinite(hi) && hi > lo * (1 + 1e-9) ? fmt("-%.1f", hi) : "") +
-                          " N)";
-        }
+        if (const std::string still = still_water_text(
+                num(l, "still_water_N"), num(l, "still_water_with_bodies_N"), 3, "-");
+            !still.empty())
+            final_text += " (still water " + still + " N)";
         std::string s = "load on the " + l.value("wall", std::string("end")) + " wall: ";
         if (impact < 0) {
             s += "no impact (the averaged load stayed under " +

@@ -152,10 +152,6 @@ LoadFigures load_figures(const std::vector<double>& t, const std::vector<double>
     return f;
 }
 
-}  // namespace surge::sim
-
-namespace surge::sim {
-
 StillWaterLoad still_water_load(const Params& P, const Scene& s) {
     StillWaterLoad out;
     const double theta = P.real("physics.slope_deg") * M_PI / 180.0;

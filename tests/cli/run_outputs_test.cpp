@@ -644,7 +644,7 @@ TEST(RunCommandLine, AFinishedRunSaysItsLoadFigures) {
     // tank's floor (dam_break's 2,048 particles of a/32 fill the 2a x a column exactly).
     // The floor runs to the end wall's face, round(0.12 m / l0) l0.
     const double a = 0.05715, l0 = a / 32, h = 2.0 * a * a / (std::round(0.12 / l0) * l0);
-    std::snprintf(want, sizeof want, " N (still water %.1f N), rise ",
+    std::snprintf(want, sizeof want, " N (still water %.3g N), rise ",
                   0.5 * 1000.0 * 9.81 * h * h * 0.1);
     EXPECT_NE(r.output.find(want), std::string::npos) << want << "\n" << r.output;
     // No impact: said so, with the threshold.
