@@ -19,6 +19,7 @@
 #include "cli/sinks.hpp"
 #include "sim/case_file.hpp"
 #include "sim/deposit.hpp"
+#include "sim/probes.hpp"
 #include "sim/run.hpp"
 #include "sim/scene.hpp"
 #include "sim/thread_tuner.hpp"
@@ -50,8 +51,8 @@ std::string load_headline(const fs::path& summary_path) {
         // The final load and, where the case has one, the analytic still-water load it settles
         // to (a range with bodies: from the water alone to the water and the bodies' weight).
         std::string final_text = "final " + fmt("%.1f", num(l, "final_load_N")) + " N";
-        if (const std::string still = still_water_text(
-                num(l, "still_water_N"), num(l, "still_water_with_bodies_N"), 3, "-");
+        if (const std::string still = still_water_text(num(l, "still_water_N"),
+                                                       num(l, "still_water_with_bodies_N"), 3, "-");
             !still.empty())
             final_text += " (still water " + still + " N)";
         std::string s = "load on the " + l.value("wall", std::string("end")) + " wall: ";
@@ -176,6 +177,14 @@ int dry_run(const RunArgs& a, const sim::Case& c, const sim::Scene& scene, const
     o << "  frames: " << grouped(frames) << " (t = 0 and every " << shortest(frame_dt)
       << " s); load samples (rows of load.csv): " << grouped(samples) << " (t = 0 and every "
       << shortest(sample_dt) << " s)\n";
+    // The analytic load the final one settles to, as summary.json will have it.
+    const sim::StillWaterLoad still = sim::still_water_load(P, scene);
+    o << "  load: on the " << P.str("load.wall") << " wall";
+    if (const std::string t = still_water_text(still.fluid, still.with_bodies, 3, "-"); !t.empty())
+        o << "; still water " << t << " N (once the water"
+          << (scene.bodies.count() > 0 ? ", and at most the bodies' weight," : "")
+          << " rests against it)";
+    o << "\n";
     if (P.flag("deposit.settle") && scene.bodies.count() > 0) {
         const fs::path file =
             fs::path(P.str("deposit.cache_dir")) / ("deposit-" + sim::deposit_key(c) + ".bin");

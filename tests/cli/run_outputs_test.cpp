@@ -526,6 +526,12 @@ TEST(RunDryRun, SaysWhatTheRunWouldDoAndWritesNothing) {
                   .find("load samples (rows of load.csv): " + grouped(rows) + " "),
               std::string::npos)
         << dry.output;
+    // The still water the final load settles to: summary.json's.
+    EXPECT_EQ(dry_line(dry.output, "load: "),
+              "on the end wall; still water " +
+                  still_water_text(j["load"]["still_water_N"].get<double>(), std::nan(""), 3, "-") +
+                  " N (once the water rests against it)")
+        << dry.output;
     const std::string time = dry_line(dry.output, "time: ");
     const auto least = std::stol(time.substr(time.find("at least ") + 9));
     EXPECT_GE(j["steps"].get<long>(), least) << time;
