@@ -26,11 +26,16 @@ bool TwoLevelPreconditioner::setup(const Mat& A, const std::vector<Vec>& pos, do
     const auto cy0 = static_cast<std::int64_t>(std::floor(lo.y() / cell));
     const std::int64_t nx = static_cast<std::int64_t>(std::floor(hi.x() / cell)) - cx0 + 1;
     const std::int64_t ny = static_cast<std::int64_t>(std::floor(hi.y() / cell)) - cy0 + 1;
+    // Numbered along the longer side of the box, cell by cell across the shorter: cells that
+    // touch get numbers at most ~2 columns of cells apart, so Ac is a band that its LDL^T
+    // factorises in the natural order with little fill (no ordering to compute; a flume's
+    // water is a long thin band, a few cells deep).
+    const bool along_x = nx >= ny;
     agg_.resize(n);
     for (std::int32_t k = 0; k < n; ++k) {
         const auto ix = static_cast<std::int64_t>(std::floor(pos[k].x() / cell)) - cx0;
         const auto iy = static_cast<std::int64_t>(std::floor(pos[k].y() / cell)) - cy0;
-        key_[k] = iy * nx + ix;
+        key_[k] = along_x ? ix * ny + iy : iy * nx + ix;
     }
     if (nx * ny <= 4 * static_cast<std::int64_t>(n) + 4096) {  // dense cell table
         cell_id_.assign(static_cast<std::size_t>(nx * ny), -1);

@@ -46,7 +46,9 @@ private:
     std::vector<std::int32_t> agg_start_;  // rows of aggregate I: agg_rows_[agg_start_[I] ..]
     std::vector<std::int32_t> agg_rows_;
     Eigen::SparseMatrix<double> Ac_;
-    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower> ldlt_;
+    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower,
+                          Eigen::NaturalOrdering<int>>
+        ldlt_;
     mutable Eigen::VectorXd rc_, ec_;
     std::vector<std::int64_t> key_;      // row -> cell
     std::vector<std::int32_t> cell_id_;  // dense cell table -> aggregate

@@ -77,32 +77,48 @@ TEST(CoupledBodies, LightBodyRisesAndFloats) {
     const Case c = tank_with_body("float", 700.0, 0.08);
     Scene s = build_scene(c);
     Solver sol(s, SolverConfig::from(c.params, 1));
-    while (sol.time() < 2.0) sol.step(2.0 - sol.time());
     // Floating as Archimedes has it: a plus of five l0 x l0 squares (a column of three, the
     // middle row three wide) of 700 kg/m^3 displaces 0.7 x 5 = 3.5 l0^2 of water: the bottom
     // square (1) and 2.5 of the middle row's 3, so the water surface lies 1/3 l0 above the
     // body's centre. The surface is the top fluid centres away from the body plus l0/2 (the
-    // particle's own half), averaged over those columns. Measured 2026-12-18: the centre
-    // 0.36 l0 above that (it floats slightly high, at the surface itself); a 200 kg/m^3 body
-    // would sit 0.83 l0 higher than this one, a 1000 kg/m^3 one 0.5 l0 lower.
+    // particle's own half), averaged over those columns. The body bobs on the MPS pressure
+    // noise (by ~0.15 l0 from one rounding to another at a single moment), so both are
+    // averaged over the steps of the last 0.5 s. Measured 2026-12-18: the centre 0.32-0.37 l0 above
+    // that (it floats slightly high, at the surface itself); a 200 kg/m^3 body would sit
+    // 0.83 l0 higher than this one, a 1000 kg/m^3 one 0.5 l0 lower.
     const double l0 = c.params.real("particles.l0");
-    std::map<long, double> top;  // column -> highest fluid centre
-    for (std::size_t i = 0; i < s.particles.size(); ++i) {
-        if (s.particles.kind[i] != Kind::Fluid) continue;
-        const Vec& x = s.particles.x[i];
-        if (std::abs(x.x() - s.bodies.xc[0].x()) < 6 * l0 || x.x() < 3 * l0 ||
-            x.x() > 0.16 - 3 * l0)
-            continue;  // next to the body or a wall
-        const long col = std::lround(x.x() / l0);
-        top[col] = std::max(top.count(col) ? top[col] : -1.0, x.y());
+    auto surface_now = [&] {
+        std::map<long, double> top;  // column -> highest fluid centre
+        for (std::size_t i = 0; i < s.particles.size(); ++i) {
+            if (s.particles.kind[i] != Kind::Fluid) continue;
+            const Vec& x = s.particles.x[i];
+            if (std::abs(x.x() - s.bodies.xc[0].x()) < 6 * l0 || x.x() < 3 * l0 ||
+                x.x() > 0.16 - 3 * l0)
+                continue;  // next to the body or a wall
+            const long col = std::lround(x.x() / l0);
+            top[col] = std::max(top.count(col) ? top[col] : -1.0, x.y());
+        }
+        EXPECT_GT(top.size(), 10u);
+        double sum = 0;
+        for (const auto& [col, y] : top) sum += y;
+        return sum / static_cast<double>(std::max<std::size_t>(top.size(), 1)) + 0.5 * l0;
+    };
+    double surface = 0, centre = 0;
+    int n = 0;
+    while (sol.time() < 2.0) {
+        sol.step(2.0 - sol.time());
+        if (sol.time() <= 1.5) continue;
+        surface += surface_now();
+        centre += s.bodies.xc[0].y();
+        ++n;
     }
-    ASSERT_GT(top.size(), 10u);
-    double surface = 0;
-    for (const auto& [col, y] : top) surface += y;
-    surface = surface / static_cast<double>(top.size()) + 0.5 * l0;
+    ASSERT_GT(n, 10);
+    surface /= n;
+    centre /= n;
     const double want = surface - l0 / 3.0;
-    EXPECT_NEAR(s.bodies.xc[0].y(), want, 0.5 * l0)
-        << "surface " << surface << " m, centre " << s.bodies.xc[0].y() << " m";
+    std::printf("floating body: centre %.2f l0 above Archimedes' height\n", (centre - want) / l0);
+    EXPECT_NEAR(centre, want, 0.5 * l0) << "surface " << surface << " m, centre " << centre
+                                        << " m (means over the last 0.5 s)";
 }
 
 TEST(CoupledBodies, ShapeIsPreservedInTheCoupledStep) {
