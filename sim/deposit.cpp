@@ -143,10 +143,12 @@ std::string key_text(const ParamValue& v) {
 std::string deposit_key(const Case& c) {
     std::ostringstream os;
     // The second line names the solver's arithmetic: a change that alters a settled deposit's
-    // bits (here the CG's block-by-block sums of 2026-12-17) changes it, so an older cached
-    // deposit is not reused for a run that a fresh clone would settle differently.
+    // bits (the CG's block-by-block sums of 2026-12-17, the coarse PPE level in band order of
+    // 2026-12-18) changes it, so an older cached deposit is not reused for a run that a fresh
+    // clone would settle differently.
     os << SURGE_VERSION
-       << "\nsettled with the defaults of every downstream key, bed in the DEM; CG sums by block\n";
+       << "\nsettled with the defaults of every downstream key, bed in the DEM; CG sums by block;"
+          " coarse PPE level in band order\n";
     for (const auto& [k, v] : c.params.values())
         if (!downstream_only(k)) os << k << "=" << key_text(v) << "\n";
     os.precision(17);

@@ -9,14 +9,51 @@
 
 namespace surge::sim {
 
+// Reuse: the last factorised Ac stays; each row goes to the aggregate of the cell it lies in
+// now (in that Ac's frame), or to none (index nc_, whose correction is 0) when that cell held
+// no row then. False when more than 1 row in 20 has none: Ac is then formed anew.
+bool TwoLevelPreconditioner::map_to_last(const std::vector<Vec>& pos, double cell) {
+    if (!reusable_ || cell != fcell_) return false;
+    const auto n = static_cast<std::int32_t>(pos.size());
+    agg_.resize(n);
+    std::int32_t none = 0;
+    for (std::int32_t k = 0; k < n; ++k) {
+        const auto ix = static_cast<std::int64_t>(std::floor(pos[k].x() / cell)) - fcx0_;
+        const auto iy = static_cast<std::int64_t>(std::floor(pos[k].y() / cell)) - fcy0_;
+        std::int32_t a = nc_;
+        if (ix >= 0 && ix < fnx_ && iy >= 0 && iy < fny_) {
+            const std::int32_t c = cell_id_[falong_x_ ? ix * fny_ + iy : iy * fnx_ + ix];
+            if (c >= 0) a = c;
+        }
+        agg_[k] = a;
+        none += a == nc_;
+    }
+    if (20 * static_cast<std::int64_t>(none) > n) return false;
+    group_rows(n);
+    ++reuses_;
+    return true;
+}
+
+// agg_start_ / agg_rows_: the rows of each aggregate, those of none (nc_) last.
+void TwoLevelPreconditioner::group_rows(std::int32_t n) {
+    agg_start_.assign(nc_ + 2, 0);
+    for (std::int32_t k = 0; k < n; ++k) ++agg_start_[agg_[k] + 1];
+    for (int I = 0; I <= nc_; ++I) agg_start_[I + 1] += agg_start_[I];
+    agg_rows_.resize(n);
+    fill_.assign(agg_start_.begin(), agg_start_.end() - 1);
+    for (std::int32_t k = 0; k < n; ++k) agg_rows_[fill_[agg_[k]]++] = k;
+}
+
 bool TwoLevelPreconditioner::setup(const Mat& A, const std::vector<Vec>& pos, double cell,
-                                   int threads) {
+                                   int threads, bool reuse) {
+    if (reuse && map_to_last(pos, cell)) return true;
+    reusable_ = false;
     const auto n = static_cast<std::int32_t>(A.rows());
     key_.resize(n);
 
     // Aggregates: the occupied cells of a square grid of side `cell` fixed in space (so that
-    // the coarse pattern, and with it the LDL^T analysis, stays the same from step to step while
-    // particles stay in their cells), numbered row by row.
+    // the coarse pattern, and with it the LDL^T's symbolic analysis, stays the same from step
+    // to step while particles stay in their cells).
     Vec lo = pos.empty() ? Vec::Zero() : pos[0], hi = lo;
     for (const Vec& x : pos) {
         lo = lo.cwiseMin(x);
@@ -32,6 +69,7 @@ bool TwoLevelPreconditioner::setup(const Mat& A, const std::vector<Vec>& pos, do
     // water is a long thin band, a few cells deep).
     const bool along_x = nx >= ny;
     agg_.resize(n);
+    bool dense = false;
     for (std::int32_t k = 0; k < n; ++k) {
         const auto ix = static_cast<std::int64_t>(std::floor(pos[k].x() / cell)) - cx0;
         const auto iy = static_cast<std::int64_t>(std::floor(pos[k].y() / cell)) - cy0;
@@ -44,6 +82,7 @@ bool TwoLevelPreconditioner::setup(const Mat& A, const std::vector<Vec>& pos, do
         for (auto& c : cell_id_)
             if (c == 0) c = nc_++;
         for (std::int32_t k = 0; k < n; ++k) agg_[k] = cell_id_[key_[k]];
+        dense = true;
     } else {  // sparse: a flume seen by a few particles far apart
         std::vector<std::int64_t> cells(key_.begin(), key_.begin() + n);
         std::sort(cells.begin(), cells.end());
@@ -53,14 +92,7 @@ bool TwoLevelPreconditioner::setup(const Mat& A, const std::vector<Vec>& pos, do
             agg_[k] = static_cast<std::int32_t>(
                 std::lower_bound(cells.begin(), cells.end(), key_[k]) - cells.begin());
     }
-    agg_start_.assign(nc_ + 1, 0);
-    for (std::int32_t k = 0; k < n; ++k) ++agg_start_[agg_[k] + 1];
-    for (int I = 0; I < nc_; ++I) agg_start_[I + 1] += agg_start_[I];
-    agg_rows_.resize(n);
-    {
-        std::vector<std::int32_t> fill(agg_start_.begin(), agg_start_.end() - 1);
-        for (std::int32_t k = 0; k < n; ++k) agg_rows_[fill[agg_[k]]++] = k;
-    }
+    group_rows(n);
 
     // Ac = P^T A P, lower triangle (column I holds the aggregates J >= I it couples to, sorted).
     // Each column is summed on its own (its thread's scratch) into a fixed slot of a buffer,
@@ -146,7 +178,7 @@ bool TwoLevelPreconditioner::setup(const Mat& A, const std::vector<Vec>& pos, do
         }
         Ac_.finalize();
     }
-    // The ordering and symbolic analysis are redone only when the coarse pattern changed.
+    // The symbolic analysis is redone only when the coarse pattern changed.
     const auto* co = Ac_.outerIndexPtr();
     const auto* ci = Ac_.innerIndexPtr();
     const bool same = analysed_ && pattern_outer_.size() == static_cast<std::size_t>(nc_ + 1) &&
@@ -168,6 +200,14 @@ bool TwoLevelPreconditioner::setup(const Mat& A, const std::vector<Vec>& pos, do
     const Eigen::VectorXd d = ldlt_.vectorD();
     if (!(d.minCoeff() > 1e-12 * d.cwiseAbs().maxCoeff())) return false;  // singular: no surface
     rc_.resize(nc_);
+    ec_.setZero(nc_ + 1);
+    reusable_ = dense;  // the sparse cell list keeps no table to map rows with
+    fcx0_ = cx0;
+    fcy0_ = cy0;
+    fnx_ = nx;
+    fny_ = ny;
+    falong_x_ = along_x;
+    fcell_ = cell;
     return true;
 }
 
@@ -179,7 +219,7 @@ void TwoLevelPreconditioner::coarse_correction(const Eigen::VectorXd& r) const {
         rc_[I] = s;
     }
 #pragma omp single
-    ec_ = ldlt_.solve(rc_);
+    ec_.head(nc_) = ldlt_.solve(rc_);
 }
 
 }  // namespace surge::sim

@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
-#include <cstdlib>
 #include <string>
 
 #ifdef _OPENMP
@@ -307,7 +306,12 @@ PpeStats PressurePoisson::solve(const std::vector<Vec>& x, const PairList& pairs
             pos_.resize(n);
             for (std::ptrdiff_t k = 0; k < n; ++k) pos_[k] = x[rows[k]];
             const long analyses = two_level_.analyses();
-            twolevel = two_level_.setup(A_, pos_, s_.coarse_cell, team);
+            // The coarse matrix is formed and factorised anew every coarse_refresh-th solve;
+            // between, the rows are mapped to the last one's cells (ppe_twolevel.hpp).
+            const bool reuse = s_.coarse_refresh > 1 && (solves_++ % s_.coarse_refresh) != 0;
+            const long reuses = two_level_.reuses();
+            twolevel = two_level_.setup(A_, pos_, s_.coarse_cell, team, reuse);
+            st.coarse_factorised = twolevel && two_level_.reuses() == reuses;
             st.coarse_unknowns = twolevel ? two_level_.coarse_size() : 0;
             st.coarse_analysed = two_level_.analyses() > analyses;
         }

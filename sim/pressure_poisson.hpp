@@ -22,6 +22,7 @@ namespace surge::sim {
 struct PpeSettings {
     std::string preconditioner = "twolevel";  // "jacobi", "ic" or "twolevel"
     double coarse_cell = 0.021;             // aggregate side of "twolevel" [m]
+    int coarse_refresh = 4;                 // "twolevel": solves per coarse factorisation
     double tolerance = 1e-6;                // relative residual
     int max_iterations = 2000;
     bool warm_start = true;
@@ -34,7 +35,8 @@ struct PpeStats {
     double residual = 0;  // relative, as Eigen reports it
     bool converged = true;
     int coarse_unknowns = 0;  // "twolevel": aggregates in the coarse system (0: fell back)
-    bool coarse_analysed = false;  // "twolevel": the coarse pattern changed, ordered anew
+    bool coarse_analysed = false;    // "twolevel": the coarse pattern changed, analysed anew
+    bool coarse_factorised = false;  // "twolevel": the coarse matrix formed and factorised
     int team = 1;  // threads the CG ran with (one below 1,000 rows or under a passive wait)
 };
 
@@ -75,6 +77,7 @@ private:
     std::vector<Partial> part_;
     std::vector<Vec> pos_;
     TwoLevelPreconditioner two_level_;
+    long solves_ = 0;  // solves so far (the coarse refresh counts them)
 };
 
 }  // namespace surge::sim

@@ -39,6 +39,7 @@ SolverConfig SolverConfig::from(const Params& p, int threads) {
     if (p.flag("flume.end_wall")) c.x_hi = end_wall_face(p);
     c.ppe.preconditioner = p.str("ppe.preconditioner");
     c.ppe.coarse_cell = p.real("ppe.coarse_cell") * c.l0;
+    c.ppe.coarse_refresh = static_cast<int>(p.integer("ppe.coarse_refresh"));
     c.ppe.tolerance = p.real("ppe.tolerance");
     c.ppe.max_iterations = static_cast<int>(p.integer("ppe.max_iterations"));
     c.ppe.warm_start = p.flag("ppe.warm_start");
@@ -421,6 +422,7 @@ void Solver::pressure_poisson(double dt) {
     stats_.nonzeros_last = st.nonzeros;
     stats_.coarse_last = st.coarse_unknowns;
     stats_.coarse_analyses += st.coarse_analysed;
+    stats_.coarse_factorisations += st.coarse_factorised;
     stats_.residual_last = st.residual;
     if (!st.converged) ++stats_.ppe_not_converged;
     // Free-surface particles and those outside the PPE this step (dummy, far walls) carry no

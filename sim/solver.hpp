@@ -71,7 +71,8 @@ struct SolverStats {
     int active_last = 0, unknowns_last = 0, surface_last = 0;
     long nonzeros_last = 0;            // PPE matrix
     int coarse_last = 0;               // two-level coarse unknowns (0: Jacobi, or it fell back)
-    std::int64_t coarse_analyses = 0;  // steps whose coarse pattern changed (AMD ordering redone)
+    std::int64_t coarse_analyses = 0;  // steps whose coarse pattern changed (analysed anew)
+    std::int64_t coarse_factorisations = 0;  // steps whose coarse matrix was formed anew
     double max_speed = 0;
     double residual_last = 0;
     std::int64_t capped = 0;  // particle-steps whose acceleration the cap limited

@@ -88,6 +88,7 @@ Json solver_summary(const SolverStats& st, const Params& P, double simulated_tim
             {"ppe_nonzeros_last", st.nonzeros_last},
             {"ppe_coarse_unknowns_last", st.coarse_last},
             {"ppe_coarse_analyses", st.coarse_analyses},
+            {"ppe_coarse_factorisations", st.coarse_factorisations},
             {"ppe_residual_last", st.residual_last},
             {"preconditioner", P.str("ppe.preconditioner")},
             {"neighbour_rebuilds", st.neighbour_rebuilds},

@@ -20,11 +20,12 @@ struct Patch {
 };
 // An n x m lattice; the two outer rows are Dirichlet all round (ring) or only at the top, like
 // a free surface over a flow bed (the other sides then have no neighbours: zero flux).
-Patch make_patch(int n, int m, double l0, double re, bool ring = true) {
+// shift moves the whole lattice.
+Patch make_patch(int n, int m, double l0, double re, bool ring = true, Vec shift = Vec::Zero()) {
     Patch P;
     for (int i = 0; i < n; ++i)
         for (int j = 0; j < m; ++j) {
-            P.x.push_back(Vec(i * l0, j * l0));
+            P.x.push_back(Vec(i * l0, j * l0) + shift);
             const bool top = j >= m - 2;
             const bool dirichlet = top || (ring && (i < 2 || j < 2 || i >= n - 2));
             P.role.push_back(dirichlet ? kPpeDirichlet : 0);
@@ -151,6 +152,56 @@ TEST(PpeTwoLevel, FewerIterationsThanJacobiSameSolution) {
         scale = std::max(scale, std::abs(pj[i]));
     }
     EXPECT_LT(diff, 1e-7 * scale);
+}
+
+// ppe.coarse_refresh: between refreshes the last coarse matrix is kept and the rows are mapped
+// onto its cells. After the layer moved by 0.4 l0 (a row in ~13 % of the cells changes cell) the
+// kept matrix must still give the pressure of a fresh setup to the tolerance, with at most a
+// few more iterations; moved by half the layer's length (half the rows outside the old cells)
+// it must be formed anew instead.
+TEST(PpeTwoLevel, KeptCoarseMatrixGivesTheSamePressure) {
+    const double l0 = 0.01, re = 3.1 * l0;
+    const auto k = lattice_constants(l0, re);
+    const double coef = 2.0 * kDim / (k.lambda * k.n0);
+    auto settings = [&](int refresh) {
+        PpeSettings s;
+        s.tolerance = 1e-10;
+        s.warm_start = false;
+        s.coarse_cell = 3 * l0;
+        s.coarse_refresh = refresh;
+        return s;
+    };
+    Patch P0 = make_patch(150, 30, l0, re, false);
+    Patch P1 = make_patch(150, 30, l0, re, false, Vec(0.4 * l0, 0.0));
+    Patch P2 = make_patch(150, 30, l0, re, false, Vec(75 * l0, 0.0));
+    auto solve = [&](PressurePoisson& ppe, Patch& P, std::vector<double>& p) {
+        Eigen::VectorXd b(P.rows.size());
+        for (std::size_t r = 0; r < P.rows.size(); ++r) b[r] = 1e6;
+        p.assign(P.x.size(), 0.0);
+        return ppe.solve(P.x, P.pairs, P.rows, P.role, b, coef, re, 0.0, p, 1);
+    };
+    PressurePoisson kept(settings(4)), fresh(settings(1));
+    std::vector<double> p0, p1, p2, q1, q2;
+    const PpeStats s0 = solve(kept, P0, p0);
+    EXPECT_TRUE(s0.coarse_factorised);
+    const PpeStats s1 = solve(kept, P1, p1);  // second solve of four: the kept matrix
+    EXPECT_FALSE(s1.coarse_factorised);
+    EXPECT_TRUE(s1.converged);
+    const PpeStats f1 = solve(fresh, P1, q1);
+    EXPECT_TRUE(f1.coarse_factorised);
+    EXPECT_LE(s1.iterations, f1.iterations + f1.iterations / 2 + 2)
+        << s1.iterations << " vs " << f1.iterations;
+    double diff = 0, scale = 0;
+    for (std::size_t i = 0; i < p1.size(); ++i) {
+        diff = std::max(diff, std::abs(p1[i] - q1[i]));
+        scale = std::max(scale, std::abs(q1[i]));
+    }
+    EXPECT_LT(diff, 1e-7 * scale);
+    const PpeStats s2 = solve(kept, P2, p2);  // third solve, but most rows off the old cells
+    EXPECT_TRUE(s2.coarse_factorised);
+    EXPECT_TRUE(s2.converged);
+    const PpeStats f2 = solve(fresh, P2, q2);
+    EXPECT_EQ(s2.iterations, f2.iterations);
 }
 
 // The CG and the coarse product run in one parallel team from 1,000 rows on. The CG sums its

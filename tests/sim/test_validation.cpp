@@ -6,6 +6,7 @@
 #include <omp.h>
 #endif
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -31,11 +32,14 @@ using surge::test::read_csv;
 class FirstLastSink : public FrameSink {
 public:
     std::shared_ptr<const Frame> first, last;
+    std::vector<std::shared_ptr<const Frame>> all;  // every frame, when keep_all
+    bool keep_all = false;
     std::string name() const override { return "test"; }
     void begin(const SceneInfo&) override {}
     void consume(std::shared_ptr<const Frame> f) override {
         if (!first) first = f;
         last = f;
+        if (keep_all) all.push_back(f);
     }
     bool finish(const RunRecord&) override { return true; }
 };
@@ -71,6 +75,7 @@ TEST(Validation, HydrostaticTank) {
     o.out_dir = out.string();
     o.threads = 1;
     FirstLastSink sink;
+    sink.keep_all = true;
     const RunResult r = run_case(c, o, {&sink});
     ASSERT_TRUE(r.completed) << r.message;
 
@@ -103,29 +108,46 @@ TEST(Validation, HydrostaticTank) {
     EXPECT_NEAR(mean / expected, 1.0, 0.01);
     EXPECT_NEAR(load_mean / load_expected, 1.0, 0.02);
     EXPECT_LT(scatter, 0.03);  // the target (measured 1.3 % with re_grad = 3.1)
-    // The snapshot itself: in the last frame, each fluid particle's pressure against
-    // rho g (H - y) at its own depth, over the particles deeper than a quarter of the water (near
-    // the surface rho g (H - y) tends to 0 and the ratio is noise by construction).
+    // The snapshots themselves: in each frame of the second half, each fluid particle's pressure
+    // against rho g (H - y) at its own depth, over the particles deeper than a quarter of the
+    // water (near the surface rho g (H - y) tends to 0 and the ratio is noise by construction).
+    // A single frame's mean ratio swings by up to ~4 % (the water's pressure breathes from step
+    // to step: frames at 1.9-2.2 s gave 0.97-1.04), so the test takes the frames' mean and
+    // their median RMS deviation, not one moment.
     {
-        const Frame& f = *sink.last;
-        double se = 0, sum = 0;
-        int n = 0;
-        for (std::size_t i = 0; i < f.x.size(); ++i) {
-            if (f.kind[i] != Kind::Fluid || H - f.x[i].y() < 0.25 * H) continue;
-            const double ratio = f.p[i] / (rho * g * (H - f.x[i].y()));
-            sum += ratio;
-            se += (ratio - 1) * (ratio - 1);
-            ++n;
+        std::vector<double> means, scatters;
+        for (const auto& fp : sink.all) {
+            const Frame& f = *fp;
+            if (f.time < 0.5 * t_end) continue;
+            double se = 0, sum = 0;
+            int n = 0;
+            for (std::size_t i = 0; i < f.x.size(); ++i) {
+                if (f.kind[i] != Kind::Fluid || H - f.x[i].y() < 0.25 * H) continue;
+                const double ratio = f.p[i] / (rho * g * (H - f.x[i].y()));
+                sum += ratio;
+                se += (ratio - 1) * (ratio - 1);
+                ++n;
+            }
+            ASSERT_GT(n, 1000);
+            means.push_back(sum / n);
+            scatters.push_back(std::sqrt(se / n));
         }
-        ASSERT_GT(n, 1000);
-        const double particle_scatter = std::sqrt(se / n), particle_mean = sum / n;
+        ASSERT_GE(means.size(), 10u);
+        const double particle_mean =
+            std::accumulate(means.begin(), means.end(), 0.0) / means.size();
+        std::sort(scatters.begin(), scatters.end());
+        const double particle_scatter = scatters[scatters.size() / 2];
         RecordProperty("snapshot_particle_scatter", std::to_string(particle_scatter));
         std::printf(
-            "hydrostatic: last frame, %d particles below a quarter depth: p / rho g (H - y) "
-            "mean %.4f, RMS deviation from 1 %.2f%%\n",
-            n, particle_mean, 100 * particle_scatter);
+            "hydrostatic: %zu frames of the second half, particles below a quarter depth: "
+            "p / rho g (H - y) mean %.4f (frames %.4f-%.4f), RMS deviation from 1 median "
+            "%.2f%%, largest %.2f%%\n",
+            means.size(), particle_mean, *std::min_element(means.begin(), means.end()),
+            *std::max_element(means.begin(), means.end()), 100 * particle_scatter,
+            100 * scatters.back());
         EXPECT_NEAR(particle_mean, 1.0, 0.01);
         EXPECT_LT(particle_scatter, 0.03);
+        EXPECT_LT(scatters.back(), 0.08);  // no frame far off (measured 4.9-5.5 %)
     }
     // Free surface: no drift (less than half a particle diameter over the run).
     const double l0 = c.params.real("particles.l0");
