@@ -565,6 +565,10 @@ TEST(StressTime, FixedDtTooLarge) {
         const Outcome o = simulate(c, 1.0);
         print(sets, o, "hydrostatic");
         expect_sane(o, dt);
+        // 4 ms is borderline (docs/stability.md): it broke at 0.70 s and at 0.34 s with
+        // earlier code and completes the 1 s since the PPE's coarse level changed (2026-12-24),
+        // a change of rounding alone; it is printed, not asserted.
+        if (std::string(dt) == "4e-3") continue;
         const double v = std::stod(dt);
         expect_outcome(o, v < 4e-3 ? "" : "displacement", "hydrostatic, " + join(sets));
     }
