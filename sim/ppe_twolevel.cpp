@@ -9,6 +9,15 @@
 
 namespace surge::sim {
 
+namespace {
+// The number of cell (ix, iy) of an nx x ny box: along the longer side of the box, cell by cell
+// across the shorter (setup says why).
+std::int64_t cell_number(std::int64_t ix, std::int64_t iy, std::int64_t nx, std::int64_t ny,
+                         bool along_x) {
+    return along_x ? ix * ny + iy : iy * nx + ix;
+}
+}  // namespace
+
 // Reuse: the last factorised Ac stays; each row goes to the aggregate of the cell it lies in
 // now (in that Ac's frame), or to none (index nc_, whose correction is 0) when that cell held
 // no row then. False when more than 1 row in 20 has none: Ac is then formed anew.
@@ -22,7 +31,7 @@ bool TwoLevelPreconditioner::map_to_last(const std::vector<Vec>& pos, double cel
         const auto iy = static_cast<std::int64_t>(std::floor(pos[k].y() / cell)) - fcy0_;
         std::int32_t a = nc_;
         if (ix >= 0 && ix < fnx_ && iy >= 0 && iy < fny_) {
-            const std::int32_t c = cell_id_[falong_x_ ? ix * fny_ + iy : iy * fnx_ + ix];
+            const std::int32_t c = cell_id_[cell_number(ix, iy, fnx_, fny_, falong_x_)];
             if (c >= 0) a = c;
         }
         agg_[k] = a;
@@ -73,7 +82,7 @@ bool TwoLevelPreconditioner::setup(const Mat& A, const std::vector<Vec>& pos, do
     for (std::int32_t k = 0; k < n; ++k) {
         const auto ix = static_cast<std::int64_t>(std::floor(pos[k].x() / cell)) - cx0;
         const auto iy = static_cast<std::int64_t>(std::floor(pos[k].y() / cell)) - cy0;
-        key_[k] = along_x ? ix * ny + iy : iy * nx + ix;
+        key_[k] = cell_number(ix, iy, nx, ny, along_x);
     }
     if (nx * ny <= 4 * static_cast<std::int64_t>(n) + 4096) {  // dense cell table
         cell_id_.assign(static_cast<std::size_t>(nx * ny), -1);
