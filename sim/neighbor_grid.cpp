@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
+#include <string>
 
 namespace surge::sim {
 
@@ -43,13 +45,18 @@ void CellGrid::build(const std::vector<Vec>& x, const std::vector<std::uint32_t>
 }
 
 void NeighborList::build(const std::vector<Vec>& x, const std::vector<std::uint32_t>& ids,
-                         const std::vector<std::uint32_t>& owners, double radius, int threads) {
+                         const std::vector<std::uint32_t>& owners, double radius,
+                         const ThreadSplit& split) {
     // Cells of half the radius: the 5 x 5 cells searched cover 30 % less area than 3 x 3 cells
     // of the full radius, so fewer candidates are tested.
     grid_.build(x, ids, 0.5 * radius);
     const std::size_t n = x.size();
     const double r2 = radius * radius;
     const auto m = static_cast<std::ptrdiff_t>(owners.size());
+    if (split.size() != m)
+        throw std::logic_error("NeighborList::build: the thread split covers " +
+                               std::to_string(split.size()) + " positions, not the " +
+                               std::to_string(m) + " owners");
     // One distance pass: each particle writes its neighbours into a fixed-size slot of a scratch
     // buffer; the slots are then packed into the CSR list. A particle with more neighbours than
     // its slot (a crushed cluster) makes this build fall back to counting first, and the slot
@@ -61,8 +68,8 @@ void NeighborList::build(const std::vector<Vec>& x, const std::vector<std::uint3
     count_.assign(n, 0);
     scratch_.resize(static_cast<std::size_t>(m) * stride);
     std::uint32_t most = 0;
-#pragma omp parallel for schedule(dynamic, 64) num_threads(threads) reduction(max : most)
-    for (std::ptrdiff_t k = 0; k < m; ++k) {
+#pragma omp parallel num_threads(split.team) if (split.team > 1) reduction(max : most)
+    split.for_each(thread_id(), team_size(), [&](std::ptrdiff_t k) {
         const std::uint32_t i = owners[k];
         std::uint32_t* out = scratch_.data() + static_cast<std::size_t>(k) * stride;
         std::uint32_t c = 0;
@@ -77,29 +84,27 @@ void NeighborList::build(const std::vector<Vec>& x, const std::vector<std::uint3
         });
         count_[i] = c;
         most = std::max(most, c);
-    }
+    });
     const bool overflow = most > slot;
     if (overflow) slot_ = most + kSlotMargin;
     off_.assign(n + 1, 0);
     for (std::size_t i = 0; i < n; ++i) off_[i + 1] = off_[i] + count_[i];
     idx_.resize(off_[n]);
     if (!overflow) {
-#pragma omp parallel for schedule(static) num_threads(threads)
-        for (std::ptrdiff_t k = 0; k < m; ++k) {
+        for_owned(split, [&](std::ptrdiff_t k) {
             const std::uint32_t i = owners[k];
             std::copy_n(scratch_.data() + static_cast<std::size_t>(k) * stride, count_[i],
                         idx_.data() + off_[i]);
-        }
+        });
         return;
     }
-#pragma omp parallel for schedule(dynamic, 64) num_threads(threads)
-    for (std::ptrdiff_t k = 0; k < m; ++k) {
+    for_owned(split, [&](std::ptrdiff_t k) {
         const std::uint32_t i = owners[k];
         std::uint32_t w = off_[i];
         grid_.for_each_candidate(x[i], radius, [&](std::uint32_t j) {
             if (j != i && (x[j] - x[i]).squaredNorm() < r2) idx_[w++] = j;
         });
-    }
+    });
 }
 
 void PairList::prepare(std::size_t n, const NeighborList& nl, double radius) {

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "sim/thread_split.hpp"
 #include "sim/vec.hpp"
 
 namespace surge::sim {
@@ -53,8 +54,15 @@ public:
     }
     // Lists for the `owners` only (a subset of `ids`), each holding the particles of `ids`
     // closer than `radius`: particles that are only ever neighbours (dummies) get no list.
+    // Owner k's list is built by the thread that owns position k of `split` (of owners.size()
+    // positions), so that it is in that thread's cache for the stages that read it.
     void build(const std::vector<Vec>& x, const std::vector<std::uint32_t>& ids,
-               const std::vector<std::uint32_t>& owners, double radius, int threads);
+               const std::vector<std::uint32_t>& owners, double radius, int threads) {
+        build(x, ids, owners, radius,
+              ThreadSplit::even(static_cast<std::ptrdiff_t>(owners.size()), threads));
+    }
+    void build(const std::vector<Vec>& x, const std::vector<std::uint32_t>& ids,
+               const std::vector<std::uint32_t>& owners, double radius, const ThreadSplit& split);
 
     std::uint32_t begin(std::size_t i) const { return off_[i]; }
     std::uint32_t end(std::size_t i) const { return off_[i + 1]; }

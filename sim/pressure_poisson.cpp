@@ -5,6 +5,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstdlib>
+#include <stdexcept>
 #include <string>
 
 #ifdef _OPENMP
@@ -36,14 +37,15 @@ int solver_team(int threads, std::ptrdiff_t rows) {
 }  // namespace
 
 // Preconditioned conjugate gradient on A_ sol_ = b, from the guess in sol_, in one parallel
-// region: each thread owns a range of rows (an equal share of the non-zeros, in whole blocks of
-// kBlock rows), and the threads meet at a barrier wherever a dot product or a vector that other
-// threads read must be complete. A dot product is summed block by block: each block's partial
+// region: each thread owns the rows of its segments of `split` (whole blocks of kBlock rows,
+// the rows it assembled), and the threads meet at a barrier wherever a dot product or a vector
+// that other threads read must be complete. A dot product is summed block by block: each block's partial
 // sum over its rows in order, then the blocks' partials in block order, by every thread alike.
 // So the iterates do not depend on the number of threads (one thread gives the same bits as
 // two), nor on the run. The vector updates are fused with the products and dot products they
 // feed.
-void PressurePoisson::pcg(const Eigen::VectorXd& b, bool twolevel, int team, PpeStats& st) {
+void PressurePoisson::pcg(const Eigen::VectorXd& b, bool twolevel, int team,
+                          const ThreadSplit& split, PpeStats& st) {
     const auto n = static_cast<std::ptrdiff_t>(b.size());
     inv_diag_ = diag_.cwiseInverse();
     r_.resize(n);
@@ -51,7 +53,7 @@ void PressurePoisson::pcg(const Eigen::VectorXd& b, bool twolevel, int team, Ppe
     q_.resize(n);
     d_.resize(n);
     const std::ptrdiff_t nb = (n + kBlock - 1) / kBlock;
-    part_.assign(static_cast<std::size_t>(nb), Partial{});
+    part_.assign(static_cast<std::size_t>(4 * nb), 0.0);
     enum Slot { kB, kRR, kRZ, kDQ };  // one slot per dot product: a barrier always separates
                                       // a slot's reads from its next write
     const double tol2 = s_.tolerance * s_.tolerance;
@@ -60,24 +62,10 @@ void PressurePoisson::pcg(const Eigen::VectorXd& b, bool twolevel, int team, Ppe
     double rr_final = 0, bnorm2_final = 0;
 #pragma omp parallel num_threads(team) if (team > 1)
     {
-        int t = 0, nt = 1;
-#ifdef _OPENMP
-        t = omp_get_thread_num();
-        nt = omp_get_num_threads();
-#endif
+        const int t = thread_id(), nt = team_size();
         if (t == 0) st.team = nt;  // the team that formed, not the one asked for
-        // Each thread's rows hold an equal share of the non-zeros (the mobile particles' rows
-        // come first and are longer than the walls'), cut at the nearest block boundary.
-        const int* const outer = A_.outerIndexPtr();
-        auto split = [&](int u) {
-            if (u == 0) return std::ptrdiff_t{0};
-            if (u == nt) return n;
-            const auto target = static_cast<std::int64_t>(outer[n]) * u / nt;
-            const auto row = std::lower_bound(outer, outer + n, target) - outer;
-            return std::min(n, (row + kBlock / 2) / kBlock * kBlock);
-        };
-        const std::ptrdiff_t lo = split(t), hi = split(t + 1);
         // Local copies: the loops below then keep them in registers.
+        const int* const outer = A_.outerIndexPtr();
         const int* const inner = A_.innerIndexPtr();
         const double* const val = A_.valuePtr();
         const double* const bv = b.data();
@@ -87,7 +75,7 @@ void PressurePoisson::pcg(const Eigen::VectorXd& b, bool twolevel, int team, Ppe
         double* const z = z_.data();
         double* const q = q_.data();
         double* const d = d_.data();
-        Partial* const part = part_.data();
+        double* const part = part_.data();
         auto row_dot = [outer, inner, val](std::ptrdiff_t i, const double* v) {
             double s = 0;
             for (auto k = outer[i]; k < outer[i + 1]; ++k) s += val[k] * v[inner[k]];
@@ -121,14 +109,29 @@ void PressurePoisson::pcg(const Eigen::VectorXd& b, bool twolevel, int team, Ppe
             for (; i < hi_; ++i) emit(i, row_dot(i, v));
         };
         // f(block, first row, end row) for this thread's blocks, in order.
-        auto blocks = [lo, hi](auto&& f) {
-            for (std::ptrdiff_t r0 = lo; r0 < hi; r0 += kBlock)
-                f(r0 / kBlock, r0, std::min(r0 + kBlock, hi));
+        // This thread's row ranges (adjacent segments merged).
+        std::ptrdiff_t range[2 * 16];
+        int nr = 0;
+        split.for_each_range(t, nt, [&](std::ptrdiff_t lo, std::ptrdiff_t hi) {
+            if (nr > 0 && range[2 * nr - 1] == lo) {
+                range[2 * nr - 1] = hi;
+            } else {
+                range[2 * nr] = lo;
+                range[2 * nr + 1] = hi;
+                ++nr;
+            }
+        });
+        auto blocks = [&range, nr](auto&& f) {
+            for (int u = 0; u < nr; ++u) {
+                const std::ptrdiff_t lo = range[2 * u], hi = range[2 * u + 1];
+                for (std::ptrdiff_t r0 = lo; r0 < hi; r0 += kBlock)
+                    f(r0 / kBlock, r0, std::min(r0 + kBlock, hi));
+            }
         };
         auto total = [part, nb](int slot) {
 #pragma omp barrier
             double s = 0;
-            for (std::ptrdiff_t k = 0; k < nb; ++k) s += part[k].v[slot];
+            for (std::ptrdiff_t k = 0; k < nb; ++k) s += part[slot * nb + k];
             return s;
         };
         blocks([&](std::ptrdiff_t k, std::ptrdiff_t r0, std::ptrdiff_t r1) {
@@ -138,12 +141,12 @@ void PressurePoisson::pcg(const Eigen::VectorXd& b, bool twolevel, int team, Ppe
                 r[i] = bv[i] - ax;
                 sr += r[i] * r[i];
             });
-            part[k].v[kB] = sb;
-            part[k].v[kRR] = sr;
+            part[kB * nb + k] = sb;
+            part[kRR * nb + k] = sr;
         });
         const double bnorm2 = total(kB);
         double rr = 0;
-        for (std::ptrdiff_t k = 0; k < nb; ++k) rr += part[k].v[kRR];
+        for (std::ptrdiff_t k = 0; k < nb; ++k) rr += part[kRR * nb + k];
         const double thr2 = tol2 * bnorm2;
         auto precondition = [&]() {  // z = M^-1 r on this thread's rows; returns r.z overall
             if (twolevel) two_level_.coarse_correction(r_);
@@ -154,14 +157,16 @@ void PressurePoisson::pcg(const Eigen::VectorXd& b, bool twolevel, int team, Ppe
                                   : inv_diag[i] * r[i];
                     rz += r[i] * z[i];
                 }
-                part[k].v[kRZ] = rz;
+                part[kRZ * nb + k] = rz;
             });
             return total(kRZ);
         };
         int it = 0;
         if (bnorm2 != 0.0 && rr > thr2) {
             double rz = precondition();
-            for (std::ptrdiff_t i = lo; i < hi; ++i) d[i] = z[i];
+            split.for_each_range(t, nt, [d, z](std::ptrdiff_t lo, std::ptrdiff_t hi) {
+                for (std::ptrdiff_t i = lo; i < hi; ++i) d[i] = z[i];
+            });
 #pragma omp barrier
             for (it = 1; it <= max_it; ++it) {
                 blocks([&](std::ptrdiff_t k, std::ptrdiff_t r0, std::ptrdiff_t r1) {
@@ -170,7 +175,7 @@ void PressurePoisson::pcg(const Eigen::VectorXd& b, bool twolevel, int team, Ppe
                         q[i] = ad;
                         dq += d[i] * ad;
                     });
-                    part[k].v[kDQ] = dq;
+                    part[kDQ * nb + k] = dq;
                 });
                 const double alpha = rz / total(kDQ);
                 blocks([&](std::ptrdiff_t k, std::ptrdiff_t r0, std::ptrdiff_t r1) {
@@ -180,14 +185,16 @@ void PressurePoisson::pcg(const Eigen::VectorXd& b, bool twolevel, int team, Ppe
                         r[i] -= alpha * q[i];
                         sr += r[i] * r[i];
                     }
-                    part[k].v[kRR] = sr;
+                    part[kRR * nb + k] = sr;
                 });
                 rr = total(kRR);
                 if (rr <= thr2) break;  // every thread has the same rr
                 const double rz_new = precondition();
                 const double beta = rz_new / rz;
                 rz = rz_new;
-                for (std::ptrdiff_t i = lo; i < hi; ++i) d[i] = z[i] + beta * d[i];
+                split.for_each_range(t, nt, [d, z, beta](std::ptrdiff_t lo, std::ptrdiff_t hi) {
+                    for (std::ptrdiff_t i = lo; i < hi; ++i) d[i] = z[i] + beta * d[i];
+                });
 #pragma omp barrier
             }
         }
@@ -211,24 +218,32 @@ PpeStats PressurePoisson::solve(const std::vector<Vec>& x, const PairList& pairs
                                 const std::vector<std::uint32_t>& rows,
                                 const std::vector<std::int32_t>& role, const Eigen::VectorXd& b,
                                 double lap_coef, double re, double diag_extra,
-                                std::vector<double>& p, int threads) {
+                                std::vector<double>& p, const ThreadSplit& split) {
     PpeStats st;
     const auto n = static_cast<std::ptrdiff_t>(rows.size());
     st.unknowns = static_cast<int>(n);
+    if (split.size() != n)
+        throw std::logic_error("PressurePoisson::solve: the thread split covers " +
+                               std::to_string(split.size()) + " rows, not " + std::to_string(n));
     if (n == 0) return st;
     const bool stored = re == pairs.radius();  // the pair list's weights are w(r, re)
+    const int threads = split.team;
+    // The split's cuts moved to the nearest block boundary (the CG's dot products go block by
+    // block); the assembly uses it too, so each thread then solves the rows it assembled.
+    block_split_ = split;
+    for (std::size_t c = 1; c + 1 < block_split_.cut.size(); ++c)
+        block_split_.cut[c] = std::min(n, (block_split_.cut[c] + kBlock / 2) / kBlock * kBlock);
+    const ThreadSplit& own = block_split_;
 
     // Pass 1: non-zeros per row (diagonal + PPE neighbours within re).
-    row_nnz_.assign(n, 0);
-    // Dynamic: the mobile particles' rows come first and are longer than the walls'.
-#pragma omp parallel for schedule(dynamic, 64) num_threads(threads)
-    for (std::ptrdiff_t k = 0; k < n; ++k) {
+    row_nnz_.resize(n);
+    for_owned(own, [&](std::ptrdiff_t k) {
         const std::uint32_t i = rows[k];
         std::int32_t c = 1;
         for (auto q = pairs.begin(i); q < pairs.end(i); ++q)
             c += (role[pairs.j(q)] >= 0) & (pairs.d(q) < re);
         row_nnz_[k] = c;
-    }
+    });
     // The storage is kept between steps; only its size changes with the neighbourhood.
     A_.resize(n, n);
     A_.resizeNonZeros(0);
@@ -244,9 +259,10 @@ PpeStats PressurePoisson::solve(const std::vector<Vec>& x, const PairList& pairs
     // which needs it; the project's own CG and preconditioners take the diagonal from diag_.
     const bool sort_columns = s_.preconditioner == "ic";
     diag_.resize(n);
-#pragma omp parallel for schedule(dynamic, 64) num_threads(threads)
-    for (std::ptrdiff_t k = 0; k < n; ++k) {
+    sol_.resize(n);
+    for_owned(own, [&](std::ptrdiff_t k) {
         const std::uint32_t i = rows[k];
+        sol_[k] = s_.warm_start ? p[i] : 0.0;  // the CG's first guess
         int w = outer[k];
         double diag = diag_extra;
         // Without a branch per pair (neighbours on the free surface are Dirichlet, in no order
@@ -265,7 +281,7 @@ PpeStats PressurePoisson::solve(const std::vector<Vec>& x, const PairList& pairs
         val[w] = diag;
         ++w;
         diag_[k] = diag;
-        if (!sort_columns) continue;
+        if (!sort_columns) return;
         // insertion sort of (column, value) pairs: rows are short (~30)
         for (int a = outer[k] + 1; a < w; ++a) {
             const int c = inner[a];
@@ -279,10 +295,7 @@ PpeStats PressurePoisson::solve(const std::vector<Vec>& x, const PairList& pairs
             inner[z + 1] = c;
             val[z + 1] = v;
         }
-    }
-
-    x0_.resize(n);
-    for (std::ptrdiff_t k = 0; k < n; ++k) x0_[k] = s_.warm_start ? p[rows[k]] : 0.0;
+    });
 
     if (s_.preconditioner == "ic") {
         // Eigen's CG with incomplete Cholesky (AMD ordering): fewest iterations, but the
@@ -296,6 +309,7 @@ PpeStats PressurePoisson::solve(const std::vector<Vec>& x, const PairList& pairs
         cg.setTolerance(s_.tolerance);
         cg.setMaxIterations(s_.max_iterations);
         cg.compute(A_);
+        x0_ = sol_;
         sol_ = cg.solveWithGuess(b, x0_);
         st.iterations = static_cast<int>(cg.iterations());
         st.residual = cg.error();
@@ -316,10 +330,9 @@ PpeStats PressurePoisson::solve(const std::vector<Vec>& x, const PairList& pairs
             st.coarse_unknowns = twolevel ? two_level_.coarse_size() : 0;
             st.coarse_analysed = two_level_.analyses() > analyses;
         }
-        sol_ = x0_;
-        pcg(b, twolevel, team, st);
+        pcg(b, twolevel, team, own, st);
     }
-    for (std::ptrdiff_t k = 0; k < n; ++k) p[rows[k]] = sol_[k];
+    for_owned(own, [&](std::ptrdiff_t k) { p[rows[k]] = sol_[k]; });
     return st;
 }
 

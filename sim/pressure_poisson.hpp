@@ -52,16 +52,29 @@ public:
     // taken from it when its radius is re). rows[k] = particle of row k; role[i] = row of particle i or kPpe*. b has one entry per row.
     // diag_extra is added to every diagonal (artificial compressibility). On return p holds the
     // new pressure for rows; the other entries are the caller's (the Solver zeroes them).
+    // split: which thread assembles and solves which rows (thread_split.hpp; its team is the
+    // threads asked for), so that each row stays in one core's cache through the step. With a
+    // thread count, the rows in equal shares.
     PpeStats solve(const std::vector<Vec>& x, const PairList& pairs,
                    const std::vector<std::uint32_t>& rows, const std::vector<std::int32_t>& role,
                    const Eigen::VectorXd& b, double lap_coef, double re, double diag_extra,
-                   std::vector<double>& p, int threads);
+                   std::vector<double>& p, const ThreadSplit& split);
+    PpeStats solve(const std::vector<Vec>& x, const PairList& pairs,
+                   const std::vector<std::uint32_t>& rows, const std::vector<std::int32_t>& role,
+                   const Eigen::VectorXd& b, double lap_coef, double re, double diag_extra,
+                   std::vector<double>& p, int threads) {
+        return solve(x, pairs, rows, role, b, lap_coef, re, diag_extra, p,
+                     ThreadSplit::even(static_cast<std::ptrdiff_t>(rows.size()), threads));
+    }
 
     const Eigen::SparseMatrix<double, Eigen::RowMajor>& matrix() const { return A_; }
 
 private:
-    // team: the threads of its parallel region (1: serial).
-    void pcg(const Eigen::VectorXd& b, bool twolevel, int team, PpeStats& st);
+    // team: the threads of its parallel region (1: serial); split: the rows of each thread,
+    // its cuts on block boundaries.
+    void pcg(const Eigen::VectorXd& b, bool twolevel, int team, const ThreadSplit& split,
+             PpeStats& st);
+    ThreadSplit block_split_;  // the solve's split, cut at the nearest block boundaries
 
     PpeSettings s_;
     Eigen::SparseMatrix<double, Eigen::RowMajor> A_;
@@ -71,10 +84,9 @@ private:
     // Rows per block of the CG's dot products: each block's partial sums are taken on their
     // own and the blocks' added in order, so the sums do not depend on the thread count.
     static constexpr std::ptrdiff_t kBlock = 64;
-    struct alignas(64) Partial {  // a block's partial dot products, a cache line of its own
-        double v[8] = {};
-    };
-    std::vector<Partial> part_;
+    // The blocks' partial sums, slot by slot (a slot per dot product): each total then reads
+    // few cache lines from the other cores (a line per block made it ~nb lines per total).
+    std::vector<double> part_;
     std::vector<Vec> pos_;
     TwoLevelPreconditioner two_level_;
     long solves_ = 0;  // solves so far (the coarse refresh counts them)

@@ -100,7 +100,9 @@ Solver::Solver(Scene& scene, SolverConfig cfg)
         energy0_ += rho_[i] * m * 0.5 * P.v[i].squaredNorm();
     }
     x_start_ = P.x;
+    v_start_ = P.v;
     x_initial_ = P.x;
+    cut_owners();
     if (has_bodies() && (cfg_.dem.body_body || cfg_.dem.body_floor))
         dem_.emplace(cfg_.contact, cfg_.floor, cfg_.dem, cfg_.l0);
 }
@@ -137,8 +139,15 @@ void Solver::step(double dt_limit) {
     const double dt = dt_limit <= dt_want ? dt_limit
                                           : dt_limit / std::ceil(dt_limit / dt_want - 1e-9);
     dt_taken_max_ = std::max(dt_taken_max_, dt);
-    x_start_ = scene_.particles.x;
-    v_start_ = scene_.particles.v;
+    if (split_.team != cfg_.threads) cut_owners();  // set_threads() changed the team
+    {
+        Particles& P = scene_.particles;
+        for_owned(mobile_split_, [&](std::ptrdiff_t k) {
+            const std::uint32_t i = mobile_[k];
+            x_start_[i] = P.x[i];
+            v_start_[i] = P.v[i];
+        });
+    }
 
     update_walls();                                                // 0. gates that open now
     { auto t = timer_.scope(Stage::Neighbours); neighbours(); }   // 1. neighbour search
@@ -180,6 +189,16 @@ void Solver::update_walls() {
             w.open = true;
             rebuild_ = true;
         }
+}
+
+// owners_ is the mobile particles (mobile_, in its order), then the active walls: each thread
+// takes an equal share of both (thread_split.hpp). Before the first list build, owners_ is
+// empty and only the mobile part is cut.
+void Solver::cut_owners() {
+    const auto m = static_cast<std::ptrdiff_t>(mobile_.size());
+    const auto w = std::max<std::ptrdiff_t>(static_cast<std::ptrdiff_t>(owners_.size()) - m, 0);
+    mobile_split_ = ThreadSplit::parts({m}, cfg_.threads);
+    split_ = ThreadSplit::parts({m, w}, cfg_.threads);
 }
 
 // A wall particle is in the PPE when a mobile particle is within re_lap of it, and its PND needs
@@ -232,7 +251,8 @@ void Solver::neighbours() {
     owners_.clear();
     for (auto i : active_)
         if (P.kind[i] != Kind::Dummy) owners_.push_back(i);
-    nl_.build(P.x, active_, owners_, radius, cfg_.threads);
+    cut_owners();
+    nl_.build(P.x, active_, owners_, radius, split_);
     x_at_build_.resize(mobile_.size());
     for (std::size_t k = 0; k < mobile_.size(); ++k) x_at_build_[k] = P.x[mobile_[k]];
     for (auto& r : role_) r = kPpeOutside;
@@ -243,14 +263,15 @@ void Solver::neighbours() {
 // are left out of the Laplacian (mps.wall_slip = free_slip).
 void Solver::explicit_part(double dt) {
     Particles& P = scene_.particles;
-    const auto n = static_cast<std::ptrdiff_t>(mobile_.size());
     scratch_.resize(P.size());
     const bool visc = cfg_.viscosity > 0;  // nu = 0: no viscosity pass at all
     const double coef = 2.0 * kDim / (k_lap_.lambda * k_lap_.n0) * cfg_.viscosity;
     const double re = cfg_.re_lap;
     const bool free_slip = cfg_.wall_free_slip;
-#pragma omp parallel for schedule(static) num_threads(cfg_.threads)
-    for (std::ptrdiff_t k = 0; k < n; ++k) {
+#pragma omp parallel num_threads(mobile_split_.team) if (mobile_split_.team > 1)
+    {
+    const int t = thread_id(), nt = team_size();
+    mobile_split_.for_each(t, nt, [&](std::ptrdiff_t k) {
         const std::uint32_t i = mobile_[k];
         Vec acc = g_;
         if (visc) {
@@ -279,12 +300,14 @@ void Solver::explicit_part(double dt) {
             acc += coef * lap;
         }
         scratch_[i] = P.v[i] + dt * acc;
-    }
-    // The updates are a few microseconds: serial, as a parallel region costs more to start.
-    for (std::ptrdiff_t k = 0; k < n; ++k) {
+    });
+    // Every u* is computed from the old velocities: the updates wait for all of them.
+#pragma omp barrier
+    mobile_split_.for_each(t, nt, [&](std::ptrdiff_t k) {
         const std::uint32_t i = mobile_[k];
         P.v[i] = scratch_[i];
         P.x[i] += dt * P.v[i];
+    });
     }
 }
 
@@ -296,10 +319,9 @@ void Solver::collision_model(double dt) {
     const double dc = cfg_.collision_distance * cfg_.l0, dc2 = dc * dc;
     if (dc <= 0) return;
     const double e1 = 1.0 + cfg_.collision_restitution;
-    const auto n = static_cast<std::ptrdiff_t>(mobile_.size());
     std::int64_t count = 0;
-#pragma omp parallel for schedule(static) num_threads(cfg_.threads) reduction(+ : count)
-    for (std::ptrdiff_t k = 0; k < n; ++k) {
+#pragma omp parallel num_threads(mobile_split_.team) if (mobile_split_.team > 1) reduction(+ : count)
+    mobile_split_.for_each(thread_id(), team_size(), [&](std::ptrdiff_t k) {
         const std::uint32_t i = mobile_[k];
         Vec dv = Vec::Zero();
         for (auto q = nl_.begin(i); q < nl_.end(i); ++q) {
@@ -315,14 +337,14 @@ void Solver::collision_model(double dt) {
             ++count;
         }
         scratch_[i] = dv;
-    }
+    });
     if (count == 0) return;
     stats_.collisions += count;
-    for (std::ptrdiff_t k = 0; k < n; ++k) {  // serial: see explicit_part
+    for_owned(mobile_split_, [&](std::ptrdiff_t k) {
         const std::uint32_t i = mobile_[k];
         P.v[i] += scratch_[i];
         P.x[i] += dt * scratch_[i];
-    }
+    });
 }
 
 // n_i = sum_j w(r_ij, re_pnd) for fluid, rigid and wall particles; PND < beta n0 -> free
@@ -332,19 +354,15 @@ void Solver::number_density() {
     // Pairs at x*, shared by this stage, the PPE and the gradient (all evaluated at x*).
     // The rows are filled inside the PND loop below, each just before it is summed.
     pairs_.prepare(P.size(), nl_, std::max(cfg_.re_pnd, cfg_.re_lap));
-    const auto n = static_cast<std::ptrdiff_t>(active_.size());
     const double re = cfg_.re_pnd, rl = cfg_.re_lap;
     const double n0 = k_pnd_.n0, thr = cfg_.beta * n0;
     int surface = 0;
-// Dynamic: active_ is the mobile particles, then the walls and dummies (short or no rows).
-#pragma omp parallel for schedule(dynamic, 64) num_threads(cfg_.threads) reduction(+ : surface)
-    for (std::ptrdiff_t k = 0; k < n; ++k) {
-        const std::uint32_t i = active_[k];
+    // The owners: the dummies have no row (they only serve as neighbours) and keep the role
+    // kPpeOutside that every particle gets at a list build.
+#pragma omp parallel num_threads(split_.team) if (split_.team > 1) reduction(+ : surface)
+    split_.for_each(thread_id(), team_size(), [&](std::ptrdiff_t k) {
+        const std::uint32_t i = owners_[k];
         const Kind ki = P.kind[i];
-        if (ki == Kind::Dummy) {
-            role_[i] = kPpeOutside;
-            continue;
-        }
         pairs_.add_row(P.x, nl_, i);
         double nd = 0;
         Vec asym = Vec::Zero();
@@ -376,13 +394,20 @@ void Solver::number_density() {
         } else {
             role_[i] = 0;  // row number assigned below
         }
-    }
+    });
+    // The rows in the owners' order, each thread's rows those of its owners.
     rows_.clear();
-    for (auto i : active_)
-        if (role_[i] >= 0) {
+    row_split_.team = split_.team;
+    row_split_.cut.assign(1, 0);
+    for (std::size_t sg = 0; sg < split_.segments(); ++sg) {
+        for (auto k = split_.cut[sg]; k < split_.cut[sg + 1]; ++k) {
+            const std::uint32_t i = owners_[k];
+            if (role_[i] < 0) continue;
             role_[i] = static_cast<std::int32_t>(rows_.size());
             rows_.push_back(i);
         }
+        row_split_.cut.push_back(static_cast<std::ptrdiff_t>(rows_.size()));
+    }
     stats_.surface_last = surface;
 }
 
@@ -395,9 +420,7 @@ void Solver::pressure_poisson(double dt) {
     const double n0 = k_pnd_.n0, rho = cfg_.density;
     const double a_pnd = (cfg_.mixed_source ? cfg_.mixed_gamma : cfg_.relaxation) * rho / (dt * dt);
     const double div_coef = kDim / k_lap_.n0, re = cfg_.re_lap;
-    // The PND source is one line per row: parallel only with the divergence term.
-#pragma omp parallel for schedule(dynamic, 64) num_threads(cfg_.threads) if (cfg_.mixed_source)
-    for (std::ptrdiff_t k = 0; k < n; ++k) {
+    for_owned(row_split_, [&](std::ptrdiff_t k) {
         const std::uint32_t i = rows_[k];
         double b = a_pnd * (P.n[i] - n0) / n0;
         if (cfg_.mixed_source) {
@@ -411,11 +434,11 @@ void Solver::pressure_poisson(double dt) {
             b -= rho / dt * div_coef * div;
         }
         rhs_[k] = b;
-    }
+    });
     const double lap_coef = 2.0 * kDim / (k_lap_.lambda * k_lap_.n0);
     const double diag_extra = rho * cfg_.compressibility / (dt * dt);
     const PpeStats st = ppe_.solve(P.x, pairs_, rows_, role_, rhs_, lap_coef, cfg_.re_lap,
-                                   diag_extra, P.p, cfg_.threads);
+                                   diag_extra, P.p, row_split_);
     stats_.ppe_iterations += st.iterations;
     stats_.ppe_iterations_max = std::max(stats_.ppe_iterations_max, st.iterations);
     stats_.unknowns_last = st.unknowns;
@@ -436,10 +459,11 @@ void Solver::pressure_poisson(double dt) {
 // u = u* - dt/rho_i grad p, x = x* - dt^2/rho_i grad p.
 void Solver::pressure_gradient(double dt) {
     Particles& P = scene_.particles;
-    const auto n = static_cast<std::ptrdiff_t>(mobile_.size());
     const double coef = kDim / k_grad_.n0, re = cfg_.re_grad;
-#pragma omp parallel for schedule(static) num_threads(cfg_.threads)
-    for (std::ptrdiff_t k = 0; k < n; ++k) {
+#pragma omp parallel num_threads(mobile_split_.team) if (mobile_split_.team > 1)
+    {
+    const int t = thread_id(), nt = team_size();
+    mobile_split_.for_each(t, nt, [&](std::ptrdiff_t k) {
         const std::uint32_t i = mobile_[k];
         // sum_j (p_j - pmin) c_ij = sum_j p_j c_ij - pmin sum_j c_ij with c_ij = w r_ij/|r_ij|^2:
         // one pass gives both sums and the minimum.
@@ -457,11 +481,14 @@ void Solver::pressure_gradient(double dt) {
         }
         const Vec grad = sum_p - pmin * sum_c;
         scratch_[i] = -(coef * dt / rho_[i]) * grad;
-    }
-    for (std::ptrdiff_t k = 0; k < n; ++k) {  // serial: see explicit_part
+    });
+    // The gradient reads the positions x*: the updates wait for all of them.
+#pragma omp barrier
+    mobile_split_.for_each(t, nt, [&](std::ptrdiff_t k) {
         const std::uint32_t i = mobile_[k];
         P.v[i] += scratch_[i];
         P.x[i] += dt * scratch_[i];
+    });
     }
 }
 
@@ -475,8 +502,10 @@ void Solver::wall_no_penetration() {
     if (!cfg_.wall_no_penetration) return;
     Particles& P = scene_.particles;
     std::int64_t count = 0;
-    for (auto i : mobile_) {
-        if (P.kind[i] != Kind::Fluid) continue;
+#pragma omp parallel num_threads(mobile_split_.team) if (mobile_split_.team > 1) reduction(+ : count)
+    mobile_split_.for_each(thread_id(), team_size(), [&](std::ptrdiff_t k) {
+        const std::uint32_t i = mobile_[k];
+        if (P.kind[i] != Kind::Fluid) return;
         Vec& x = P.x[i];
         Vec& v = P.v[i];
         bool hit = false;
@@ -484,7 +513,7 @@ void Solver::wall_no_penetration() {
         if (x.x() < cfg_.x_lo) { x.x() = cfg_.x_lo; v.x() = std::max(v.x(), 0.0); hit = true; }
         if (x.x() > cfg_.x_hi) { x.x() = cfg_.x_hi; v.x() = std::min(v.x(), 0.0); hit = true; }
         count += hit;
-    }
+    });
     stats_.wall_penetrations += count;
 }
 
@@ -527,15 +556,17 @@ void Solver::acceleration_cap(double dt) {
     Particles& P = scene_.particles;
     const double amax = cfg_.accel_cap * cfg_.gravity, dv_max = amax * dt;
     int capped = 0;
-    for (auto i : mobile_) {
-        if (!cfg_.accel_cap_fluid && P.kind[i] == Kind::Fluid) continue;
+#pragma omp parallel num_threads(mobile_split_.team) if (mobile_split_.team > 1) reduction(+ : capped)
+    mobile_split_.for_each(thread_id(), team_size(), [&](std::ptrdiff_t k) {
+        const std::uint32_t i = mobile_[k];
+        if (!cfg_.accel_cap_fluid && P.kind[i] == Kind::Fluid) return;
         const Vec dv = P.v[i] - v_start_[i];
         const double d = dv.norm();
-        if (d <= dv_max) continue;
+        if (d <= dv_max) return;
         P.v[i] = v_start_[i] + dv * (dv_max / d);
         P.x[i] = x_start_[i] + dt * P.v[i];
         ++capped;
-    }
+    });
     stats_.capped += capped;
     stats_.capped_last = capped;
 }

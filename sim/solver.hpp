@@ -20,6 +20,7 @@
 #include "sim/pressure_poisson.hpp"
 #include "sim/scene.hpp"
 #include "sim/stage_timer.hpp"
+#include "sim/thread_split.hpp"
 
 namespace surge::sim {
 
@@ -174,6 +175,11 @@ private:
     NeighborList nl_;
     PairList pairs_;  // pairs within max(re_pnd, re_lap) at x*, built in number_density()
     std::vector<std::uint32_t> owners_;  // active particles with a neighbour list: not dummies
+    // The rows each thread handles in every stage (thread_split.hpp): owners_ = the mobile
+    // particles, then the active walls, each part in equal shares; mobile_split_ is its first
+    // part alone (mobile_ = owners_' first part), row_split_ the same cut in rows_.
+    ThreadSplit split_, mobile_split_, row_split_;
+    void cut_owners();
     // w(r, re) of pair q: the stored weight when re is the pair list's radius.
     double pair_weight(std::uint32_t q, double re) const {
         return re == pairs_.radius() ? pairs_.w(q) : weight(pairs_.d(q), re);
