@@ -64,6 +64,8 @@ public:
     void build(const std::vector<Vec>& x, const std::vector<std::uint32_t>& ids,
                const std::vector<std::uint32_t>& owners, double radius, const ThreadSplit& split);
 
+    // The length of particle i's list (0 before the first build).
+    std::uint32_t size(std::size_t i) const { return off_.empty() ? 0 : off_[i + 1] - off_[i]; }
     std::uint32_t begin(std::size_t i) const { return off_[i]; }
     std::uint32_t end(std::size_t i) const { return off_[i + 1]; }
     std::uint32_t operator[](std::uint32_t k) const { return idx_[k]; }

@@ -192,13 +192,19 @@ void Solver::update_walls() {
 }
 
 // owners_ is the mobile particles (mobile_, in its order), then the active walls: each thread
-// takes an equal share of both (thread_split.hpp). Before the first list build, owners_ is
-// empty and only the mobile part is cut.
+// takes an equal share of both (thread_split.hpp), weighed by the length of each one's last
+// neighbour list (a row's cost in every stage follows it), plus a few for the row itself.
+// Before the first list build, owners_ is empty and only the mobile part is cut.
 void Solver::cut_owners() {
     const auto m = static_cast<std::ptrdiff_t>(mobile_.size());
-    const auto w = std::max<std::ptrdiff_t>(static_cast<std::ptrdiff_t>(owners_.size()) - m, 0);
-    mobile_split_ = ThreadSplit::parts({m}, cfg_.threads);
-    split_ = ThreadSplit::parts({m, w}, cfg_.threads);
+    const bool listed = owners_.size() >= mobile_.size();
+    const auto w = listed ? static_cast<std::ptrdiff_t>(owners_.size()) - m : 0;
+    const std::vector<std::uint32_t>& ids = listed ? owners_ : mobile_;
+    split_ = ThreadSplit::parts({m, w}, cfg_.threads, [&](std::ptrdiff_t k) {
+        return 4.0 + nl_.size(ids[k]);
+    });
+    mobile_split_.team = split_.team;
+    mobile_split_.cut.assign(split_.cut.begin(), split_.cut.begin() + split_.team + 1);
 }
 
 // A wall particle is in the PPE when a mobile particle is within re_lap of it, and its PND needs

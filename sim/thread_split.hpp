@@ -51,6 +51,30 @@ struct ThreadSplit {
         return s;
     }
 
+    // The same with each part cut at equal shares of the weight(k) of its positions (a row's
+    // expected cost), instead of equal counts.
+    template <class W>
+    static ThreadSplit parts(const std::vector<std::ptrdiff_t>& lengths, int team, W&& weight) {
+        ThreadSplit s;
+        s.team = std::max(team, 1);
+        s.cut.assign(1, 0);
+        std::ptrdiff_t base = 0;
+        for (const std::ptrdiff_t len : lengths) {
+            double total = 0;
+            for (std::ptrdiff_t k = base; k < base + len; ++k) total += weight(k);
+            double sum = 0;
+            std::ptrdiff_t k = base;
+            for (int t = 1; t < s.team; ++t) {
+                const double target = total * t / s.team;
+                while (k < base + len && sum + 0.5 * weight(k) < target) sum += weight(k++);
+                s.cut.push_back(k);
+            }
+            base += len;
+            s.cut.push_back(base);
+        }
+        return s;
+    }
+
     // The thread of a region of nt threads that owns segment s.
     int owner(std::size_t s, int nt) const {
         return static_cast<int>(s % static_cast<std::size_t>(team)) % std::max(nt, 1);
