@@ -234,8 +234,26 @@ TEST_P(PpeThreads, AnyThreadCountGivesTheOneThreadPressureBitForBit) {
             p.assign(P.x.size(), 0.0);
             return ppe.solve(P.x, P.pairs, P.rows, P.role, b, coef, re, 0.0, p, threads);
         };
-        std::vector<double> p1, p2, p3, p_fine1, p_fine2;
+        // The solver's own split: two parts (the mobile rows, then the walls'), each in shares
+        // that are no whole blocks, so that every thread owns two stretches of rows.
+        auto solve_split = [&](int threads, std::vector<double>& p) {
+            PpeSettings s;
+            s.preconditioner = GetParam();
+            s.tolerance = 1e-10;
+            s.warm_start = false;
+            s.coarse_cell = 3 * l0;
+            PressurePoisson ppe(s);
+            p.assign(P.x.size(), 0.0);
+            const auto n = static_cast<std::ptrdiff_t>(P.rows.size());
+            return ppe.solve(P.x, P.pairs, P.rows, P.role, b, coef, re, 0.0, p,
+                             ThreadSplit::parts({n / 3 + 5, n - n / 3 - 5}, threads));
+        };
+        std::vector<double> p1, p2, p3, p_fine1, p_fine2, p_split2, p_split3;
         const PpeStats s1 = solve(1, 3 * l0, p1);
+        EXPECT_EQ(solve_split(2, p_split2).team, 2);
+        EXPECT_EQ(solve_split(3, p_split3).team, 3);
+        EXPECT_EQ(p_split2, p1) << "re = " << re / l0 << " l0";
+        EXPECT_EQ(p_split3, p1) << "re = " << re / l0 << " l0";
         const PpeStats s2 = solve(2, 3 * l0, p2);
         const PpeStats s3 = solve(3, 3 * l0, p3);
         const PpeStats sf = solve(1, 1.0 * l0, p_fine1);
