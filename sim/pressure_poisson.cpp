@@ -62,10 +62,30 @@ void PressurePoisson::pcg(const Eigen::VectorXd& b, bool twolevel, int team,
     double rr_final = 0, bnorm2_final = 0;
 #pragma omp parallel num_threads(team) if (team > 1)
     {
-        const int t = thread_id(), nt = team_size();
+        int t = 0, nt = 1;
+#ifdef _OPENMP
+        t = omp_get_thread_num();
+        nt = omp_get_num_threads();
+#endif
         if (t == 0) st.team = nt;  // the team that formed, not the one asked for
-        // Local copies: the loops below then keep them in registers.
+        // This thread's rows: its segments of the split (whole blocks), adjacent ones merged.
+        constexpr int kMaxRanges = 8;
+        std::ptrdiff_t range_lo[kMaxRanges], range_hi[kMaxRanges];
+        int nr = 0;
+        bool merged = true;
+        split.for_each_range(t, nt, [&](std::ptrdiff_t lo, std::ptrdiff_t hi) {
+            if (nr > 0 && range_hi[nr - 1] == lo) {
+                range_hi[nr - 1] = hi;
+            } else if (nr < kMaxRanges) {
+                range_lo[nr] = lo;
+                range_hi[nr] = hi;
+                ++nr;
+            } else {
+                merged = false;
+            }
+        });
         const int* const outer = A_.outerIndexPtr();
+        // Local copies: the loops below then keep them in registers.
         const int* const inner = A_.innerIndexPtr();
         const double* const val = A_.valuePtr();
         const double* const bv = b.data();
@@ -109,24 +129,25 @@ void PressurePoisson::pcg(const Eigen::VectorXd& b, bool twolevel, int team,
             for (; i < hi_; ++i) emit(i, row_dot(i, v));
         };
         // f(block, first row, end row) for this thread's blocks, in order.
-        // This thread's row ranges (adjacent segments merged).
-        std::ptrdiff_t range[2 * 16];
-        int nr = 0;
-        split.for_each_range(t, nt, [&](std::ptrdiff_t lo, std::ptrdiff_t hi) {
-            if (nr > 0 && range[2 * nr - 1] == lo) {
-                range[2 * nr - 1] = hi;
-            } else {
-                range[2 * nr] = lo;
-                range[2 * nr + 1] = hi;
-                ++nr;
+        auto blocks = [&](auto&& f) {
+            if (merged) {
+                for (int u = 0; u < nr; ++u) {
+                    const std::ptrdiff_t lo = range_lo[u], hi = range_hi[u];
+                    for (std::ptrdiff_t r0 = lo; r0 < hi; r0 += kBlock)
+                        f(r0 / kBlock, r0, std::min(r0 + kBlock, hi));
+                }
+                return;
             }
-        });
-        auto blocks = [&range, nr](auto&& f) {
-            for (int u = 0; u < nr; ++u) {
-                const std::ptrdiff_t lo = range[2 * u], hi = range[2 * u + 1];
+            split.for_each_range(t, nt, [&f](std::ptrdiff_t lo, std::ptrdiff_t hi) {
                 for (std::ptrdiff_t r0 = lo; r0 < hi; r0 += kBlock)
                     f(r0 / kBlock, r0, std::min(r0 + kBlock, hi));
-            }
+            });
+        };
+        // d = z + beta d on this thread's rows, block by block.
+        auto update_d = [&](double beta) {
+            blocks([&](std::ptrdiff_t, std::ptrdiff_t r0, std::ptrdiff_t r1) {
+                for (std::ptrdiff_t i = r0; i < r1; ++i) d[i] = z[i] + beta * d[i];
+            });
         };
         auto total = [part, nb](int slot) {
 #pragma omp barrier
@@ -164,8 +185,8 @@ void PressurePoisson::pcg(const Eigen::VectorXd& b, bool twolevel, int team,
         int it = 0;
         if (bnorm2 != 0.0 && rr > thr2) {
             double rz = precondition();
-            split.for_each_range(t, nt, [d, z](std::ptrdiff_t lo, std::ptrdiff_t hi) {
-                for (std::ptrdiff_t i = lo; i < hi; ++i) d[i] = z[i];
+            blocks([&](std::ptrdiff_t, std::ptrdiff_t r0, std::ptrdiff_t r1) {
+                for (std::ptrdiff_t i = r0; i < r1; ++i) d[i] = z[i];
             });
 #pragma omp barrier
             for (it = 1; it <= max_it; ++it) {
@@ -192,9 +213,7 @@ void PressurePoisson::pcg(const Eigen::VectorXd& b, bool twolevel, int team,
                 const double rz_new = precondition();
                 const double beta = rz_new / rz;
                 rz = rz_new;
-                split.for_each_range(t, nt, [d, z, beta](std::ptrdiff_t lo, std::ptrdiff_t hi) {
-                    for (std::ptrdiff_t i = lo; i < hi; ++i) d[i] = z[i] + beta * d[i];
-                });
+                update_d(beta);
 #pragma omp barrier
             }
         }
@@ -213,6 +232,7 @@ void PressurePoisson::pcg(const Eigen::VectorXd& b, bool twolevel, int team,
     st.iterations = std::min(iterations, max_it);
     st.residual = std::sqrt(rr_final / bnorm2_final);
 }
+
 
 PpeStats PressurePoisson::solve(const std::vector<Vec>& x, const PairList& pairs,
                                 const std::vector<std::uint32_t>& rows,
