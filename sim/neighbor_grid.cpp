@@ -69,22 +69,33 @@ void NeighborList::build(const std::vector<Vec>& x, const std::vector<std::uint3
     scratch_.resize(static_cast<std::size_t>(m) * stride);
     std::uint32_t most = 0;
 #pragma omp parallel num_threads(split.team) if (split.team > 1) reduction(max : most)
-    split.for_each(thread_id(), team_size(), [&](std::ptrdiff_t k) {
-        const std::uint32_t i = owners[k];
-        std::uint32_t* out = scratch_.data() + static_cast<std::size_t>(k) * stride;
-        std::uint32_t c = 0;
-        // Every candidate is written and only the neighbours advance the count: half of the
-        // candidates of the 5 x 5 cells lie outside the radius, and a test per candidate that
-        // branched would be mispredicted that often.
-        const Vec xi = x[i];
-        grid_.for_each_candidate(xi, radius, [&](std::uint32_t j) {
-            out[std::min(c, slot)] = j;
-            c += static_cast<std::uint32_t>(j != i) &
-                 static_cast<std::uint32_t>((x[j] - xi).squaredNorm() < r2);
+    {
+        // Local copies: the loop then keeps them in registers.
+        std::uint32_t* const scratch = scratch_.data();
+        std::uint32_t* const count = count_.data();
+        const Vec* const xp = x.data();
+        const std::uint32_t* const own = owners.data();
+        std::uint32_t top = 0;
+        split.for_each_range(thread_id(), team_size(), [&](std::ptrdiff_t lo, std::ptrdiff_t hi) {
+            for (std::ptrdiff_t k = lo; k < hi; ++k) {
+                const std::uint32_t i = own[k];
+                std::uint32_t* const out = scratch + static_cast<std::size_t>(k) * stride;
+                std::uint32_t c = 0;
+                // Every candidate is written and only the neighbours advance the count: half of
+                // the candidates of the 5 x 5 cells lie outside the radius, and a test per
+                // candidate that branched would be mispredicted that often.
+                const Vec xi = xp[i];
+                grid_.for_each_candidate(xi, radius, [&](std::uint32_t j) {
+                    out[std::min(c, slot)] = j;
+                    c += static_cast<std::uint32_t>(j != i) &
+                         static_cast<std::uint32_t>((xp[j] - xi).squaredNorm() < r2);
+                });
+                count[i] = c;
+                top = std::max(top, c);
+            }
         });
-        count_[i] = c;
-        most = std::max(most, c);
-    });
+        most = std::max(most, top);
+    }
     const bool overflow = most > slot;
     if (overflow) slot_ = most + kSlotMargin;
     off_.assign(n + 1, 0);

@@ -55,6 +55,7 @@ struct ThreadSplit {
     // expected cost), instead of equal counts.
     template <class W>
     static ThreadSplit parts(const std::vector<std::ptrdiff_t>& lengths, int team, W&& weight) {
+        if (team <= 1) return parts(lengths, 1);  // nothing to weigh
         ThreadSplit s;
         s.team = std::max(team, 1);
         s.cut.assign(1, 0);
