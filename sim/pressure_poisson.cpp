@@ -39,9 +39,9 @@ int solver_team(int threads, std::ptrdiff_t rows) {
 // Preconditioned conjugate gradient on A_ sol_ = b, from the guess in sol_, in one parallel
 // region: each thread owns the rows of its segments of `split` (whole blocks of kBlock rows,
 // the rows it assembled), and the threads meet at a barrier wherever a dot product or a vector
-// that other threads read must be complete. A dot product is summed block by block: each block's partial
-// sum over its rows in order, then the blocks' partials in block order, by every thread alike.
-// So the iterates do not depend on the number of threads (one thread gives the same bits as
+// that other threads read must be complete. A dot product is summed block by block: each block's
+// partial sum over its rows in order, then the blocks' partials in block order, by every thread
+// alike. So the iterates do not depend on the number of threads (one thread gives the same bits as
 // two), nor on the run. The vector updates are fused with the products and dot products they
 // feed.
 void PressurePoisson::pcg(const Eigen::VectorXd& b, bool twolevel, int team,
@@ -232,7 +232,6 @@ void PressurePoisson::pcg(const Eigen::VectorXd& b, bool twolevel, int team,
     st.iterations = std::min(iterations, max_it);
     st.residual = std::sqrt(rr_final / bnorm2_final);
 }
-
 
 PpeStats PressurePoisson::solve(const std::vector<Vec>& x, const PairList& pairs,
                                 const std::vector<std::uint32_t>& rows,

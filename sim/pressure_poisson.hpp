@@ -49,12 +49,12 @@ public:
     explicit PressurePoisson(PpeSettings s) : s_(std::move(s)) {}
 
     // pairs: each particle's neighbours within at least re with their distance (weights are
-    // taken from it when its radius is re). rows[k] = particle of row k; role[i] = row of particle i or kPpe*. b has one entry per row.
-    // diag_extra is added to every diagonal (artificial compressibility). On return p holds the
-    // new pressure for rows; the other entries are the caller's (the Solver zeroes them).
-    // split: which thread assembles and solves which rows (thread_split.hpp; its team is the
-    // threads asked for), so that each row stays in one core's cache through the step. With a
-    // thread count, the rows in equal shares.
+    // taken from it when its radius is re). rows[k] = particle of row k; role[i] = row of particle
+    // i or kPpe*. b has one entry per row. diag_extra is added to every diagonal (artificial
+    // compressibility). On return p holds the new pressure for rows; the other entries are the
+    // caller's (the Solver zeroes them). split: which thread assembles and solves which rows
+    // (thread_split.hpp; its team is the threads asked for), so that each row stays in one core's
+    // cache through the step. With a thread count, the rows in equal shares.
     PpeStats solve(const std::vector<Vec>& x, const PairList& pairs,
                    const std::vector<std::uint32_t>& rows, const std::vector<std::int32_t>& role,
                    const Eigen::VectorXd& b, double lap_coef, double re, double diag_extra,

@@ -200,9 +200,8 @@ void Solver::cut_owners() {
     const bool listed = owners_.size() >= mobile_.size();
     const auto w = listed ? static_cast<std::ptrdiff_t>(owners_.size()) - m : 0;
     const std::vector<std::uint32_t>& ids = listed ? owners_ : mobile_;
-    split_ = ThreadSplit::parts({m, w}, cfg_.threads, [&](std::ptrdiff_t k) {
-        return 4.0 + nl_.size(ids[k]);
-    });
+    split_ = ThreadSplit::parts({m, w}, cfg_.threads,
+                                [&](std::ptrdiff_t k) { return 4.0 + nl_.size(ids[k]); });
     mobile_split_.team = split_.team;
     mobile_split_.cut.assign(split_.cut.begin(), split_.cut.begin() + split_.team + 1);
 }
@@ -276,44 +275,44 @@ void Solver::explicit_part(double dt) {
     const bool free_slip = cfg_.wall_free_slip;
 #pragma omp parallel num_threads(mobile_split_.team) if (mobile_split_.team > 1)
     {
-    const int t = thread_id(), nt = team_size();
-    mobile_split_.for_each(t, nt, [&](std::ptrdiff_t k) {
-        const std::uint32_t i = mobile_[k];
-        Vec acc = g_;
-        if (visc) {
-            Vec lap = Vec::Zero();
-            // In passes over the row: squared distances, then the weights of all of them
-            // (square roots and divisions two or four at a time, no branch: a quarter of the
-            // list lies beyond re in no order a predictor could learn; those get w = 0, the
-            // same sum bit for bit), then the sum. Free slip leaves the walls out: their
-            // distance counts as infinite, so their weight is 0 too.
-            const auto b = nl_.begin(i), e = nl_.end(i);
-            thread_local std::vector<double> wbuf;
-            if (wbuf.size() < e - b) wbuf.resize(e - b);
-            double* const wq = wbuf.data();
-            constexpr double kFar = std::numeric_limits<double>::infinity();
-            for (auto q = b; q < e; ++q) {
-                const std::uint32_t j = nl_[q];
-                wq[q - b] = free_slip && !is_mobile(P.kind[j]) ? kFar
-                                                               : (P.x[j] - P.x[i]).squaredNorm();
+        const int t = thread_id(), nt = team_size();
+        mobile_split_.for_each(t, nt, [&](std::ptrdiff_t k) {
+            const std::uint32_t i = mobile_[k];
+            Vec acc = g_;
+            if (visc) {
+                Vec lap = Vec::Zero();
+                // In passes over the row: squared distances, then the weights of all of them
+                // (square roots and divisions two or four at a time, no branch: a quarter of the
+                // list lies beyond re in no order a predictor could learn; those get w = 0, the
+                // same sum bit for bit), then the sum. Free slip leaves the walls out: their
+                // distance counts as infinite, so their weight is 0 too.
+                const auto b = nl_.begin(i), e = nl_.end(i);
+                thread_local std::vector<double> wbuf;
+                if (wbuf.size() < e - b) wbuf.resize(e - b);
+                double* const wq = wbuf.data();
+                constexpr double kFar = std::numeric_limits<double>::infinity();
+                for (auto q = b; q < e; ++q) {
+                    const std::uint32_t j = nl_[q];
+                    wq[q - b] =
+                        free_slip && !is_mobile(P.kind[j]) ? kFar : (P.x[j] - P.x[i]).squaredNorm();
+                }
+                for (std::uint32_t q = 0; q < e - b; ++q) {
+                    const double r = std::sqrt(wq[q]);
+                    const double w = re / r - 1.0;
+                    wq[q] = (r < re) & (r > 0.0) ? w : 0.0;
+                }
+                for (auto q = b; q < e; ++q) lap += (P.v[nl_[q]] - P.v[i]) * wq[q - b];
+                acc += coef * lap;
             }
-            for (std::uint32_t q = 0; q < e - b; ++q) {
-                const double r = std::sqrt(wq[q]);
-                const double w = re / r - 1.0;
-                wq[q] = (r < re) & (r > 0.0) ? w : 0.0;
-            }
-            for (auto q = b; q < e; ++q) lap += (P.v[nl_[q]] - P.v[i]) * wq[q - b];
-            acc += coef * lap;
-        }
-        scratch_[i] = P.v[i] + dt * acc;
-    });
-    // Every u* is computed from the old velocities: the updates wait for all of them.
+            scratch_[i] = P.v[i] + dt * acc;
+        });
+        // Every u* is computed from the old velocities: the updates wait for all of them.
 #pragma omp barrier
-    mobile_split_.for_each(t, nt, [&](std::ptrdiff_t k) {
-        const std::uint32_t i = mobile_[k];
-        P.v[i] = scratch_[i];
-        P.x[i] += dt * P.v[i];
-    });
+        mobile_split_.for_each(t, nt, [&](std::ptrdiff_t k) {
+            const std::uint32_t i = mobile_[k];
+            P.v[i] = scratch_[i];
+            P.x[i] += dt * P.v[i];
+        });
     }
 }
 
@@ -468,33 +467,33 @@ void Solver::pressure_gradient(double dt) {
     const double coef = kDim / k_grad_.n0, re = cfg_.re_grad;
 #pragma omp parallel num_threads(mobile_split_.team) if (mobile_split_.team > 1)
     {
-    const int t = thread_id(), nt = team_size();
-    mobile_split_.for_each(t, nt, [&](std::ptrdiff_t k) {
-        const std::uint32_t i = mobile_[k];
-        // sum_j (p_j - pmin) c_ij = sum_j p_j c_ij - pmin sum_j c_ij with c_ij = w r_ij/|r_ij|^2:
-        // one pass gives both sums and the minimum.
-        double pmin = std::max(P.p[i], 0.0);
-        Vec sum_p = Vec::Zero(), sum_c = Vec::Zero();
-        for (auto q = pairs_.begin(i); q < pairs_.end(i); ++q) {
-            const std::uint32_t j = pairs_.j(q);
-            const double d = pairs_.d(q);
-            if (role_[j] == kPpeOutside || d >= re) continue;
-            const double pj = std::max(P.p[j], 0.0);
-            pmin = std::min(pmin, pj);
-            const Vec c = (pair_weight(q, re) / (d * d)) * (P.x[j] - P.x[i]);
-            sum_p += pj * c;
-            sum_c += c;
-        }
-        const Vec grad = sum_p - pmin * sum_c;
-        scratch_[i] = -(coef * dt / rho_[i]) * grad;
-    });
-    // The gradient reads the positions x*: the updates wait for all of them.
+        const int t = thread_id(), nt = team_size();
+        mobile_split_.for_each(t, nt, [&](std::ptrdiff_t k) {
+            const std::uint32_t i = mobile_[k];
+            // sum_j (p_j - pmin) c_ij = sum_j p_j c_ij - pmin sum_j c_ij with c_ij = w
+            // r_ij/|r_ij|^2: one pass gives both sums and the minimum.
+            double pmin = std::max(P.p[i], 0.0);
+            Vec sum_p = Vec::Zero(), sum_c = Vec::Zero();
+            for (auto q = pairs_.begin(i); q < pairs_.end(i); ++q) {
+                const std::uint32_t j = pairs_.j(q);
+                const double d = pairs_.d(q);
+                if (role_[j] == kPpeOutside || d >= re) continue;
+                const double pj = std::max(P.p[j], 0.0);
+                pmin = std::min(pmin, pj);
+                const Vec c = (pair_weight(q, re) / (d * d)) * (P.x[j] - P.x[i]);
+                sum_p += pj * c;
+                sum_c += c;
+            }
+            const Vec grad = sum_p - pmin * sum_c;
+            scratch_[i] = -(coef * dt / rho_[i]) * grad;
+        });
+        // The gradient reads the positions x*: the updates wait for all of them.
 #pragma omp barrier
-    mobile_split_.for_each(t, nt, [&](std::ptrdiff_t k) {
-        const std::uint32_t i = mobile_[k];
-        P.v[i] += scratch_[i];
-        P.x[i] += dt * scratch_[i];
-    });
+        mobile_split_.for_each(t, nt, [&](std::ptrdiff_t k) {
+            const std::uint32_t i = mobile_[k];
+            P.v[i] += scratch_[i];
+            P.x[i] += dt * scratch_[i];
+        });
     }
 }
 
@@ -515,9 +514,21 @@ void Solver::wall_no_penetration() {
         Vec& x = P.x[i];
         Vec& v = P.v[i];
         bool hit = false;
-        if (x.y() < 0.0) { x.y() = 0.0; v.y() = std::max(v.y(), 0.0); hit = true; }
-        if (x.x() < cfg_.x_lo) { x.x() = cfg_.x_lo; v.x() = std::max(v.x(), 0.0); hit = true; }
-        if (x.x() > cfg_.x_hi) { x.x() = cfg_.x_hi; v.x() = std::min(v.x(), 0.0); hit = true; }
+        if (x.y() < 0.0) {
+            x.y() = 0.0;
+            v.y() = std::max(v.y(), 0.0);
+            hit = true;
+        }
+        if (x.x() < cfg_.x_lo) {
+            x.x() = cfg_.x_lo;
+            v.x() = std::max(v.x(), 0.0);
+            hit = true;
+        }
+        if (x.x() > cfg_.x_hi) {
+            x.x() = cfg_.x_hi;
+            v.x() = std::min(v.x(), 0.0);
+            hit = true;
+        }
         count += hit;
     });
     stats_.wall_penetrations += count;

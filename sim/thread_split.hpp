@@ -34,9 +34,7 @@ struct ThreadSplit {
     std::ptrdiff_t size() const { return cut.back(); }
 
     // One segment per thread, n positions in equal shares.
-    static ThreadSplit even(std::ptrdiff_t n, int team) {
-        return parts({n}, team);
-    }
+    static ThreadSplit even(std::ptrdiff_t n, int team) { return parts({n}, team); }
     // The list as consecutive parts of the given lengths (e.g. the mobile particles, then the
     // walls), each cut into `team` equal shares: thread t owns share t of every part.
     static ThreadSplit parts(const std::vector<std::ptrdiff_t>& lengths, int team) {

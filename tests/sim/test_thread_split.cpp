@@ -79,6 +79,5 @@ TEST(ThreadSplit, NeighbourListOnASplitIsTheListWithout) {
             EXPECT_EQ(split[split.begin(i) + (q - plain.begin(i))], plain[q]);
     }
     // A split of another length is the caller's mistake, said as such.
-    EXPECT_THROW(split.build(x, ids, owners, 0.036, ThreadSplit::even(m - 1, 2)),
-                 std::logic_error);
+    EXPECT_THROW(split.build(x, ids, owners, 0.036, ThreadSplit::even(m - 1, 2)), std::logic_error);
 }
