@@ -8,10 +8,6 @@
 #include <stdexcept>
 #include <string>
 
-#ifdef _OPENMP
-#include <omp.h>
-#endif
-
 #include "sim/mps_kernel.hpp"
 
 namespace surge::sim {
@@ -62,11 +58,7 @@ void PressurePoisson::pcg(const Eigen::VectorXd& b, bool twolevel, int team,
     double rr_final = 0, bnorm2_final = 0;
 #pragma omp parallel num_threads(team) if (team > 1)
     {
-        int t = 0, nt = 1;
-#ifdef _OPENMP
-        t = omp_get_thread_num();
-        nt = omp_get_num_threads();
-#endif
+        const int t = thread_id(), nt = team_size();
         if (t == 0) st.team = nt;  // the team that formed, not the one asked for
         // This thread's rows: its segments of the split (whole blocks), adjacent ones merged.
         constexpr int kMaxRanges = 8;
@@ -129,18 +121,17 @@ void PressurePoisson::pcg(const Eigen::VectorXd& b, bool twolevel, int team,
             for (; i < hi_; ++i) emit(i, row_dot(i, v));
         };
         // f(block, first row, end row) for this thread's blocks, in order.
+        auto blocks_of = [](std::ptrdiff_t lo, std::ptrdiff_t hi, auto&& f) {
+            for (std::ptrdiff_t r0 = lo; r0 < hi; r0 += kBlock)
+                f(r0 / kBlock, r0, std::min(r0 + kBlock, hi));
+        };
         auto blocks = [&](auto&& f) {
             if (merged) {
-                for (int u = 0; u < nr; ++u) {
-                    const std::ptrdiff_t lo = range_lo[u], hi = range_hi[u];
-                    for (std::ptrdiff_t r0 = lo; r0 < hi; r0 += kBlock)
-                        f(r0 / kBlock, r0, std::min(r0 + kBlock, hi));
-                }
+                for (int u = 0; u < nr; ++u) blocks_of(range_lo[u], range_hi[u], f);
                 return;
             }
-            split.for_each_range(t, nt, [&f](std::ptrdiff_t lo, std::ptrdiff_t hi) {
-                for (std::ptrdiff_t r0 = lo; r0 < hi; r0 += kBlock)
-                    f(r0 / kBlock, r0, std::min(r0 + kBlock, hi));
+            split.for_each_range(t, nt, [&](std::ptrdiff_t lo, std::ptrdiff_t hi) {
+                blocks_of(lo, hi, f);
             });
         };
         // d = z + beta d on this thread's rows, block by block.
