@@ -130,9 +130,8 @@ void PressurePoisson::pcg(const Eigen::VectorXd& b, bool twolevel, int team,
                 for (int u = 0; u < nr; ++u) blocks_of(range_lo[u], range_hi[u], f);
                 return;
             }
-            split.for_each_range(t, nt, [&](std::ptrdiff_t lo, std::ptrdiff_t hi) {
-                blocks_of(lo, hi, f);
-            });
+            split.for_each_range(
+                t, nt, [&](std::ptrdiff_t lo, std::ptrdiff_t hi) { blocks_of(lo, hi, f); });
         };
         // d = z + beta d on this thread's rows, block by block.
         auto update_d = [&](double beta) {
