@@ -186,8 +186,8 @@ int dry_run(const RunArgs& a, const sim::Case& c, const sim::Scene& scene, const
           << " rests against it)";
     o << "\n";
     if (P.flag("deposit.settle") && scene.bodies.count() > 0) {
-        const fs::path file =
-            fs::path(P.str("deposit.cache_dir")) / ("deposit-" + sim::deposit_key(c) + ".bin");
+        const fs::path file = fs::path(P.str("deposit.cache_dir")) /
+                              ("deposit-" + sim::deposit_key(c, scene) + ".bin");
         std::error_code ec;
         o << "  deposit: ";
         const std::string settle =

@@ -140,7 +140,7 @@ std::string key_text(const ParamValue& v) {
 
 }  // namespace
 
-std::string deposit_key(const Case& c) {
+std::string deposit_key(const Case& c, const Scene& scene) {
     std::ostringstream os;
     // The second line names the solver's arithmetic: a change that alters a settled deposit's
     // bits (the CG's block-by-block sums of 2026-12-17, the coarse PPE level in band order of
@@ -157,6 +157,20 @@ std::string deposit_key(const Case& c) {
            << b.depth_upstream << "," << b.depth_downstream << "\n";
     for (const auto& b : c.bodies)
         os << b.x << "," << b.y << "," << b.angle << "," << b.vx << "," << b.vy << "\n";
+    // The scene before settling, particle by particle: the file holds positions by index, so
+    // a change in how a scene is generated (another order of its particles, a body placed
+    // elsewhere by the same parameters) must not reuse a deposit settled from the old one.
+    const Particles& p = scene.particles;
+    const RigidBodies& b = scene.bodies;
+    std::string initial;
+    auto put = [&](const void* d, std::size_t n) {
+        initial.append(static_cast<const char*>(d), n);
+    };
+    put(p.x.data(), p.size() * sizeof(Vec));
+    put(p.kind.data(), p.size() * sizeof(Kind));
+    put(b.xc.data(), b.count() * sizeof(Vec));
+    put(b.angle.data(), b.count() * sizeof(double));
+    os << "scene " << p.size() << " " << b.count() << " " << fnv1a(initial) << "\n";
     char buf[17];
     std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(fnv1a(os.str())));
     return buf;
@@ -168,7 +182,7 @@ DepositInfo prepare_deposit(const Case& c, Scene& scene, int threads, bool fresh
     const Params& P = c.params;
     if (!P.flag("deposit.settle") || scene.bodies.count() == 0) return info;
     info.used = true;
-    info.key = deposit_key(c);
+    info.key = deposit_key(c, scene);
     const fs::path dir = P.str("deposit.cache_dir");
     info.file = (dir / ("deposit-" + info.key + ".bin")).string();
     if (!fresh && load(info.file, scene, info)) {

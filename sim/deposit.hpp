@@ -25,7 +25,8 @@ struct DepositInfo {
     std::string key, file;
 };
 
-std::string deposit_key(const Case& c);
+// The cache key of the deposit of case c, whose scene (as built, before settling) is `scene`.
+std::string deposit_key(const Case& c, const Scene& scene);
 
 // Settles the scene's bodies in place (or loads the cached state) and returns what happened.
 // A set *stop (a signal handler's flag) ends the settling between two steps.

@@ -7,6 +7,7 @@
 
 #include "sim/case_file.hpp"
 #include "sim/deposit.hpp"
+#include "sim/scene.hpp"
 #include "tests/sim/test_dir.hpp"
 
 namespace fs = std::filesystem;
@@ -27,14 +28,34 @@ fs::path deposit_case() {
 
 TEST(Deposit, KeyFollowsUpstreamParametersOnly) {
     const std::string d = deposit_case().string();
-    const std::string k = deposit_key(load_case(d));
-    EXPECT_EQ(k, deposit_key(load_case(d, {"dem.body_body=false", "time.end=9"})));
-    EXPECT_EQ(k, deposit_key(load_case(d, {"dem.body_floor=false", "render.enabled=false"})));
-    EXPECT_NE(k, deposit_key(load_case(d, {"bodies.density=1200"})));
-    EXPECT_NE(k, deposit_key(load_case(d, {"bodies.seed=7"})));
-    EXPECT_NE(k, deposit_key(load_case(d, {"floor.mu=0.5"})));
+    auto key = [&](const std::vector<std::string>& sets) {
+        const Case c = load_case(d, sets);
+        return deposit_key(c, build_scene(c));
+    };
+    const std::string k = key({});
+    EXPECT_EQ(k, key({"dem.body_body=false", "time.end=9"}));
+    EXPECT_EQ(k, key({"dem.body_floor=false", "render.enabled=false"}));
+    EXPECT_NE(k, key({"bodies.density=1200"}));
+    EXPECT_NE(k, key({"bodies.seed=7"}));
+    EXPECT_NE(k, key({"floor.mu=0.5"}));
     // Every digit counts: a stiffness 1e-12 off settles to other bits.
-    EXPECT_NE(k, deposit_key(load_case(d, {"dem.k_n=1000.000000001"})));
+    EXPECT_NE(k, key({"dem.k_n=1000.000000001"}));
+}
+
+// The file holds the settled positions by particle index: a scene generated otherwise from the
+// same parameters (two particles swapped, a body turned) gets a key of its own.
+TEST(Deposit, KeyFollowsTheSceneAsBuilt) {
+    const Case c = load_case(deposit_case().string());
+    const Scene scene = build_scene(c);
+    const std::string k = deposit_key(c, scene);
+    EXPECT_EQ(k, deposit_key(c, build_scene(c)));
+    Scene swapped = scene;
+    std::swap(swapped.particles.x[0], swapped.particles.x[1]);
+    EXPECT_NE(k, deposit_key(c, swapped));
+    Scene turned = scene;
+    ASSERT_GT(turned.bodies.count(), 0u);
+    turned.bodies.angle[0] += 0.1;
+    EXPECT_NE(k, deposit_key(c, turned));
 }
 
 TEST(Deposit, SettlesOnceThenReusesTheCheckpoint) {
@@ -85,7 +106,7 @@ TEST(Deposit, SettlesOnceThenReusesTheCheckpoint) {
 TEST(Deposit, AStopFlagEndsTheSettlingAndCachesNothing) {
     const Case c = load_case(deposit_case().string());
     fs::remove(fs::path(c.params.str("deposit.cache_dir")) /
-               ("deposit-" + deposit_key(c) + ".bin"));
+               ("deposit-" + deposit_key(c, build_scene(c)) + ".bin"));
     Scene a = build_scene(c);
     const volatile std::sig_atomic_t stop = 1;
     const DepositInfo info = prepare_deposit(c, a, 1, true, &stop);
@@ -120,8 +141,8 @@ TEST(Deposit, SettlingIgnoresEveryDownstreamParameter) {
         std::vector<std::string> set = o;
         set.push_back(heavy);
         const Case d = load_case(deposit_case().string(), set);
-        EXPECT_EQ(deposit_key(c), deposit_key(d));
         Scene b = build_scene(d);
+        EXPECT_EQ(deposit_key(c, build_scene(c)), deposit_key(d, b));
         ASSERT_FALSE(prepare_deposit(d, b, 1, true).reused);
         for (std::size_t i = 0; i < a.particles.size(); ++i)
             ASSERT_EQ(a.particles.x[i], b.particles.x[i]) << "particle " << i;
