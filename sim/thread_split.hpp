@@ -55,7 +55,7 @@ struct ThreadSplit {
     static ThreadSplit parts(const std::vector<std::ptrdiff_t>& lengths, int team, W&& weight) {
         if (team <= 1) return parts(lengths, 1);  // nothing to weigh
         ThreadSplit s;
-        s.team = std::max(team, 1);
+        s.team = team;
         s.cut.assign(1, 0);
         std::ptrdiff_t base = 0;
         for (const std::ptrdiff_t len : lengths) {
