@@ -341,7 +341,7 @@ std::vector<ParamSpec> make_table() {
              "are closer than this, a body touches the bed or an end wall when a member's centre "
              "is within half of it. The paper: the particle diameter (1). The water's pressure "
              "keeps particles about l0 apart, so bodies resting on each other through it are "
-             "just beyond a contact of 1 l0 (cases/debris_surge/README.md).",
+             "just beyond a contact of 1 l0 (cases/debris_surge/studies.md).",
              0.5, 2.0),
         real("dem.tangential_damping", "0.1", "",
              "Tangential damping ratio between bodies (paper: 0.1).", 0.0, 10.0),
