@@ -118,6 +118,18 @@ CLI::Validator whole_number(long lo, long hi) {
         "INT in " + range);
 }
 
+CLI::Validator fraction() {
+    return CLI::Validator(
+        [](std::string& text) -> std::string {
+            double v = 0;
+            const auto [end, err] = std::from_chars(text.data(), text.data() + text.size(), v);
+            if (err != std::errc() || end != text.data() + text.size() || !(v >= 0 && v <= 1))
+                return "'" + text + "': expected a fraction from 0 to 1";
+            return "";
+        },
+        "FRACTION 0-1");
+}
+
 CLI::Validator positive_seconds() {
     return CLI::Validator(
         [](std::string& text) -> std::string {
@@ -226,7 +238,7 @@ std::set<std::string> previous_outputs(const fs::path& dir) {
     };
     for (const char* record : {"summary.json", "render.json"}) {
         const bool summary = std::string(record) == "summary.json";
-        if (!fs::is_regular_file(dir / record, ec)) continue;
+        if (!is_surge_record(dir / record)) continue;  // a file of the user's of that name
         names.insert(record);
         try {
             std::ifstream in(dir / record);
@@ -245,10 +257,26 @@ std::set<std::string> previous_outputs(const fs::path& dir) {
                     names.insert(j["case"].get<std::string>() + ".mp4");
             }
         } catch (const std::exception&) {
-            if (summary) every_run_output();  // unreadable: as a run's; its video, if any, stays
         }
     }
     return names;
+}
+
+bool is_surge_record(const fs::path& path) {
+    std::error_code ec;
+    if (!fs::is_regular_file(path, ec)) return false;
+    const bool summary = path.filename() == "summary.json";
+    try {
+        std::ifstream in(path);
+        const auto j = nlohmann::json::parse(in);
+        // sim/run.cpp writes "case" into every summary.json (and has since the first
+        // version), cmd_render.cpp "surge_version" into render.json.
+        if (!j.is_object()) return false;
+        if (summary) return j.contains("case") && j["case"].is_string();
+        return j.contains("surge_version");
+    } catch (const std::exception&) {
+        return false;
+    }
 }
 
 std::string check_output_dir(const fs::path& dir, bool pictures_only) {
@@ -266,13 +294,19 @@ std::string check_output_dir(const fs::path& dir, bool pictures_only) {
         if (!pictures_only)
             names.insert(names.end(), std::begin(kOtherRunOutputs), std::end(kOtherRunOutputs));
         for (const auto& n : names)
-            if (fs::exists(fs::symlink_status(dir / n, ec)) && !previous.count(n))
+            if (fs::exists(fs::symlink_status(dir / n, ec)) && !previous.count(n)) {
+                if (n == "summary.json" || n == "render.json")
+                    return (dir / n).string() +
+                           ": has the name of an output, but surge did not write it (not a "
+                           "surge " + n + ": not JSON, or without the fields surge writes), "
+                           "and the outputs would replace it: move it, or give another --out";
                 return (dir / n).string() +
                        ": has the name of an output, but no surge run there wrote it (no "
                        "summary.json or render.json in " +
                        dir.string() +
                        " lists it), and the outputs would replace it: move it, or give "
                        "another --out";
+            }
     }
     // A run staging in either place (beside the folder or inside it) holds it.
     if (folder_in_use(staging_beside(dir)) || folder_in_use(staging_inside(dir)))

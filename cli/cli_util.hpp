@@ -35,6 +35,8 @@ std::string prepare_out_dir(const std::filesystem::path& dir);
 // range in full, "0.000000 to 1.797693e+308", and call a word "not in range").
 CLI::Validator whole_number(long lo, long hi);  // an integer in [lo, hi]
 CLI::Validator folder_path();                   // a non-empty path (--out "" is a mistake)
+// A number from 0 to 1 ("'2': expected a fraction from 0 to 1").
+CLI::Validator fraction();
 CLI::Validator positive_seconds();              // a finite time > 0 [s]
 
 // A run's outputs go to a staging folder beside the output folder (`.<name>.partial`; inside
@@ -57,9 +59,13 @@ struct StagedOutput {
 };
 // The names of what the previous run (or re-render) in `dir` wrote there: the "outputs" its
 // summary.json lists (top level: "frames" for "frames/"), the same of a re-render's
-// render.json, and those two files. A summary without the list (an older surge) or one that
-// cannot be read counts as a run that wrote every name a run writes. Empty: no run there.
+// render.json, and those two files. A summary without the list (an older surge) counts as a
+// run that wrote every name a run writes. A file of either name that surge did not write
+// (is_surge_record) counts for nothing. Empty: no run there.
 std::set<std::string> previous_outputs(const std::filesystem::path& dir);
+// Whether `path` (a summary.json or render.json) is one surge wrote: a JSON object with the
+// fields surge writes into it, not a user's file of the same name.
+bool is_surge_record(const std::filesystem::path& path);
 // The checks begin_staged_output makes before it creates anything (what `dir` is, an entry
 // with an output's name that no run there wrote, another surge writing into it); "" or the
 // reason. Writes nothing: `surge run --dry-run` uses it as it is.

@@ -847,6 +847,41 @@ void clear_study_results(const fs::path& out) {
         std::cerr << "surge bench: keeping " << p.string() << " (not a run of a study)\n";
 }
 
+// Why `out` cannot take this study's results ("" when it can): a run's folder, or a file with
+// the name of a result (results.csv, results.md, pareto.png, runs/<run>) that no study wrote,
+// which the results would replace. Checked before the first run, so nothing of the user's is
+// lost and no study ends with its results stranded in the staging folder.
+std::string foreign_results(const fs::path& out, const std::vector<PlannedRun>& runs) {
+    std::error_code ec;
+    if (is_surge_record(out / "summary.json"))
+        return out.string() + " holds a run (its summary.json): the study's results would mix "
+                              "with that run's outputs; give a folder of its own";
+    auto starts = [](const fs::path& p, const std::string& mark) {
+        std::error_code e2;
+        return fs::is_regular_file(p, e2) && read_file(p).compare(0, mark.size(), mark) == 0;
+    };
+    const bool csv_ours = starts(out / "results.csv", "run,case");
+    auto foreign = [&](const fs::path& p, const std::string& what) {
+        return p.string() + ": " + what +
+               ", and the study's results would replace it: move it, or give another --out";
+    };
+    if (fs::exists(fs::symlink_status(out / "results.csv", ec)) && !csv_ours)
+        return foreign(out / "results.csv", "not a study's results table (surge bench writes "
+                                            "it with the header run,case,...)");
+    if (fs::exists(fs::symlink_status(out / "results.md", ec)) &&
+        !starts(out / "results.md", "# Study "))
+        return foreign(out / "results.md", "not a study's results (surge bench writes it "
+                                           "beginning with \"# Study \")");
+    if (fs::exists(fs::symlink_status(out / "pareto.png", ec)) && !csv_ours)
+        return foreign(out / "pareto.png", "no study's results.csv is beside it");
+    for (const auto& r : runs) {
+        const fs::path p = out / "runs" / r.name;
+        if (fs::exists(fs::symlink_status(p, ec)) && !(fs::is_directory(p, ec) && is_study_run(p)))
+            return foreign(p, "not a run of a study (no run.log or summary.json in it)");
+    }
+    return "";
+}
+
 // How many runs the rows are of (a run has one row per error measure).
 std::size_t rows_runs(const std::vector<Row>& rows) {
     std::size_t n = 0;
@@ -890,6 +925,10 @@ int bench(const BenchArgs& a) {
     // whole until the new ones are complete (see conclude below). Nothing is written into a
     // folder that cannot be written.
     if (const std::string err = prepare_out_dir(out); !err.empty()) {
+        std::cerr << "surge bench: " << err << "\n";
+        return kExitBadInput;
+    }
+    if (const std::string err = foreign_results(out, runs); !err.empty()) {
         std::cerr << "surge bench: " << err << "\n";
         return kExitBadInput;
     }
@@ -1102,7 +1141,10 @@ int bench(const BenchArgs& a) {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     std::cerr << "surge bench: " << runs.size() << " runs in " << sig(total, 3) << " s";
     if (unstable) std::cerr << " (" << unstable << " unstable or failed, recorded)";
-    std::cerr << "; results in " << (out / "results.csv").string() << "\n";
+    if (rc == kExitOk)
+        std::cerr << "; results in " << (out / "results.csv").string() << "\n";
+    else
+        std::cerr << "; the results could not all be put in place (above)\n";
     return rc;
 }
 

@@ -29,11 +29,6 @@ int compare_images_command(const CompareArgs& a) {
     std::cerr << "surge compare: this surge was built without render/ (SURGE_BUILD_RENDER=OFF)\n";
     return kExitBadInput;
 #else
-    // NaN passes CLI11's range check (every comparison with it is false).
-    if (std::isnan(a.max_fraction)) {
-        std::cerr << "surge compare: --max-fraction nan: expected a fraction from 0 to 1\n";
-        return kExitBadInput;
-    }
     if (!a.diff.empty()) {
         // Checked before the comparison: a picture that cannot be written fails now, and an
         // existing file that is not a PNG (someone's notes) is not written over.
@@ -125,7 +120,7 @@ void add_compare_command(CLI::App& app, int& exit_code) {
         ->check(whole_number(0, 255));
     cmd->add_option("--max-fraction", args->max_fraction,
                     "At most this fraction of the pixels may differ, 0-1" + fraction_default.str())
-        ->check(CLI::Range(0.0, 1.0));
+        ->check(fraction());
     cmd->add_option("--diff", args->diff, "Write a picture of the differences here (PNG)")
         ->check(CLI::Validator(
             [](std::string& text) -> std::string {

@@ -189,8 +189,25 @@ int render(const RenderArgs& a) {
     const bool out_existed = fs::exists(out);
     // Another run's folder would end with this run's pictures beside that run's summary and
     // load (as `surge report` refuses to write over another run's).
+    {
+        // A folder inside the run's (`--out RUN/frames`) would put the pictures among the
+        // run's own outputs, where the next run there removes them, or into its frames/.
+        std::error_code ec;
+        const fs::path out_abs = fs::weakly_canonical(fs::absolute(out, ec), ec);
+        const fs::path run_abs = fs::weakly_canonical(fs::absolute(dir, ec), ec);
+        const auto [end, rest] =
+            std::mismatch(run_abs.begin(), run_abs.end(), out_abs.begin(), out_abs.end());
+        if (end == run_abs.end() && rest != out_abs.end()) {
+            std::cerr << "surge render: --out " << out.string() << " is inside the run folder "
+                      << dir.string()
+                      << ": the pictures would go among that run's outputs; give a folder of "
+                         "its own, or no --out to render into "
+                      << dir.string() << "\n";
+            return kExitBadInput;
+        }
+    }
     if (std::error_code ec;
-        fs::is_regular_file(out / "summary.json", ec) && !fs::equivalent(out, dir, ec)) {
+        is_surge_record(out / "summary.json") && !fs::equivalent(out, dir, ec)) {
         std::cerr << "surge render: " << out.string()
                   << " holds another run (its summary.json); the pictures of " << dir.string()
                   << " would mix with that run's: give another --out, or none to render into "

@@ -207,6 +207,36 @@ fs::path preview_path(const fs::path& out, const CaseRun& r) {
     return out / r.label / (r.name + "_preview.mp4");
 }
 
+// An earlier report's folder of a run this report does not have: removed, so the folder holds
+// this report's runs only; but only when it holds nothing a report does not write (its images
+// and a preview video), so a folder of the user's stays.
+void remove_stale_run_folders(const fs::path& out, const std::vector<CaseRun>& runs) {
+    std::error_code ec;
+    std::vector<fs::path> stale;
+    for (const auto& e : fs::directory_iterator(out, ec)) {
+        if (!e.is_directory(ec) || e.is_symlink(ec)) continue;
+        const std::string label = e.path().filename().string();
+        if (std::any_of(runs.begin(), runs.end(), [&](const CaseRun& r) { return r.label == label; }))
+            continue;
+        bool ours = true, any = false;
+        for (const auto& f : fs::directory_iterator(e.path(), ec)) {
+            const std::string n = f.path().filename().string();
+            const bool image = std::find_if(std::begin(kImages), std::end(kImages), [&](const char* i) {
+                                   return n == i;
+                               }) != std::end(kImages);
+            ours = ours && f.is_regular_file(ec) && !f.is_symlink(ec) &&
+                   (image || n.ends_with("_preview.mp4"));
+            any = true;
+        }
+        if (ours && any && !ec) stale.push_back(e.path());
+    }
+    for (const auto& p : stale) {
+        fs::remove_all(p, ec);
+        std::cerr << "surge report: removed " << p.string()
+                  << ", an earlier report's pictures of a run this report does not have\n";
+    }
+}
+
 #ifdef SURGE_HAVE_RENDER
 // The run's frames/frame_NNNNN.png, in order (for the preview video).
 std::vector<fs::path> frame_files(const CaseRun& r) {
@@ -803,10 +833,27 @@ int write_report(const ReportArgs& a) {
                                 "--out\n");
         return kExitBadInput;
     }
+    // The report's two pages replace what has their names there: refused when that is not an
+    // earlier report's (a case folder's README.md, a page of the user's).
+    for (const auto& [page, mark] : {std::pair{"README.md", "# surge report"},
+                                     std::pair{"index.html", "<title>surge report</title>"}}) {
+        std::error_code ec;
+        const fs::path p = out / page;
+        if (!fs::exists(fs::symlink_status(p, ec))) continue;
+        std::string head;
+        if (fs::is_regular_file(p, ec)) head = read_file(p).substr(0, 4096);
+        if (head.find(mark) == std::string::npos) {
+            std::cerr << "surge report: " << p.string()
+                      << ": not written by surge report, and the report would replace it: "
+                         "move it, or give another --out\n";
+            return kExitBadInput;
+        }
+    }
     if (const std::string err = prepare_out_dir(out); !err.empty()) {
         std::cerr << "surge report: " << err << "\n";
         return kExitBadInput;
     }
+    remove_stale_run_folders(out, runs);
     const Columns cols = columns(runs);
     bool preview_failed = false;
     try {
@@ -872,7 +919,7 @@ void add_report_command(CLI::App& app, int& exit_code) {
         "report", "Write index.html and README.md comparing every run with the paper");
     cmd->add_option("run_root", args->run_root, "Folder holding <case>/summary.json (default out)");
     cmd->add_option("--out", args->out, "Output directory (default report)")->check(folder_path());
-    cmd->add_flag("!--no-previews", args->previews,
+    cmd->add_flag_callback("--no-previews", [args] { args->previews = false; },
                   "Do not write the half-size preview videos (DIR/<case>/<case>_preview.mp4); "
                   "link the runs' own videos only");
     cmd->callback([args, &exit_code] { exit_code = write_report(*args); });

@@ -186,20 +186,22 @@ int dry_run(const RunArgs& a, const sim::Case& c, const sim::Scene& scene, const
           << " rests against it)";
     o << "\n";
     if (P.flag("deposit.settle") && scene.bodies.count() > 0) {
-        const fs::path file = fs::path(P.str("deposit.cache_dir")) /
-                              ("deposit-" + sim::deposit_key(c, scene) + ".bin");
-        std::error_code ec;
+        const std::string file = sim::deposit_file(c, scene);
         o << "  deposit: ";
         const std::string settle =
             "settled first, up to deposit.max_time = " + shortest(P.real("deposit.max_time")) +
             " s simulated";
+        const sim::DepositCache cache = sim::deposit_cache_state(c, scene);
         if (a.fresh)
-            o << settle << " (--fresh), and cached as " << file.string() << "\n";
-        else if (fs::is_regular_file(file, ec))
-            o << "reused from " << file.string()
-              << " (settled again if the file fails its checksum)\n";
+            o << settle << " (--fresh), and cached as " << file << "\n";
+        else if (cache == sim::DepositCache::Usable)
+            o << "reused from " << file << "\n";
+        else if (cache == sim::DepositCache::Unusable)
+            o << settle << " (the cached " << file
+              << " fails its size, checksum or key check: damaged, or written by another "
+                 "build)\n";
         else
-            o << settle << " (no cached deposit of this set-up: " << file.string() << ")\n";
+            o << settle << " (no cached deposit of this set-up: " << file << ")\n";
     }
     // The outputs, as the sinks and the records name them (summary.json "outputs").
     std::vector<std::string> outs = {"summary.json", "load.csv"};
@@ -368,7 +370,8 @@ void add_run_command(CLI::App& app, int& exit_code) {
     cmd->add_option("case", args->case_path, "Case folder or case.toml")->required();
     cmd->add_option("--out", args->out, "Output directory (default out/<case name>)")
         ->check(folder_path());
-    cmd->add_option("--set", args->sets, "Override a parameter: key=value (repeatable)");
+    cmd->add_option("--set", args->sets, "Override a parameter: key=value (repeatable, one pair each)")
+        ->allow_extra_args(false);
     cmd->add_option("--threads", args->threads,
                     "OpenMP threads (default: OMP_NUM_THREADS, else the core count; the "
                     "outputs are the same with any number)")

@@ -62,7 +62,8 @@ Image read_png(const std::string& path) {
     if (!png_image_finish_read(&png, nullptr, image.rgb.data(), stride, nullptr)) {
         const std::string why = png.message;
         png_image_free(&png);
-        throw std::runtime_error("cannot read PNG " + path + ": " + why);
+        throw std::runtime_error("cannot read PNG " + path +
+                                 ": its image data is truncated or damaged (libpng: " + why + ")");
     }
     return image;
 }

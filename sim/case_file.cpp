@@ -163,12 +163,15 @@ void read_file(const fs::path& file, RawCase& out, std::vector<std::string>& fil
                 b.where = node_where(fname, el) + ": [[" + key + "]] #" + std::to_string(idx);
                 for (auto&& [bk, bn] : *el.as_table()) {
                     const std::string full = key + "[]." + std::string(bk.str());
+                    // A key's own line, and its block: "case.toml:8: [[fluid_block]] #1".
+                    const std::string kwhere =
+                        node_where(fname, bn) + ": [[" + key + "]] #" + std::to_string(idx);
                     const ParamSpec* spec = find_param(full);
-                    if (!spec) throw CaseError(b.where + ": " + unknown_parameter(full));
-                    ParamValue v = to_value(*spec, bn, b.where);
+                    if (!spec) throw CaseError(kwhere + ": " + unknown_parameter(full));
+                    ParamValue v = to_value(*spec, bn, kwhere);
                     std::string err = check_value(*spec, v);
                     if (!err.empty())
-                        throw CaseError(b.where + ": " + std::string(bk.str()) + " = " +
+                        throw CaseError(kwhere + ": " + std::string(bk.str()) + " = " +
                                         format_value(v) + ": " + err);
                     b.values[spec->key] = v;
                 }
@@ -572,7 +575,6 @@ double largest_step(const Params& P, std::string* key) {
 // Refuses a run too large to build or to finish (a mistyped l0 or interval), before any work.
 void check_run_size(const Case& c, double end_time) {
     const Params& P = c.params;
-    const std::string& f = c.file;
     const double L = P.real("flume.length"), H = P.real("flume.height");
     const double l0 = P.real("particles.l0");
     const double layers =
@@ -586,7 +588,8 @@ void check_run_size(const Case& c, double end_time) {
     const double walls = layers * (L / l0 + 2 * layers) + 3 * layers * H / l0;
     const double n = fluid + walls;
     if (lattice > kMaxLatticePoints || n > kMaxParticles)
-        throw CaseError(f + ": particles.l0 = " + format_value(l0) + ": a flume " +
+        throw CaseError(key_where(c, "particles.l0") + ": particles.l0 = " + format_value(l0) +
+                        ": a flume " +
                         format_value(L) + " m x " + format_value(H) + " m gives about " + sci(n) +
                         " particles on " + sci(lattice) + " lattice points; expected at most " +
                         sci(kMaxParticles) + " particles and " + sci(kMaxLatticePoints) +
@@ -605,7 +608,10 @@ void check_run_size(const Case& c, double end_time) {
                                       ? format_value(nu) + " m^2/s (an adaptive step of at most " +
                                             format_value(step) + " s)"
                                       : format_value(step);
-        throw CaseError(key_where(c, key) + ": " + key + " = " + value + ": " +
+        // Named where the run's length was set: --end-time when it was given, else the key
+        // whose step is the shortest.
+        throw CaseError((override_end ? std::string("--end-time") : key_where(c, key)) + ": " +
+                        key + " = " + value + ": " +
                         (override_end ? "--end-time " : "time.end = ") + format_value(t_end) +
                         " s" +
                         (settle > 0 ? " plus deposit.max_time = " + format_value(settle) + " s"

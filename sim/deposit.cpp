@@ -176,6 +176,22 @@ std::string deposit_key(const Case& c, const Scene& scene) {
     return buf;
 }
 
+std::string deposit_file(const Case& c, const Scene& scene) {
+    return (fs::path(c.params.str("deposit.cache_dir")) /
+            ("deposit-" + deposit_key(c, scene) + ".bin"))
+        .string();
+}
+
+DepositCache deposit_cache_state(const Case& c, const Scene& scene) {
+    const std::string file = deposit_file(c, scene);
+    std::error_code ec;
+    if (!fs::exists(file, ec)) return DepositCache::Missing;
+    Scene copy = scene;
+    DepositInfo info;
+    info.key = deposit_key(c, scene);
+    return load(file, copy, info) ? DepositCache::Usable : DepositCache::Unusable;
+}
+
 DepositInfo prepare_deposit(const Case& c, Scene& scene, int threads, bool fresh,
                             const volatile std::sig_atomic_t* stop) {
     DepositInfo info;
@@ -185,9 +201,18 @@ DepositInfo prepare_deposit(const Case& c, Scene& scene, int threads, bool fresh
     info.key = deposit_key(c, scene);
     const fs::path dir = P.str("deposit.cache_dir");
     info.file = (dir / ("deposit-" + info.key + ".bin")).string();
-    if (!fresh && load(info.file, scene, info)) {
-        info.reused = true;
-        return info;
+    if (!fresh) {
+        if (load(info.file, scene, info)) {
+            info.reused = true;
+            return info;
+        }
+        std::error_code ec;
+        if (fs::exists(info.file, ec)) {
+            info.cache_rejected = true;
+            std::cerr << "surge: " << info.file
+                      << ": not this set-up's settled deposit whole (its size, checksum or key "
+                         "differs: damaged, or written by another build); settling it anew\n";
+        }
     }
     const auto start = std::chrono::steady_clock::now();
     // One deposit is shared by every case with the same key, and the key leaves out the

@@ -22,11 +22,19 @@ struct DepositInfo {
     double wall_time = 0;     // [s] spent settling (0 when reused)
     double ke_per_body = 0;   // [J] at the end of settling
     bool interrupted = false;  // *stop was set while settling: nothing cached, scene unusable
+    bool cache_rejected = false;  // a cache file was there but failed its checks: settled anew
     std::string key, file;
 };
 
 // The cache key of the deposit of case c, whose scene (as built, before settling) is `scene`.
 std::string deposit_key(const Case& c, const Scene& scene);
+
+// The cache file of case c's deposit (deposit.cache_dir/deposit-<key>.bin), and what it holds:
+// nothing yet, this scene's settled deposit whole, or a file that fails its size, checksum
+// or key check (damaged, or written by another build), which a run settles again.
+enum class DepositCache { Missing, Usable, Unusable };
+std::string deposit_file(const Case& c, const Scene& scene);
+DepositCache deposit_cache_state(const Case& c, const Scene& scene);
 
 // Settles the scene's bodies in place (or loads the cached state) and returns what happened.
 // A set *stop (a signal handler's flag) ends the settling between two steps.

@@ -196,11 +196,22 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
         }
         std::fprintf(stderr, "surge: %s: %zu fluid and %zu body particles, to t = %g s\n",
                      c.name.c_str(), fluid, rigid, t_end);
-        if (P.flag("deposit.settle") && scene.bodies.count() > 0)
-            std::fprintf(stderr,
-                         "surge: the deposit: reused from %s when this set-up settled before, "
-                         "else settled now (up to deposit.max_time = %g s simulated)\n",
-                         P.str("deposit.cache_dir").c_str(), P.real("deposit.max_time"));
+        if (P.flag("deposit.settle") && scene.bodies.count() > 0) {
+            const std::string file = deposit_file(c, scene);
+            const DepositCache cache =
+                opts.fresh ? DepositCache::Missing : deposit_cache_state(c, scene);
+            if (cache == DepositCache::Usable)
+                std::fprintf(stderr, "surge: the deposit: reused from %s\n", file.c_str());
+            else
+                std::fprintf(stderr,
+                             "surge: the deposit: settled now%s (up to deposit.max_time = %g s "
+                             "simulated), then cached as %s\n",
+                             opts.fresh ? " (--fresh)"
+                             : cache == DepositCache::Unusable
+                                 ? ", the cached file failing its checks"
+                                 : "",
+                             P.real("deposit.max_time"), file.c_str());
+        }
     }
     try {
         deposit = prepare_deposit(c, scene, opts.threads, opts.fresh, opts.stop);

@@ -211,7 +211,7 @@ int bench_study(const fs::path& dir, const std::string& toml) {
 // running bench would), a study is refused before it clears or runs anything.
 TEST(Bench, AFolderAnotherStudyIsWritingIsRefused) {
     const auto dir = test::fresh_dir();
-    test::write_text(dir / "out/results.csv", "run\nother-0\n");
+    test::write_text(dir / "out/results.csv", "run,case\nother-0,dam_break\n");
     const int fd = lock_folder(dir / "out");
     ASSERT_GE(fd, 0);
     testing::internal::CaptureStderr();
@@ -223,7 +223,34 @@ TEST(Bench, AFolderAnotherStudyIsWritingIsRefused) {
     EXPECT_EQ(rc, kExitBadInput);
     EXPECT_NE(err.find("another surge bench is writing into this folder"), std::string::npos)
         << err;
-    EXPECT_EQ(test::slurp(dir / "out/results.csv"), "run\nother-0\n");
+    EXPECT_EQ(test::slurp(dir / "out/results.csv"), "run,case\nother-0,dam_break\n");
+}
+
+// Files with a result's name that no study wrote (a results.csv, results.md or pareto.png of
+// the user's, a folder of a planned run's name that is not a run) and a run's folder are
+// refused before the first run, each left as it was: the study would replace them, or could
+// not move its own runs in beside them.
+TEST(Bench, ForeignResultsAndARunFolderAreRefusedBeforeAnyRun) {
+    const std::string study = "name = \"g\"\ncases = [\"" +
+                              (kSource / "cases/dam_break").string() +
+                              "\"]\n[grid]\n\"time.end\" = [0.005]\n";
+    const std::vector<std::pair<std::string, std::string>> cases = {
+        {"out/results.csv", "a,b\n"},
+        {"out/results.md", "mine\n"},
+        {"out/pareto.png", "precious"},
+        {"out/runs/dam_break-0/notes.txt", "mine\n"},
+        {"out/summary.json", "{\"case\": \"hydrostatic\"}"}};
+    for (const auto& [file, text] : cases) {
+        const auto dir = test::fresh_dir();
+        test::write_text(dir / file, text);
+        testing::internal::CaptureStderr();
+        const int rc = bench_study(dir, study);
+        const std::string err = testing::internal::GetCapturedStderr();
+        EXPECT_EQ(rc, kExitBadInput) << file << ": " << err;
+        EXPECT_EQ(test::slurp(dir / file), text) << file;
+        EXPECT_FALSE(fs::exists(dir / "out/.study.partial")) << file;
+        EXPECT_EQ(err.find("runs in"), std::string::npos) << file << ": " << err;
+    }
 }
 
 TEST(Bench, BadStudiesStopBeforeAnyRun) {
@@ -467,7 +494,7 @@ TEST(Bench, ARerunReplacesThePreviousStudyAndKeepsTheGridOrder) {
     test::write_text(dir / "out/runs/old-0/run.log", "surge run: ...\n");
     test::write_text(dir / "out/runs/mine/data.txt", "not a run\n");  // a user's, kept
     test::write_text(dir / "out/pareto.png", "a stale plot");
-    test::write_text(dir / "out/results.csv", "run\nold-0\n");
+    test::write_text(dir / "out/results.csv", "run,case\nold-0,dam_break\n");
     test::write_text(dir / "out/notes.txt", "mine\n");
     test::write_text(dir / "out/.study.partial/runs/killed-0/run.log", "a killed study's\n");
     test::write_text(dir / "out/interrupted-study/results.csv", "run\nstopped-0\n");
@@ -629,7 +656,7 @@ TEST(Bench, ASignalToTheStudyStopsItsChildRuns) {
 TEST(Bench, AStoppedRerunLeavesTheEarlierStudyWhole) {
     const auto dir = test::fresh_dir();
     const fs::path out = dir / "out";
-    test::write_text(out / "results.csv", "run\nold-0\n");
+    test::write_text(out / "results.csv", "run,case\nold-0,dam_break\n");
     test::write_text(out / "results.md", "# Study old\n");
     test::write_text(out / "runs/old-0/summary.json", "{}\n");
     // A short run, then the dam break at l0 = 1 mm (over 10 s), stopped once the first is in.
@@ -646,7 +673,7 @@ TEST(Bench, AStoppedRerunLeavesTheEarlierStudyWhole) {
     const std::string log = test::slurp(dir / "bench.log");
     ASSERT_TRUE(first) << "the first run did not finish within 60 s: " << log;
     EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGINT) << log;
-    EXPECT_EQ(test::slurp(out / "results.csv"), "run\nold-0\n");
+    EXPECT_EQ(test::slurp(out / "results.csv"), "run,case\nold-0,dam_break\n");
     EXPECT_EQ(test::slurp(out / "results.md"), "# Study old\n");
     EXPECT_EQ(test::slurp(out / "runs/old-0/summary.json"), "{}\n");
     EXPECT_FALSE(fs::exists(out / ".study.partial"));

@@ -67,10 +67,13 @@ TEST(Compare, MatchDifferAndUnreadable) {
     EXPECT_EQ(r.code, 2) << r.output;
     EXPECT_NE(r.output.find("missing.png"), std::string::npos) << r.output;
     EXPECT_EQ(test::run_surge("compare ten.png ref.png --max-fraction 2", dir).code, 2);
-    // NaN passes a range check; it is refused by name. And --diff never overwrites an input.
+    // NaN fails every comparison, so a plain range check would pass it; it is refused by
+    // name. And --diff never overwrites an input.
     r = test::run_surge("compare ten.png ref.png --max-fraction nan", dir);
     EXPECT_EQ(r.code, 2) << r.output;
-    EXPECT_NE(r.output.find("--max-fraction nan"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("--max-fraction: 'nan': expected a fraction from 0 to 1"),
+              std::string::npos)
+        << r.output;
     const std::string ten = test::slurp(dir / "ten.png");
     r = test::run_surge("compare ten.png ref.png --diff ./ten.png", dir);
     EXPECT_EQ(r.code, 2) << r.output;
@@ -100,14 +103,20 @@ TEST(Compare, MatchDifferAndUnreadable) {
         EXPECT_EQ(r.output.find(": match"), std::string::npos) << "compared first: " << r.output;
     }
     EXPECT_EQ(test::slurp(dir / "notes.txt"), "mine\n");
-    // What cannot be read says why, not libpng's "Read Error".
+    // What cannot be read says why, not libpng's "Read Error" alone.
+    {
+        const std::string whole = test::slurp(dir / "ten.png");
+        test::write_text(dir / "cut.png", whole.substr(0, whole.size() / 2));
+    }
     for (const auto& [input, said] :
          {std::pair<const char*, const char*>{"notes.txt", "not a PNG file"},
-          {"folder", "a folder, not a PNG file"}}) {
+          {"folder", "a folder, not a PNG file"},
+          {"cut.png", "its image data is truncated or damaged"}}) {
         r = test::run_surge(std::string("compare ") + input + " ref.png", dir);
         EXPECT_EQ(r.code, 2) << r.output;
         EXPECT_NE(r.output.find(said), std::string::npos) << r.output;
-        EXPECT_EQ(r.output.find("Read Error"), std::string::npos) << r.output;
+        EXPECT_EQ(r.output.find(std::string(input) + ": Read Error"), std::string::npos)
+            << r.output;
     }
     r = test::run_surge("compare ten.png ref.png --per-pixel abc", dir);
     EXPECT_EQ(r.code, 2) << r.output;

@@ -207,6 +207,16 @@ TEST(Render, BadInputExitsTwoBeforeWriting) {
     EXPECT_EQ(r.output.find("left as they were"), std::string::npos) << "no earlier pictures";
     EXPECT_FALSE(fs::exists(dir / "out5"));
     test::write_text(vtp, good);
+    // A folder inside the run's own (its frames/, or a new one there): refused.
+    for (const char* inside : {"run/frames", "run/pictures"}) {
+        r = test::run_surge(std::string("render run --out ") + inside, dir);
+        EXPECT_EQ(r.code, kExitBadInput) << r.output;
+        EXPECT_NE(r.output.find(std::string("--out ") + inside + " is inside the run folder run"),
+                  std::string::npos)
+            << r.output;
+    }
+    EXPECT_FALSE(fs::exists(dir / "run/pictures"));
+    EXPECT_FALSE(fs::exists(dir / "run/frames/frames"));
     // Another run's folder as --out: refused, that run's files as they were.
     test::write_text(dir / "other/summary.json", "{\"case\": \"hydrostatic\"}");
     test::write_text(dir / "other/load.png", "the other run's plot");

@@ -322,6 +322,38 @@ TEST(Report, AWronglyTypedFieldShowsAsMissingAndARunFolderIsNotOverwritten) {
     EXPECT_FALSE(fs::exists(dir / "runs/index.html"));
 }
 
+// Pages of the user's with the report's names (a case folder's README.md) are refused, not
+// replaced; an earlier report's folder of a run this report does not have is removed, a
+// folder of the user's is kept.
+TEST(Report, ForeignPagesAreRefusedAndStaleRunFoldersGo) {
+    const auto dir = test::fresh_dir();
+    test::write_text(dir / "runs/case_a/summary.json", summary("case_a", 17.2).dump(2));
+    ReportArgs args;
+    args.run_root = (dir / "runs").string();
+    args.out = (dir / "report").string();
+    for (const char* page : {"README.md", "index.html"}) {
+        fs::remove_all(dir / "report");
+        test::write_text(dir / "report" / page, "# my case\n");
+        testing::internal::CaptureStderr();
+        EXPECT_EQ(write_report(args), kExitBadInput) << page;
+        const std::string err = testing::internal::GetCapturedStderr();
+        EXPECT_NE(err.find(std::string(page) + ": not written by surge report"),
+                  std::string::npos)
+            << err;
+        EXPECT_EQ(test::slurp(dir / "report" / page), "# my case\n");
+    }
+    fs::remove_all(dir / "report");
+    ASSERT_EQ(write_report(args), kExitOk);
+    ASSERT_EQ(write_report(args), kExitOk) << "its own pages are replaced";
+    test::write_text(dir / "report/case_gone/load.png", "an earlier report's");
+    test::write_text(dir / "report/mine/notes.txt", "the user's");
+    testing::internal::CaptureStderr();
+    ASSERT_EQ(write_report(args), kExitOk);
+    const std::string err = testing::internal::GetCapturedStderr();
+    EXPECT_FALSE(fs::exists(dir / "report/case_gone")) << err;
+    EXPECT_EQ(test::slurp(dir / "report/mine/notes.txt"), "the user's");
+}
+
 #ifdef SURGE_HAVE_RENDER
 // Two runs with an impact and a load.csv: loads.png holds both averaged loads from their
 // impacts, and both pages show it; with one such run it is not written, and an old one goes.

@@ -172,6 +172,24 @@ TEST(RunOutputs, AnEntryWithAnOutputsNameThatNoRunWroteIsRefusedNotReplaced) {
     EXPECT_EQ(test::slurp(dir / "out/notes.txt"), "mine\n");
 }
 
+// A summary.json that surge did not write (not JSON, or JSON without a case) is the user's:
+// refused and kept, not taken for a run's record and replaced.
+TEST(RunOutputs, ASummaryJsonSurgeDidNotWriteIsRefusedNotReplaced) {
+    for (const char* text : {"my notes, not json\n", "{\"not\": \"surge\"}\n"}) {
+        const auto dir = test::fresh_dir();
+        test::write_text(dir / "out/summary.json", text);
+        const auto r =
+            test::run_surge("run " + kDamBreak + " --out out --end-time 0.01 --no-render", dir);
+        EXPECT_EQ(r.code, 2) << r.output;
+        EXPECT_NE(r.output.find("out/summary.json: has the name of an output, but surge did not "
+                                "write it"),
+                  std::string::npos)
+            << r.output;
+        EXPECT_EQ(test::slurp(dir / "out/summary.json"), text);
+        EXPECT_FALSE(fs::exists(dir / "out/load.csv"));
+    }
+}
+
 // The run's stop handler: `timeout` sends its SIGTERM to the run and then to the run's process
 // group, one stop that can arrive twice at once; it must not end the run outright, as a second
 // Ctrl-C a second or more later does. raise() delivers each signal before it returns.
@@ -576,7 +594,8 @@ TEST(RunDryRun, RefusesWhatTheRunWouldRefuseAndSaysWhetherTheDepositIsCached) {
     EXPECT_FALSE(fs::exists(dir / "out"));
     EXPECT_FALSE(fs::exists(dir / ".mine.partial"));
     // A case with a settled deposit: where its cache file is, and whether it is there (the
-    // folder is not made). A file there is named as reused; --fresh settles anew.
+    // folder is not made). A file there that fails the cache's checks is named as such, and
+    // settled anew; --fresh settles anew.
     const std::string bodies = std::string("run '") + SURGE_SOURCE_DIR +
                                "/cases/debris_surge' --out out --dry-run --no-render --set "
                                "deposit.cache_dir=cache";
@@ -590,9 +609,12 @@ TEST(RunDryRun, RefusesWhatTheRunWouldRefuseAndSaysWhetherTheDepositIsCached) {
     EXPECT_FALSE(fs::exists(dir / "cache"));
     const std::string file = deposit.substr(
         deposit.find("cache/deposit-"), std::string("cache/deposit-0123456789abcdef.bin").size());
-    test::write_text(dir / file, "not checked by a dry run");
+    test::write_text(dir / file, "not a deposit");
     r = test::run_surge(bodies, dir);
-    EXPECT_NE(dry_line(r.output, "deposit: ").find("reused from " + file), std::string::npos)
+    EXPECT_NE(dry_line(r.output, "deposit: ")
+                  .find("settled first, up to deposit.max_time = 4 s simulated (the cached " +
+                        file + " fails its size, checksum or key check"),
+              std::string::npos)
         << r.output;
     r = test::run_surge(bodies + " --fresh", dir);
     EXPECT_NE(dry_line(r.output, "deposit: ").find("(--fresh)"), std::string::npos) << r.output;
@@ -614,12 +636,23 @@ TEST(RunCommandLine, OptionsAndCommandsSayWhatWasExpected) {
              {"report --out ''", "'': expected a folder path"},
              {"run " + kDamBreak + " --endtime 0.01", "--endtime: did you mean --end-time?"},
              {"compare a.png b.png --perpixel 3", "--perpixel: did you mean --per-pixel?"},
+             {"compare a.png b.png --max-fraction 2", "'2': expected a fraction from 0 to 1"},
+             // The size checks name where the value came from.
+             {"run " + kDamBreak + " --dry-run --set particles.l0=1e-5",
+              "--set: particles.l0 = 1e-05: a flume"},
+             {"run " + kDamBreak + " --dry-run --end-time 1e30", "--end-time: time.dt_max = "},
          }) {
         const auto r = test::run_surge(b.args, dir);
         EXPECT_EQ(r.code, 2) << b.args << "\n" << r.output;
         EXPECT_NE(r.output.find(b.says), std::string::npos) << b.args << "\n" << r.output;
     }
     EXPECT_FALSE(fs::exists(dir / "out"));
+    // --set takes one key=value each, so the case may come after it.
+    const auto set_first =
+        test::run_surge("run --set particles.l0=0.01 " + kDamBreak + " --dry-run", dir);
+    EXPECT_EQ(set_first.code, 0) << set_first.output;
+    EXPECT_NE(set_first.output.find("particles.l0 = 0.01   (--set)"), std::string::npos)
+        << set_first.output;
     // A folder name longer than a file name may be (255 bytes) is bad input, named.
     const std::string long_name(300, 'a');
     const auto too_long = test::run_surge("run " + kDamBreak + " --out " + long_name, dir);

@@ -178,12 +178,14 @@ TEST(DepositCache, ReusedBySameSetUpAndSettledAgainWhenAskedOrDamaged) {
     // The run says what it does before the (possibly long) settling, and what came of it.
     EXPECT_NE(said.find("surge: bodies_tank: 1200 fluid and 50 body particles"), std::string::npos)
         << said;
-    EXPECT_NE(said.find("the deposit: reused from cache when this set-up settled before"),
+    EXPECT_NE(said.find("the deposit: settled now (up to deposit.max_time = 0.05 s "
+                        "simulated), then cached as cache/deposit-"),
               std::string::npos)
         << said;
     EXPECT_NE(said.find("the deposit settled in"), std::string::npos) << said;
     const auto second = deposit("");
     EXPECT_EQ(second["reused_checkpoint"], true);
+    EXPECT_NE(said.find("the deposit: reused from cache/deposit-"), std::string::npos) << said;
     EXPECT_NE(said.find("the deposit was reused"), std::string::npos) << said;
     EXPECT_EQ(second["key"], first["key"]);
     const auto fresh = deposit(" --fresh");
@@ -191,6 +193,9 @@ TEST(DepositCache, ReusedBySameSetUpAndSettledAgainWhenAskedOrDamaged) {
     test::write_text(file, "not a deposit");
     const auto damaged = deposit("");
     EXPECT_EQ(damaged["reused_checkpoint"], false);
+    EXPECT_NE(said.find("settled now, the cached file failing its checks"), std::string::npos)
+        << said;
+    EXPECT_NE(said.find("not this set-up's settled deposit whole"), std::string::npos) << said;
     EXPECT_GT(fs::file_size(file), 100u);  // written again, whole
     EXPECT_EQ(deposit("")["reused_checkpoint"], true);
 }

@@ -63,6 +63,18 @@ TEST(CaseFile, MisspeltKeyNamesFileAndKey) {
     expect_mentions(err, {"case.toml", "mps.re_pdn", "unknown"});
 }
 
+// A key of a block is named at its own line (kGood's block starts at line 7, its keys follow),
+// a missing one at the block's.
+TEST(CaseFile, ABlocksKeyIsNamedAtItsOwnLine) {
+    std::string text = kGood;
+    text.replace(text.find("x1 = 0.3"), 8, "xl = 0.3");  // line 10
+    expect_mentions(error_of("block_key_line", text),
+                    {"case.toml:10: [[fluid_block]] #1: unknown parameter 'fluid_block[].xl'"});
+    text = kGood;
+    text.replace(text.find("x0 = 0.0"), 8, "x0 = \"zero\"");  // line 9, of the wrong type
+    expect_mentions(error_of("block_value_line", text), {"case.toml:9: [[fluid_block]] #1"});
+}
+
 // TOML puts a key after [case] into [case]: 'extends' there is said to go first.
 TEST(CaseFile, ExtendsAfterATableSaysWhereItGoes) {
     write_case("extends_base", kGood);
