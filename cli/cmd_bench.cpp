@@ -910,6 +910,10 @@ int bench(const BenchArgs& a) {
                       << ": cannot use it as the output directory: not a directory\n";
             return kExitBadInput;
         }
+        if (const std::string err = foreign_results(out, runs); !err.empty()) {
+            std::cerr << "surge bench: " << err << "\n";
+            return kExitBadInput;
+        }
         std::cout << "study " << study.name << " (" << a.study << "): " << runs.size()
                   << " runs -> " << out.string() << "\n";
         for (std::size_t i = 0; i < runs.size(); ++i) {
@@ -924,11 +928,11 @@ int bench(const BenchArgs& a) {
     // so an earlier study's results there (a rerun, or another study of the same name) stay
     // whole until the new ones are complete (see conclude below). Nothing is written into a
     // folder that cannot be written.
-    if (const std::string err = prepare_out_dir(out); !err.empty()) {
+    if (const std::string err = foreign_results(out, runs); !err.empty()) {
         std::cerr << "surge bench: " << err << "\n";
         return kExitBadInput;
     }
-    if (const std::string err = foreign_results(out, runs); !err.empty()) {
+    if (const std::string err = prepare_out_dir(out); !err.empty()) {
         std::cerr << "surge bench: " << err << "\n";
         return kExitBadInput;
     }
