@@ -649,15 +649,23 @@ std::string prepare_run_dir(const fs::path& dir) {
 std::string write_pareto(const Study& study, const fs::path& out, const std::vector<Row>& rows) {
     std::vector<ParetoPoint> pts;
     const std::vector<std::string> series = error_series(rows);
+    std::set<const PlannedRun*> with_error, without;  // runs
     for (std::size_t i = 0; i < rows.size(); ++i)
-        if (has_error(rows[i]))
+        if (has_error(rows[i])) {
             pts.push_back({series[i], rows[i].wall_s, std::abs(rows[i].error), rows[i].pareto});
+            with_error.insert(rows[i].run);
+        } else {
+            without.insert(rows[i].run);
+        }
+    int left_out = 0;
+    for (const auto& r : without) left_out += with_error.count(r) == 0;
     try {
         if (pts.empty()) {
             std::error_code ec;
             fs::remove(out / "pareto.png", ec);
         } else {
-            write_pareto_plot((out / "pareto.png").string(), pts, "study " + study.name);
+            write_pareto_plot((out / "pareto.png").string(), pts, "study " + study.name,
+                              left_out);
         }
     } catch (const std::exception& e) {
         return std::string("pareto.png: ") + e.what();

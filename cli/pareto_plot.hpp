@@ -1,7 +1,9 @@
 #pragma once
-// pareto.png of `surge bench`: wall time against |error| on log-log axes, one colour per error
-// measure (they are not comparable with each other), with each measure's Pareto front (no run
-// both faster and more accurate) joined by a line and drawn larger.
+// pareto.png of `surge bench`: wall time against |error| on log-log axes, one panel per case
+// and error measure (they are not comparable with each other, and one axis over all of them
+// squashed each into a corner), with each one's Pareto front (no run both faster and more
+// accurate) joined by a line and drawn larger; a caption strip says what is shown and how many
+// runs had no reference error to show. One measure: a single chart.
 #include <string>
 #include <vector>
 
@@ -17,9 +19,11 @@ struct ParetoPoint {
 // Marks on_front for every point: per series, the points not dominated in (wall time, error).
 void mark_pareto_front(std::vector<ParetoPoint>& points);
 
-// Renders the chart off-screen (render/'s OSMesa context) and writes a PNG. Throws
-// std::runtime_error; without render/ in the build it throws saying so.
+// Renders the chart off-screen (render/'s OSMesa context) and writes a PNG: width x height for
+// one measure, panels of 600 x 420 for several. left_out: runs with no reference error (said in
+// the caption). Throws std::runtime_error; without render/ in the build it throws saying so.
 void write_pareto_plot(const std::string& path, const std::vector<ParetoPoint>& points,
-                       const std::string& title, int width = 1200, int height = 700);
+                       const std::string& title, int left_out = 0, int width = 1200,
+                       int height = 700);
 
 }  // namespace surge::cli

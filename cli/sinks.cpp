@@ -20,11 +20,15 @@ render::LoadPlotOptions load_plot_options(const sim::Params& P, const std::strin
         << (P.str("load.sampling") == "mean" ? "means" : "samples");
     plot.samples_label = lab.str();
     plot.average_label = std::to_string(P.integer("load.average_window")) + "-sample average";
+    plot.impact_threshold_N = P.real("load.impact_threshold");
     if (P.real("render.reference_peak_N") > 0) {
         // Without a time (0, as in summary.json's paper part) the peak is a level.
         const double t_peak = P.real("render.reference_peak_time_s");
-        plot.markers.push_back({t_peak > 0 ? "paper: peak" : "paper: peak (no time given)", t_peak,
-                                P.real("render.reference_peak_N"), !(t_peak > 0)});
+        std::ostringstream label;
+        label << "paper: peak";
+        if (!(t_peak > 0)) label << " ~" << P.real("render.reference_peak_N") << " N (no time given)";
+        plot.markers.push_back({label.str(), t_peak, P.real("render.reference_peak_N"),
+                                !(t_peak > 0)});
     }
     if (P.real("render.reference_final_N") > 0)
         plot.markers.push_back({"paper: final", std::nan(""), P.real("render.reference_final_N")});
@@ -34,6 +38,7 @@ render::LoadPlotOptions load_plot_options(const sim::Params& P, const std::strin
 
 #ifdef SURGE_HAVE_RENDER
 namespace {
+using ContactKey = std::vector<render::ContactSheetOptions::KeyEntry>;
 // The renderer's options from the case, checked; throws sim::CaseError naming the key and
 // where its value came from (the case file's line, --set, an option of surge render), as the
 // table's own checks name theirs.
@@ -59,6 +64,22 @@ render::RenderSinkOptions render_options(const sim::Case& c, const sim::SceneInf
     o.raster_threads = static_cast<int>(P.integer("render.raster_threads"));
     o.sheet.times = sim::contact_sheet_times(c);
     o.peak_sheet.times = sim::peak_sheet_times(c);
+    // The sheets' key to the colours by kind (a colour scale is drawn in every frame otherwise):
+    // water as it shows, translucent over the background; a body of middle shade.
+    if (o.render.color_by == "kind") {
+        using K = render::KindColors;
+        const double a = K::water[3];
+        ContactKey key;
+        key.push_back({"water", {a * K::water[0] + (1 - a) * K::background[0],
+                                 a * K::water[1] + (1 - a) * K::background[1],
+                                 a * K::water[2] + (1 - a) * K::background[2]}});
+        if (scene.body_count > 0)
+            key.push_back({"pumice", {1.06 * K::pumice[0], 1.06 * K::pumice[1],
+                                      1.06 * K::pumice[2]}});
+        key.push_back({"wall", {K::wall[0], K::wall[1], K::wall[2]}});
+        o.sheet.key = key;
+        o.peak_sheet.key = key;
+    }
     o.peak_sheet_enabled = !o.peak_sheet.times.empty();
     o.plot = load_plot_options(P, c.name);
     std::string key;

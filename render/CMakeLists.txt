@@ -18,6 +18,7 @@ set(SURGE_RENDER_SOURCES
   particle_renderer.cpp
   png_writer.cpp
   render_sink.cpp
+  text_image.cpp
   video_encoder.cpp
   vtp_writer.cpp)
 list(TRANSFORM SURGE_RENDER_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)

@@ -19,11 +19,13 @@ ChartCanvas::ChartCanvas(int width, int height) : context_(width, height) {
 
 ChartCanvas::~ChartCanvas() { context_.window()->RemoveRenderer(renderer_); }
 
-void ChartCanvas::write(const std::string& path) {
+void ChartCanvas::write(const std::string& path) { write_png(path, image(), PngSpeed::Small); }
+
+Image ChartCanvas::image() {
     context_.render();
     Image image;
     context_.read_rgb(image);
-    write_png(path, image, PngSpeed::Small);
+    return image;
 }
 
 }  // namespace surge::render

@@ -10,6 +10,7 @@
 #include <vtkRenderer.h>
 #include <vtkSmartPointer.h>
 
+#include "render/image.hpp"
 #include "render/offscreen_context.hpp"
 
 namespace surge::render {
@@ -25,6 +26,8 @@ public:
     vtkChartXY* chart() { return chart_; }
     // Renders the chart and writes it as PNG (compact encoding).
     void write(const std::string& path);
+    // Renders the chart into an image (rows bottom-up), e.g. a panel of a larger picture.
+    Image image();
 
 private:
     OffscreenContext context_;

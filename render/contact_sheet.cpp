@@ -1,16 +1,10 @@
 // Contact sheet: thumbnail selection while frames stream past, then a CPU composition with
-// FreeType labels (vtkTextRenderer), so composing needs no GL context.
+// FreeType labels (text_image.hpp), so composing needs no GL context.
 #include "render/contact_sheet.hpp"
 
 extern "C" {
 #include <libswscale/swscale.h>
 }
-
-#include <vtkImageData.h>
-#include <vtkSmartPointer.h>
-#include <vtkStdString.h>
-#include <vtkTextProperty.h>
-#include <vtkTextRenderer.h>
 
 #include <algorithm>
 #include <cmath>
@@ -18,6 +12,8 @@ extern "C" {
 #include <deque>
 #include <limits>
 #include <stdexcept>
+
+#include "render/text_image.hpp"
 
 namespace surge::render {
 
@@ -29,36 +25,20 @@ struct Thumb {
 };
 using ThumbPtr = std::shared_ptr<const Thumb>;
 
-// Alpha-blends an RGBA text image (VTK's rows bottom-up, like ours) into image at (x0, y0).
-void blend_text(Image& image, int x0, int y0, vtkImageData* text, const double rgb[3]) {
-    int dims[3];
-    text->GetDimensions(dims);
-    if (text->GetNumberOfScalarComponents() != 4) return;
-    for (int y = 0; y < dims[1]; ++y) {
-        for (int x = 0; x < dims[0]; ++x) {
-            const int tx = x0 + x;
-            const int ty = y0 + y;
-            if (tx < 0 || ty < 0 || tx >= image.width || ty >= image.height) continue;
-            const auto* src = static_cast<const unsigned char*>(text->GetScalarPointer(x, y, 0));
-            const double a = src[3] / 255.0;
-            if (a <= 0.0) continue;
-            std::uint8_t* dst = image.pixel(tx, ty);
-            for (int c = 0; c < 3; ++c) {
-                dst[c] =
-                    static_cast<std::uint8_t>(std::lround(dst[c] * (1.0 - a) + 255.0 * rgb[c] * a));
-            }
-        }
-    }
-}
-
+// "impact -200 ms", "impact +1.50 s", "peak +2 ms"; "2.580 s" without an anchor.
 std::string time_label(double time, double anchor_time, bool peak) {
     char buf[48];
     if (anchor_time >= 0.0) {
-        // Whole milliseconds, and no "-0" when the anchor differs by rounding alone.
+        // Whole milliseconds, and no "-0" when the anchor differs by rounding alone; a second
+        // or more in seconds.
         const double ms = std::round((time - anchor_time) * 1e3) + 0.0;
-        std::snprintf(buf, sizeof buf, peak ? "peak %+.0f ms" : "t = %+.0f ms", ms);
+        const char* anchor = peak ? "peak" : "impact";
+        if (std::abs(ms) >= 1000.0)
+            std::snprintf(buf, sizeof buf, "%s %+.2f s", anchor, ms * 1e-3);
+        else
+            std::snprintf(buf, sizeof buf, "%s %+.0f ms", anchor, ms);
     } else {
-        std::snprintf(buf, sizeof buf, "t = %.3f s", time);
+        std::snprintf(buf, sizeof buf, "%.3f s", time);
     }
     return buf;
 }
@@ -170,7 +150,10 @@ ContactSheet::ContactSheet(const ContactSheetOptions& options, int frame_width, 
     m.thumb_width = std::min(options.thumb_width, frame_width);
     m.thumb_height = std::max(1, static_cast<int>(std::lround(static_cast<double>(m.thumb_width) *
                                                               frame_height / frame_width)));
-    m.history_span = std::max(0.0, -m.options.times.front());
+    // The frames before the first target, and always the last 50 ms: the impact is known
+    // half the averaging window after it (10 ms by default), when a frame at a target of 0
+    // (or just after) has already gone past.
+    m.history_span = std::max(0.0, -m.options.times.front()) + 0.05;
     m.picks.resize(m.options.times.size());
     // Area averaging: the right filter for shrinking, no aliasing of the disc edges.
     m.sws = sws_getContext(frame_width, frame_height, AV_PIX_FMT_RGB24, m.thumb_width,
@@ -254,22 +237,42 @@ Image ContactSheet::compose(double impact_time) const {
     const std::vector<ThumbPtr> chosen = m.choose(impact_time);
     if (chosen.empty()) throw std::runtime_error("contact sheet: no frames were rendered");
     const int n = static_cast<int>(chosen.size());
-    const int cols = n, rows = 1;  // one row, in time order
-    const int font = std::max(10, m.thumb_height / 10);
+    // Rows of three (two for four pictures), in time order left to right, one row for three or
+    // fewer: pictures large enough to read on a page, where one row of six made each a sixth
+    // of its width.
+    const int cols = n <= 3 ? n : (n == 4 ? 2 : 3);
+    const int rows = (n + cols - 1) / cols;
+    const int font = std::max(12, m.thumb_height / 12);
     const int gap = std::max(4, m.thumb_width / 48);
     const int label_h = font * 3 / 2 + gap;
+    const int key_h = m.options.key.empty() ? 0 : label_h;
     const int cell_w = m.thumb_width + gap;
     const int cell_h = m.thumb_height + label_h + gap;
-    Image sheet(cols * cell_w + gap, rows * cell_h + gap);
+    Image sheet(cols * cell_w + gap, rows * cell_h + gap + key_h);
     std::fill(sheet.rgb.begin(), sheet.rgb.end(), 255);
 
-    auto tprop = vtkSmartPointer<vtkTextProperty>::New();
-    tprop->SetFontSize(font);
-    tprop->SetFontFamilyToArial();
-    const double ink[3] = {0.1, 0.1, 0.1};
-    tprop->SetColor(ink[0], ink[1], ink[2]);
-    vtkTextRenderer* text = vtkTextRenderer::GetInstance();
-    if (!text) throw std::runtime_error("contact sheet: VTK has no text renderer (FreeType)");
+    TextStyle style;
+    style.font_px = font;
+
+    // The key along the bottom: a square of each colour and its name.
+    if (key_h > 0) {
+        int x = gap;
+        const int side = font;
+        const int y0 = gap + (key_h - gap - side) / 2;
+        for (const auto& entry : m.options.key) {
+            for (int y = y0; y < y0 + side; ++y)
+                for (int xx = x; xx < x + side && xx < sheet.width; ++xx) {
+                    std::uint8_t* px = sheet.pixel(xx, y);
+                    for (int c = 0; c < 3; ++c)
+                        px[c] = static_cast<std::uint8_t>(
+                            std::lround(255.0 * std::clamp(entry.rgb[c], 0.0, 1.0)));
+                }
+            x += side + gap;
+            const TextSize size = text_size(entry.label, style);
+            draw_text(sheet, x, y0 - (size.height - side) / 2, entry.label, style);
+            x += size.width + 3 * gap;
+        }
+    }
 
     for (int i = 0; i < n; ++i) {
         const int col = i % cols;
@@ -284,12 +287,9 @@ Image ContactSheet::compose(double impact_time) const {
         }
         double label_impact = impact_time >= 0.0 ? impact_time : -1.0;
         if (m.picks_around_peak()) label_impact = m.picked_impact;
-        auto label = vtkSmartPointer<vtkImageData>::New();
-        int dims[2] = {0, 0};
-        const vtkStdString str = time_label(chosen[i]->time, label_impact, m.peak_mode());
-        if (text->RenderString(tprop, str, label, dims, 72)) {
-            blend_text(sheet, x0 + (thumb.width - dims[0]) / 2, cell_bottom + gap, label, ink);
-        }
+        const std::string str = time_label(chosen[i]->time, label_impact, m.peak_mode());
+        const TextSize size = text_size(str, style);
+        draw_text(sheet, x0 + (thumb.width - size.width) / 2, cell_bottom + gap, str, style);
     }
     return sheet;
 }

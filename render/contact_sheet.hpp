@@ -1,6 +1,7 @@
 #pragma once
-// contact_sheet.png: a strip of frames at chosen times relative to the impact, each labelled
-// with its time, like the high-speed sequence of the paper's Fig. 9. When the run ends before
+// contact_sheet.png: frames at chosen times relative to the impact, in rows of three (two for
+// four, one row for three or fewer) read left to right, each labelled with its time, like the high-speed
+// sequence of the paper's Fig. 9, with a key to the particles' colours. When the run ends before
 // those times (or has no impact) it shows N evenly spaced frames of the run instead.
 // peak_sheet.png: the same around the peak load (Anchor::Peak). The peak is known for sure
 // only at the end, so the sheet follows the largest load so far: each new maximum picks its
@@ -27,7 +28,16 @@ struct ContactSheetOptions {
     // [s] relative to the impact, ascending; their count is the number of pictures N
     // (render.contact_sheet_times).
     std::vector<double> times = {-0.2, -0.1, 0.0, 0.1, 0.2, 0.4};
-    int thumb_width = 384;  // [px] width of each picture (height keeps the frame's aspect)
+    // [px] width of each picture (height keeps the frame's aspect): 0.45 of a 1280 px frame,
+    // so the frames' time stamp and scale bar stay legible.
+    int thumb_width = 576;
+    // What the colours mean, drawn under the pictures ("water", "pumice", "wall" with their
+    // colours); empty: no key (a colour scale is in every frame instead).
+    struct KeyEntry {
+        std::string label;
+        double rgb[3];
+    };
+    std::vector<KeyEntry> key;
 };
 
 class ContactSheet {

@@ -29,6 +29,12 @@ struct LoadPlotOptions {
     // Legend entries of the two curves: the load samples and their moving average.
     std::string samples_label = "load";
     std::string average_label = "11-sample average";
+    // The impact's definition, said in the title with the impact time ("impact at 2.780 s:
+    // the average first above 0.5 N"); < 0: not said.
+    double impact_threshold_N = -1.0;
+    // The run's own figures beside the references: its peak (a point on the average) and the
+    // analytic still-water load(s) of the record (dashed grey levels).
+    bool mark_run = true;
 };
 
 // Renders the chart off-screen (its own OSMesa context, created and destroyed here, on the

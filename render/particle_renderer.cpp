@@ -82,7 +82,9 @@ Rgba kind_color(sim::Kind kind, std::int32_t body) {
         case sim::Kind::Rigid: {
             const auto& c = KindColors::pumice;
             const double s = body_shade(body);
-            const double bright = 0.80 + 0.35 * s;  // lighter and darker stones
+            // Lighter and darker stones, the darkest still well clear of the walls' grey
+            // (0.30), where the bodies meet the meter.
+            const double bright = 0.95 + 0.22 * s;
             const double warm = 0.06 * (s - 0.5);   // and a little redder or yellower
             return {to_byte(c[0] * bright + warm), to_byte(c[1] * bright),
                     to_byte(c[2] * bright - warm), 255};
@@ -522,8 +524,9 @@ struct ParticleRenderer::Impl {
         // first frame after the impact may show the run's time alone, which is still right.
         char buf[96];
         if (f.impact_time >= 0.0) {
-            std::snprintf(buf, sizeof buf, "t = %.3f s  (impact %+.1f ms)", f.time,
-                          (f.time - f.impact_time) * 1e3);
+            // Both in seconds, to the millisecond, as the contact sheets' captions are.
+            std::snprintf(buf, sizeof buf, "t = %.3f s  (impact %+.3f s)", f.time,
+                          f.time - f.impact_time + 0.0);
         } else {
             std::snprintf(buf, sizeof buf, "t = %.3f s", f.time);
         }
@@ -593,7 +596,8 @@ ParticleRenderer::ParticleRenderer(OffscreenContext& context, const RenderOption
     // The time stamp and the scale bar, on every picture.
     m.time_label = vtkSmartPointer<vtkTextActor>::New();
     vtkTextProperty* tp = m.time_label->GetTextProperty();
-    tp->SetFontSize(static_cast<int>(std::lround(26 * s)));
+    // 30 px at 720 p: 13 px still in a contact sheet's 0.45-scale picture.
+    tp->SetFontSize(static_cast<int>(std::lround(30 * s)));
     tp->SetColor(0.1, 0.1, 0.1);
     tp->SetFontFamilyToCourier();  // fixed width: the stamp does not jitter as digits change
     tp->SetVerticalJustificationToTop();

@@ -4,6 +4,7 @@
 // what a sink does with a frame. Frames are shared read-only between the step loop and sinks
 // that run on their own thread.
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -50,6 +51,10 @@ struct RunRecord {
     std::vector<double> load_avg;  // [N]
     double impact_time = -1.0;     // [s]
     double peak_time = -1.0;       // [s] of the peak load after impact, < 0 none
+    // The analytic still-water load (sim/probes.hpp StillWaterLoad): the water alone and with
+    // the bodies' whole weight [N]; NaN: no reference.
+    double still_water_N = std::numeric_limits<double>::quiet_NaN();
+    double still_water_with_bodies_N = std::numeric_limits<double>::quiet_NaN();
 };
 
 class FrameSink {

@@ -508,6 +508,11 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
     const LoadFigures lf = load_figures(rec.t, rec.load_avg, threshold);
     rec.impact_time = lf.impact_time;
     rec.peak_time = lf.peak_time;
+    {
+        const StillWaterLoad still = still_water_load(P, scene);
+        rec.still_water_N = still.fluid;
+        rec.still_water_with_bodies_N = still.with_bodies;
+    }
     if (impact_time < 0 && lf.impact_time >= 0) {
         // An impact within the last window / 2 samples, which the run could not judge yet.
         const std::size_t i =

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <tuple>
+
 #include "image_compare.hpp"
 
 namespace surge::render {
@@ -57,9 +59,10 @@ TEST(ContactSheet, FallsBackToAnEvenSpreadWithoutImpact) {
     ASSERT_EQ(t.size(), 5u);
     // The spread holds 20..40 frames over 10 s: within 0.25 s of even spacing.
     for (std::size_t k = 0; k < t.size(); ++k) EXPECT_NEAR(t[k], 2.5 * k, 0.26) << k;
-    // 10,001 frames offered; held: the spread (<= 40) and the last 0.1 s + 2 frames of history
-    // kept for the negative target while no impact is known.
-    EXPECT_LE(sheet.held(), 40u + 103u);
+    // 10,001 frames offered; held: the spread (<= 40) and the last 0.1 s (the negative target)
+    // + 0.05 s (the impact's detection delay) + 2 frames of history kept while no impact is
+    // known.
+    EXPECT_LE(sheet.held(), 40u + 153u);
 }
 
 // peak_sheet.png: the anchor is the largest load so far, so it moves while the load climbs;
@@ -118,6 +121,42 @@ TEST(ContactSheet, ComposesAStripWithRoomForLabels) {
     EXPECT_GT(img.width, 3 * 64);
     EXPECT_GT(img.height, 36);
     EXPECT_THROW(ContactSheet(o, 64, 36).compose(-1.0), std::runtime_error);
+}
+
+// Six pictures go in two rows of three, four in two of two, three in one row; a key adds a
+// strip under them, with its colours drawn as given.
+TEST(ContactSheet, RowsOfThreeAndAKeyUnderThem) {
+    for (const auto& [n, cols, rows] : {std::tuple{6, 3, 2}, {4, 2, 2}, {3, 3, 1}, {5, 3, 2}}) {
+        for (const bool key : {false, true}) {
+            ContactSheetOptions o;
+            o.times.clear();
+            for (int k = 0; k < n; ++k) o.times.push_back(0.1 * k);
+            o.thumb_width = 64;  // the frame's width: 64 x 36 pictures
+            if (key) o.key = {{"water", {0.2, 0.4, 0.9}}, {"wall", {0.3, 0.3, 0.3}}};
+            ContactSheet sheet(o, 64, 36);
+            feed(sheet, 0.01, 1.0, 0.2);
+            const Image img = sheet.compose(0.2);
+            // Cells of the picture (64 x 36) plus gaps (4 px) and a caption strip.
+            const int gap = 4, cell_w = 64 + gap;
+            EXPECT_EQ(img.width, cols * cell_w + gap) << n;
+            const int caption = (img.height - gap) / rows - 36 - gap;  // without a key
+            if (!key) {
+                EXPECT_EQ((img.height - gap) % rows, 0) << n;
+                EXPECT_GT(caption, 10) << n;
+            } else {
+                // The key's first square, water's colour, at the bottom left.
+                const int strip = img.height - gap - rows * (36 + gap);
+                ASSERT_GT(strip, 0) << n;
+                bool found = false;
+                for (int y = 0; y < strip && !found; ++y)
+                    for (int x = 0; x < 40 && !found; ++x) {
+                        const std::uint8_t* p = img.pixel(x, y);
+                        found = p[0] == 51 && p[1] == 102 && p[2] == 230;
+                    }
+                EXPECT_TRUE(found) << n;
+            }
+        }
+    }
 }
 
 TEST(ContactSheet, ComposedSheetMatchesReference) {
