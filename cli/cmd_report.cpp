@@ -95,13 +95,6 @@ fs::path image_file(const CaseRun& r, const char* img, const fs::path& out) {
     return r.dir / img;
 }
 
-std::string image_caption(const CaseRun& r, const char* img) {
-    if (r.drawn_load && std::string(img) == "load.png")
-        return "load.png, drawn by surge report from load.csv (the run was made without "
-               "rendering)";
-    return img;
-}
-
 // j[key] when it is a number, else NaN (a summary edited or damaged by hand: shown as missing).
 double num(const json& j, const char* key) {
     return j.is_object() && j.contains(key) && j[key].is_number() ? j[key].get<double>() : kNaN;
@@ -109,6 +102,32 @@ double num(const json& j, const char* key) {
 
 double number(const json& j, const char* section, const char* key) {
     return j.is_object() && j.contains(section) ? num(j[section], key) : kNaN;
+}
+
+std::string image_caption(const CaseRun& r, const char* img) {
+    const std::string name = img;
+    if (r.drawn_load && name == "load.png")
+        return "load.png, drawn by surge report from load.csv (the run was made without "
+               "rendering)";
+    // What a sheet shows, so a calm pool around a late largest load reads as what it is.
+    const json& s = r.summary;
+    const double peak = s.contains("load") ? num(s["load"], "peak_load_N") : kNaN;
+    const double after = s.contains("load") ? num(s["load"], "peak_time_after_impact_s") : kNaN;
+    if (name == "peak_sheet.png" && std::isfinite(peak) && std::isfinite(after) && after >= 0) {
+        char buf[160];
+        std::snprintf(buf, sizeof buf,
+                      "peak_sheet.png: the frames around the run's largest averaged load, %.1f N "
+                      "%.2f s after impact",
+                      peak, after);
+        return buf;
+    }
+    if (name == "contact_sheet.png" && s.contains("parameters") && s["parameters"].is_object() &&
+        s["parameters"].contains("render.contact_sheet_times") &&
+        s["parameters"]["render.contact_sheet_times"].is_string())
+        return "contact_sheet.png: the frames at " +
+               s["parameters"]["render.contact_sheet_times"].get<std::string>() +
+               " s from the impact (render.contact_sheet_times)";
+    return img;
 }
 
 std::string show(double v, const Metric& m) {
