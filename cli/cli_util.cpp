@@ -257,6 +257,8 @@ std::set<std::string> previous_outputs(const fs::path& dir) {
                     names.insert(j["case"].get<std::string>() + ".mp4");
             }
         } catch (const std::exception&) {
+            // Parsed by is_surge_record just before: only a file replaced since fails here,
+            // and then it lists nothing.
         }
     }
     return names;
@@ -298,7 +300,9 @@ std::string check_output_dir(const fs::path& dir, bool pictures_only) {
                 if (n == "summary.json" || n == "render.json")
                     return (dir / n).string() +
                            ": has the name of an output, but surge did not write it (not a "
-                           "surge " + n + ": not JSON, or without the fields surge writes), "
+                           "surge " +
+                           n +
+                           ": not JSON, or without the fields surge writes), "
                            "and the outputs would replace it: move it, or give another --out";
                 return (dir / n).string() +
                        ": has the name of an output, but no surge run there wrote it (no "

@@ -664,8 +664,7 @@ std::string write_pareto(const Study& study, const fs::path& out, const std::vec
             std::error_code ec;
             fs::remove(out / "pareto.png", ec);
         } else {
-            write_pareto_plot((out / "pareto.png").string(), pts, "study " + study.name,
-                              left_out);
+            write_pareto_plot((out / "pareto.png").string(), pts, "study " + study.name, left_out);
         }
     } catch (const std::exception& e) {
         return std::string("pareto.png: ") + e.what();
@@ -862,8 +861,9 @@ void clear_study_results(const fs::path& out) {
 std::string foreign_results(const fs::path& out, const std::vector<PlannedRun>& runs) {
     std::error_code ec;
     if (is_surge_record(out / "summary.json"))
-        return out.string() + " holds a run (its summary.json): the study's results would mix "
-                              "with that run's outputs; give a folder of its own";
+        return out.string() +
+               " holds a run (its summary.json): the study's results would mix "
+               "with that run's outputs; give a folder of its own";
     auto starts = [](const fs::path& p, const std::string& mark) {
         std::error_code e2;
         return fs::is_regular_file(p, e2) && read_file(p).compare(0, mark.size(), mark) == 0;
@@ -874,12 +874,14 @@ std::string foreign_results(const fs::path& out, const std::vector<PlannedRun>& 
                ", and the study's results would replace it: move it, or give another --out";
     };
     if (fs::exists(fs::symlink_status(out / "results.csv", ec)) && !csv_ours)
-        return foreign(out / "results.csv", "not a study's results table (surge bench writes "
-                                            "it with the header run,case,...)");
+        return foreign(out / "results.csv",
+                       "not a study's results table (surge bench writes "
+                       "it with the header run,case,...)");
     if (fs::exists(fs::symlink_status(out / "results.md", ec)) &&
         !starts(out / "results.md", "# Study "))
-        return foreign(out / "results.md", "not a study's results (surge bench writes it "
-                                           "beginning with \"# Study \")");
+        return foreign(out / "results.md",
+                       "not a study's results (surge bench writes it "
+                       "beginning with \"# Study \")");
     if (fs::exists(fs::symlink_status(out / "pareto.png", ec)) && !csv_ours)
         return foreign(out / "pareto.png", "no study's results.csv is beside it");
     for (const auto& r : runs) {

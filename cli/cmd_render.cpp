@@ -187,8 +187,6 @@ int render(const RenderArgs& a) {
     StagedOutput staged;
     staged.pictures_only = true;
     const bool out_existed = fs::exists(out);
-    // Another run's folder would end with this run's pictures beside that run's summary and
-    // load (as `surge report` refuses to write over another run's).
     {
         // A folder inside the run's (`--out RUN/frames`) would put the pictures among the
         // run's own outputs, where the next run there removes them, or into its frames/.
@@ -206,6 +204,8 @@ int render(const RenderArgs& a) {
             return kExitBadInput;
         }
     }
+    // Another run's folder would end with this run's pictures beside that run's summary and
+    // load (as `surge report` refuses to write over another run's).
     if (std::error_code ec;
         is_surge_record(out / "summary.json") && !fs::equivalent(out, dir, ec)) {
         std::cerr << "surge render: " << out.string()

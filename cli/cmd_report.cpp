@@ -235,14 +235,15 @@ void remove_stale_run_folders(const fs::path& out, const std::vector<CaseRun>& r
     for (const auto& e : fs::directory_iterator(out, ec)) {
         if (!e.is_directory(ec) || e.is_symlink(ec)) continue;
         const std::string label = e.path().filename().string();
-        if (std::any_of(runs.begin(), runs.end(), [&](const CaseRun& r) { return r.label == label; }))
+        if (std::any_of(runs.begin(), runs.end(),
+                        [&](const CaseRun& r) { return r.label == label; }))
             continue;
         bool ours = true, any = false;
         for (const auto& f : fs::directory_iterator(e.path(), ec)) {
             const std::string n = f.path().filename().string();
-            const bool image = std::find_if(std::begin(kImages), std::end(kImages), [&](const char* i) {
-                                   return n == i;
-                               }) != std::end(kImages);
+            const bool image =
+                std::find_if(std::begin(kImages), std::end(kImages),
+                             [&](const char* i) { return n == i; }) != std::end(kImages);
             ours = ours && f.is_regular_file(ec) && !f.is_symlink(ec) &&
                    (image || n.ends_with("_preview.mp4"));
             any = true;
@@ -938,9 +939,10 @@ void add_report_command(CLI::App& app, int& exit_code) {
         "report", "Write index.html and README.md comparing every run with the paper");
     cmd->add_option("run_root", args->run_root, "Folder holding <case>/summary.json (default out)");
     cmd->add_option("--out", args->out, "Output directory (default report)")->check(folder_path());
-    cmd->add_flag_callback("--no-previews", [args] { args->previews = false; },
-                  "Do not write the half-size preview videos (DIR/<case>/<case>_preview.mp4); "
-                  "link the runs' own videos only");
+    cmd->add_flag_callback(
+        "--no-previews", [args] { args->previews = false; },
+        "Do not write the half-size preview videos (DIR/<case>/<case>_preview.mp4); "
+        "link the runs' own videos only");
     cmd->callback([args, &exit_code] { exit_code = write_report(*args); });
 }
 

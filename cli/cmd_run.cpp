@@ -370,7 +370,8 @@ void add_run_command(CLI::App& app, int& exit_code) {
     cmd->add_option("case", args->case_path, "Case folder or case.toml")->required();
     cmd->add_option("--out", args->out, "Output directory (default out/<case name>)")
         ->check(folder_path());
-    cmd->add_option("--set", args->sets, "Override a parameter: key=value (repeatable, one pair each)")
+    cmd->add_option("--set", args->sets,
+                    "Override a parameter: key=value (repeatable, one pair each)")
         ->allow_extra_args(false);
     cmd->add_option("--threads", args->threads,
                     "OpenMP threads (default: OMP_NUM_THREADS, else the core count; the "

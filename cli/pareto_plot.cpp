@@ -255,7 +255,7 @@ void write_pareto_plot(const std::string& path, const std::vector<ParetoPoint>& 
         log_axis(chart->GetAxis(vtkAxis::BOTTOM), "wall time [s]", r.tmin, r.tmax);
         log_axis(chart->GetAxis(vtkAxis::LEFT), "|error|", r.emin, r.emax);
         const render::Image panel = canvas.image();
-        const int col = k % cols, row = k / cols;  // row 0 at the top
+        const int col = k % cols, row = k / cols;                       // row 0 at the top
         const int x0 = col * kPanelW, y0 = (rows - 1 - row) * kPanelH;  // bottom-up rows
         for (int y = 0; y < panel.height && y0 + y < sheet.height; ++y)
             std::copy_n(panel.pixel(0, y), 3 * std::min(panel.width, sheet.width - x0),

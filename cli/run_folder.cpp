@@ -51,9 +51,9 @@ sim::RunRecord load_record(const fs::path& dir, const json& summary, const std::
         const double after = summary["load"].value("peak_time_after_impact_s", -1.0);
         if (rec.impact_time >= 0.0 && after >= 0.0) rec.peak_time = rec.impact_time + after;
         // Written as null when there is no reference; a summary from before they were.
-        for (auto [key, field] : {std::pair{"still_water_N", &rec.still_water_N},
-                                  std::pair{"still_water_with_bodies_N",
-                                            &rec.still_water_with_bodies_N}})
+        for (auto [key, field] :
+             {std::pair{"still_water_N", &rec.still_water_N},
+              std::pair{"still_water_with_bodies_N", &rec.still_water_with_bodies_N}})
             if (summary["load"].contains(key) && summary["load"][key].is_number())
                 *field = summary["load"][key].get<double>();
     }

@@ -26,9 +26,10 @@ render::LoadPlotOptions load_plot_options(const sim::Params& P, const std::strin
         const double t_peak = P.real("render.reference_peak_time_s");
         std::ostringstream label;
         label << "paper: peak";
-        if (!(t_peak > 0)) label << " ~" << P.real("render.reference_peak_N") << " N (no time given)";
-        plot.markers.push_back({label.str(), t_peak, P.real("render.reference_peak_N"),
-                                !(t_peak > 0)});
+        if (!(t_peak > 0))
+            label << " ~" << P.real("render.reference_peak_N") << " N (no time given)";
+        plot.markers.push_back(
+            {label.str(), t_peak, P.real("render.reference_peak_N"), !(t_peak > 0)});
     }
     if (P.real("render.reference_final_N") > 0)
         plot.markers.push_back({"paper: final", std::nan(""), P.real("render.reference_final_N")});
@@ -70,12 +71,13 @@ render::RenderSinkOptions render_options(const sim::Case& c, const sim::SceneInf
         using K = render::KindColors;
         const double a = K::water[3];
         ContactKey key;
-        key.push_back({"water", {a * K::water[0] + (1 - a) * K::background[0],
-                                 a * K::water[1] + (1 - a) * K::background[1],
-                                 a * K::water[2] + (1 - a) * K::background[2]}});
+        key.push_back({"water",
+                       {a * K::water[0] + (1 - a) * K::background[0],
+                        a * K::water[1] + (1 - a) * K::background[1],
+                        a * K::water[2] + (1 - a) * K::background[2]}});
         if (scene.body_count > 0)
-            key.push_back({"pumice", {1.06 * K::pumice[0], 1.06 * K::pumice[1],
-                                      1.06 * K::pumice[2]}});
+            key.push_back(
+                {"pumice", {1.06 * K::pumice[0], 1.06 * K::pumice[1], 1.06 * K::pumice[2]}});
         key.push_back({"wall", {K::wall[0], K::wall[1], K::wall[2]}});
         o.sheet.key = key;
         o.peak_sheet.key = key;

@@ -3,12 +3,12 @@
 // window. Not vtkContextView: its constructor makes a default render window, which on this VTK
 // is an X window object, and the process must never create one (the GLX shim answers GLX calls
 // as if no X existed). Used by the load plot and the benchmark's Pareto plot.
-#include <string>
-
 #include <vtkChartXY.h>
 #include <vtkContextActor.h>
 #include <vtkRenderer.h>
 #include <vtkSmartPointer.h>
+
+#include <string>
 
 #include "render/image.hpp"
 #include "render/offscreen_context.hpp"

@@ -1,8 +1,8 @@
 #pragma once
 // contact_sheet.png: frames at chosen times relative to the impact, in rows of three (two for
-// four, one row for three or fewer) read left to right, each labelled with its time, like the high-speed
-// sequence of the paper's Fig. 9, with a key to the particles' colours. When the run ends before
-// those times (or has no impact) it shows N evenly spaced frames of the run instead.
+// four, one row for three or fewer) read left to right, each labelled with its time, like the
+// high-speed sequence of the paper's Fig. 9, with a key to the particles' colours. When the run
+// ends before those times (or has no impact) it shows N evenly spaced frames of the run instead.
 // peak_sheet.png: the same around the peak load (Anchor::Peak). The peak is known for sure
 // only at the end, so the sheet follows the largest load so far: each new maximum picks its
 // frames afresh from a history it always keeps. A peak near the run's end shows the frames

@@ -2,8 +2,6 @@
 // vtkContextView).
 #include "render/load_plot.hpp"
 
-#include <cmath>
-
 #include <vtkAxis.h>
 #include <vtkChartLegend.h>
 #include <vtkChartXY.h>
@@ -20,6 +18,7 @@
 #include <vtkTextProperty.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <stdexcept>
 #include <string>
@@ -204,7 +203,8 @@ void write_load_plot(const std::string& path, const sim::RunRecord& record,
         const int entries = (t.empty() ? 0 : 2) + static_cast<int>(options.markers.size()) +
                             static_cast<int>(levels_drawn.size()) +
                             (options.mark_run && record.peak_time >= 0.0 ? 1 : 0);
-        const double legend = std::min(0.45, (21.0 * entries + 16.0) * scale / (0.85 * options.height));
+        const double legend =
+            std::min(0.45, (21.0 * entries + 16.0) * scale / (0.85 * options.height));
         vtkAxis* y = chart->GetAxis(vtkAxis::LEFT);
         y->SetBehavior(vtkAxis::FIXED);
         if (largest - lowest < 1e-6) {
@@ -239,8 +239,8 @@ void write_load_overlay(const std::string& path, const std::vector<LoadCurve>& c
     // Distinct on white and for the common colour-vision deficiencies (Okabe & Ito 2008),
     // ordered so that neighbours in the legend differ most; the two that resemble an earlier
     // one (sky blue, orange) are dashed, and past seven the colours come again dashed.
-    static const unsigned char palette[][3] = {{0, 114, 178},  {213, 94, 0},    {0, 158, 115},
-                                               {0, 0, 0},      {204, 121, 167}, {86, 180, 233},
+    static const unsigned char palette[][3] = {{0, 114, 178}, {213, 94, 0},    {0, 158, 115},
+                                               {0, 0, 0},     {204, 121, 167}, {86, 180, 233},
                                                {230, 159, 0}};
     constexpr std::size_t kColours = 7;
     double largest = 0.0, t_end = 0.0;

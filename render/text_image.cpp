@@ -53,7 +53,8 @@ TextSize draw_text(Image& image, int x0, int y0, const std::string& text, const 
         for (int x = 0; x < extent[0]; ++x) {
             const int tx = x0 + x, ty = y0 + y;
             if (tx < 0 || ty < 0 || tx >= image.width || ty >= image.height) continue;
-            const auto* src = static_cast<const unsigned char*>(rendered->GetScalarPointer(x, y, 0));
+            const auto* src =
+                static_cast<const unsigned char*>(rendered->GetScalarPointer(x, y, 0));
             const double a = src[3] / 255.0;
             if (a <= 0.0) continue;
             std::uint8_t* dst = image.pixel(tx, ty);

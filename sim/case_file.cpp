@@ -589,10 +589,10 @@ void check_run_size(const Case& c, double end_time) {
     const double n = fluid + walls;
     if (lattice > kMaxLatticePoints || n > kMaxParticles)
         throw CaseError(key_where(c, "particles.l0") + ": particles.l0 = " + format_value(l0) +
-                        ": a flume " +
-                        format_value(L) + " m x " + format_value(H) + " m gives about " + sci(n) +
-                        " particles on " + sci(lattice) + " lattice points; expected at most " +
-                        sci(kMaxParticles) + " particles and " + sci(kMaxLatticePoints) +
+                        ": a flume " + format_value(L) + " m x " + format_value(H) +
+                        " m gives about " + sci(n) + " particles on " + sci(lattice) +
+                        " lattice points; expected at most " + sci(kMaxParticles) +
+                        " particles and " + sci(kMaxLatticePoints) +
                         " lattice points (a larger l0 or a smaller flume)");
     std::string key;
     const double step = largest_step(P, &key);

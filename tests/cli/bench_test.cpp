@@ -231,8 +231,7 @@ TEST(Bench, AFolderAnotherStudyIsWritingIsRefused) {
 // refused before the first run, each left as it was: the study would replace them, or could
 // not move its own runs in beside them.
 TEST(Bench, ForeignResultsAndARunFolderAreRefusedBeforeAnyRun) {
-    const std::string study = "name = \"g\"\ncases = [\"" +
-                              (kSource / "cases/dam_break").string() +
+    const std::string study = "name = \"g\"\ncases = [\"" + (kSource / "cases/dam_break").string() +
                               "\"]\n[grid]\n\"time.end\" = [0.005]\n";
     const std::vector<std::pair<std::string, std::string>> cases = {
         {"out/results.csv", "a,b\n"},

@@ -337,8 +337,7 @@ TEST(Report, ForeignPagesAreRefusedAndStaleRunFoldersGo) {
         testing::internal::CaptureStderr();
         EXPECT_EQ(write_report(args), kExitBadInput) << page;
         const std::string err = testing::internal::GetCapturedStderr();
-        EXPECT_NE(err.find(std::string(page) + ": not written by surge report"),
-                  std::string::npos)
+        EXPECT_NE(err.find(std::string(page) + ": not written by surge report"), std::string::npos)
             << err;
         EXPECT_EQ(test::slurp(dir / "report" / page), "# my case\n");
     }
