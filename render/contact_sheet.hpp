@@ -37,7 +37,7 @@ struct ContactSheetOptions {
         std::string label;
         double rgb[3];
     };
-    std::vector<KeyEntry> key;
+    std::vector<KeyEntry> key = {};
 };
 
 class ContactSheet {
