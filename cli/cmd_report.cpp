@@ -123,10 +123,29 @@ std::string image_caption(const CaseRun& r, const char* img) {
     }
     if (name == "contact_sheet.png" && s.contains("parameters") && s["parameters"].is_object() &&
         s["parameters"].contains("render.contact_sheet_times") &&
-        s["parameters"]["render.contact_sheet_times"].is_string())
-        return "contact_sheet.png: the frames at " +
-               s["parameters"]["render.contact_sheet_times"].get<std::string>() +
-               " s from the impact (render.contact_sheet_times)";
+        s["parameters"]["render.contact_sheet_times"].is_string()) {
+        // As the sheet chose (render/contact_sheet.hpp): the frames at those times from the
+        // impact when the run has them all, else frames spread evenly over the run.
+        const std::string times = s["parameters"]["render.contact_sheet_times"].get<std::string>();
+        const double impact = s.contains("load") ? num(s["load"], "impact_time_s") : kNaN;
+        const double end = num(s, "simulated_time_s");
+        double lo = kNaN, hi = kNaN;
+        std::stringstream list(times);
+        for (std::string item; std::getline(list, item, ',');) {
+            try {
+                const double v = std::stod(item);
+                lo = std::isnan(lo) ? v : std::min(lo, v);
+                hi = std::isnan(hi) ? v : std::max(hi, v);
+            } catch (const std::exception&) {
+            }
+        }
+        if (impact >= 0 && std::isfinite(end) && impact + lo >= 0 && impact + hi <= end + 1e-9)
+            return "contact_sheet.png: the frames at " + times +
+                   " s from the impact (render.contact_sheet_times)";
+        return "contact_sheet.png: frames spread evenly over the run (it " +
+               std::string(impact >= 0 ? "ends before" : "has no impact for") + " " + times +
+               " s from the impact, render.contact_sheet_times)";
+    }
     return img;
 }
 
@@ -444,7 +463,9 @@ std::string still_text(const json& s) {
         still_water_text(lo, number(s, "load", "still_water_with_bodies_N"), 4, " - ", &hi);
     if (t.empty()) return kMissing;
     const double fin = number(s, "load", "final_load_N");
-    if (!std::isfinite(fin)) return t;
+    // A run whose flow never reached the wall (impact -1, final 0) has no final to compare.
+    const double impact = number(s, "load", "impact_time_s");
+    if (!std::isfinite(fin) || impact < 0) return t;
     auto pct = [](const char* f, double d) {
         char buf[32];
         std::snprintf(buf, sizeof buf, f, d);

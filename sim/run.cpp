@@ -220,11 +220,21 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
             return result;  // before any sink began
         }
         if (opts.progress && deposit.used) {
+            // Settled: its bodies' kinetic energy came under deposit.ke_per_body; else the
+            // settling ran deposit.max_time and the state at its end is the deposit.
+            char energy[160];
+            std::snprintf(energy, sizeof energy,
+                          deposit.settled
+                              ? "settled (%.2g J a body, under deposit.ke_per_body = %.2g J)"
+                              : "ran deposit.max_time without coming under deposit.ke_per_body "
+                                "(%.2g J a body left, the criterion %.2g J): its end state is "
+                                "the deposit",
+                          deposit.ke_per_body, P.real("deposit.ke_per_body"));
             const std::string what =
                 deposit.reused
                     ? "was reused (" + deposit.file + ")"
-                    : "settled in " + std::to_string(std::lround(deposit.wall_time)) +
-                          " s, cached in " +
+                    : std::string(energy) + " in " +
+                          std::to_string(std::lround(deposit.wall_time)) + " s, cached in " +
                           (deposit.file.empty() ? "no file (see summary.json)" : deposit.file);
             std::fprintf(stderr, "surge: the deposit %s\n", what.c_str());
         }

@@ -134,9 +134,20 @@ TEST(Report, TwoRunsSideBySideWithEmbeddedImages) {
     // case with bodies, missing where a run has none (case_c, a summary from before it).
     EXPECT_NE(md.find("| final load [N] | paper | still water [N] |"), std::string::npos) << md;
     EXPECT_NE(md.find("| 11 (+10 %) | 10 | 10.93 (final +0.6 %) |"), std::string::npos) << md;
-    EXPECT_NE(row_b.find("| 11 | — | 10 - 12 (final inside) |"), std::string::npos) << row_b;
+    // case_b never reached the wall (impact -1): its range, but no final to compare with it.
+    EXPECT_NE(row_b.find("| 11 | — | 10 - 12 |"), std::string::npos) << row_b;
     EXPECT_NE(from_c.substr(0, from_c.find('\n')).find("| 11 | — | — |"), std::string::npos);
     EXPECT_NE(md.find("| 12 - 14 (final 8.3 % below) |"), std::string::npos) << md;
+    json inside = summary("case_e", 3.0);  // a final load inside the range
+    inside["load"]["still_water_N"] = 10.0;
+    inside["load"]["still_water_with_bodies_N"] = 12.0;
+    test::write_text(dir / "runs2/case_e/summary.json", inside.dump(2));
+    ReportArgs args2;
+    args2.run_root = (dir / "runs2").string();
+    args2.out = (dir / "report2").string();
+    ASSERT_EQ(write_report(args2), kExitOk);
+    EXPECT_NE(test::slurp(dir / "report2/README.md").find("| 10 - 12 (final inside) |"),
+              std::string::npos);
     EXPECT_NE(md.find("still water: the analytic load on the wall"), std::string::npos);
     EXPECT_NE(html.find("<td class=\"n\">10.93 (final +0.6 %)</td>"), std::string::npos);
 }

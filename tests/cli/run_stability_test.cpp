@@ -182,7 +182,12 @@ TEST(DepositCache, ReusedBySameSetUpAndSettledAgainWhenAskedOrDamaged) {
                         "simulated), then cached as cache/deposit-"),
               std::string::npos)
         << said;
-    EXPECT_NE(said.find("the deposit settled in"), std::string::npos) << said;
+    // 0.05 s of settling leaves the bodies moving: said so, not "settled".
+    EXPECT_NE(said.find("the deposit ran deposit.max_time without coming under "
+                        "deposit.ke_per_body"),
+              std::string::npos)
+        << said;
+    EXPECT_EQ(said.find("the deposit settled"), std::string::npos) << said;
     const auto second = deposit("");
     EXPECT_EQ(second["reused_checkpoint"], true);
     EXPECT_NE(said.find("the deposit: reused from cache/deposit-"), std::string::npos) << said;
