@@ -222,21 +222,29 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
         if (opts.progress && deposit.used) {
             // Settled: its bodies' kinetic energy came under deposit.ke_per_body; else the
             // settling ran deposit.max_time and the state at its end is the deposit.
-            char energy[160];
-            std::snprintf(energy, sizeof energy,
-                          deposit.settled
-                              ? "settled (%.2g J a body, under deposit.ke_per_body = %.2g J)"
-                              : "ran deposit.max_time without coming under deposit.ke_per_body "
-                                "(%.2g J a body left, the criterion %.2g J): its end state is "
-                                "the deposit",
-                          deposit.ke_per_body, P.real("deposit.ke_per_body"));
-            const std::string what =
-                deposit.reused
-                    ? "was reused (" + deposit.file + ")"
-                    : std::string(energy) + " in " +
-                          std::to_string(std::lround(deposit.wall_time)) + " s, cached in " +
-                          (deposit.file.empty() ? "no file (see summary.json)" : deposit.file);
-            std::fprintf(stderr, "surge: the deposit %s\n", what.c_str());
+            const std::string cached =
+                deposit.file.empty() ? "no file (see summary.json)" : deposit.file;
+            auto g2 = [](double v) {
+                char b[32];
+                std::snprintf(b, sizeof b, "%.2g", v);
+                return std::string(b);
+            };
+            const std::string secs = std::to_string(std::lround(deposit.wall_time));
+            const std::string criterion = g2(P.real("deposit.ke_per_body"));
+            std::string what;
+            if (deposit.reused)
+                what = "the deposit was reused (" + deposit.file + ")";
+            else if (deposit.settled)
+                what = "the deposit settled in " + secs + " s (" + g2(deposit.ke_per_body) +
+                       " J a body, under deposit.ke_per_body = " + criterion + " J), cached in " +
+                       cached;
+            else
+                what = "the deposit's settling ran deposit.max_time = " +
+                       format_value(ParamValue{P.real("deposit.max_time")}) + " s (in " + secs +
+                       " s) without coming under deposit.ke_per_body (" +
+                       g2(deposit.ke_per_body) + " J a body left, the criterion " + criterion +
+                       " J); its end state is the deposit, cached in " + cached;
+            std::fprintf(stderr, "surge: %s\n", what.c_str());
         }
     } catch (const InstabilityError& e) {
         settle_error = std::string(

@@ -183,8 +183,10 @@ TEST(DepositCache, ReusedBySameSetUpAndSettledAgainWhenAskedOrDamaged) {
               std::string::npos)
         << said;
     // 0.05 s of settling leaves the bodies moving: said so, not "settled".
-    EXPECT_NE(said.find("the deposit ran deposit.max_time without coming under "
-                        "deposit.ke_per_body"),
+    EXPECT_NE(said.find("the deposit's settling ran deposit.max_time = 0.05 s (in "),
+              std::string::npos)
+        << said;
+    EXPECT_NE(said.find(") without coming under deposit.ke_per_body ("),
               std::string::npos)
         << said;
     EXPECT_EQ(said.find("the deposit settled"), std::string::npos) << said;
