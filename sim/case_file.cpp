@@ -673,6 +673,25 @@ void validate_case(const Case& c, double end_time) {
         throw CaseError(key_where(c, "mps.re_grad") +
                         ": mps.re_grad = " + format_value(P.real("mps.re_grad")) +
                         ": expected at most the larger of mps.re_pnd and mps.re_lap");
+    {
+        // A fluid particle half a spacing from a wall's face needs particles behind it out to
+        // its largest kernel radius, or its number density (and the PPE row) is cut short and
+        // the wall pressures are garbage (1 wall layer, no dummies: the tank's load 8.6 N
+        // against 19.6 N, 2026-12-24).
+        const double re = std::max(P.real("mps.re_pnd"), P.real("mps.re_lap"));
+        const long need = static_cast<long>(std::ceil(re - 0.5 - 1e-9));
+        const long have = P.integer("flume.wall_layers") + P.integer("flume.dummy_layers");
+        if (have < need)
+            throw CaseError(key_where(c, P.source_of("flume.dummy_layers").empty()
+                                             ? "flume.wall_layers"
+                                             : "flume.dummy_layers") +
+                            ": flume.wall_layers + flume.dummy_layers = " + std::to_string(have) +
+                            ": expected at least " + std::to_string(need) +
+                            " layers behind the walls' faces, so that the particles next to a "
+                            "wall see every particle within max(mps.re_pnd, mps.re_lap) = " +
+                            format_value(re) + " l0 (6, the default, also gives the walls' own "
+                            "particles a full number density)");
+    }
     if (P.integer("load.average_window") % 2 == 0)
         throw CaseError(key_where(c, "load.average_window") + ": load.average_window = " +
                         std::to_string(P.integer("load.average_window")) +

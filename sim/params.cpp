@@ -72,7 +72,9 @@ std::vector<ParamSpec> make_table() {
                 "body rested on two layers of water).", 1, 6),
         integer("flume.dummy_layers", "3", "layers",
                 "Layers of dummy particles behind the wall layers (PND only), so wall particles "
-                "have a full PND.", 0, 8),
+                "have a full PND. Walls and dummies together need at least ceil(max(re_pnd, "
+                "re_lap) - 0.5) layers (3 at 3.1 l0), checked; fewer than 6 in all biases the "
+                "wall pressures low (3 + 0: the tank's wall load -20 %).", 0, 8),
         real("flume.gate_x", "-1.0", "m",
              "Position of a gate wall holding the fluid upstream; < 0 means no gate."),
         real("flume.gate_open_time", "0.0", "s",
@@ -150,8 +152,10 @@ std::vector<ParamSpec> make_table() {
                 "forms it every step). Dam break: 4 gives 13 % less PPE time, 5 % more "
                 "iterations.",
                 1, 1000),
-        positive("ppe.tolerance", "1.0e-6", "", "Relative residual |r|/|b| at which CG stops.",
-                 1e-1),
+        real("ppe.tolerance", "1.0e-6", "",
+             "Relative residual |r|/|b| at which CG stops. At least 1e-14: double precision "
+             "cannot reach less (1e-200 made the first solve return NaN).",
+             1e-14, 1e-1),
         integer("ppe.max_iterations", "2000", "", "CG iteration limit per step.", 1, 1e6),
         flag("ppe.warm_start", "true", "Start CG from the previous step's pressure."),
         // ---- time
@@ -360,8 +364,10 @@ std::vector<ParamSpec> make_table() {
                 100000),
         real("dem.critical_fraction", "0.01", "",
              "Adaptive sub-step = this fraction of pi sqrt(m_eff / k) (0.01 keeps the "
-             "restitution within 1.4 %); at most 10,000 sub-steps a step.",
-             1e-4, 1.0),
+             "restitution within 1.4 %); at most 10,000 sub-steps a step. At most 0.05: the "
+             "restitution case (e = 0.2) returns 0.2000 at 0.01, 0.2033 at 0.02, 0.2015 at 0.05, "
+             "0.222 at 0.1 and 0.29 at 0.3.",
+             1e-4, 0.05),
         flag("floor.end_walls", "true",
              "Bodies also meet the end walls (x = 0 and the end wall's face) through the floor's "
              "spring-dashpot, frictionless (the paper's meter wall is a frictionless boundary). "

@@ -483,11 +483,19 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
                 break;
             } catch (const InstabilityError& e) {
                 events.push_back(e.what());
-                // A collapsed time step is not helped by halving it.
-                if (!reduce_dt || retries.size() >= max_retries || e.quantity() == "time_step") {
+                // A collapsed time step is not helped by halving it; nor is a pressure solve
+                // that failed again after a halving (ppe.max_iterations too few: the same
+                // residual at every dt, 19 retries down to dt x 2e-6 before, 2026-12-24).
+                const bool ppe_again = e.quantity() == "ppe_not_converged" && !retries.empty() &&
+                                       retries.back().quantity == "ppe_not_converged";
+                // Water running off an open end is not an instability a smaller step cures.
+                if (!reduce_dt || retries.size() >= max_retries || e.quantity() == "time_step" ||
+                    e.quantity() == "open_end" || ppe_again) {
                     result.completed = false;
                     failed_quantity = e.quantity();
                     result.message = e.what();
+                    if (ppe_again)
+                        result.message += " (a halved time step did not make it converge)";
                     if (!retries.empty())
                         result.message += " (after " + std::to_string(retries.size()) +
                                           (retries.size() == 1 ? " retry" : " retries") +

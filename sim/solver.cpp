@@ -98,6 +98,8 @@ Solver::Solver(Scene& scene, SolverConfig cfg)
     for (auto i : mobile_) {
         mass_total_ += rho_[i] * m;
         energy0_ += rho_[i] * m * 0.5 * P.v[i].squaredNorm();
+        // The first step's Courant limit sees the initial velocities (bodies thrown at 10 m/s).
+        stats_.max_speed = std::max(stats_.max_speed, P.v[i].norm());
     }
     x_start_ = P.x;
     v_start_ = P.v;
@@ -121,8 +123,13 @@ double Solver::next_dt() const {
         return dt_cap_ > 0 ? std::min(cfg_.dt_fixed * dt_scale_, dt_cap_)
                            : cfg_.dt_fixed * dt_scale_;
     double dt = cfg_.dt_max;
-    const double umax = stats_.max_speed;  // set by the last step's check_stability
+    // Set by the last step's check_stability (before the first, from the initial velocities).
+    const double umax = stats_.max_speed;
     if (umax > 0) dt = std::min(dt, cfg_.courant * cfg_.l0 / umax);
+    // A particle at rest that gravity accelerates for dt moves g dt^2: the Courant number of
+    // the speed it gains, g dt^2 / l0, bounds dt too (a still tank with dt_max = 1 s took a
+    // first step of 1 s; at the defaults, 10 ms against dt_max's 1 ms, it changes nothing).
+    if (cfg_.gravity > 0) dt = std::min(dt, std::sqrt(cfg_.courant * cfg_.l0 / cfg_.gravity));
     if (cfg_.viscosity > 0)
         dt = std::min(dt, cfg_.diffusion_number * cfg_.l0 * cfg_.l0 / cfg_.viscosity);
     dt *= dt_scale_;
@@ -629,8 +636,24 @@ void Solver::check_stability(double dt) {
             fail(i, "displacement", moved.str(),
                  dem_remedy(dt) + "a smaller time.courant (or time.dt in fixed mode)");
         }
-        if ((x.array() < lo.array()).any() || (x.array() > hi.array()).any())
+        if ((x.array() < lo.array()).any() || (x.array() > hi.array()).any()) {
+            // Through an end the scene has no wall at (flume.end_wall or upstream_wall false),
+            // water that runs off is no instability, but it ends the run all the same.
+            const auto no_wall = [&](const char* name) {
+                const int w = scene_.wall_index(name);
+                return w < 0 || scene_.wall_face[static_cast<std::size_t>(w)].empty();
+            };
+            const bool off_end = x.x() > hi.x() && no_wall("end");
+            const bool off_start = x.x() < lo.x() && no_wall("upstream");
+            if (off_end || off_start)
+                fail(i, "open_end",
+                     std::string("left the domain through the flume's open ") +
+                         (off_end ? "end (flume.end_wall = false)"
+                                  : "upstream end (flume.upstream_wall = false)"),
+                     "an end wall there, or a longer flume.length, or a shorter run: water that "
+                     "runs off an open end ends the run (a smaller time step does not help)");
             fail(i, "left_domain", "left the domain", "a smaller time step, or more wall layers");
+        }
         umax2 = std::max(umax2, P.v[i].squaredNorm());
         const double ke_i = 0.5 * rho_[i] * m * P.v[i].squaredNorm();
         ke += ke_i;
@@ -674,8 +697,13 @@ void Solver::check_stability(double dt) {
            << " consecutive steps (CG stopped at ppe.max_iterations = " << cfg_.ppe.max_iterations
            << " with relative residual " << stats_.residual_last << ", tolerance "
            << cfg_.ppe.tolerance
-           << "). Try: a smaller time.courant or time.dt, a larger "
-              "ppe.max_iterations, or ppe.preconditioner = \"ic\"";
+           << "). Try: a larger ppe.max_iterations"
+           << (cfg_.ppe.preconditioner == "twolevel"
+                   ? std::string(", or a looser ppe.tolerance")
+                   : std::string(", or ppe.preconditioner = \"twolevel\" (the fastest to "
+                                 "converge; \"") +
+                         cfg_.ppe.preconditioner + "\" is set)")
+           << "; a smaller time step helps only when the pressure field itself is stiff";
         throw InstabilityError(os.str(), "ppe_not_converged", stats_.steps + 1, time_ + dt);
     }
 }

@@ -83,7 +83,7 @@ struct SolverStats {
 };
 
 // Thrown when the run goes unstable: the message says what, where and what to try. quantity()
-// names what failed in one word ("non_finite", "displacement", "left_domain", "energy",
+// names what failed in one word ("non_finite", "displacement", "left_domain", "open_end", "energy",
 // "ppe_not_converged"; the run loop's "time_step", sim/run.cpp), for summary.json; step() and
 // time() say when.
 class InstabilityError : public std::runtime_error {

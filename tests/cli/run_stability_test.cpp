@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <nlohmann/json.hpp>
 
 #include "cli_test_util.hpp"
@@ -155,6 +156,59 @@ TEST(RunStability, RetriesRunningOutStopTheRunAfterThem) {
 // The settled deposit is cached and reused by the next run of the same set-up; --fresh settles
 // it again; a damaged cache file fails its checksum and is settled again, not read. A settling
 // cut short by deposit.max_time says so (settled false, with the energy it reached).
+// Water that runs off a flume without an end wall ends the run as "open_end", said as what it
+// is, and reduce_dt does not retry it: a smaller step keeps none of it in.
+TEST(RunStability, WaterOffAnOpenEndStopsWithoutRetries) {
+    const auto dir = test::fresh_dir();
+    const auto r = test::run_surge(
+        "run " + kDamBreak +
+            " --out out --no-render --end-time 0.3 --set flume.end_wall=false --set "
+            "flume.length=0.15 --set load.wall=upstream --set stability.on_instability=reduce_dt",
+        dir);
+    EXPECT_EQ(r.code, 3) << r.output;
+    EXPECT_NE(r.output.find("left the domain through the flume's open end (flume.end_wall = "
+                            "false)"),
+              std::string::npos)
+        << r.output;
+    EXPECT_EQ(r.output.find("retry 1 of"), std::string::npos) << r.output;
+    const auto j = nlohmann::json::parse(test::slurp(dir / "out/summary.json"));
+    EXPECT_EQ(j["stability"]["quantity"], "open_end");
+}
+
+// A pressure solve that fails again after one halving (ppe.max_iterations = 1: the residual
+// does not depend on dt) stops there, and the remedy names the iterations, not the step.
+TEST(RunStability, APressureSolveThatFailsAgainIsNotRetriedFurther) {
+    const auto dir = test::fresh_dir();
+    const auto r = test::run_surge("run " + kDamBreak +
+                                       " --out out --no-render --end-time 0.1 --set "
+                                       "ppe.max_iterations=1 --set stability.on_instability="
+                                       "reduce_dt --set stability.max_retries=30",
+                                   dir);
+    EXPECT_EQ(r.code, 3) << r.output;
+    EXPECT_NE(r.output.find("retry 1 of 30"), std::string::npos) << r.output;
+    EXPECT_EQ(r.output.find("retry 2 of"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("Try: a larger ppe.max_iterations"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("a halved time step did not make it converge"), std::string::npos)
+        << r.output;
+    EXPECT_EQ(r.output.find("preconditioner = \"ic\""), std::string::npos) << r.output;
+}
+
+// A still tank with time.dt_max = 1 s: the first step took the whole second (the Courant limit
+// saw no speed yet) and the water fell through the bed. Gravity's own limit, sqrt(courant l0 /
+// g), keeps it in.
+TEST(RunStability, AStillTankWithALongDtMaxStaysStill) {
+    const auto dir = test::fresh_dir();
+    const auto r = test::run_surge(std::string("run '") + SURGE_SOURCE_DIR +
+                                       "/cases/hydrostatic' --out out --no-render --end-time 0.3"
+                                       " --set time.courant=0.01 --set time.dt_max=1"
+                                       " --set probes.interval=0.1 --set output.interval=0.1",
+                                   dir);
+    EXPECT_EQ(r.code, 0) << r.output;
+    const auto j = nlohmann::json::parse(test::slurp(dir / "out/summary.json"));
+    EXPECT_LE(j["solver"]["dt_max_s"].get<double>(), std::sqrt(0.01 * 0.005 / 9.81) * 1.0001);
+    EXPECT_NEAR(j["load"]["final_load_N"].get<double>(), 19.62, 0.1 * 19.62);
+}
+
 TEST(DepositCache, ReusedBySameSetUpAndSettledAgainWhenAskedOrDamaged) {
     const auto dir = test::fresh_dir();
     const std::string run = std::string("run '") + SURGE_SOURCE_DIR +

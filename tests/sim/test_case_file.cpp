@@ -75,6 +75,19 @@ TEST(CaseFile, ABlocksKeyIsNamedAtItsOwnLine) {
     expect_mentions(error_of("block_value_line", text), {"case.toml:9: [[fluid_block]] #1"});
 }
 
+// Too few layers behind the walls for the kernel radius (1 wall layer, no dummies, at 3.1 l0)
+// is refused, naming the keys and the least number; 3 + 0 passes (biased, documented).
+TEST(CaseFile, TooFewLayersBehindTheWallsAreRefused) {
+    expect_mentions(error_of("few_layers", kGood,
+                             {"flume.wall_layers=1", "flume.dummy_layers=0"}),
+                    {"--set", "flume.wall_layers + flume.dummy_layers = 1", "at least 3"});
+    EXPECT_EQ(error_of("enough_layers", kGood, {"flume.wall_layers=3", "flume.dummy_layers=0"}),
+              "");
+    expect_mentions(error_of("few_layers_re", kGood,
+                             {"flume.wall_layers=2", "flume.dummy_layers=1", "mps.re_pnd=4.0"}),
+                    {"at least 4", "4 l0"});
+}
+
 // TOML puts a key after [case] into [case]: 'extends' there is said to go first.
 TEST(CaseFile, ExtendsAfterATableSaysWhereItGoes) {
     write_case("extends_base", kGood);
