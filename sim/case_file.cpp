@@ -689,7 +689,8 @@ void validate_case(const Case& c, double end_time) {
                             ": expected at least " + std::to_string(need) +
                             " layers behind the walls' faces, so that the particles next to a "
                             "wall see every particle within max(mps.re_pnd, mps.re_lap) = " +
-                            format_value(re) + " l0 (6, the default, also gives the walls' own "
+                            format_value(re) +
+                            " l0 (6, the default, also gives the walls' own "
                             "particles a full number density)");
     }
     if (P.integer("load.average_window") % 2 == 0)

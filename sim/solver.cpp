@@ -696,8 +696,7 @@ void Solver::check_stability(double dt) {
            << " s: the pressure solve did not converge for " << ppe_fail_streak_
            << " consecutive steps (CG stopped at ppe.max_iterations = " << cfg_.ppe.max_iterations
            << " with relative residual " << stats_.residual_last << ", tolerance "
-           << cfg_.ppe.tolerance
-           << "). Try: a larger ppe.max_iterations"
+           << cfg_.ppe.tolerance << "). Try: a larger ppe.max_iterations"
            << (cfg_.ppe.preconditioner == "twolevel"
                    ? std::string(", or a looser ppe.tolerance")
                    : std::string(", or ppe.preconditioner = \"twolevel\" (the fastest to "

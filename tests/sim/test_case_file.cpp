@@ -78,8 +78,7 @@ TEST(CaseFile, ABlocksKeyIsNamedAtItsOwnLine) {
 // Too few layers behind the walls for the kernel radius (1 wall layer, no dummies, at 3.1 l0)
 // is refused, naming the keys and the least number; 3 + 0 passes (biased, documented).
 TEST(CaseFile, TooFewLayersBehindTheWallsAreRefused) {
-    expect_mentions(error_of("few_layers", kGood,
-                             {"flume.wall_layers=1", "flume.dummy_layers=0"}),
+    expect_mentions(error_of("few_layers", kGood, {"flume.wall_layers=1", "flume.dummy_layers=0"}),
                     {"--set", "flume.wall_layers + flume.dummy_layers = 1", "at least 3"});
     EXPECT_EQ(error_of("enough_layers", kGood, {"flume.wall_layers=3", "flume.dummy_layers=0"}),
               "");
