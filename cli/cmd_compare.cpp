@@ -5,7 +5,6 @@
 // (render/image_compare.hpp).
 #include <unistd.h>
 
-#include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <memory>
