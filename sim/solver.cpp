@@ -621,8 +621,7 @@ void Solver::check_stability(double dt) {
     for (auto i : mobile_) {
         const Vec& x = P.x[i];
         if (!x.allFinite() || !P.v[i].allFinite() || !std::isfinite(P.p[i]))
-            fail(i, "non_finite", "position, velocity or pressure is not finite",
-                 "a smaller time.courant or time.dt_max");
+            fail(i, "non_finite", "position, velocity or pressure is not finite", step_remedy());
         if ((x - x_start_[i]).squaredNorm() > lim2) {
             std::ostringstream moved;  // the velocity may be a wall's or a body's, not the move
             moved.precision(3);
@@ -633,8 +632,7 @@ void Solver::check_stability(double dt) {
                      "the walls' and the bodies' corrections), more than "
                      "stability.max_step_displacement = "
                   << std::setprecision(3) << std::sqrt(lim2) / cfg_.l0 << " l0";
-            fail(i, "displacement", moved.str(),
-                 dem_remedy(dt) + "a smaller time.courant (or time.dt in fixed mode)");
+            fail(i, "displacement", moved.str(), dem_remedy(dt) + step_remedy());
         }
         if ((x.array() < lo.array()).any() || (x.array() > hi.array()).any()) {
             // Through an end the scene has no wall at (flume.end_wall or upstream_wall false),
@@ -676,7 +674,7 @@ void Solver::check_stability(double dt) {
                 remedy += "a larger mps.accel_cap (" + std::to_string(stats_.capped_last) +
                           " rigid particles were capped this step: a capped body is not slowed "
                           "by the water it pushes), or ";
-            remedy += "a smaller time.courant, or ppe.tolerance";
+            remedy += step_remedy() + ", or ppe.tolerance";
             std::ostringstream os;
             os << "unstable at step " << stats_.steps + 1 << ", t = " << time_ + dt
                << " s: kinetic energy " << ke << " J (bodies " << ke_rigid
@@ -705,6 +703,27 @@ void Solver::check_stability(double dt) {
            << "; a smaller time step helps only when the pressure field itself is stiff";
         throw InstabilityError(os.str(), "ppe_not_converged", stats_.steps + 1, time_ + dt);
     }
+}
+
+// What sets the time step, as a remedy: in fixed mode time.dt; else the smallest of the
+// adaptive step's limits (next_dt): the Courant number's (of the fastest particle, or of the
+// speed gravity gives in one step), the viscosity's diffusion number, or dt_max. A run whose
+// step the viscosity sets is not helped by a smaller Courant number (fluid.viscosity = 1 with
+// time.diffusion_number = 5 was told so, 2026-12-24).
+std::string Solver::step_remedy() const {
+    if (!cfg_.adaptive_dt) return "a smaller time.dt (time.dt in fixed mode sets every step)";
+    double courant = cfg_.gravity > 0 ? std::sqrt(cfg_.courant * cfg_.l0 / cfg_.gravity)
+                                      : std::numeric_limits<double>::infinity();
+    if (stats_.max_speed > 0)
+        courant = std::min(courant, cfg_.courant * cfg_.l0 / stats_.max_speed);
+    const double diffusion = cfg_.viscosity > 0
+                                 ? cfg_.diffusion_number * cfg_.l0 * cfg_.l0 / cfg_.viscosity
+                                 : std::numeric_limits<double>::infinity();
+    if (diffusion < courant && diffusion < cfg_.dt_max)
+        return "a smaller time.diffusion_number (the viscosity's limit sets the step, " +
+               std::string("not the Courant number's)");
+    if (cfg_.dt_max < courant) return "a smaller time.dt_max (it sets the step) or time.courant";
+    return "a smaller time.courant (or time.dt_max)";
 }
 
 // A sub-step longer than half the contact time t_c = pi sqrt(m_eff / k) of the stiffest contact

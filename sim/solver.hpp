@@ -211,6 +211,9 @@ private:
     // "" or what to change in the DEM when its fixed sub-step is too long for the stiffest
     // contact (part of an instability's remedy).
     std::string dem_remedy(double dt) const;
+    // What to make smaller when the step was too long: whichever of time.courant,
+    // time.diffusion_number, time.dt_max (or time.dt in fixed mode) sets it.
+    std::string step_remedy() const;
     double dt_scale_ = 1.0;    // scale_dt(): reduced after an instability
     // The longest step taken (kept through restore()) and, after scale_dt(), the cap it sets:
     // a step cut to land on a sample time would otherwise not shrink with the scale.

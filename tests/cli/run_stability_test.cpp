@@ -209,6 +209,25 @@ TEST(RunStability, AStillTankWithALongDtMaxStaysStill) {
     EXPECT_NEAR(j["load"]["final_load_N"].get<double>(), 19.62, 0.1 * 19.62);
 }
 
+// A step the viscosity's limit sets (fluid.viscosity = 1 with time.diffusion_number = 5) is
+// not helped by a smaller Courant number: the remedy names the diffusion number.
+TEST(RunStability, AViscosityLimitedStepIsToldTheDiffusionNumber) {
+    const auto dir = test::fresh_dir();
+    const auto r = test::run_surge(std::string("run '") + SURGE_SOURCE_DIR +
+                                       "/cases/hydrostatic' --out out --no-render --end-time 0.05"
+                                       " --set fluid.viscosity=1 --set time.diffusion_number=5",
+                                   dir);
+    EXPECT_EQ(r.code, 3) << r.output;
+    EXPECT_NE(r.output.find("Try: a smaller time.diffusion_number"), std::string::npos) << r.output;
+    // Followed, it completes.
+    const auto ok = test::run_surge(std::string("run '") + SURGE_SOURCE_DIR +
+                                        "/cases/hydrostatic' --out out --no-render --end-time "
+                                        "0.05 --set fluid.viscosity=1 --set "
+                                        "time.diffusion_number=0.5",
+                                    dir);
+    EXPECT_EQ(ok.code, 0) << ok.output;
+}
+
 TEST(DepositCache, ReusedBySameSetUpAndSettledAgainWhenAskedOrDamaged) {
     const auto dir = test::fresh_dir();
     const std::string run = std::string("run '") + SURGE_SOURCE_DIR +
