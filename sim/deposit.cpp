@@ -193,7 +193,8 @@ DepositCache deposit_cache_state(const Case& c, const Scene& scene) {
 }
 
 DepositInfo prepare_deposit(const Case& c, Scene& scene, int threads, bool fresh,
-                            const volatile std::sig_atomic_t* stop) {
+                            const volatile std::sig_atomic_t* stop,
+                            const std::function<void(DepositCache, const std::string&)>& before) {
     DepositInfo info;
     const Params& P = c.params;
     if (!P.flag("deposit.settle") || scene.bodies.count() == 0) return info;
@@ -204,16 +205,14 @@ DepositInfo prepare_deposit(const Case& c, Scene& scene, int threads, bool fresh
     if (!fresh) {
         if (load(info.file, scene, info)) {
             info.reused = true;
+            if (before) before(DepositCache::Usable, info.file);
             return info;
         }
         std::error_code ec;
-        if (fs::exists(info.file, ec)) {
-            info.cache_rejected = true;
-            std::cerr << "surge: " << info.file
-                      << ": not this set-up's settled deposit whole (its size, checksum or key "
-                         "differs: damaged, or written by another build); settling it anew\n";
-        }
+        info.cache_rejected = fs::exists(info.file, ec);
     }
+    if (before)
+        before(info.cache_rejected ? DepositCache::Unusable : DepositCache::Missing, info.file);
     const auto start = std::chrono::steady_clock::now();
     // One deposit is shared by every case with the same key, and the key leaves out the
     // downstream-only parameters; so the settling takes the table's defaults for all of them

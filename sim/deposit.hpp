@@ -7,6 +7,7 @@
 // Settling always runs with both contact models on, so the four contact-model cases of the
 // paper start from one and the same deposit.
 #include <csignal>
+#include <functional>
 #include <string>
 
 #include "sim/case_file.hpp"
@@ -37,8 +38,13 @@ std::string deposit_file(const Case& c, const Scene& scene);
 DepositCache deposit_cache_state(const Case& c, const Scene& scene);
 
 // Settles the scene's bodies in place (or loads the cached state) and returns what happened.
-// A set *stop (a signal handler's flag) ends the settling between two steps.
-DepositInfo prepare_deposit(const Case& c, Scene& scene, int threads, bool fresh,
-                            const volatile std::sig_atomic_t* stop = nullptr);
+// A set *stop (a signal handler's flag) ends the settling between two steps. `before`, when
+// given, is told what the cache held (Missing also for `fresh`) once the file has been tried
+// and before any settling, so a run can say what it is about to do without reading the file
+// a second time.
+DepositInfo prepare_deposit(
+    const Case& c, Scene& scene, int threads, bool fresh,
+    const volatile std::sig_atomic_t* stop = nullptr,
+    const std::function<void(DepositCache, const std::string& file)>& before = {});
 
 }  // namespace surge::sim

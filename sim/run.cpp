@@ -196,25 +196,22 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
         }
         std::fprintf(stderr, "surge: %s: %zu fluid and %zu body particles, to t = %g s\n",
                      c.name.c_str(), fluid, rigid, t_end);
-        if (P.flag("deposit.settle") && scene.bodies.count() > 0) {
-            const std::string file = deposit_file(c, scene);
-            const DepositCache cache =
-                opts.fresh ? DepositCache::Missing : deposit_cache_state(c, scene);
-            if (cache == DepositCache::Usable)
-                std::fprintf(stderr, "surge: the deposit: reused from %s\n", file.c_str());
-            else
-                std::fprintf(stderr,
-                             "surge: the deposit: settled now%s (up to deposit.max_time = %g s "
-                             "simulated), then cached as %s\n",
-                             opts.fresh ? " (--fresh)"
-                             : cache == DepositCache::Unusable
-                                 ? ", the cached file failing its checks"
-                                 : "",
-                             P.real("deposit.max_time"), file.c_str());
-        }
     }
+    // Said once the cache file has been tried, before the (possibly long) settling.
+    const auto announce = [&](DepositCache cache, const std::string& file) {
+        if (!opts.progress || cache == DepositCache::Usable) return;  // "was reused", below
+        std::fprintf(stderr,
+                     "surge: the deposit: settled now%s (up to deposit.max_time = %g s "
+                     "simulated), then cached as %s\n",
+                     opts.fresh                        ? " (--fresh)"
+                     : cache == DepositCache::Unusable ? " (the cached file fails its size, "
+                                                         "checksum or key check: damaged, or "
+                                                         "written by another build)"
+                                                       : "",
+                     P.real("deposit.max_time"), file.c_str());
+    };
     try {
-        deposit = prepare_deposit(c, scene, opts.threads, opts.fresh, opts.stop);
+        deposit = prepare_deposit(c, scene, opts.threads, opts.fresh, opts.stop, announce);
         if (deposit.interrupted) {
             result.interrupted = true;
             return result;  // before any sink began

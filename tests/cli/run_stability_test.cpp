@@ -265,7 +265,6 @@ TEST(DepositCache, ReusedBySameSetUpAndSettledAgainWhenAskedOrDamaged) {
     EXPECT_EQ(said.find("the deposit settled"), std::string::npos) << said;
     const auto second = deposit("");
     EXPECT_EQ(second["reused_checkpoint"], true);
-    EXPECT_NE(said.find("the deposit: reused from cache/deposit-"), std::string::npos) << said;
     EXPECT_NE(said.find("the deposit was reused"), std::string::npos) << said;
     EXPECT_EQ(second["key"], first["key"]);
     const auto fresh = deposit(" --fresh");
@@ -273,9 +272,9 @@ TEST(DepositCache, ReusedBySameSetUpAndSettledAgainWhenAskedOrDamaged) {
     test::write_text(file, "not a deposit");
     const auto damaged = deposit("");
     EXPECT_EQ(damaged["reused_checkpoint"], false);
-    EXPECT_NE(said.find("settled now, the cached file failing its checks"), std::string::npos)
+    EXPECT_NE(said.find("settled now (the cached file fails its size, checksum or key check"),
+              std::string::npos)
         << said;
-    EXPECT_NE(said.find("not this set-up's settled deposit whole"), std::string::npos) << said;
     EXPECT_GT(fs::file_size(file), 100u);  // written again, whole
     EXPECT_EQ(deposit("")["reused_checkpoint"], true);
 }
