@@ -191,7 +191,8 @@ int dry_run(const RunArgs& a, const sim::Case& c, const sim::Scene& scene, const
         const std::string settle =
             "settled first, up to deposit.max_time = " + shortest(P.real("deposit.max_time")) +
             " s simulated";
-        const sim::DepositCache cache = sim::deposit_cache_state(c, scene);
+        const sim::DepositCache cache =
+            a.fresh ? sim::DepositCache::Missing : sim::deposit_cache_state(c, scene);
         if (a.fresh)
             o << settle << " (--fresh), and cached as " << file << "\n";
         else if (cache == sim::DepositCache::Usable)

@@ -176,19 +176,24 @@ std::string deposit_key(const Case& c, const Scene& scene) {
     return buf;
 }
 
+namespace {
+// The cache file of a deposit with this key.
+std::string file_of(const Params& P, const std::string& key) {
+    return (fs::path(P.str("deposit.cache_dir")) / ("deposit-" + key + ".bin")).string();
+}
+}  // namespace
+
 std::string deposit_file(const Case& c, const Scene& scene) {
-    return (fs::path(c.params.str("deposit.cache_dir")) /
-            ("deposit-" + deposit_key(c, scene) + ".bin"))
-        .string();
+    return file_of(c.params, deposit_key(c, scene));
 }
 
 DepositCache deposit_cache_state(const Case& c, const Scene& scene) {
-    const std::string file = deposit_file(c, scene);
+    DepositInfo info;
+    info.key = deposit_key(c, scene);
+    const std::string file = file_of(c.params, info.key);
     std::error_code ec;
     if (!fs::exists(file, ec)) return DepositCache::Missing;
     Scene copy = scene;
-    DepositInfo info;
-    info.key = deposit_key(c, scene);
     return load(file, copy, info) ? DepositCache::Usable : DepositCache::Unusable;
 }
 
@@ -201,7 +206,7 @@ DepositInfo prepare_deposit(const Case& c, Scene& scene, int threads, bool fresh
     info.used = true;
     info.key = deposit_key(c, scene);
     const fs::path dir = P.str("deposit.cache_dir");
-    info.file = (dir / ("deposit-" + info.key + ".bin")).string();
+    info.file = file_of(P, info.key);
     if (!fresh) {
         if (load(info.file, scene, info)) {
             info.reused = true;
