@@ -133,6 +133,14 @@ std::vector<ParamSpec> make_table() {
              "the Laplacian with u = 0, so the bed drags the flow) or 'free_slip' (they are left "
              "out of it: no shear stress from the walls). The paper does not say which it used.",
              {"no_slip", "free_slip"}),
+        text("mps.ppe_density", "water",
+             "Density in the PPE's Laplacian: 'water' (every row as water, fluid.density; the "
+             "correction then moves a body particle by rho_water / rho_body, 88 % for pumice, "
+             "of what the solve assumed) or 'particle' (div(rho_w / rho grad p): each pair "
+             "weighted by the mean of rho_w / rho_i and rho_w / rho_j, so the solve and the "
+             "correction agree on the bodies' particles; the same as 'water' without bodies). "
+             "cases/debris_surge/studies.md compares them.",
+             {"water", "particle"}),
         real("mps.neighbor_skin", "0.5", "l0",
              "Extra radius of the neighbour list; it is rebuilt when a particle has moved half "
              "of it.",

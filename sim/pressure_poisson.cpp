@@ -267,6 +267,7 @@ PpeStats PressurePoisson::solve(const std::vector<Vec>& x, const PairList& pairs
     // Pass 2: fill. Columns are sorted within each row only for Eigen's incomplete Cholesky,
     // which needs it; the project's own CG and preconditioners take the diagonal from diag_.
     const bool sort_columns = s_.preconditioner == "ic";
+    const double* const scale = scale_ != nullptr ? scale_->data() : nullptr;
     diag_.resize(n);
     sol_.resize(n);
     for_owned(own, [&](std::ptrdiff_t k) {
@@ -280,7 +281,8 @@ PpeStats PressurePoisson::solve(const std::vector<Vec>& x, const PairList& pairs
         for (auto q = pairs.begin(i); q < pairs.end(i); ++q) {
             const std::int32_t rj = role[pairs.j(q)];
             const bool near = pairs.d(q) < re;
-            const double a = lap_coef * (stored ? pairs.w(q) : weight(pairs.d(q), re));
+            double a = lap_coef * (stored ? pairs.w(q) : weight(pairs.d(q), re));
+            if (scale != nullptr) a *= 0.5 * (scale[i] + scale[pairs.j(q)]);
             diag += (rj != kPpeOutside) & near ? a : 0.0;
             inner[w] = rj;
             val[w] = -a;

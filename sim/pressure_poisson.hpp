@@ -3,6 +3,7 @@
 //   <lap p>_i = 2d/(lambda n0) sum_j (p_j - p_i) w_ij = -rhs_i
 // written as the symmetric positive (semi-)definite system A p = b with
 //   A_ii = sum_j a_ij (+ rho alpha / dt^2),  A_ij = -a_ij,  a_ij = 2d/(lambda n0) w(r_ij, re_lap)
+// (with set_density_scale, a_ij also times the pair's mean of rho / rho_i: variable density)
 // over the PPE particles (fluid, rigid and wall particles that are not on the free surface).
 // Free-surface neighbours are Dirichlet (p = 0): they add to the diagonal only. Dummy particles
 // are outside the system. Solved by preconditioned conjugate gradient, warm-started from the
@@ -69,6 +70,12 @@ public:
 
     const Eigen::SparseMatrix<double, Eigen::RowMajor>& matrix() const { return A_; }
 
+    // Variable density (mps.ppe_density = particle): scale[i] = rho_ref / rho_i for every
+    // particle, and each coupling a_ij is multiplied by (scale[i] + scale[j]) / 2, so the
+    // system is div(rho_ref / rho grad p) = b and stays symmetric. nullptr (the default): every
+    // particle as the reference density. The vector must outlive the solves.
+    void set_density_scale(const std::vector<double>* scale) { scale_ = scale; }
+
 private:
     // team: the threads of its parallel region (1: serial); split: the rows of each thread,
     // its cuts on block boundaries.
@@ -77,6 +84,7 @@ private:
     ThreadSplit block_split_;  // the solve's split, cut at the nearest block boundaries
 
     PpeSettings s_;
+    const std::vector<double>* scale_ = nullptr;
     Eigen::SparseMatrix<double, Eigen::RowMajor> A_;
     std::vector<std::int32_t> row_nnz_;
     Eigen::VectorXd x0_, sol_;

@@ -35,6 +35,7 @@ SolverConfig SolverConfig::from(const Params& p, int threads) {
     c.skin = p.real("mps.neighbor_skin");
     c.wall_no_penetration = p.flag("mps.wall_no_penetration");
     c.wall_free_slip = p.str("mps.wall_slip") == "free_slip";
+    c.ppe_particle_density = p.str("mps.ppe_density") == "particle";
     if (p.flag("flume.upstream_wall")) c.x_lo = 0.0;
     if (p.flag("flume.end_wall")) c.x_hi = end_wall_face(p);
     c.ppe.preconditioner = p.str("ppe.preconditioner");
@@ -93,6 +94,13 @@ Solver::Solver(Scene& scene, SolverConfig cfg)
             mobile_.push_back(i);
         else
             static_ids_.push_back(i);
+    }
+    // mps.ppe_density = particle: the PPE weighs each pair by its particles' rho_water / rho,
+    // as the correction divides by rho_i (pressure_gradient). Without bodies every weight is 1.
+    if (cfg_.ppe_particle_density && scene_.bodies.count() > 0) {
+        ppe_scale_.resize(n);
+        for (std::size_t i = 0; i < n; ++i) ppe_scale_[i] = cfg_.density / rho_[i];
+        ppe_.set_density_scale(&ppe_scale_);
     }
     const double m = cfg_.l0 * cfg_.l0 * cfg_.thickness;
     for (auto i : mobile_) {

@@ -41,6 +41,7 @@ struct SolverConfig {
     // +-infinity where the flume has none).
     bool wall_no_penetration = true;
     bool wall_free_slip = false;  // viscosity ignores wall/dummy neighbours
+    bool ppe_particle_density = false;  // mps.ppe_density = particle
     double x_lo = -1e300, x_hi = 1e300;
     PpeSettings ppe;
     bool adaptive_dt = true;
@@ -118,6 +119,9 @@ struct SolverSnapshot {
 class Solver {
 public:
     Solver(Scene& scene, SolverConfig cfg);
+    // Not copied: its PPE points into its own members (the density scale).
+    Solver(const Solver&) = delete;
+    Solver& operator=(const Solver&) = delete;
 
     // Advances one step of at most dt_limit (the run loop passes the time to the next sample).
     void step(double dt_limit);
@@ -193,6 +197,7 @@ private:
     std::vector<char> near_;  // neighbours(): static particle k within reach of a mobile one
 
     std::vector<double> rho_;   // particle density [kg/m^3]
+    std::vector<double> ppe_scale_;  // fluid.density / rho_ (mps.ppe_density = particle)
     std::vector<Vec> v_start_;  // velocity at step start (acceleration cap, displacement)
     std::vector<Vec> x_start_;
     std::vector<Vec> x_initial_;  // for the work done by gravity

@@ -19,9 +19,11 @@ using namespace surge::sim;
 
 namespace {
 
-Case tank_with_body(const std::string& name, double density, double y) {
+Case tank_with_body(const std::string& name, double density, double y,
+                    const std::string& ppe_density = "water") {
     const fs::path dir = surge::test::test_dir(name);
     std::ofstream(dir / "case.toml") << "[particles]\nl0 = 0.004\n"
+                                        "[mps]\nppe_density = \"" << ppe_density << "\"\n"
                                         "[flume]\nlength = 0.16\nheight = 0.2\n"
                                         "[bodies]\ndensity = " << density << "\n"
                                         "[[fluid_block]]\nshape = \"rect\"\nx0 = 0.0\nx1 = 0.16\n"
@@ -73,8 +75,10 @@ TEST(CoupledBodies, PumiceSinksAndRestsOnTheBedWithHydrostaticPressureAround) {
     EXPECT_NEAR(p_sum / p_n, 1.0, 0.02) << "pressure / (rho g h) away from the body";
 }
 
-TEST(CoupledBodies, LightBodyRisesAndFloats) {
-    const Case c = tank_with_body("float", 700.0, 0.08);
+class FloatingBody : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(FloatingBody, LightBodyRisesAndFloats) {
+    const Case c = tank_with_body("float_" + GetParam(), 700.0, 0.08, GetParam());
     Scene s = build_scene(c);
     Solver sol(s, SolverConfig::from(c.params, 1));
     // Floating as Archimedes has it: a plus of five l0 x l0 squares (a column of three, the
@@ -83,9 +87,10 @@ TEST(CoupledBodies, LightBodyRisesAndFloats) {
     // body's centre. The surface is the top fluid centres away from the body plus l0/2 (the
     // particle's own half), averaged over those columns. The body bobs on the MPS pressure
     // noise (by ~0.15 l0 from one rounding to another at a single moment), so both are
-    // averaged over the steps of the last 0.5 s. Measured 2026-12-18: the centre 0.32-0.37 l0 above
-    // that (it floats slightly high, at the surface itself); a 200 kg/m^3 body would sit
-    // 0.83 l0 higher than this one, a 1000 kg/m^3 one 0.5 l0 lower.
+    // averaged over the steps of the last 0.5 s. Measured 2026-12-24: the centre 0.11 l0 above
+    // that with mps.ppe_density = water, 0.37 l0 with 'particle' (the PPE weighting the pairs by
+    // their density; with the code of 2026-12-18, 0.32-0.37 l0 with 'water'); a 200 kg/m^3 body
+    // would sit 0.83 l0 higher than this one, a 1000 kg/m^3 one 0.5 l0 lower.
     const double l0 = c.params.real("particles.l0");
     auto surface_now = [&] {
         std::map<long, double> top;  // column -> highest fluid centre
@@ -120,6 +125,8 @@ TEST(CoupledBodies, LightBodyRisesAndFloats) {
     EXPECT_NEAR(centre, want, 0.5 * l0) << "surface " << surface << " m, centre " << centre
                                         << " m (means over the last 0.5 s)";
 }
+
+INSTANTIATE_TEST_SUITE_P(CoupledBodies, FloatingBody, ::testing::Values("water", "particle"));
 
 TEST(CoupledBodies, ShapeIsPreservedInTheCoupledStep) {
     const Case c = tank_with_body("shape", 1140.0, 0.05);
