@@ -393,7 +393,8 @@ struct ParticleRenderer::Impl {
         scale_label = vtkSmartPointer<vtkTextActor>::New();
         scale_label->SetInput(length_label(len).c_str());
         vtkTextProperty* tp = scale_label->GetTextProperty();
-        tp->SetFontSize(static_cast<int>(std::lround(20 * s)));
+        // 26 px at 720 p: 12 px in a contact sheet's 0.45-scale picture (20 px gave 9).
+        tp->SetFontSize(static_cast<int>(std::lround(26 * s)));
         tp->SetColor(0.1, 0.1, 0.1);
         tp->SetJustificationToCentered();
         scale_label->SetDisplayPosition(static_cast<int>(0.5 * (x0 + x1)),

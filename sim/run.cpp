@@ -202,7 +202,7 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
         if (!opts.progress || cache == DepositCache::Usable) return;  // "was reused", below
         std::fprintf(stderr,
                      "surge: the deposit: settled now%s (up to deposit.max_time = %g s "
-                     "simulated), then cached as %s\n",
+                     "simulated), to be cached, once settled, as %s\n",
                      opts.fresh                        ? " (--fresh)"
                      : cache == DepositCache::Unusable ? " (the cached file fails its size, "
                                                          "checksum or key check: damaged, or "

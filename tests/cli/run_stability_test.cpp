@@ -252,7 +252,7 @@ TEST(DepositCache, ReusedBySameSetUpAndSettledAgainWhenAskedOrDamaged) {
     EXPECT_NE(said.find("surge: bodies_tank: 1200 fluid and 50 body particles"), std::string::npos)
         << said;
     EXPECT_NE(said.find("the deposit: settled now (up to deposit.max_time = 0.05 s "
-                        "simulated), then cached as cache/deposit-"),
+                        "simulated), to be cached, once settled, as cache/deposit-"),
               std::string::npos)
         << said;
     // 0.05 s of settling leaves the bodies moving: said so, not "settled".
