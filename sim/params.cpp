@@ -625,7 +625,7 @@ ParamValue parse_value(const ParamSpec& spec, const std::string& text,
         case ParamType::Bool:
             if (text == "true" || text == "1" || text == "on") return true;
             if (text == "false" || text == "0" || text == "off") return false;
-            throw fail("expected true or false");
+            throw fail("expected true or false (or 1/0, on/off)");
         case ParamType::String: {
             std::string s = text;
             if (s.size() >= 2 && s.front() == '"' && s.back() == '"') s = s.substr(1, s.size() - 2);

@@ -51,4 +51,15 @@ TEST(Params, ParseValueForSet) {
     const ParamSpec* b = find_param("output.vtp");
     EXPECT_TRUE(std::get<bool>(parse_value(*b, "true", "--set")));
     EXPECT_THROW(parse_value(*b, "yes please", "--set"), ParamError);
+    // 1/0 and on/off are taken too, and the error for anything else says so.
+    EXPECT_TRUE(std::get<bool>(parse_value(*b, "1", "--set")));
+    EXPECT_TRUE(std::get<bool>(parse_value(*b, "on", "--set")));
+    EXPECT_FALSE(std::get<bool>(parse_value(*b, "0", "--set")));
+    EXPECT_FALSE(std::get<bool>(parse_value(*b, "off", "--set")));
+    try {
+        parse_value(*b, "yes", "--set");
+        ADD_FAILURE() << "'yes' was taken";
+    } catch (const ParamError& e) {
+        EXPECT_STREQ(e.what(), "--set: output.vtp = 'yes': expected true or false (or 1/0, on/off)");
+    }
 }
