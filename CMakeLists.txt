@@ -6,6 +6,7 @@ option(SURGE_BUILD_RENDER "Build the OSMesa/VTK renderer and video output (rende
 option(SURGE_BUILD_TESTS "Build the GoogleTest suites (tests/)" ON)
 option(SURGE_OPENMP "Use OpenMP in the particle loops" ON)
 option(SURGE_NATIVE "Optimise for this machine's CPU (-march=native)" OFF)
+option(SURGE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer (scripts/check_sanitizers.sh)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -22,6 +23,11 @@ target_compile_options(surge_warnings INTERFACE
   $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor>)
 if(SURGE_NATIVE)
   target_compile_options(surge_warnings INTERFACE -march=native)
+endif()
+if(SURGE_SANITIZE)
+  target_compile_options(surge_warnings INTERFACE
+    -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  target_link_options(surge_warnings INTERFACE -fsanitize=address,undefined)
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

@@ -153,9 +153,6 @@ TEST(RunStability, RetriesRunningOutStopTheRunAfterThem) {
     EXPECT_TRUE(fs::is_regular_file(dir / "out/checkpoint/last.csv"));
 }
 
-// The settled deposit is cached and reused by the next run of the same set-up; --fresh settles
-// it again; a damaged cache file fails its checksum and is settled again, not read. A settling
-// cut short by deposit.max_time says so (settled false, with the energy it reached).
 // Water that runs off a flume without an end wall ends the run as "open_end", said as what it
 // is, and reduce_dt does not retry it: a smaller step keeps none of it in.
 TEST(RunStability, WaterOffAnOpenEndStopsWithoutRetries) {
@@ -228,6 +225,9 @@ TEST(RunStability, AViscosityLimitedStepIsToldTheDiffusionNumber) {
     EXPECT_EQ(ok.code, 0) << ok.output;
 }
 
+// The settled deposit is cached and reused by the next run of the same set-up; --fresh settles
+// it again; a damaged cache file fails its checksum and is settled again, not read. A settling
+// cut short by deposit.max_time says so (settled false, with the energy it reached).
 TEST(DepositCache, ReusedBySameSetUpAndSettledAgainWhenAskedOrDamaged) {
     const auto dir = test::fresh_dir();
     const std::string run = std::string("run '") + SURGE_SOURCE_DIR +
