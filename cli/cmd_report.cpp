@@ -31,6 +31,7 @@
 #include "cli/csv_table.hpp"
 #include "cli/run_folder.hpp"
 #include "cli/sinks.hpp"
+#include "sim/paper_orderings.hpp"
 #include "sim/run.hpp"
 
 #ifdef SURGE_HAVE_RENDER
@@ -505,6 +506,64 @@ std::string average_phrase(const std::vector<CaseRun>& runs) {
     return w < 0 ? "the moving average" : "the " + sig(w) + "-sample moving average";
 }
 
+// The paper's orderings between its debris cases (sim/paper_orderings.hpp), judged on the runs
+// of those cases in the report: each case's one completed run, whole (a run cut short by
+// --end-time, or a case with several runs, is left out and said). Empty verdicts when the
+// report has no run of a paper debris case.
+struct Orderings {
+    std::vector<sim::OrderingVerdict> verdicts;
+    std::vector<std::string> notes;  // runs left out, and why
+    std::string runs;                // the runs compared (their rows in the table)
+};
+
+Orderings orderings(const std::vector<CaseRun>& runs) {
+    static const std::set<std::string> kCases = {"debris_surge",     "debris_original",
+                                                 "debris_collision", "debris_floor_friction",
+                                                 "debris_20",        "debris_100"};
+    Orderings o;
+    std::map<std::string, int> count;
+    for (const auto& r : runs)
+        if (kCases.count(r.name)) ++count[r.name];
+    if (count.empty()) return o;
+    std::map<std::string, sim::OrderingFigures> figures;
+    for (const auto& r : runs) {
+        if (!kCases.count(r.name)) continue;
+        if (count[r.name] > 1) {
+            o.notes.push_back(r.label + ": one of " + std::to_string(count[r.name]) + " runs of " +
+                              r.name + ", left out (which one would be the case's?)");
+            continue;
+        }
+        // A failed output (a video) leaves the load figures whole; a run cut short does not.
+        const std::string status = status_text(r.summary);
+        if (str(r.summary, "status") != "completed" ||
+            status.find("cut short") != std::string::npos) {
+            o.notes.push_back(r.label + ": " + status + ", left out");
+            continue;
+        }
+        sim::OrderingFigures f;
+        const double impact = number(r.summary, "load", "impact_time_s");
+        if (impact >= 0) {
+            f.peak_N = number(r.summary, "load", "peak_load_N");
+            const double rise = number(r.summary, "load", "rise_time_s");
+            if (rise >= 0) f.rise_s = rise;
+            f.front_share = number(r.summary, "surge", "front_body_share");
+        }
+        figures[r.name] = f;
+        o.runs += (o.runs.empty() ? "" : ", ") + r.label;
+    }
+    o.verdicts = sim::paper_orderings(figures);
+    return o;
+}
+
+std::string verdict_text(const sim::OrderingVerdict& v) {
+    return !v.judged ? "not judged" : v.holds ? "holds" : "not reproduced";
+}
+
+constexpr const char* kOrderingsNote =
+    "Each verdict compares the runs above as they are: one run of each case, on one deposit; "
+    "a rounding change or another deposit moves a debris run's peak by as much as the "
+    "differences between the cases (cases/debris_surge/README.md, five deposits).";
+
 const char* kStyle = R"(body{font-family:sans-serif;margin:2em auto;max-width:1400px;color:#222}
 table{border-collapse:collapse;margin:1em 0}th,td{border:1px solid #bbb;padding:3px 8px}
 th{background:#eef}td.n{text-align:right;font-variant-numeric:tabular-nums}
@@ -562,6 +621,18 @@ std::string html_report(const std::vector<CaseRun>& runs, const Columns& cols, c
     }
     h << "</table>\n";
     if (cols.still) h << "<p>" << html(kStillNote) << "</p>\n";
+    if (const Orderings o = orderings(runs); !o.verdicts.empty()) {
+        h << "<h2>The paper's orderings</h2>\n<p>Between the debris cases, judged on their runs in "
+          << "the table: " << html(o.runs.empty() ? std::string("no run") : o.runs) << ".</p>\n"
+          << "<table>\n<tr><th>the paper</th><th>ours</th><th>verdict</th></tr>\n";
+        for (const auto& v : o.verdicts)
+            h << "<tr><td>" << html(v.claim) << "</td><td>" << html(v.ours) << "</td><td"
+              << (v.judged && v.holds ? "" : " class=\"bad\"") << ">" << verdict_text(v)
+              << "</td></tr>\n";
+        h << "</table>\n";
+        for (const auto& n : o.notes) h << "<p class=\"bad\">" << html(n) << "</p>\n";
+        h << "<p>" << html(kOrderingsNote) << "</p>\n";
+    }
     if (const fs::path p = out / kOverlay; overlay && fs::is_regular_file(p))
         h << "<h2>Loads after impact</h2>\n<figure><img alt=\"every run's load\" "
           << "src=\"data:image/png;base64," << base64_encode(read_file(p)) << "\"><figcaption>"
@@ -676,6 +747,16 @@ std::string markdown_report(const std::vector<CaseRun>& runs, const Columns& col
           << plain(num(r.summary, "wall_time_s")) << " |\n";
     }
     if (cols.still) m << "\n" << md_cell(kStillNote) << "\n";
+    if (const Orderings o = orderings(runs); !o.verdicts.empty()) {
+        m << "\n## The paper's orderings\n\nBetween the debris cases, judged on their runs in the "
+          << "table: " << md_cell(o.runs.empty() ? std::string("no run") : o.runs) << ".\n\n"
+          << "| the paper | ours | verdict |\n|---|---|---|\n";
+        for (const auto& v : o.verdicts)
+            m << "| " << md_cell(v.claim) << " | " << md_cell(v.ours) << " | "
+              << (v.judged && v.holds ? "holds" : "**" + verdict_text(v) + "**") << " |\n";
+        for (const auto& n : o.notes) m << "\n> " << md_cell(n) << "\n";
+        m << "\n" << md_cell(kOrderingsNote) << "\n";
+    }
     if (overlay)
         m << "\n## Loads after impact\n\n![every run's load](" << kOverlay << ")\n\n"
           << kOverlay << ": " << average_phrase(runs) << " of each run's wall load, from its impact.\n";

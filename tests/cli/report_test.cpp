@@ -193,6 +193,63 @@ TEST(Report, RunsOfOneCaseStayApartAndFailedOutputsShow) {
     EXPECT_NE(md.find("| [other](#other) | completed |"), std::string::npos);
 }
 
+// The paper's orderings between its debris cases, judged on the runs of those cases: a section
+// under the table in both pages; a run cut short by --end-time is left out and said, and an
+// ordering whose runs are missing is "not judged". A report of no debris case has none.
+TEST(Report, ThePapersOrderingsAreJudgedOnTheDebrisRuns) {
+    const auto dir = test::fresh_dir();
+    auto debris = [&](const std::string& name, double peak, double rise, double share) {
+        json j = summary(name, peak);
+        j["load"]["rise_time_s"] = rise;
+        j["surge"] = {{"front_body_share", share}};
+        test::write_text(dir / "runs" / name / "summary.json", j.dump(2));
+    };
+    debris("debris_surge", 30.8, 3.67, 0.0);
+    debris("debris_20", 25.8, 0.42, 0.0);
+    debris("debris_100", 28.3, 2.45, 0.0);
+    debris("debris_original", 21.0, 0.82, 0.0);
+    json cut = summary("debris_collision", 45.0);
+    cut["end_time_s"] = 3.0;
+    cut["case_end_time_s"] = 12.0;
+    test::write_text(dir / "runs/debris_collision/summary.json", cut.dump(2));
+    ReportArgs args;
+    args.run_root = (dir / "runs").string();
+    args.out = (dir / "report").string();
+    args.previews = false;
+    ASSERT_EQ(write_report(args), kExitOk);
+    const std::string md = test::slurp(dir / "report/README.md");
+    EXPECT_NE(md.find("## The paper's orderings"), std::string::npos) << md;
+    EXPECT_NE(md.find("| 80 bodies give the largest peak load, then 20, then 100 (Sec. 4.6) | "
+                      "80 bodies 30.8 N, 20 bodies 25.8 N, 100 bodies 28.3 N: 80 &gt; 100 &gt; 20"
+                      " | **not reproduced** |"),
+              std::string::npos)
+        << md;
+    // Without f_fric's run and with f_col's left out, the rise compares both against none.
+    EXPECT_NE(md.find("with floor friction: both 3.67 s; without: none 0.82 s | **not "
+                      "reproduced** |"),
+              std::string::npos)
+        << md;
+    EXPECT_NE(md.find("the original model's peak load is about 20 N (Sec. 4.2; taken as within "
+                      "30 %) | none 21 N | holds |"),
+              std::string::npos)
+        << md;
+    EXPECT_NE(md.find("> debris_collision: completed, cut short by --end-time: 3 of the case's "
+                      "12 s, left out"),
+              std::string::npos)
+        << md;
+    const std::string html = test::slurp(dir / "report/index.html");
+    EXPECT_NE(html.find("<h2>The paper's orderings</h2>"), std::string::npos);
+    EXPECT_NE(html.find("<td>none 21 N</td><td>holds</td>"), std::string::npos);
+
+    // No debris case, no section.
+    const auto other = test::fresh_dir();
+    test::write_text(other / "runs/dam_break/summary.json", summary("dam_break", 1.0).dump(2));
+    args.run_root = (other / "runs").string();
+    args.out = (other / "report").string();
+    ASSERT_EQ(write_report(args), kExitOk);
+    EXPECT_EQ(test::slurp(other / "report/README.md").find("orderings"), std::string::npos);
+}
+
 // Names with spaces and markup characters (a run folder, a case) stay plain text and working
 // links in both files; a run made with --no-render says so instead of blaming an output.
 TEST(Report, OddNamesGiveWorkingLinksAndNoRenderSaysSo) {

@@ -22,13 +22,13 @@ namespace {
 Case tank_with_body(const std::string& name, double density, double y,
                     const std::string& ppe_density = "water") {
     const fs::path dir = surge::test::test_dir(name);
-    std::ofstream(dir / "case.toml") << "[particles]\nl0 = 0.004\n"
-                                        "[mps]\nppe_density = \"" << ppe_density << "\"\n"
-                                        "[flume]\nlength = 0.16\nheight = 0.2\n"
-                                        "[bodies]\ndensity = " << density << "\n"
-                                        "[[fluid_block]]\nshape = \"rect\"\nx0 = 0.0\nx1 = 0.16\n"
-                                        "y1 = 0.15\n"
-                                        "[[body]]\nx = 0.08\ny = " << y << "\n";
+    std::ofstream(dir / "case.toml")
+        << "[particles]\nl0 = 0.004\n[mps]\nppe_density = \"" + ppe_density +
+               "\"\n[flume]\nlength = 0.16\nheight = 0.2\n[bodies]\ndensity = " +
+               std::to_string(density) +
+               "\n[[fluid_block]]\nshape = \"rect\"\nx0 = 0.0\nx1 = 0.16\ny1 = 0.15\n"
+               "[[body]]\nx = 0.08\ny = " +
+               std::to_string(y) + "\n";
     return load_case(dir.string());
 }
 

@@ -18,6 +18,7 @@
 #include <sstream>
 
 #include "sim/case_file.hpp"
+#include "sim/paper_orderings.hpp"
 #include "sim/run.hpp"
 #include "tests/sim/run_files.hpp"
 #include "tests/sim/test_dir.hpp"
@@ -155,23 +156,23 @@ TEST(PaperDebris, ContactModelsAndBodyCountsOnAShortFlume) {
     for (const char* name : {"debris_original", "debris_collision", "debris_floor_friction",
                              "debris_surge", "debris_20", "debris_100"})
         r[name] = run_debris(name);
-    // The paper's orderings (Sec. 4.2-4.6), printed as held / not held (see the file's head).
-    auto say = [](const char* what, bool held) {
-        std::printf("  %-62s %s\n", what, held ? "holds" : "NOT REPRODUCED");
-        return held;
-    };
-    const bool fric_shorter = r["debris_floor_friction"].rise < r["debris_original"].rise;
-    const bool both_concentrated =
-        r["debris_surge"].share >= std::max({r["debris_original"].share,
-                                             r["debris_collision"].share,
-                                             r["debris_floor_friction"].share});
-    const bool original_near_20 = std::abs(r["debris_original"].peak - 20.0) <= 0.3 * 20.0;
-    const bool count_order = r["debris_surge"].peak > r["debris_20"].peak &&
-                             r["debris_20"].peak > r["debris_100"].peak;
-    say("floor friction: rise time shorter than the original model's", fric_shorter);
-    say("front concentration highest with both contact models", both_concentrated);
-    say("original model's peak near 20 N (within 30 %)", original_near_20);
-    say("peak load: 80 bodies > 20 > 100", count_order);
+    // The paper's orderings (Sec. 4.2-4.6), printed as held / not held (see the file's head),
+    // judged as surge report judges them (sim/paper_orderings.hpp).
+    std::map<std::string, OrderingFigures> figures;
+    for (const auto& [name, f] : r) {
+        OrderingFigures o;
+        if (f.impact >= 0) {
+            o.peak_N = f.peak;
+            if (f.rise >= 0) o.rise_s = f.rise;
+            o.front_share = f.share;
+        }
+        figures[name] = o;
+    }
+    for (const auto& v : paper_orderings(figures)) {
+        EXPECT_TRUE(v.judged) << v.claim << ": " << v.ours;
+        std::printf("  %-62s %s\n    %s\n", v.claim.c_str(), v.holds ? "holds" : "NOT REPRODUCED",
+                    v.ours.c_str());
+    }
 }
 
 // DEM restitution in isolation (cases/restitution): two bodies meeting head-on in air return

@@ -60,6 +60,7 @@ TEST(Params, ParseValueForSet) {
         parse_value(*b, "yes", "--set");
         ADD_FAILURE() << "'yes' was taken";
     } catch (const ParamError& e) {
-        EXPECT_STREQ(e.what(), "--set: output.vtp = 'yes': expected true or false (or 1/0, on/off)");
+        EXPECT_STREQ(e.what(),
+                     "--set: output.vtp = 'yes': expected true or false (or 1/0, on/off)");
     }
 }

@@ -1,0 +1,95 @@
+// The paper's orderings between its debris cases (sim/paper_orderings.hpp) on figures made up
+// here: each ordering held and broken, a tie, and runs missing.
+#include <gtest/gtest.h>
+
+#include "sim/paper_orderings.hpp"
+
+using namespace surge::sim;
+
+namespace {
+OrderingFigures fig(double peak, double rise, double share) {
+    OrderingFigures f;
+    f.peak_N = peak;
+    f.rise_s = rise;
+    f.front_share = share;
+    return f;
+}
+
+// The paper's picture: 80 > 20 > 100, short rises with floor friction, the front full of
+// bodies with both models, the original model at 21 N.
+std::map<std::string, OrderingFigures> as_the_paper() {
+    return {{"debris_surge", fig(30, 0.1, 0.4)},     {"debris_original", fig(21, 2.0, 0.1)},
+            {"debris_collision", fig(20, 1.5, 0.2)}, {"debris_floor_friction", fig(25, 0.3, 0.3)},
+            {"debris_20", fig(26, 1.0, 0.0)},        {"debris_100", fig(22, 0.5, 0.1)}};
+}
+}  // namespace
+
+TEST(PaperOrderings, AllHoldOnThePapersPicture) {
+    const auto v = paper_orderings(as_the_paper());
+    ASSERT_EQ(v.size(), 4u);
+    for (const auto& o : v) {
+        EXPECT_TRUE(o.judged) << o.claim;
+        EXPECT_TRUE(o.holds) << o.claim << ": " << o.ours;
+    }
+    EXPECT_EQ(v[0].ours, "80 bodies 30 N, 20 bodies 26 N, 100 bodies 22 N: 80 > 20 > 100");
+    EXPECT_EQ(v[1].ours,
+              "with floor friction: both 0.1 s, f_fric 0.3 s; without: none 2 s, f_col 1.5 s");
+}
+
+TEST(PaperOrderings, EachBrokenOnItsOwn) {
+    {  // 100 above 20
+        auto r = as_the_paper();
+        r["debris_100"].peak_N = 28;
+        const auto v = paper_orderings(r);
+        EXPECT_FALSE(v[0].holds);
+        EXPECT_NE(v[0].ours.find(": 80 > 100 > 20"), std::string::npos) << v[0].ours;
+        EXPECT_TRUE(v[1].holds && v[2].holds && v[3].holds);
+    }
+    {  // one model with floor friction rises slower than one without
+        auto r = as_the_paper();
+        r["debris_floor_friction"].rise_s = 1.6;
+        EXPECT_FALSE(paper_orderings(r)[1].holds);
+    }
+    {  // a tie for the front share is not "highest"; no bodies in front with any model neither
+        auto r = as_the_paper();
+        r["debris_floor_friction"].front_share = 0.4;
+        EXPECT_FALSE(paper_orderings(r)[2].holds);
+        for (auto& [name, f] : r) f.front_share = 0;
+        EXPECT_FALSE(paper_orderings(r)[2].holds);
+    }
+    {  // 30 % of 20 N: 26 N is near, 26.5 N is not
+        auto r = as_the_paper();
+        r["debris_original"].peak_N = 26;
+        EXPECT_TRUE(paper_orderings(r)[3].holds);
+        r["debris_original"].peak_N = 26.5;
+        EXPECT_FALSE(paper_orderings(r)[3].holds);
+    }
+    {  // equal peaks: not an ordering, shown as such
+        auto r = as_the_paper();
+        r["debris_20"].peak_N = 30;
+        const auto v = paper_orderings(r);
+        EXPECT_FALSE(v[0].holds);
+        EXPECT_NE(v[0].ours.find(": 80 = 20 > 100"), std::string::npos) << v[0].ours;
+    }
+}
+
+TEST(PaperOrderings, MissingRunsAreNotJudged) {
+    const auto none = paper_orderings({});
+    ASSERT_EQ(none.size(), 4u);
+    for (const auto& o : none) EXPECT_FALSE(o.judged) << o.claim;
+    EXPECT_EQ(none[0].ours, "no figure from debris_surge, debris_20 or debris_100");
+    // The rise needs one run of each group, not all four; a run with no figure (NaN: no
+    // impact) counts as missing.
+    auto r = as_the_paper();
+    r.erase("debris_collision");
+    r["debris_surge"].rise_s = std::numeric_limits<double>::quiet_NaN();
+    const auto v = paper_orderings(r);
+    EXPECT_TRUE(v[1].judged);
+    EXPECT_EQ(v[1].ours, "with floor friction: f_fric 0.3 s; without: none 2 s");
+    r.erase("debris_original");
+    EXPECT_FALSE(paper_orderings(r)[1].judged);
+    EXPECT_EQ(paper_orderings(r)[1].ours, "no figure from debris_original or debris_collision");
+    // Other cases' names change nothing.
+    r["my_50"] = fig(1000, 0, 1);
+    EXPECT_TRUE(paper_orderings(r)[0].holds);
+}
