@@ -48,6 +48,7 @@
 #include "cli/commands.hpp"
 #include "cli/pareto_plot.hpp"
 #include "sim/case_file.hpp"
+#include "sim/paper_orderings.hpp"
 #include "sim/run.hpp"
 #include "sim/toml_error.hpp"
 
@@ -575,6 +576,60 @@ void write_spread(const Study& s, const std::vector<Row>& rows, std::ostringstre
     }
 }
 
+// For a study spread over a key (a deposit's seed, say) whose runs include the paper's debris
+// cases: the paper's orderings between those cases (sim/paper_orderings.hpp), judged on each
+// value's runs on their own (one deposit at a time), and how many values they hold for. Only
+// with no other grid key, so that each value's runs are one set-up of each case.
+void write_orderings(const Study& s, const std::vector<Row>& rows, std::ostringstream& md) {
+    if (s.spread_over.empty() || s.grid_keys.size() != 1) return;
+    std::vector<std::string> values;  // in first-seen order
+    std::map<std::string, std::map<std::string, sim::OrderingFigures>> by_value;
+    bool any = false;
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+        const Row& r = rows[i];
+        if (i > 0 && rows[i - 1].run == r.run) continue;  // one row per run
+        const std::string v = grid_cell(*r.run, s.spread_over);
+        if (std::find(values.begin(), values.end(), v) == values.end()) values.push_back(v);
+        if (r.status != "completed" || r.load.empty()) continue;
+        auto at = [&](const char* column) {
+            const auto it = r.load.find(column);
+            return it == r.load.end() ? kNaN : it->second;
+        };
+        sim::OrderingFigures f;
+        if (at("impact_s") >= 0) {
+            f.peak_N = at("peak_N");
+            if (at("rise_s") >= 0) f.rise_s = at("rise_s");
+            f.front_share = at("front_body_share");
+        }
+        by_value[v][r.run->c.name] = f;
+        any = any || sim::is_paper_debris_case(r.run->c.name);
+    }
+    if (!any) return;
+    std::vector<std::vector<sim::OrderingVerdict>> verdicts;
+    for (const auto& v : values) verdicts.push_back(sim::paper_orderings(by_value[v]));
+    md << "\n## The paper's orderings, " << s.spread_over << " by " << s.spread_over << "\n\n"
+       << "Each of the paper's orderings between its debris cases judged on the completed runs "
+          "of one value of "
+       << s.spread_over << " at a time (sim/paper_orderings.hpp): holds, no (not reproduced), "
+       << "or — (a run it needs is missing or did not complete).\n\n| the paper |";
+    for (const auto& v : values) md << " " << md_cell(v) << " |";
+    md << " held |\n|---|";
+    for (std::size_t k = 0; k < values.size(); ++k) md << "---|";
+    md << "---|\n";
+    const std::size_t n = verdicts.empty() ? 0 : verdicts[0].size();
+    for (std::size_t o = 0; o < n; ++o) {
+        md << "| " << md_cell(verdicts[0][o].claim) << " |";
+        int held = 0, judged = 0;
+        for (const auto& vs : verdicts) {
+            const auto& v = vs[o];
+            judged += v.judged;
+            held += v.judged && v.holds;
+            md << " " << (!v.judged ? "—" : v.holds ? "holds" : "no") << " |";
+        }
+        md << " " << held << " of " << judged << " |\n";
+    }
+}
+
 void write_results(const Study& s, const fs::path& out, const std::vector<Row>& rows, int threads,
                    int jobs, std::size_t planned) {
     const auto h = header(s);
@@ -620,7 +675,10 @@ void write_results(const Study& s, const fs::path& out, const std::vector<Row>& 
         for (const auto& c : cells(s, r, 4)) md << "| " << md_cell(c) << " ";
         md << "|\n";
     }
-    if (!s.spread_over.empty()) write_spread(s, rows, md);
+    if (!s.spread_over.empty()) {
+        write_spread(s, rows, md);
+        write_orderings(s, rows, md);
+    }
     sim::write_file_atomic((out / "results.md").string(), md.str());
 }
 

@@ -517,17 +517,14 @@ struct Orderings {
 };
 
 Orderings orderings(const std::vector<CaseRun>& runs) {
-    static const std::set<std::string> kCases = {"debris_surge",     "debris_original",
-                                                 "debris_collision", "debris_floor_friction",
-                                                 "debris_20",        "debris_100"};
     Orderings o;
     std::map<std::string, int> count;
     for (const auto& r : runs)
-        if (kCases.count(r.name)) ++count[r.name];
+        if (sim::is_paper_debris_case(r.name)) ++count[r.name];
     if (count.empty()) return o;
     std::map<std::string, sim::OrderingFigures> figures;
     for (const auto& r : runs) {
-        if (!kCases.count(r.name)) continue;
+        if (!sim::is_paper_debris_case(r.name)) continue;
         if (count[r.name] > 1) {
             o.notes.push_back(r.label + ": one of " + std::to_string(count[r.name]) + " runs of " +
                               r.name + ", left out (which one would be the case's?)");

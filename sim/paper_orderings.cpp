@@ -50,6 +50,13 @@ std::string missing_text(const std::vector<std::string>& missing) {
 
 }  // namespace
 
+bool is_paper_debris_case(const std::string& name) {
+    for (const char* c : {"debris_surge", "debris_original", "debris_collision",
+                          "debris_floor_friction", "debris_20", "debris_100"})
+        if (name == c) return true;
+    return false;
+}
+
 std::vector<OrderingVerdict> paper_orderings(const std::map<std::string, OrderingFigures>& runs) {
     std::vector<OrderingVerdict> out;
     const auto peak = &OrderingFigures::peak_N;

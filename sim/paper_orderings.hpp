@@ -36,6 +36,9 @@ struct OrderingVerdict {
     bool holds = false;
 };
 
+// debris_surge, debris_original, debris_collision, debris_floor_friction, debris_20, debris_100.
+bool is_paper_debris_case(const std::string& name);
+
 // runs: case name (debris_surge, debris_original, debris_collision, debris_floor_friction,
 // debris_20, debris_100) -> its figures; other names are ignored. One verdict per ordering,
 // always four, in the order above.

@@ -405,6 +405,40 @@ std::vector<std::vector<std::string>> read_rows(const fs::path& csv) {
 }
 }  // namespace
 
+// A study spread over bodies.seed whose cases carry the paper's debris names judges the paper's
+// orderings seed by seed: here three still tanks of different depths, named so that their
+// end-wall loads order 80 > 20 > 100 on both seeds; the orderings whose cases are not in the
+// study are "—".
+TEST(Bench, SpreadOverSeedsJudgesThePapersOrderingsSeedBySeed) {
+    const auto dir = test::fresh_dir();
+    auto tank = [&](const std::string& name, double depth) {
+        test::write_text(dir / name / "case.toml",
+                         "[particles]\nl0 = 0.01\n[flume]\nlength = 0.2\nheight = 0.3\n"
+                         "[time]\nend = 0.1\n[load]\nwall = \"end\"\nwidth = 0.1\n"
+                         "[[fluid_block]]\nshape = \"rect\"\nx0 = 0.0\nx1 = 0.2\ny0 = 0.0\n"
+                         "y1 = " + std::to_string(depth) + "\n");
+    };
+    tank("debris_surge", 0.2);
+    tank("debris_20", 0.16);
+    tank("debris_100", 0.12);
+    const std::string study = "name = \"orders\"\ncases = [\"debris_surge\", \"debris_20\", "
+                              "\"debris_100\"]\nspread_over = \"bodies.seed\"\n[grid]\n"
+                              "\"bodies.seed\" = [1, 2]\n";
+    test::write_text(dir / "study.toml", study);
+    const auto r = test::run_surge("bench study.toml --out out", dir);
+    ASSERT_EQ(r.code, kExitOk) << r.output;
+    const std::string md = test::slurp(dir / "out/results.md");
+    EXPECT_NE(md.find("## The paper's orderings, bodies.seed by bodies.seed"), std::string::npos)
+        << md;
+    EXPECT_NE(md.find("| the paper | 1 | 2 | held |"), std::string::npos) << md;
+    EXPECT_NE(md.find("| 80 bodies give the largest peak load, then 20, then 100 (Sec. 4.6) | "
+                      "holds | holds | 2 of 2 |"),
+              std::string::npos)
+        << md;
+    EXPECT_NE(md.find("(Sec. 4.2; taken as within 30 %) | — | — | 0 of 0 |"), std::string::npos)
+        << md;
+}
+
 // --jobs 2 runs each point as a child `surge run`; the results must be those of the same study
 // run one after the other in this process (same binary, fixed thread count: deterministic), and
 // spread_over sums the load figures up over the values of its key.
