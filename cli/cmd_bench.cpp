@@ -579,9 +579,16 @@ void write_spread(const Study& s, const std::vector<Row>& rows, std::ostringstre
 // For a study spread over a key (a deposit's seed, say) whose runs include the paper's debris
 // cases: the paper's orderings between those cases (sim/paper_orderings.hpp), judged on each
 // value's runs on their own (one deposit at a time), and how many values they hold for. Only
-// with no other grid key, so that each value's runs are one set-up of each case.
+// when every other grid key takes one value, so that each value's runs are one set-up of each
+// case.
 void write_orderings(const Study& s, const std::vector<Row>& rows, std::ostringstream& md) {
-    if (s.spread_over.empty() || s.grid_keys.size() != 1) return;
+    if (s.spread_over.empty()) return;
+    for (const auto& k : s.grid_keys) {
+        if (k == s.spread_over) continue;
+        std::set<std::string> seen;
+        for (const Row& r : rows) seen.insert(grid_cell(*r.run, k));
+        if (seen.size() > 1) return;
+    }
     std::vector<std::string> values;  // in first-seen order
     std::map<std::string, std::map<std::string, sim::OrderingFigures>> by_value;
     bool any = false;

@@ -421,9 +421,10 @@ TEST(Bench, SpreadOverSeedsJudgesThePapersOrderingsSeedBySeed) {
     tank("debris_surge", 0.2);
     tank("debris_20", 0.16);
     tank("debris_100", 0.12);
+    // Another grid key with one value keeps each seed's runs one set-up of each case.
     const std::string study = "name = \"orders\"\ncases = [\"debris_surge\", \"debris_20\", "
                               "\"debris_100\"]\nspread_over = \"bodies.seed\"\n[grid]\n"
-                              "\"bodies.seed\" = [1, 2]\n";
+                              "\"bodies.seed\" = [1, 2]\n\"dem.substep_mode\" = [\"fixed\"]\n";
     test::write_text(dir / "study.toml", study);
     const auto r = test::run_surge("bench study.toml --out out", dir);
     ASSERT_EQ(r.code, kExitOk) << r.output;
@@ -437,6 +438,14 @@ TEST(Bench, SpreadOverSeedsJudgesThePapersOrderingsSeedBySeed) {
         << md;
     EXPECT_NE(md.find("(Sec. 4.2; taken as within 30 %) | — | — | 0 of 0 |"), std::string::npos)
         << md;
+    // With two values of another key a seed's runs mix two set-ups: no such table.
+    test::write_text(dir / "study.toml",
+                     study.substr(0, study.find("\"dem.substep_mode\"")) +
+                         "\"dem.substep_mode\" = [\"fixed\", \"adaptive\"]\n");
+    const auto mixed = test::run_surge("bench study.toml --out mixed", dir);
+    ASSERT_EQ(mixed.code, kExitOk) << mixed.output;
+    EXPECT_EQ(test::slurp(dir / "mixed/results.md").find("The paper's orderings"),
+              std::string::npos);
 }
 
 // --jobs 2 runs each point as a child `surge run`; the results must be those of the same study
