@@ -602,13 +602,8 @@ void write_orderings(const Study& s, const std::vector<Row>& rows, std::ostrings
             const auto it = r.load.find(column);
             return it == r.load.end() ? kNaN : it->second;
         };
-        sim::OrderingFigures f;
-        if (at("impact_s") >= 0) {
-            f.peak_N = at("peak_N");
-            if (at("rise_s") >= 0) f.rise_s = at("rise_s");
-            f.front_share = at("front_body_share");
-        }
-        by_value[v][r.run->c.name] = f;
+        by_value[v][r.run->c.name] = sim::ordering_figures(at("impact_s"), at("peak_N"),
+                                                           at("rise_s"), at("front_body_share"));
         any = any || sim::is_paper_debris_case(r.run->c.name);
     }
     if (!any) return;

@@ -537,15 +537,10 @@ Orderings orderings(const std::vector<CaseRun>& runs) {
             o.notes.push_back(r.label + ": " + status + ", left out");
             continue;
         }
-        sim::OrderingFigures f;
-        const double impact = number(r.summary, "load", "impact_time_s");
-        if (impact >= 0) {
-            f.peak_N = number(r.summary, "load", "peak_load_N");
-            const double rise = number(r.summary, "load", "rise_time_s");
-            if (rise >= 0) f.rise_s = rise;
-            f.front_share = number(r.summary, "surge", "front_body_share");
-        }
-        figures[r.name] = f;
+        figures[r.name] = sim::ordering_figures(number(r.summary, "load", "impact_time_s"),
+                                                number(r.summary, "load", "peak_load_N"),
+                                                number(r.summary, "load", "rise_time_s"),
+                                                number(r.summary, "surge", "front_body_share"));
         o.runs += (o.runs.empty() ? "" : ", ") + r.label;
     }
     o.verdicts = sim::paper_orderings(figures);

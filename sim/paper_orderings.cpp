@@ -50,6 +50,16 @@ std::string missing_text(const std::vector<std::string>& missing) {
 
 }  // namespace
 
+OrderingFigures ordering_figures(double impact_s, double peak_N, double rise_s,
+                                 double front_share) {
+    OrderingFigures f;
+    if (!(impact_s >= 0)) return f;
+    f.peak_N = peak_N;
+    if (rise_s >= 0) f.rise_s = rise_s;
+    f.front_share = front_share;
+    return f;
+}
+
 bool is_paper_debris_case(const std::string& name) {
     for (const char* c : {"debris_surge", "debris_original", "debris_collision",
                           "debris_floor_friction", "debris_20", "debris_100"})

@@ -29,6 +29,10 @@ struct OrderingFigures {
     double front_share = std::numeric_limits<double>::quiet_NaN();
 };
 
+// A run's figures from its summary.json values: a run whose flow never reached the wall
+// (impact < 0) has no peak, rise or front share, and a rise < 0 is none.
+OrderingFigures ordering_figures(double impact_s, double peak_N, double rise_s, double front_share);
+
 struct OrderingVerdict {
     std::string claim;    // the paper's words, with its section
     std::string ours;     // the figures compared, e.g. "80: 30.8 N, 20: 25.8 N, 100: 28.3 N"

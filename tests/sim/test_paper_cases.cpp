@@ -159,15 +159,8 @@ TEST(PaperDebris, ContactModelsAndBodyCountsOnAShortFlume) {
     // The paper's orderings (Sec. 4.2-4.6), printed as held / not held (see the file's head),
     // judged as surge report judges them (sim/paper_orderings.hpp).
     std::map<std::string, OrderingFigures> figures;
-    for (const auto& [name, f] : r) {
-        OrderingFigures o;
-        if (f.impact >= 0) {
-            o.peak_N = f.peak;
-            if (f.rise >= 0) o.rise_s = f.rise;
-            o.front_share = f.share;
-        }
-        figures[name] = o;
-    }
+    for (const auto& [name, f] : r)
+        figures[name] = ordering_figures(f.impact, f.peak, f.rise, f.share);
     for (const auto& v : paper_orderings(figures)) {
         EXPECT_TRUE(v.judged) << v.claim << ": " << v.ours;
         std::printf("  %-62s %s\n    %s\n", v.claim.c_str(), v.holds ? "holds" : "NOT REPRODUCED",

@@ -93,3 +93,13 @@ TEST(PaperOrderings, MissingRunsAreNotJudged) {
     r["my_50"] = fig(1000, 0, 1);
     EXPECT_TRUE(paper_orderings(r)[0].holds);
 }
+
+TEST(PaperOrderings, FiguresFromASummarysValues) {
+    const OrderingFigures none = ordering_figures(-1, 0, -1, 0);  // never reached the wall
+    EXPECT_TRUE(std::isnan(none.peak_N) && std::isnan(none.rise_s) && std::isnan(none.front_share));
+    const OrderingFigures f = ordering_figures(2.78, 30.8, -1, 0.0);  // no rise found
+    EXPECT_EQ(f.peak_N, 30.8);
+    EXPECT_TRUE(std::isnan(f.rise_s));
+    EXPECT_EQ(f.front_share, 0.0);
+    EXPECT_EQ(ordering_figures(0.0, 5, 0.1, 0.2).rise_s, 0.1);  // an impact at t = 0 counts
+}
