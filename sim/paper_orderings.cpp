@@ -13,32 +13,33 @@ std::string fmt(double v, const char* unit) {
     return b;
 }
 
-// The figure `what` of case `name`, or NaN when there is no such run or it has none.
-double figure(const std::map<std::string, OrderingFigures>& runs, const std::string& name,
-              double OrderingFigures::*what) {
-    const auto it = runs.find(name);
-    return it == runs.end() ? std::numeric_limits<double>::quiet_NaN() : it->second.*what;
-}
-
 struct Named {
     const char* label;  // as the verdict names it
     const char* name;   // the case
 };
 
-// "label value, label value" over the cases with a figure; `missing` collects the others.
-std::string listing(const std::map<std::string, OrderingFigures>& runs,
-                    const std::vector<Named>& cases, double OrderingFigures::*what,
-                    const char* unit, std::vector<std::string>& missing) {
-    std::string s;
+// The figure `what` of each of `cases` that has one (a run there, the figure finite).
+struct Found {
+    std::string text;                  // "label value, label value"
+    std::vector<double> values;        // those figures, in the cases' order
+    std::vector<std::string> missing;  // the cases without one
+};
+
+Found find(const std::map<std::string, OrderingFigures>& runs, const std::vector<Named>& cases,
+           double OrderingFigures::*what, const char* unit) {
+    Found f;
     for (const Named& c : cases) {
-        const double v = figure(runs, c.name, what);
+        const auto it = runs.find(c.name);
+        const double v =
+            it == runs.end() ? std::numeric_limits<double>::quiet_NaN() : it->second.*what;
         if (!std::isfinite(v)) {
-            missing.push_back(c.name);
+            f.missing.push_back(c.name);
             continue;
         }
-        s += (s.empty() ? "" : ", ") + std::string(c.label) + " " + fmt(v, unit);
+        f.text += (f.text.empty() ? "" : ", ") + std::string(c.label) + " " + fmt(v, unit);
+        f.values.push_back(v);
     }
-    return s;
+    return f;
 }
 
 std::string missing_text(const std::vector<std::string>& missing) {
@@ -76,17 +77,14 @@ std::vector<OrderingVerdict> paper_orderings(const std::map<std::string, Orderin
     {  // 80 > 20 > 100
         OrderingVerdict v;
         v.claim = "80 bodies give the largest peak load, then 20, then 100 (Sec. 4.6)";
-        std::vector<std::string> missing;
-        v.ours = listing(runs,
-                         {{"80 bodies", "debris_surge"},
-                          {"20 bodies", "debris_20"},
-                          {"100 bodies", "debris_100"}},
-                         peak, "N", missing);
-        v.judged = missing.empty();
+        const Found f = find(runs,
+                             {{"80 bodies", "debris_surge"},
+                              {"20 bodies", "debris_20"},
+                              {"100 bodies", "debris_100"}},
+                             peak, "N");
+        v.judged = f.missing.empty();
         if (v.judged) {
-            const double p80 = figure(runs, "debris_surge", peak);
-            const double p20 = figure(runs, "debris_20", peak);
-            const double p100 = figure(runs, "debris_100", peak);
+            const double p80 = f.values[0], p20 = f.values[1], p100 = f.values[2];
             v.holds = p80 > p20 && p20 > p100;
             // The order found, largest first (ties as '='), e.g. "80 > 100 > 20".
             std::vector<std::pair<double, const char*>> order = {
@@ -97,9 +95,9 @@ std::vector<OrderingVerdict> paper_orderings(const std::map<std::string, Orderin
             for (std::size_t k = 1; k < order.size(); ++k)
                 o += std::string(order[k].first == order[k - 1].first ? " = " : " > ") +
                      order[k].second;
-            v.ours += ": " + o;
+            v.ours = f.text + ": " + o;
         } else {
-            v.ours = missing_text(missing);
+            v.ours = missing_text(f.missing);
         }
         out.push_back(v);
     }
@@ -108,27 +106,17 @@ std::vector<OrderingVerdict> paper_orderings(const std::map<std::string, Orderin
         v.claim =
             "the load's rise is far shorter with floor friction than without "
             "(Sec. 4.4-4.5 against 4.2-4.3)";
-        std::vector<std::string> m_with, m_without;
-        const std::string with =
-            listing(runs, {{"both", "debris_surge"}, {"f_fric", "debris_floor_friction"}}, rise,
-                    "s", m_with);
-        const std::string without =
-            listing(runs, {{"none", "debris_original"}, {"f_col", "debris_collision"}}, rise, "s",
-                    m_without);
-        v.judged = !with.empty() && !without.empty();
+        const Found with =
+            find(runs, {{"both", "debris_surge"}, {"f_fric", "debris_floor_friction"}}, rise, "s");
+        const Found without =
+            find(runs, {{"none", "debris_original"}, {"f_col", "debris_collision"}}, rise, "s");
+        v.judged = !with.values.empty() && !without.values.empty();
         if (v.judged) {
-            double longest_with = 0, shortest_without = std::numeric_limits<double>::infinity();
-            for (const char* c : {"debris_surge", "debris_floor_friction"})
-                if (const double r = figure(runs, c, rise); std::isfinite(r))
-                    longest_with = std::max(longest_with, r);
-            for (const char* c : {"debris_original", "debris_collision"})
-                if (const double r = figure(runs, c, rise); std::isfinite(r))
-                    shortest_without = std::min(shortest_without, r);
-            v.holds = longest_with < shortest_without;
-            v.ours = "with floor friction: " + with + "; without: " + without;
+            v.holds = *std::max_element(with.values.begin(), with.values.end()) <
+                      *std::min_element(without.values.begin(), without.values.end());
+            v.ours = "with floor friction: " + with.text + "; without: " + without.text;
         } else {
-            std::vector<std::string> missing = with.empty() ? m_with : m_without;
-            v.ours = missing_text(missing);
+            v.ours = missing_text(with.values.empty() ? with.missing : without.missing);
         }
         out.push_back(v);
     }
@@ -137,36 +125,34 @@ std::vector<OrderingVerdict> paper_orderings(const std::map<std::string, Orderin
         v.claim =
             "the front concentration of bodies is highest with both contact models "
             "(Sec. 4.5)";
-        std::vector<std::string> m_both, m_others;
-        const std::string both = listing(runs, {{"both", "debris_surge"}}, share, "", m_both);
-        const std::string others = listing(runs,
-                                           {{"none", "debris_original"},
-                                            {"f_col", "debris_collision"},
-                                            {"f_fric", "debris_floor_friction"}},
-                                           share, "", m_others);
-        v.judged = !both.empty() && !others.empty();
+        const Found both = find(runs, {{"both", "debris_surge"}}, share, "");
+        const Found others = find(runs,
+                                  {{"none", "debris_original"},
+                                   {"f_col", "debris_collision"},
+                                   {"f_fric", "debris_floor_friction"}},
+                                  share, "");
+        v.judged = !both.values.empty() && !others.values.empty();
         if (v.judged) {
-            double highest_other = -1;
-            for (const char* c : {"debris_original", "debris_collision", "debris_floor_friction"})
-                if (const double s = figure(runs, c, share); std::isfinite(s))
-                    highest_other = std::max(highest_other, s);
-            v.holds = figure(runs, "debris_surge", share) > highest_other;
-            v.ours = "share of the bodies in the leading 0.3 m at impact: " + both + "; " + others;
+            v.holds =
+                both.values[0] > *std::max_element(others.values.begin(), others.values.end());
+            v.ours = "share of the bodies in the leading 0.3 m at impact: " + both.text + "; " +
+                     others.text;
         } else {
-            v.ours = missing_text(both.empty() ? m_both : m_others);
+            v.ours = missing_text(both.values.empty() ? both.missing : others.missing);
         }
         out.push_back(v);
     }
     {  // the original model near 20 N
         OrderingVerdict v;
         v.claim = "the original model's peak load is about 20 N (Sec. 4.2; taken as within 30 %)";
-        std::vector<std::string> missing;
-        v.ours = listing(runs, {{"none", "debris_original"}}, peak, "N", missing);
-        v.judged = missing.empty();
-        if (v.judged)
-            v.holds = std::abs(figure(runs, "debris_original", peak) - 20.0) <= 0.3 * 20.0;
-        else
-            v.ours = missing_text(missing);
+        const Found f = find(runs, {{"none", "debris_original"}}, peak, "N");
+        v.judged = f.missing.empty();
+        if (v.judged) {
+            v.ours = f.text;
+            v.holds = std::abs(f.values[0] - 20.0) <= 0.3 * 20.0;
+        } else {
+            v.ours = missing_text(f.missing);
+        }
         out.push_back(v);
     }
     return out;
