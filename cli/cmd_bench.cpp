@@ -712,7 +712,8 @@ std::string write_pareto(const Study& study, const fs::path& out, const std::vec
     std::set<const PlannedRun*> with_error, without;  // runs
     for (std::size_t i = 0; i < rows.size(); ++i)
         if (has_error(rows[i])) {
-            pts.push_back({series[i], rows[i].wall_s, std::abs(rows[i].error), rows[i].pareto});
+            pts.push_back({series[i], rows[i].wall_s, std::abs(rows[i].error), rows[i].pareto,
+                           rows[i].run->name, rows[i].run->grid_values});
             with_error.insert(rows[i].run);
         } else {
             without.insert(rows[i].run);

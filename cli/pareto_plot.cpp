@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <limits>
 #include <map>
+#include <set>
 #include <stdexcept>
 
 #ifdef SURGE_HAVE_RENDER
@@ -42,9 +43,62 @@ VTK_MODULE_INIT(vtkRenderingFreeType);
 namespace surge::cli {
 namespace {
 
-[[maybe_unused]] bool plottable(const ParetoPoint& p) {
+bool plottable(const ParetoPoint& p) {
     return std::isfinite(p.wall_time_s) && p.wall_time_s > 0 && std::isfinite(p.error) &&
            p.error > 0;
+}
+
+std::string g3(double v) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.3g", v);
+    return text;
+}
+
+// One chart's front, fastest first, and a key line for each: its number, run, wall time and
+// error, and its values of the settings that differ among the chart's runs (named by their
+// last part, "l0" for particles.l0, unless two of them would share it).
+struct FrontKey {
+    std::vector<const ParetoPoint*> points;
+    std::vector<std::string> lines;
+};
+
+FrontKey front_key(const std::vector<const ParetoPoint*>& pts) {
+    std::set<std::string> keys;
+    for (const ParetoPoint* p : pts)
+        for (const auto& kv : p->settings) keys.insert(kv.first);
+    auto value = [](const ParetoPoint* p, const std::string& k) {
+        const auto it = p->settings.find(k);
+        return it == p->settings.end() ? std::string("-") : it->second;
+    };
+    std::vector<std::string> varying;
+    for (const auto& k : keys)
+        for (const ParetoPoint* p : pts)
+            if (value(p, k) != value(pts.front(), k)) {
+                varying.push_back(k);
+                break;
+            }
+    auto last_part = [](const std::string& k) { return k.substr(k.rfind('.') + 1); };
+    std::map<std::string, int> uses;
+    for (const auto& k : varying) ++uses[last_part(k)];
+    FrontKey key;
+    for (const ParetoPoint* p : pts)
+        if (p->on_front) key.points.push_back(p);
+    std::stable_sort(
+        key.points.begin(), key.points.end(),
+        [](const ParetoPoint* a, const ParetoPoint* b) { return a->wall_time_s < b->wall_time_s; });
+    for (std::size_t i = 0; i < key.points.size(); ++i) {
+        const ParetoPoint* p = key.points[i];
+        std::string line = std::to_string(i + 1) + "  " + (p->run.empty() ? "run" : p->run) + ": " +
+                           g3(p->wall_time_s) + " s, " + g3(p->error);
+        const char* sep = "; ";
+        for (const auto& k : varying) {
+            const std::string name = uses[last_part(k)] > 1 ? k : last_part(k);
+            line += sep + name + " = " + value(p, k);
+            sep = ", ";
+        }
+        key.lines.push_back(line);
+    }
+    return key;
 }
 
 }  // namespace
@@ -71,6 +125,16 @@ void mark_pareto_front(std::vector<ParetoPoint>& points) {
             }
         }
     }
+}
+
+std::map<std::string, std::vector<std::string>> pareto_keys(
+    const std::vector<ParetoPoint>& points) {
+    std::map<std::string, std::vector<const ParetoPoint*>> by_series;
+    for (const auto& p : points)
+        if (plottable(p)) by_series[p.series].push_back(&p);
+    std::map<std::string, std::vector<std::string>> keys;
+    for (const auto& [name, pts] : by_series) keys[name] = front_key(pts).lines;
+    return keys;
 }
 
 #ifdef SURGE_HAVE_RENDER
@@ -193,6 +257,53 @@ void title_style(vtkChartXY* chart, const std::string& title, int font) {
     chart->GetTitleProperties()->SetFontFamilyToTimes();
 }
 
+constexpr int kKeyLine = 19, kKeyFont = 14;
+
+int key_height(std::size_t lines) {
+    return lines == 0 ? 0 : static_cast<int>(lines) * kKeyLine + 8;
+}
+
+// Numbers the front's points on the rendered chart (its axes now placed) in `image`, whose
+// bottom-left corner is the chart's.
+void number_points(render::Image& image, vtkChartXY* chart, const FrontKey& key) {
+    vtkAxis* ax = chart->GetAxis(vtkAxis::BOTTOM);
+    vtkAxis* ay = chart->GetAxis(vtkAxis::LEFT);
+    auto at = [](vtkAxis* a, double v, int c) {
+        const float* p1 = a->GetPoint1();
+        const float* p2 = a->GetPoint2();
+        const double f = (v - a->GetMinimum()) / (a->GetMaximum() - a->GetMinimum());
+        return static_cast<int>(std::lround(p1[c] + f * (p2[c] - p1[c])));
+    };
+    render::TextStyle style;
+    style.font_px = 15;
+    style.rgb[0] = style.rgb[1] = style.rgb[2] = 0.0;
+    for (std::size_t i = 0; i < key.points.size(); ++i) {
+        const ParetoPoint* p = key.points[i];
+        render::draw_text(image, at(ax, std::log10(p->wall_time_s), 0) + 8,
+                          at(ay, std::log10(p->error), 1) + 5, std::to_string(i + 1), style);
+    }
+}
+
+// The key's lines in the strip of `image` from row y_top down, each shortened to the width.
+void draw_key(render::Image& image, int x0, int y_top, int width, const FrontKey& key) {
+    render::TextStyle style;
+    style.font_px = kKeyFont;
+    style.serif = true;
+    for (std::size_t i = 0; i < key.lines.size(); ++i) {
+        std::string line = key.lines[i];
+        while (line.size() > 8 && render::text_size(line, style).width > width - 24)
+            line = line.substr(0, line.size() - 4) + "...";
+        render::draw_text(image, x0 + 12, y_top - static_cast<int>(i + 1) * kKeyLine, line, style);
+    }
+}
+
+// Copies `from` into `to` with its bottom-left corner at (x0, y0).
+void paste(const render::Image& from, render::Image& to, int x0, int y0) {
+    for (int y = 0; y < from.height && y0 + y < to.height; ++y)
+        std::copy_n(from.pixel(0, y), 3 * std::min(from.width, to.width - x0),
+                    to.pixel(x0, y0 + y));
+}
+
 }  // namespace
 
 void write_pareto_plot(const std::string& path, const std::vector<ParetoPoint>& points,
@@ -219,7 +330,10 @@ void write_pareto_plot(const std::string& path, const std::vector<ParetoPoint>& 
             all.emin = 1e-3;
             all.emax = 1;
         }
-        render::ChartCanvas canvas(width, height);
+        FrontKey key;
+        if (!by_series.empty()) key = front_key(by_series.begin()->second);
+        const int strip = key_height(key.lines.size());
+        render::ChartCanvas canvas(width, height - strip);
         vtkChartXY* chart = canvas.chart();
         title_style(chart, (by_series.empty() ? title + " (no finite errors)" : title) + note, 22);
         chart->SetShowLegend(true);
@@ -233,33 +347,46 @@ void write_pareto_plot(const std::string& path, const std::vector<ParetoPoint>& 
         for (const auto& [name, pts] : by_series) draw_series(chart, name, pts, palette[0], true);
         log_axis(chart->GetAxis(vtkAxis::BOTTOM), "wall time [s]", all.tmin, all.tmax);
         log_axis(chart->GetAxis(vtkAxis::LEFT), "|error|", all.emin, all.emax);
-        canvas.write(path);
+        render::Image plot = canvas.image();
+        number_points(plot, chart, key);
+        render::Image image(width, height);
+        std::fill(image.rgb.begin(), image.rgb.end(), 255);
+        paste(plot, image, 0, strip);
+        draw_key(image, 0, strip, width, key);
+        render::write_png(path, image, render::PngSpeed::Small);
         return;
     }
 
-    // Panels, each with its own ranges, in rows of three (two for two or four), under a
-    // caption strip.
+    // Panels, each with its own ranges and its front's key under it, in rows of three (two for
+    // two or four), under a caption strip.
     const int n = static_cast<int>(by_series.size());
     const int cols = (n == 2 || n == 4) ? 2 : 3;
     const int rows = (n + cols - 1) / cols;
-    constexpr int kPanelW = 600, kPanelH = 420, kCaptionH = 44;
-    render::Image sheet(cols * kPanelW, rows * kPanelH + kCaptionH);
+    std::map<std::string, FrontKey> keys;
+    std::size_t most = 0;
+    for (const auto& [name, pts] : by_series) {
+        keys[name] = front_key(pts);
+        most = std::max(most, keys[name].lines.size());
+    }
+    constexpr int kPanelW = 600, kChartH = 420, kCaptionH = 44;
+    const int strip = key_height(most), panel_h = kChartH + strip;
+    render::Image sheet(cols * kPanelW, rows * panel_h + kCaptionH);
     std::fill(sheet.rgb.begin(), sheet.rgb.end(), 255);
     int k = 0;
     for (const auto& [name, pts] : by_series) {
-        render::ChartCanvas canvas(kPanelW, kPanelH);
+        render::ChartCanvas canvas(kPanelW, kChartH);
         vtkChartXY* chart = canvas.chart();
         title_style(chart, name, 18);
         draw_series(chart, name, pts, palette[k % 6], false);
         const Range& r = ranges[name];
         log_axis(chart->GetAxis(vtkAxis::BOTTOM), "wall time [s]", r.tmin, r.tmax);
         log_axis(chart->GetAxis(vtkAxis::LEFT), "|error|", r.emin, r.emax);
-        const render::Image panel = canvas.image();
+        render::Image panel = canvas.image();
+        number_points(panel, chart, keys[name]);
         const int col = k % cols, row = k / cols;                       // row 0 at the top
-        const int x0 = col * kPanelW, y0 = (rows - 1 - row) * kPanelH;  // bottom-up rows
-        for (int y = 0; y < panel.height && y0 + y < sheet.height; ++y)
-            std::copy_n(panel.pixel(0, y), 3 * std::min(panel.width, sheet.width - x0),
-                        sheet.pixel(x0, y0 + y));
+        const int x0 = col * kPanelW, y0 = (rows - 1 - row) * panel_h;  // bottom-up rows
+        paste(panel, sheet, x0, y0 + strip);
+        draw_key(sheet, x0, y0 + strip, kPanelW, keys[name]);
         ++k;
     }
     render::TextStyle style;
@@ -267,10 +394,10 @@ void write_pareto_plot(const std::string& path, const std::vector<ParetoPoint>& 
     style.serif = true;
     const std::string caption = title +
                                 ": wall time against |error|, a panel per case and error "
-                                "measure; diamonds, joined: the Pareto front" +
+                                "measure; diamonds, joined and numbered: the Pareto front" +
                                 note;
     const render::TextSize size = render::text_size(caption, style);
-    render::draw_text(sheet, 12, rows * kPanelH + (kCaptionH - size.height) / 2, caption, style);
+    render::draw_text(sheet, 12, rows * panel_h + (kCaptionH - size.height) / 2, caption, style);
     render::write_png(path, sheet, render::PngSpeed::Small);
 }
 

@@ -3,7 +3,10 @@
 // and error measure (they are not comparable with each other, and one axis over all of them
 // squashed each into a corner), with each one's Pareto front (no run both faster and more
 // accurate) joined by a line and drawn larger; a caption strip says what is shown and how many
-// runs had no reference error to show. One measure: a single chart.
+// runs had no reference error to show. One measure: a single chart. The front's points are
+// numbered, and a key under each chart names each one's run, its time and error, and the
+// settings that tell it from the chart's other runs, so the plot is read without the table.
+#include <map>
 #include <string>
 #include <vector>
 
@@ -14,10 +17,18 @@ struct ParetoPoint {
     double wall_time_s;
     double error;  // |error|; points with a non-positive or non-finite value are left out
     bool on_front;
+    std::string run = {};                              // its name in results.csv (the key)
+    std::map<std::string, std::string> settings = {};  // its grid values, key -> value
 };
 
 // Marks on_front for every point: per series, the points not dominated in (wall time, error).
 void mark_pareto_front(std::vector<ParetoPoint>& points);
+
+// The key under each measure's chart, by measure: a line per point of its front, fastest
+// first, "1  <run>: <wall time> s, <|error|>; <setting> = <value>, ..." with the settings whose
+// values differ among that measure's runs (named by their last part, "l0" for particles.l0,
+// unless two of them share it). Points that cannot be plotted are left out, as in the chart.
+std::map<std::string, std::vector<std::string>> pareto_keys(const std::vector<ParetoPoint>& points);
 
 // Renders the chart off-screen (render/'s OSMesa context) and writes a PNG: width x height for
 // one measure, panels of 600 x 420 for several. left_out: runs with no reference error (said in

@@ -587,6 +587,43 @@ TEST(Bench, ParetoFrontLeavesOutRunsBeatenInBothTimeAndError) {
     for (std::size_t i = 0; i < pts.size(); ++i) EXPECT_EQ(pts[i].on_front, want[i]) << i;
 }
 
+// The plot's key names each front point by its run, time and error, and by the settings that
+// tell it from the other runs of its chart: a setting every run shares is left out, and two
+// settings with the same last part keep their whole names.
+TEST(Bench, ParetoKeyNamesEachFrontRunBySettingsThatDiffer) {
+    std::vector<ParetoPoint> pts = {
+        {"front_rms",
+         2.0,
+         0.20,
+         false,
+         "dam_break-1",
+         {{"particles.l0", "0.002"}, {"time.end", "1"}, {"dem.mu", "0.5"}, {"floor.mu", "3"}}},
+        {"front_rms",
+         1.0,
+         0.30,
+         false,
+         "dam_break-0",
+         {{"particles.l0", "0.004"}, {"time.end", "1"}, {"dem.mu", "0.5"}, {"floor.mu", "1"}}},
+        {"front_rms",
+         3.0,
+         0.25,
+         false,
+         "dam_break-2",  // off the front: no line
+         {{"particles.l0", "0.004"}, {"time.end", "1"}, {"dem.mu", "1"}, {"floor.mu", "1"}}},
+        {"load_rel", 4.0, 0.10, false, "water_slope-0", {{"particles.l0", "0.01"}}},
+        {"load_rel", 5.0, std::nan(""), false, "water_slope-1", {{"particles.l0", "0.007"}}},
+    };
+    mark_pareto_front(pts);
+    const auto keys = pareto_keys(pts);
+    ASSERT_EQ(keys.size(), 2u);
+    const std::vector<std::string> rms = {
+        "1  dam_break-0: 1 s, 0.3; dem.mu = 0.5, floor.mu = 1, l0 = 0.004",
+        "2  dam_break-1: 2 s, 0.2; dem.mu = 0.5, floor.mu = 3, l0 = 0.002"};
+    EXPECT_EQ(keys.at("front_rms"), rms);
+    // One plotted run: nothing differs, so the line is its name, time and error.
+    EXPECT_EQ(keys.at("load_rel"), std::vector<std::string>{"1  water_slope-0: 4 s, 0.1"});
+}
+
 // An error is compared only with errors taken over the same simulated time: a dam break cut
 // short is measured on fewer of Martin & Moyce's points and must not pass for a faster, more
 // accurate run of the same case.
