@@ -46,15 +46,18 @@ TextSize draw_text(Image& image, int x0, int y0, const std::string& text, const 
     if (!text_renderer()->RenderString(property(style), vtkStdString(text), rendered, dims, 72))
         return {};
     if (rendered->GetNumberOfScalarComponents() != 4) return {};
-    int extent[3];
-    rendered->GetDimensions(extent);
+    // The image's extent need not start at 0: a glyph that reaches below the text's box (a '|'
+    // at some sizes) starts it at -1. Its pixels are addressed in that extent, and drawn from
+    // (x0, y0) on as the image's first column and row.
+    int ext[6];
+    rendered->GetExtent(ext);
     // RGBA, rows bottom-up like ours: alpha-blended in the style's colour.
-    for (int y = 0; y < extent[1]; ++y) {
-        for (int x = 0; x < extent[0]; ++x) {
-            const int tx = x0 + x, ty = y0 + y;
+    for (int y = ext[2]; y <= ext[3]; ++y) {
+        for (int x = ext[0]; x <= ext[1]; ++x) {
+            const int tx = x0 + x - ext[0], ty = y0 + y - ext[2];
             if (tx < 0 || ty < 0 || tx >= image.width || ty >= image.height) continue;
             const auto* src =
-                static_cast<const unsigned char*>(rendered->GetScalarPointer(x, y, 0));
+                static_cast<const unsigned char*>(rendered->GetScalarPointer(x, y, ext[4]));
             const double a = src[3] / 255.0;
             if (a <= 0.0) continue;
             std::uint8_t* dst = image.pixel(tx, ty);
