@@ -56,7 +56,9 @@ std::string g3(double v) {
 
 // One chart's front, fastest first, and a key line for each: its number, run, wall time and
 // error, and its values of the settings that differ among the chart's runs (named by their
-// last part, "l0" for particles.l0, unless two of them would share it).
+// last part, "l0" for particles.l0, unless two of them would share it). A run that does not
+// have a setting (a key of another group of the study) ran with its case's value: that counts
+// as a value of its own, and the run's line leaves the setting out.
 struct FrontKey {
     std::vector<const ParetoPoint*> points;
     std::vector<std::string> lines;
@@ -66,17 +68,17 @@ FrontKey front_key(const std::vector<const ParetoPoint*>& pts) {
     std::set<std::string> keys;
     for (const ParetoPoint* p : pts)
         for (const auto& kv : p->settings) keys.insert(kv.first);
-    auto value = [](const ParetoPoint* p, const std::string& k) {
-        const auto it = p->settings.find(k);
-        return it == p->settings.end() ? std::string("-") : it->second;
-    };
+    // The settings whose values differ, a run without one counting as a value of its own (the
+    // case's, which the key does not know).
     std::vector<std::string> varying;
-    for (const auto& k : keys)
-        for (const ParetoPoint* p : pts)
-            if (value(p, k) != value(pts.front(), k)) {
-                varying.push_back(k);
-                break;
-            }
+    for (const auto& k : keys) {
+        std::set<std::string> values;
+        for (const ParetoPoint* p : pts) {
+            const auto it = p->settings.find(k);
+            values.insert(it == p->settings.end() ? std::string(1, '\0') : it->second);
+        }
+        if (values.size() > 1) varying.push_back(k);
+    }
     auto last_part = [](const std::string& k) { return k.substr(k.rfind('.') + 1); };
     std::map<std::string, int> uses;
     for (const auto& k : varying) ++uses[last_part(k)];
@@ -89,11 +91,13 @@ FrontKey front_key(const std::vector<const ParetoPoint*>& pts) {
     for (std::size_t i = 0; i < key.points.size(); ++i) {
         const ParetoPoint* p = key.points[i];
         std::string line = std::to_string(i + 1) + "  " + (p->run.empty() ? "run" : p->run) + ": " +
-                           g3(p->wall_time_s) + " s, " + g3(p->error);
+                           g3(p->wall_time_s) + " s, |error| " + g3(p->error);
         const char* sep = "; ";
         for (const auto& k : varying) {
+            const auto it = p->settings.find(k);
+            if (it == p->settings.end()) continue;  // the case's own value (another group's key)
             const std::string name = uses[last_part(k)] > 1 ? k : last_part(k);
-            line += sep + name + " = " + value(p, k);
+            line += sep + name + " = " + it->second;
             sep = ", ";
         }
         key.lines.push_back(line);

@@ -25,9 +25,10 @@ struct ParetoPoint {
 void mark_pareto_front(std::vector<ParetoPoint>& points);
 
 // The key under each measure's chart, by measure: a line per point of its front, fastest
-// first, "1  <run>: <wall time> s, <|error|>; <setting> = <value>, ..." with the settings whose
-// values differ among that measure's runs (named by their last part, "l0" for particles.l0,
-// unless two of them share it). Points that cannot be plotted are left out, as in the chart.
+// first, "1  <run>: <wall time> s, |error| <e>; <setting> = <value>, ..." with the run's
+// settings whose values differ among that measure's runs (named by their last part, "l0" for
+// particles.l0, unless two of them share it). Points that cannot be plotted are left out, as in the
+// chart.
 std::map<std::string, std::vector<std::string>> pareto_keys(const std::vector<ParetoPoint>& points);
 
 // Renders the chart off-screen (render/'s OSMesa context) and writes a PNG: width x height for

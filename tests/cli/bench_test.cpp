@@ -588,8 +588,9 @@ TEST(Bench, ParetoFrontLeavesOutRunsBeatenInBothTimeAndError) {
 }
 
 // The plot's key names each front point by its run, time and error, and by the settings that
-// tell it from the other runs of its chart: a setting every run shares is left out, and two
-// settings with the same last part keep their whole names.
+// tell it from the other runs of its chart: a setting every run shares is left out, a run
+// names only the settings it has (a run without one has its case's value, which differs), and
+// two settings with the same last part keep their whole names.
 TEST(Bench, ParetoKeyNamesEachFrontRunBySettingsThatDiffer) {
     std::vector<ParetoPoint> pts = {
         {"front_rms",
@@ -610,6 +611,9 @@ TEST(Bench, ParetoKeyNamesEachFrontRunBySettingsThatDiffer) {
          false,
          "dam_break-2",  // off the front: no line
          {{"particles.l0", "0.004"}, {"time.end", "1"}, {"dem.mu", "1"}, {"floor.mu", "1"}}},
+        // Another group's run, with the case's time.end, l0 and mu: its line names only its
+        // own key, and time.end, which it does not share, now tells the others from it.
+        {"front_rms", 2.5, 0.15, false, "dam_break-3", {{"time.courant", "0.1"}}},
         {"load_rel", 4.0, 0.10, false, "water_slope-0", {{"particles.l0", "0.01"}}},
         {"load_rel", 5.0, std::nan(""), false, "water_slope-1", {{"particles.l0", "0.007"}}},
     };
@@ -617,11 +621,12 @@ TEST(Bench, ParetoKeyNamesEachFrontRunBySettingsThatDiffer) {
     const auto keys = pareto_keys(pts);
     ASSERT_EQ(keys.size(), 2u);
     const std::vector<std::string> rms = {
-        "1  dam_break-0: 1 s, 0.3; dem.mu = 0.5, floor.mu = 1, l0 = 0.004",
-        "2  dam_break-1: 2 s, 0.2; dem.mu = 0.5, floor.mu = 3, l0 = 0.002"};
+        "1  dam_break-0: 1 s, |error| 0.3; dem.mu = 0.5, floor.mu = 1, l0 = 0.004, end = 1",
+        "2  dam_break-1: 2 s, |error| 0.2; dem.mu = 0.5, floor.mu = 3, l0 = 0.002, end = 1",
+        "3  dam_break-3: 2.5 s, |error| 0.15; courant = 0.1"};
     EXPECT_EQ(keys.at("front_rms"), rms);
     // One plotted run: nothing differs, so the line is its name, time and error.
-    EXPECT_EQ(keys.at("load_rel"), std::vector<std::string>{"1  water_slope-0: 4 s, 0.1"});
+    EXPECT_EQ(keys.at("load_rel"), std::vector<std::string>{"1  water_slope-0: 4 s, |error| 0.1"});
 }
 
 // An error is compared only with errors taken over the same simulated time: a dam break cut
