@@ -301,13 +301,6 @@ void draw_key(render::Image& image, int x0, int y_top, int width, const FrontKey
     }
 }
 
-// Copies `from` into `to` with its bottom-left corner at (x0, y0).
-void paste(const render::Image& from, render::Image& to, int x0, int y0) {
-    for (int y = 0; y < from.height && y0 + y < to.height; ++y)
-        std::copy_n(from.pixel(0, y), 3 * std::min(from.width, to.width - x0),
-                    to.pixel(x0, y0 + y));
-}
-
 }  // namespace
 
 void write_pareto_plot(const std::string& path, const std::vector<ParetoPoint>& points,
@@ -355,7 +348,7 @@ void write_pareto_plot(const std::string& path, const std::vector<ParetoPoint>& 
         number_points(plot, chart, key);
         render::Image image(width, height);
         std::fill(image.rgb.begin(), image.rgb.end(), 255);
-        paste(plot, image, 0, strip);
+        render::paste(plot, image, 0, strip);
         draw_key(image, 0, strip, width, key);
         render::write_png(path, image, render::PngSpeed::Small);
         return;
@@ -389,7 +382,7 @@ void write_pareto_plot(const std::string& path, const std::vector<ParetoPoint>& 
         number_points(panel, chart, keys[name]);
         const int col = k % cols, row = k / cols;                       // row 0 at the top
         const int x0 = col * kPanelW, y0 = (rows - 1 - row) * panel_h;  // bottom-up rows
-        paste(panel, sheet, x0, y0 + strip);
+        render::paste(panel, sheet, x0, y0 + strip);
         draw_key(sheet, x0, y0 + strip, kPanelW, keys[name]);
         ++k;
     }

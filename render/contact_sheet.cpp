@@ -282,9 +282,7 @@ Image ContactSheet::compose(double impact_time) const {
         const int cell_bottom = sheet.height - (row + 1) * cell_h;
         const int img_y0 = cell_bottom + label_h;
         const Image& thumb = chosen[i]->image;
-        for (int y = 0; y < thumb.height; ++y) {
-            std::copy_n(thumb.pixel(0, y), 3 * thumb.width, sheet.pixel(x0, img_y0 + y));
-        }
+        paste(thumb, sheet, x0, img_y0);
         double label_impact = impact_time >= 0.0 ? impact_time : -1.0;
         if (m.picks_around_peak()) label_impact = m.picked_impact;
         const std::string str = time_label(chosen[i]->time, label_impact, m.peak_mode());

@@ -2,6 +2,7 @@
 // The one pixel buffer type passed between the renderer, PNG writer, video encoder and contact
 // sheet. Rows are bottom-up (row 0 is the bottom of the picture) because that is what OpenGL
 // produces; every writer flips once at its own end instead of every stage copying.
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -23,5 +24,13 @@ struct Image {
         return rgb.data() + (static_cast<std::size_t>(y) * width + x) * 3;
     }
 };
+
+// Copies `from` into `to` with its bottom-left corner at (x0, y0) of `to`, x0 and y0 >= 0; what
+// falls outside `to` is left out.
+inline void paste(const Image& from, Image& to, int x0, int y0) {
+    const int w = std::min(from.width, to.width - x0);
+    for (int y = 0; y < from.height && y0 + y < to.height && w > 0; ++y)
+        std::copy_n(from.pixel(0, y), 3 * w, to.pixel(x0, y0 + y));
+}
 
 }  // namespace surge::render
