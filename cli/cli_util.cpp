@@ -161,16 +161,34 @@ fs::path staging_beside(const fs::path& dir) {
 fs::path staging_inside(const fs::path& dir) { return real_path(dir) / ".surge-run.partial"; }
 }  // namespace
 
-void remove_stale_staging(const fs::path& dir) {
-    std::error_code ec;
-    fs::remove_all(staging_beside(dir), ec);
-    fs::remove_all(staging_inside(dir), ec);
-}
-
 namespace {
 constexpr const char* kLockName = ".surge-lock";
 constexpr const char* kPreviousName = ".surge-previous";
+
+// Why `staging` (a staging folder's place) is not one a surge made, or "" when it is, or when
+// nothing is there. A surge makes it a real folder and locks it (its .surge-lock) before it
+// writes anything into it, so a link, a file, or a folder holding entries but no lock is the
+// user's, which emptying it as an interrupted run's would destroy.
+std::string foreign_staging(const fs::path& staging) {
+    std::error_code ec;
+    const fs::file_status st = fs::symlink_status(staging, ec);
+    if (!fs::exists(st)) return "";
+    const std::string what = staging.string() + ": surge stages the outputs there, but it is ";
+    const std::string fix = "; move it, or give another --out";
+    if (fs::is_symlink(st)) return what + "a link, not a folder surge made" + fix;
+    if (!fs::is_directory(st)) return what + "not a folder" + fix;
+    if (fs::is_regular_file(fs::symlink_status(staging / kLockName, ec))) return "";
+    if (fs::is_empty(staging, ec) && !ec) return "";
+    return what + "a folder without surge's lock file (" + std::string(kLockName) +
+           "), so no surge run made it" + fix;
+}
 }  // namespace
+
+void remove_stale_staging(const fs::path& dir) {
+    std::error_code ec;
+    for (const fs::path& staging : {staging_beside(dir), staging_inside(dir)})
+        if (foreign_staging(staging).empty()) fs::remove_all(staging, ec);
+}
 
 bool folder_in_use(const fs::path& folder) {
     const int fd = ::open((folder / kLockName).c_str(), O_RDWR | O_CLOEXEC);
@@ -281,7 +299,8 @@ bool is_surge_record(const fs::path& path) {
     }
 }
 
-std::string check_output_dir(const fs::path& dir, bool pictures_only) {
+std::string check_output_dir(const fs::path& dir, bool pictures_only,
+                             const std::vector<std::string>& also_writes) {
     if (std::string err = dangling_link(dir); !err.empty()) return err;
     std::error_code ec;
     if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
@@ -295,6 +314,7 @@ std::string check_output_dir(const fs::path& dir, bool pictures_only) {
         std::vector<std::string> names(std::begin(kRenderOutputs), std::end(kRenderOutputs));
         if (!pictures_only)
             names.insert(names.end(), std::begin(kOtherRunOutputs), std::end(kOtherRunOutputs));
+        names.insert(names.end(), also_writes.begin(), also_writes.end());
         for (const auto& n : names)
             if (fs::exists(fs::symlink_status(dir / n, ec)) && !previous.count(n)) {
                 if (n == "summary.json" || n == "render.json")
@@ -315,11 +335,14 @@ std::string check_output_dir(const fs::path& dir, bool pictures_only) {
     // A run staging in either place (beside the folder or inside it) holds it.
     if (folder_in_use(staging_beside(dir)) || folder_in_use(staging_inside(dir)))
         return busy_message(dir);
+    for (const fs::path& staging : {staging_beside(dir), staging_inside(dir)})
+        if (std::string err = foreign_staging(staging); !err.empty()) return err;
     return "";
 }
 
 std::string begin_staged_output(const fs::path& dir, StagedOutput& s) {
-    if (std::string err = check_output_dir(dir, s.pictures_only); !err.empty()) return err;
+    if (std::string err = check_output_dir(dir, s.pictures_only, s.also_writes); !err.empty())
+        return err;
     std::error_code ec;
     s.dir = dir;
     if (fs::exists(dir, ec)) {  // the outputs are moved into it at the end

@@ -51,6 +51,9 @@ struct StagedOutput {
     // the pictures and video of one (`surge render` into the run's own folder keeps the
     // summary, the load and the particle files it renders from).
     bool pictures_only = false;
+    // Outputs whose names depend on the case (its video, <case>.mp4): like the fixed names, an
+    // entry of `dir` with one of them that no run there wrote is refused.
+    std::vector<std::string> also_writes;
     std::vector<std::filesystem::path> created;  // folders made for the staging, deepest first
     // The staging folder's lock (an open descriptor holding flock on its .surge-lock file):
     // while it is held, a second surge given the same folder is refused instead of deleting
@@ -67,9 +70,12 @@ std::set<std::string> previous_outputs(const std::filesystem::path& dir);
 // fields surge writes into it, not a user's file of the same name.
 bool is_surge_record(const std::filesystem::path& path);
 // The checks begin_staged_output makes before it creates anything (what `dir` is, an entry
-// with an output's name that no run there wrote, another surge writing into it); "" or the
-// reason. Writes nothing: `surge run --dry-run` uses it as it is.
-std::string check_output_dir(const std::filesystem::path& dir, bool pictures_only);
+// with an output's name, or one of `also_writes`, that no run there wrote, another surge
+// writing into it, a staging folder's place taken by something no surge made: a link, a file,
+// a folder without its lock); "" or the reason. Writes nothing: `surge run --dry-run` uses it
+// as it is.
+std::string check_output_dir(const std::filesystem::path& dir, bool pictures_only,
+                             const std::vector<std::string>& also_writes = {});
 // Checks `dir` (or where it would be created) and makes an empty staging folder; "" or the
 // reason. Set s.pictures_only before. Refused: an entry of `dir` with an output's name that
 // no run there wrote (previous_outputs), which the outputs would replace.
@@ -88,7 +94,7 @@ bool folder_in_use(const std::filesystem::path& folder);
 int lock_folder(const std::filesystem::path& folder);
 
 // Removes what a run into `dir` that was stopped (killed) left staged, in either place
-// begin_staged_output puts it.
+// begin_staged_output puts it; a link or a folder there that no surge made stays.
 void remove_stale_staging(const std::filesystem::path& dir);
 
 // Whether the file starts with the PNG signature (a damaged or stray file does not).

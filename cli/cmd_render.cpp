@@ -186,6 +186,7 @@ int render(const RenderArgs& a) {
     // file that turns out unreadable halfway leaves the previous pictures whole.
     StagedOutput staged;
     staged.pictures_only = true;
+    if (c.params.flag("render.video")) staged.also_writes.push_back(c.name + ".mp4");
     const bool out_existed = fs::exists(out);
     {
         // A folder inside the run's (`--out RUN/frames`) would put the pictures among the

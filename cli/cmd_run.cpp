@@ -261,8 +261,14 @@ int run(const RunArgs& a) {
         return kExitBadInput;
     }
     const fs::path out = a.out.empty() ? fs::path("out") / c.name : fs::path(a.out);
+    // The video's name is the case's: a file of the user's of that name is refused as any
+    // other output's name is.
+    std::vector<std::string> video;
+    if (c.params.flag("render.enabled") && c.params.flag("render.video"))
+        video.push_back(c.name + ".mp4");
     if (a.dry_run) {
-        if (const std::string err = check_output_dir(out, /*pictures_only=*/false); !err.empty()) {
+        if (const std::string err = check_output_dir(out, /*pictures_only=*/false, video);
+            !err.empty()) {
             std::cerr << "surge run: " << err << "\n";
             return kExitBadInput;
         }
@@ -283,6 +289,7 @@ int run(const RunArgs& a) {
         }
     }
     StagedOutput staged;  // written beside `out`, moved into it when the run ends
+    staged.also_writes = video;
     if (const std::string err = begin_staged_output(out, staged); !err.empty()) {
         std::cerr << "surge run: " << err << "\n";
         return kExitBadInput;

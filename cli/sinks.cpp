@@ -96,6 +96,17 @@ render::RenderSinkOptions render_options(const sim::Case& c, const sim::SceneInf
             where = "--camera";
             value = camera_override;
         }
+        if (key == "render.color_max") {
+            // The range is the two values together: each named with where it came from (a
+            // --color-min given against a run's recorded color_max, say).
+            auto named = [&](const std::string& k) {
+                std::string src = P.source_of(k);
+                if (src.empty()) src = "default";
+                return k + " = " + sim::format_value(P.values().at(k)) + " (" + src + ")";
+            };
+            throw sim::CaseError(named("render.color_min") + " and " + named("render.color_max") +
+                                 ": " + err);
+        }
         throw sim::CaseError(where + ": " + key + " = " + value + ": " + err);
     }
     return o;

@@ -161,6 +161,8 @@ TEST(Render, BadInputExitsTwoBeforeWriting) {
     r = test::run_surge("render run --color-by pressure --color-min 5 --out out3", dir);
     EXPECT_EQ(r.code, kExitBadInput) << r.output;
     EXPECT_NE(r.output.find("render.color_max = 0"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("render.color_min = 5 (--color-min)"), std::string::npos)
+        << r.output;
     EXPECT_NE(r.output.find("color_max > color_min"), std::string::npos) << r.output;
     r = test::run_surge("render run --color-max 1e12 --out out3", dir);
     EXPECT_EQ(r.code, kExitBadInput) << r.output;
@@ -226,6 +228,23 @@ TEST(Render, BadInputExitsTwoBeforeWriting) {
         << r.output;
     EXPECT_EQ(test::slurp(dir / "other/load.png"), "the other run's plot");
     EXPECT_FALSE(fs::exists(dir / "other/frames"));
+    // The staging folder's place (.<out>.partial) a link to a folder of the user's, and a file
+    // of the user's with the video's name there: refused, kept.
+    test::write_text(dir / "precious/a.txt", "mine");
+    fs::create_directory_symlink("precious", dir / ".out6.partial");
+    r = test::run_surge("render run --out out6", dir);
+    EXPECT_EQ(r.code, kExitBadInput) << r.output;
+    EXPECT_NE(r.output.find(".out6.partial: surge stages the outputs there, but it is a link"),
+              std::string::npos)
+        << r.output;
+    EXPECT_EQ(std::distance(fs::directory_iterator(dir / "precious"), fs::directory_iterator()),
+              1);
+    test::write_text(dir / "out7/dam_break.mp4", "mine");
+    r = test::run_surge("render run --out out7", dir);
+    EXPECT_EQ(r.code, kExitBadInput) << r.output;
+    EXPECT_NE(r.output.find("out7/dam_break.mp4: has the name of an output"), std::string::npos)
+        << r.output;
+    EXPECT_EQ(test::slurp(dir / "out7/dam_break.mp4"), "mine");
     // A particle file listed in particles.pvd but gone.
     fs::remove(run / "particles/particles_00001.vtp");
     r = test::run_surge("render run --out out3", dir);

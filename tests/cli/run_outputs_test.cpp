@@ -172,6 +172,55 @@ TEST(RunOutputs, AnEntryWithAnOutputsNameThatNoRunWroteIsRefusedNotReplaced) {
     EXPECT_EQ(test::slurp(dir / "out/notes.txt"), "mine\n");
 }
 
+// The staging folder's place beside the output folder (.<out>.partial) taken by something no
+// surge made: a link to a folder of the user's, or a folder without surge's lock. Emptying it as
+// an interrupted run's would delete the user's files: refused (and said by --dry-run), kept.
+// A file of the user's with the video's name, <case>.mp4, is refused as the fixed names are.
+TEST(RunOutputs, AStagingPlaceOrAVideoNameNoSurgeMadeIsRefusedNotEmptied) {
+    const auto dir = test::fresh_dir();
+    test::write_text(dir / "precious/a.txt", "mine\n");
+    fs::create_directory_symlink("precious", dir / ".sp.partial");
+    const std::string cmd = "run " + kDamBreak + " --out sp --end-time 0.01 --no-render";
+    auto r = test::run_surge(cmd, dir);
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_NE(r.output.find(".sp.partial: surge stages the outputs there, but it is a link"),
+              std::string::npos)
+        << r.output;
+    EXPECT_EQ(test::slurp(dir / "precious/a.txt"), "mine\n");
+    EXPECT_EQ(std::distance(fs::directory_iterator(dir / "precious"), fs::directory_iterator()),
+              1);
+    fs::remove(dir / ".sp.partial");
+    test::write_text(dir / ".sp.partial/notes.txt", "mine\n");
+    r = test::run_surge(cmd + " --dry-run", dir);
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_NE(r.output.find("a folder without surge's lock file"), std::string::npos) << r.output;
+    r = test::run_surge(cmd, dir);
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_EQ(test::slurp(dir / ".sp.partial/notes.txt"), "mine\n");
+    EXPECT_FALSE(fs::exists(dir / "sp/summary.json"));
+    // A staging folder an interrupted run left (locked by nobody, its lock file there) is
+    // emptied and used, as before.
+    fs::remove_all(dir / ".sp.partial");
+    test::write_text(dir / ".sp.partial/.surge-lock", "");
+    test::write_text(dir / ".sp.partial/load.csv", "half\n");
+    r = test::run_surge(cmd, dir);
+    ASSERT_EQ(r.code, 0) << r.output;
+    EXPECT_FALSE(fs::exists(dir / ".sp.partial"));
+    EXPECT_NE(test::slurp(dir / "sp/load.csv"), "half\n");
+
+    // The video's name.
+    test::write_text(dir / "v/dam_break.mp4", "mine\n");
+    r = test::run_surge("run " + kDamBreak + " --out v --end-time 0.01", dir);
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_NE(r.output.find("v/dam_break.mp4: has the name of an output"), std::string::npos)
+        << r.output;
+    EXPECT_EQ(test::slurp(dir / "v/dam_break.mp4"), "mine\n");
+    // Without a video (--no-render) the file is not touched, so the run goes ahead.
+    r = test::run_surge("run " + kDamBreak + " --out v --end-time 0.01 --no-render", dir);
+    EXPECT_EQ(r.code, 0) << r.output;
+    EXPECT_EQ(test::slurp(dir / "v/dam_break.mp4"), "mine\n");
+}
+
 // A summary.json that surge did not write (not JSON, or JSON without a case) is the user's:
 // refused and kept, not taken for a run's record and replaced.
 TEST(RunOutputs, ASummaryJsonSurgeDidNotWriteIsRefusedNotReplaced) {
