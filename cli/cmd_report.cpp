@@ -246,17 +246,38 @@ fs::path preview_path(const fs::path& out, const CaseRun& r) {
     return out / r.label / (r.name + "_preview.mp4");
 }
 
+// The files the report writes into `out` besides its two pages: loads.png, and each run's
+// pictures and preview in its <label>/.
+std::vector<fs::path> report_file_names(const fs::path& out, const std::vector<CaseRun>& runs) {
+    std::vector<fs::path> names{out / kOverlay};
+    for (const auto& r : runs) {
+        for (const char* img : kImages) names.push_back(out / r.label / img);
+        names.push_back(preview_path(out, r));
+    }
+    return names;
+}
+
 // An earlier report's folder of a run this report does not have: removed, so the folder holds
 // this report's runs only; but only when it holds nothing a report does not write (its images
-// and a preview video), so a folder of the user's stays.
+// and a preview video) and the earlier report's pages link it, so a folder of the user's stays.
+// Called only where an earlier report's page is in `out`.
 void remove_stale_run_folders(const fs::path& out, const std::vector<CaseRun>& runs) {
     std::error_code ec;
+    // The earlier report's pages, which link its runs' folders ("(label/..." in README.md,
+    // "\"label/..." in index.html): a folder they do not link is not that report's.
+    std::string pages;
+    for (const char* page : {"README.md", "index.html"})
+        if (fs::is_regular_file(out / page, ec)) pages += read_file(out / page);
     std::vector<fs::path> stale;
     for (const auto& e : fs::directory_iterator(out, ec)) {
         if (!e.is_directory(ec) || e.is_symlink(ec)) continue;
         const std::string label = e.path().filename().string();
         if (std::any_of(runs.begin(), runs.end(),
                         [&](const CaseRun& r) { return r.label == label; }))
+            continue;
+        const std::string link = url_path(label) + "/";
+        if (pages.find("(" + link) == std::string::npos &&
+            pages.find("\"" + link) == std::string::npos)
             continue;
         bool ours = true, any = false;
         for (const auto& f : fs::directory_iterator(e.path(), ec)) {
@@ -819,6 +840,21 @@ std::string markdown_report(const std::vector<CaseRun>& runs, const Columns& col
 
 }  // namespace
 
+// Writes `to` through a file beside it (`.<name>.partial`), renamed over it when whole, so a
+// failure halfway leaves no half picture under the report's name.
+template <class Write>
+void write_whole(const fs::path& to, Write&& write) {
+    const fs::path tmp = to.parent_path() / ("." + to.filename().string() + ".partial");
+    try {
+        write(tmp.string());
+    } catch (...) {
+        std::error_code ec;
+        fs::remove(tmp, ec);
+        throw;
+    }
+    fs::rename(tmp, to);
+}
+
 // loads.png: the averaged load of every run that had an impact, from its load.csv, against
 // the time after that impact; written when there are two or more (one is its own load.png).
 // An old loads.png is removed first, so the pages never show another report's runs. A
@@ -849,7 +885,9 @@ bool write_overlay(const std::vector<CaseRun>& runs, const fs::path& to) {
         }
     }
     if (curves.size() < 2) return false;
-    render::write_load_overlay(to.string(), curves, "wall load after impact");
+    write_whole(to, [&](const std::string& path) {
+        render::write_load_overlay(path, curves, "wall load after impact");
+    });
     return true;
 #else
     (void)runs;
@@ -877,7 +915,9 @@ bool draw_load_plot(const CaseRun& r, const fs::path& to) {
                         "data row " +
                         std::to_string(k + 1));
         fs::create_directories(to.parent_path());
-        render::write_load_plot(to.string(), rec, load_plot_options(P, r.name));
+        write_whole(to, [&](const std::string& path) {
+            render::write_load_plot(path, rec, load_plot_options(P, r.name));
+        });
         return true;
     } catch (const std::exception& e) {
         std::cerr << "surge report: " << r.label
@@ -949,6 +989,7 @@ int write_report(const ReportArgs& a) {
     }
     // The report's two pages replace what has their names there: refused when that is not an
     // earlier report's (a case folder's README.md, a page of the user's).
+    bool earlier_report = false;  // --out holds a report's page: its other files are a report's
     for (const auto& [page, mark] : {std::pair{"README.md", "# surge report"},
                                      std::pair{"index.html", "<title>surge report</title>"}}) {
         std::error_code ec;
@@ -962,12 +1003,27 @@ int write_report(const ReportArgs& a) {
                          "move it, or give another --out\n";
             return kExitBadInput;
         }
+        earlier_report = true;
     }
+    // Without an earlier report there, what has the name of one of the report's files (loads.png,
+    // a run's pictures or preview in <label>/) is the user's, which the report would replace:
+    // refused, before anything is written. An earlier report's own are replaced.
+    if (!earlier_report)
+        for (const fs::path& p : report_file_names(out, runs)) {
+            std::error_code ec;
+            if (!fs::exists(fs::symlink_status(p, ec))) continue;
+            std::cerr << "surge report: " << p.string()
+                      << ": has the name of a report's file, but no earlier surge report is in "
+                      << out.string()
+                      << " (no README.md or index.html it wrote), and the report would "
+                         "replace it: move it, or give another --out\n";
+            return kExitBadInput;
+        }
     if (const std::string err = prepare_out_dir(out); !err.empty()) {
         std::cerr << "surge report: " << err << "\n";
         return kExitBadInput;
     }
-    remove_stale_run_folders(out, runs);
+    if (earlier_report) remove_stale_run_folders(out, runs);
     const Columns cols = columns(runs);
     bool preview_failed = false;
     try {

@@ -409,16 +409,44 @@ TEST(Report, ForeignPagesAreRefusedAndStaleRunFoldersGo) {
             << err;
         EXPECT_EQ(test::slurp(dir / "report" / page), "# my case\n");
     }
+    // Without an earlier report there, a file with the name of one the report writes is the
+    // user's: refused, kept.
     fs::remove_all(dir / "report");
+    for (const char* file : {"loads.png", "case_a/load.png", "case_a/case_a_preview.mp4"}) {
+        fs::remove_all(dir / "report");
+        test::write_text(dir / "report" / file, "the user's");
+        testing::internal::CaptureStderr();
+        EXPECT_EQ(write_report(args), kExitBadInput) << file;
+        const std::string err = testing::internal::GetCapturedStderr();
+        EXPECT_NE(err.find(std::string(file) + ": has the name of a report's file, but no "
+                                               "earlier surge report is in"),
+                  std::string::npos)
+            << err;
+        EXPECT_EQ(test::slurp(dir / "report" / file), "the user's");
+        EXPECT_FALSE(fs::exists(dir / "report/README.md"));
+    }
+    fs::remove_all(dir / "report");
+    // A folder of pictures with a report's names is the user's too, without an earlier report.
+    const std::string png = std::string("\x89PNG\r\n\x1a\n", 8) + "rest";
+    test::write_text(dir / "report/case_old/load.png", png);
     ASSERT_EQ(write_report(args), kExitOk);
+    EXPECT_EQ(test::slurp(dir / "report/case_old/load.png"), png);
     ASSERT_EQ(write_report(args), kExitOk) << "its own pages are replaced";
-    test::write_text(dir / "report/case_gone/load.png", "an earlier report's");
+    EXPECT_EQ(test::slurp(dir / "report/case_old/load.png"), png) << "the pages never linked it";
+    // An earlier report's folder of a run this report does not have goes; one the pages never
+    // linked, or one holding a file a report does not write, stays.
+    test::write_text(dir / "runs/case_gone/summary.json", summary("case_gone", 12.0).dump(2));
+    test::write_text(dir / "runs/case_gone/load.png", png);
+    ASSERT_EQ(write_report(args), kExitOk);
+    ASSERT_TRUE(fs::exists(dir / "report/case_gone/load.png"));
+    fs::remove_all(dir / "runs/case_gone");
     test::write_text(dir / "report/mine/notes.txt", "the user's");
     testing::internal::CaptureStderr();
     ASSERT_EQ(write_report(args), kExitOk);
     const std::string err = testing::internal::GetCapturedStderr();
     EXPECT_FALSE(fs::exists(dir / "report/case_gone")) << err;
     EXPECT_EQ(test::slurp(dir / "report/mine/notes.txt"), "the user's");
+    EXPECT_EQ(test::slurp(dir / "report/case_old/load.png"), png);
 }
 
 #ifdef SURGE_HAVE_RENDER
