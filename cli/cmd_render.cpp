@@ -111,8 +111,9 @@ int render(const RenderArgs& a) {
         frames = read_pvd(pvd);
         if (frames.empty()) throw std::runtime_error(pvd.string() + ": lists no particle files");
         for (const auto& f : frames)
-            if (!fs::is_regular_file(f.file))
-                throw std::runtime_error(f.file.string() + ": listed in particles.pvd but missing");
+            if (std::error_code ec; !fs::is_regular_file(f.file, ec))
+                throw std::runtime_error(f.file.string() + ": listed in particles.pvd but " +
+                                         (fs::exists(f.file, ec) ? "not a file" : "missing"));
         scene = render::read_vtp_scene(frames.front().file.string());
         if (!(scene.domain_max.x() > scene.domain_min.x()) ||
             !(scene.domain_max.y() > scene.domain_min.y()) || !(scene.l0 > 0.0))
@@ -229,9 +230,22 @@ int render(const RenderArgs& a) {
 
     for (auto* s : sinks.list()) s->begin(scene);
     // The renderer works on its own thread, so reading the next file overlaps drawing this one.
+    // Every particle file holds every particle of the run (summary.json's count, where it has
+    // one): a file with fewer or more is damaged, though VTK reads it.
+    long expected_particles = -1;
+    if (const auto it = summary.find("particles"); it != summary.end() && it->is_object())
+        if (const auto t = it->find("total"); t != it->end() && t->is_number_unsigned())
+            expected_particles = t->get<long>();
     for (const auto& f : frames) {
         try {
             auto read = std::make_shared<sim::Frame>(render::read_vtp_frame(f.file.string()));
+            if (expected_particles >= 0 &&
+                static_cast<long>(read->x.size()) != expected_particles)
+                throw std::runtime_error(f.file.string() + ": " +
+                                         std::to_string(read->x.size()) +
+                                         " particles, but the run has " +
+                                         std::to_string(expected_particles) +
+                                         " (summary.json): truncated or damaged?");
             read->peak_time = record.peak_time;  // the run's peak, known here from the start
             std::shared_ptr<const sim::Frame> frame = std::move(read);
             for (auto* s : sinks.list()) s->consume(frame);

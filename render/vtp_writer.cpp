@@ -90,9 +90,16 @@ vtkSmartPointer<vtkPolyData> read_poly(const std::string& path) {
         const int mode = window->GetDisplayMode();
         vtkLogger::SetStderrVerbosity(vtkLogger::VERBOSITY_OFF);
         window->SetDisplayModeToNever();
-        reader->Update();
+        std::string thrown;  // a count in a damaged header VTK allocates by (bad_alloc, ...)
+        try {
+            reader->Update();
+        } catch (const std::exception& e) {
+            thrown = e.what();
+        }
         window->SetDisplayMode(mode);
         vtkLogger::SetStderrVerbosity(verbosity);
+        if (!thrown.empty())
+            throw std::runtime_error(path + ": unreadable (truncated or damaged?): " + thrown);
     }
     if (!vtk_error.empty()) {
         // VTK's text: "ERROR: In .../vtkXML...cxx, line N\nvtkXMLPolyDataReader (0x...): what"

@@ -208,6 +208,24 @@ TEST(Render, BadInputExitsTwoBeforeWriting) {
     EXPECT_EQ(r.output.find("\x1b["), std::string::npos) << r.output;
     EXPECT_EQ(r.output.find("left as they were"), std::string::npos) << "no earlier pictures";
     EXPECT_FALSE(fs::exists(dir / "out5"));
+    // A particle count in the header that is not the run's: fewer (VTK reads them) or one it
+    // cannot allocate. Each named with its file.
+    const std::string count = "NumberOfPoints=\"" +
+                              std::to_string(nlohmann::json::parse(summary)["particles"]["total"].get<long>()) +
+                              "\"";
+    ASSERT_NE(good.find(count), std::string::npos);
+    for (const auto& [points, said] :
+         {std::pair{"10", "particles_00002.vtp: 10 particles, but the run has"},
+          std::pair{"999999999999", "particles_00002.vtp: unreadable (truncated or damaged?)"}}) {
+        std::string bad = good;
+        bad.replace(bad.find(count), count.size(),
+                    std::string("NumberOfPoints=\"") + points + "\"");
+        test::write_text(vtp, bad);
+        r = test::run_surge("render run --out out5", dir);
+        EXPECT_EQ(r.code, kExitBadInput) << r.output;
+        EXPECT_NE(r.output.find(said), std::string::npos) << r.output;
+        EXPECT_FALSE(fs::exists(dir / "out5"));
+    }
     test::write_text(vtp, good);
     // A folder inside the run's own (its frames/, or a new one there): refused.
     for (const char* inside : {"run/frames", "run/pictures"}) {
