@@ -261,7 +261,14 @@ Study parse_study(const std::string& path) {
     std::error_code ec;
     if (fs::is_directory(s.file, ec))
         throw StudyError(path + ": a folder: expected a study file (e.g. cases/bench/quick.toml)");
-    if (!fs::is_regular_file(s.file, ec)) throw StudyError(path + ": no such study file");
+    if (!fs::is_regular_file(s.file, ec)) {
+        if (ec && ec != std::errc::no_such_file_or_directory)
+            throw StudyError(path + ": cannot read the study file: " + ec.message());
+        throw StudyError(path + (fs::exists(fs::symlink_status(s.file, ec))
+                                     ? ": not a regular file (a device, a pipe?): expected a "
+                                       "study file (TOML)"
+                                     : ": no such study file"));
+    }
     toml::table tbl;
     try {
         tbl = toml::parse_file(path);
@@ -290,6 +297,21 @@ Study parse_study(const std::string& path) {
             *name == "..")
             throw StudyError(where(s, *n) + ": name: expected a plain name for the output "
                                             "folder (a string, no '/')");
+        if (name->find_first_not_of(" \t") == std::string::npos)
+            throw StudyError(where(s, *n) + ": name: expected a name for the output folder, "
+                                            "not blanks");
+        if (std::any_of(name->begin(), name->end(),
+                        [](unsigned char ch) { return ch < 0x20 || ch == 0x7f; }))
+            throw StudyError(where(s, *n) +
+                             ": name: holds a control character (a NUL, a tab, a newline, ...); "
+                             "expected a plain name for the output folder");
+        // It names out/bench/<name>/ and its staging folder beside it (.<name>...): a file
+        // name of at most 255 bytes with room for that, as case.name.
+        constexpr std::size_t kMaxNameBytes = 200;
+        if (name->size() > kMaxNameBytes)
+            throw StudyError(where(s, *n) + ": name: " + std::to_string(name->size()) +
+                             " bytes long; expected at most " + std::to_string(kMaxNameBytes) +
+                             " (it names the output folder)");
         s.name = *name;
     }
     if (const toml::node* n = tbl.get("description")) {
@@ -380,6 +402,20 @@ std::vector<PlannedRun> plan(const Study& s) {
                 runs.push_back(std::move(r));
             }
         }
+    }
+    // Two runs of one case with every parameter the same (a [[group]] given twice) give the
+    // same results but for their wall time: said, as that is seldom what was meant.
+    std::map<std::string, std::string> seen;  // the case and its parameters -> the run
+    for (const PlannedRun& r : runs) {
+        std::error_code ec;
+        std::string key = fs::weakly_canonical(fs::absolute(r.case_path, ec), ec).string();
+        for (const auto& [k, v] : r.c.params.values()) key += "\n" + k + "=" + sim::format_value(v);
+        const auto [at, fresh] = seen.emplace(key, r.name);
+        if (!fresh)
+            std::cerr << "surge bench: " << s.file.string() << ": runs " << at->second << " and "
+                      << r.name
+                      << " have the same case and parameters (a [[group]] given twice?): the "
+                         "same results but for the wall time\n";
     }
     return runs;
 }
@@ -983,6 +1019,12 @@ int bench(const BenchArgs& a) {
         }
         if (const std::string err = foreign_results(out, runs); !err.empty()) {
             std::cerr << "surge bench: " << err << "\n";
+            return kExitBadInput;
+        }
+        if (folder_in_use(out)) {  // as the study itself would refuse it
+            std::cerr << "surge bench: " << out.string()
+                      << ": another surge bench is writing into this folder now; wait for it "
+                         "to end, or give another --out\n";
             return kExitBadInput;
         }
         std::cout << "study " << study.name << " (" << a.study << "): " << runs.size()

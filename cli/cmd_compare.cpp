@@ -3,7 +3,11 @@
 // exits 0 when they match, 1 when they differ, 2 when either cannot be read; with --diff it
 // writes a picture of where they differ. The image tests of the renderer use the same check
 // (render/image_compare.hpp).
+#include <fcntl.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 
 #include <filesystem>
 #include <iostream>
@@ -49,6 +53,25 @@ int compare_images_command(const CompareArgs& a) {
             why = "its folder " + parent.string() + " is not writable";
         else if (fs::exists(diff, ec) && !is_png_file(diff))
             why = "exists and is not a PNG: not written over";
+        else if (fs::exists(diff, ec)) {
+            // An earlier difference picture: opened for writing without truncating it, so
+            // whether it can be replaced is known before the comparison, which it must not hide.
+            const int fd = ::open(diff.c_str(), O_WRONLY | O_CLOEXEC);
+            if (fd < 0)
+                why = std::string("cannot be written: ") + std::strerror(errno);
+            else
+                ::close(fd);
+        } else {
+            // Created and removed again: a folder that takes no new file (a read-only or
+            // special file system, which access() passes for root) fails now.
+            const int fd = ::open(diff.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+            if (fd < 0) {
+                why = std::string("cannot be created: ") + std::strerror(errno);
+            } else {
+                ::close(fd);
+                fs::remove(diff, ec);
+            }
+        }
         if (!why.empty()) {
             std::cerr << "surge compare: --diff " << a.diff << ": " << why << "\n";
             return kExitBadInput;
@@ -59,6 +82,16 @@ int compare_images_command(const CompareArgs& a) {
                           << ": is one of the images compared; expected another file\n";
                 return kExitBadInput;
             }
+    }
+    // A pipe or a device would be read until it ends, which it may never do (a FIFO no one
+    // writes): only files are compared.
+    for (const std::string& in : {a.actual, a.reference}) {
+        std::error_code ec;
+        if (fs::exists(in, ec) && !fs::is_regular_file(in, ec) && !fs::is_directory(in, ec)) {
+            std::cerr << "surge compare: " << in
+                      << ": not a regular file (a pipe, a device?): expected a PNG file\n";
+            return kExitBadInput;
+        }
     }
     render::Image actual, reference;
     try {

@@ -72,8 +72,16 @@ int main(int argc, char** argv) {
         return code == 0 ? with_stdout_written(surge::cli::kExitOk) : surge::cli::kExitBadInput;
     } catch (const std::filesystem::filesystem_error& e) {
         // A path given that cannot be used (a link that loops, a name over 255 bytes) and
-        // that a command met before its own checks.
-        std::cerr << "surge: " << e.what() << "\n";
+        // that a command met before its own checks: said as the command's own errors are,
+        // the path first, then why.
+        std::string who = "surge";
+        for (const CLI::App* sub : app.get_subcommands()) who += " " + sub->get_name();
+        std::cerr << who << ": ";
+        if (!e.path1().empty())
+            std::cerr << e.path1().string() << ": cannot use this path: " << e.code().message()
+                      << "\n";
+        else
+            std::cerr << e.what() << "\n";
         return surge::cli::kExitBadInput;
     } catch (const std::exception& e) {
         std::cerr << "surge: unexpected error: " << e.what() << "\n";

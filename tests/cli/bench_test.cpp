@@ -224,6 +224,18 @@ TEST(Bench, AFolderAnotherStudyIsWritingIsRefused) {
     EXPECT_NE(err.find("another surge bench is writing into this folder"), std::string::npos)
         << err;
     EXPECT_EQ(test::slurp(dir / "out/results.csv"), "run,case\nother-0,dam_break\n");
+    // --dry-run says so too, as the study would.
+    test::write_text(dir / "g.toml", "name = \"g\"\ncases = [\"" +
+                                         (kSource / "cases/dam_break").string() +
+                                         "\"]\n[grid]\n\"time.end\" = [0.01]\n");
+    const int again = lock_folder(dir / "out");
+    ASSERT_GE(again, 0);
+    const auto r = test::run_surge("bench g.toml --out out --dry-run", dir);
+    close(again);
+    EXPECT_EQ(r.code, kExitBadInput) << r.output;
+    EXPECT_NE(r.output.find("another surge bench is writing into this folder"), std::string::npos)
+        << r.output;
+    EXPECT_EQ(test::run_surge("bench g.toml --out out --dry-run", dir).code, 0);
 }
 
 // Files with a result's name that no study wrote (a results.csv, results.md or pareto.png of
@@ -281,7 +293,25 @@ TEST(Bench, BadStudiesStopBeforeAnyRun) {
     n = test::run_surge("bench . --out out", dir);
     EXPECT_EQ(n.code, kExitBadInput);
     EXPECT_NE(n.output.find("a folder: expected a study file"), std::string::npos) << n.output;
+    // Blanks, a control character and a name too long for a folder (dry run and run alike).
+    for (const auto& [name, said] :
+         {std::pair{std::string("\" \""), "name: expected a name for the output folder, not"},
+          std::pair{std::string("\"x\\u0000y\""), "name: holds a control character"},
+          std::pair{"\"" + std::string(300, 'n') + "\"", "name: 300 bytes long; expected at most"}}) {
+        test::write_text(dir / "named.toml", "name = " + name + "\n" + dam);
+        for (const char* dry : {"", " --dry-run"}) {
+            n = test::run_surge(std::string("bench named.toml") + dry, dir);
+            EXPECT_EQ(n.code, kExitBadInput) << name;
+            EXPECT_NE(n.output.find(said), std::string::npos) << n.output;
+        }
+    }
+    // A study file that is not a file: said so, not "no such study file" (and never read,
+    // which a pipe would make wait forever).
+    n = test::run_surge("bench /dev/null --out out", dir);
+    EXPECT_EQ(n.code, kExitBadInput);
+    EXPECT_NE(n.output.find("/dev/null: not a regular file"), std::string::npos) << n.output;
     EXPECT_FALSE(fs::exists(dir / "out"));
+    EXPECT_FALSE(fs::exists(dir / "out/bench"));
     // Grid values of another type than the parameter's, as a case file would refuse them
     // (their --set text alone would pass: "1" for true, "0.1" for a number).
     EXPECT_EQ(bench_study(dir, dam + "[grid]\n\"dem.body_body\" = [1.0]\n"), kExitBadInput);
@@ -388,6 +418,16 @@ TEST(Bench, GroupsGiveCasesTheirOwnGrid) {
     EXPECT_EQ(lines[2].rfind("hydrostatic-0,hydrostatic,0.01,0.01,", 0), 0u) << lines[2];
     EXPECT_NE(lines[2].find("p_bottom_rel"), std::string::npos) << lines[2];
     EXPECT_NE(lines[3].find("wall_load_rel"), std::string::npos) << lines[3];
+    // A group given twice plans two runs of the same case and parameters: said.
+    test::write_text(dir / "twice.toml", shared + dam + dam);
+    const auto r = test::run_surge("bench twice.toml --dry-run", dir);
+    EXPECT_EQ(r.code, 0) << r.output;
+    EXPECT_NE(r.output.find("runs dam_break-0 and dam_break-1 have the same case and parameters"),
+              std::string::npos)
+        << r.output;
+    test::write_text(dir / "once.toml", shared + dam + hydro);
+    EXPECT_EQ(test::run_surge("bench once.toml --dry-run", dir).output.find("the same case"),
+              std::string::npos);
 }
 
 

@@ -1,6 +1,7 @@
 // `surge compare`: an image smoke test within a tolerance, through the real executable: exit 0
 // when the images match, 1 when they differ (or their sizes do), 2 when one cannot be read.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include "cli_test_util.hpp"
 
@@ -33,6 +34,17 @@ TEST(Compare, MatchDifferAndUnreadable) {
     auto r = test::run_surge("compare same.png ref.png", dir);
     EXPECT_EQ(r.code, 0) << r.output;
     EXPECT_NE(r.output.find("0 pixels (0 %) differ"), std::string::npos) << r.output;
+    // A pipe in a picture's place is refused, not read (it would wait for a writer forever),
+    // and a --diff that cannot be created is said before the comparison.
+    ASSERT_EQ(::mkfifo((dir / "pipe.png").c_str(), 0644), 0);
+    r = test::run_surge("compare same.png pipe.png", dir);
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_NE(r.output.find("pipe.png: not a regular file"), std::string::npos) << r.output;
+    r = test::run_surge("compare same.png ref.png --diff /proc/surge_diff.png", dir);
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_NE(r.output.find("--diff /proc/surge_diff.png: cannot be created"), std::string::npos)
+        << r.output;
+    EXPECT_EQ(r.output.find("match"), std::string::npos) << r.output;
     r = test::run_surge("compare two.png ref.png", dir);  // within the default 0.2 %
     EXPECT_EQ(r.code, 0) << r.output;
     EXPECT_NE(r.output.find("2 pixels"), std::string::npos) << r.output;

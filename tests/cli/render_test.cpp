@@ -263,6 +263,12 @@ TEST(Render, BadInputExitsTwoBeforeWriting) {
     EXPECT_NE(r.output.find("out7/dam_break.mp4: has the name of an output"), std::string::npos)
         << r.output;
     EXPECT_EQ(test::slurp(dir / "out7/dam_break.mp4"), "mine");
+    // A path the file system refuses (a name over 255 bytes): the command and the path named.
+    r = test::run_surge("render run --out " + std::string(300, 'q'), dir);
+    EXPECT_EQ(r.code, kExitBadInput) << r.output;
+    EXPECT_NE(r.output.find("surge render: " + std::string(300, 'q') + ": cannot use this path"),
+              std::string::npos)
+        << r.output;
     // A particle file listed in particles.pvd but gone.
     fs::remove(run / "particles/particles_00001.vtp");
     r = test::run_surge("render run --out out3", dir);
