@@ -260,6 +260,16 @@ int run(const RunArgs& a) {
         std::cerr << "surge run: " << e.what() << "\n";
         return kExitBadInput;
     }
+    // A fixed step longer than the load's sampling interval cannot be kept: each step is
+    // shortened to land on the next sample (sim/run.cpp). Said, so the dt in the statistics
+    // and a diagnostic is not a surprise.
+    if (c.params.str("time.dt_mode") == "fixed" &&
+        c.params.real("time.dt") > c.params.real("probes.interval") * (1 + 1e-9))
+        std::cerr << "surge run: time.dt = " << sim::format_value(c.params.values().at("time.dt"))
+                  << " s is longer than probes.interval = "
+                  << sim::format_value(c.params.values().at("probes.interval"))
+                  << " s: each step is shortened to land on the next load sample, so the run "
+                     "steps at most probes.interval\n";
     const fs::path out = a.out.empty() ? fs::path("out") / c.name : fs::path(a.out);
     // The video's name is the case's: a file of the user's of that name is refused as any
     // other output's name is.

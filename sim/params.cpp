@@ -243,8 +243,8 @@ std::vector<ParamSpec> make_table() {
              "evenly spaced frames when the run has no impact or ends before them."),
         text("render.peak_sheet_times", "-0.3,-0.2,-0.1,0,0.1,0.2",
              "Times relative to the peak load [s] of the pictures of peak_sheet.png "
-             "(comma-separated, ascending; empty: no peak sheet). The frames that exist when the "
-             "peak lies near the run's end; none without an impact."),
+             "(comma-separated, ascending; empty: no peak sheet). Only the frames that exist "
+             "when the peak lies near the run's start or end; none without an impact."),
         real("render.reference_peak_N", "0.0", "N",
              "Marked on load.png: the paper's peak load (0: none).", 0.0),
         real("render.reference_peak_time_s", "0.0", "s",

@@ -696,6 +696,15 @@ TEST(RunCommandLine, OptionsAndCommandsSayWhatWasExpected) {
         EXPECT_NE(r.output.find(b.says), std::string::npos) << b.args << "\n" << r.output;
     }
     EXPECT_FALSE(fs::exists(dir / "out"));
+    // A fixed step longer than the load's sampling interval is said (the steps are shortened).
+    const auto long_dt = test::run_surge("run " + kDamBreak +
+                                             " --dry-run --set time.dt_mode=fixed "
+                                             "--set time.dt=0.004",
+                                         dir);
+    EXPECT_EQ(long_dt.code, 0) << long_dt.output;
+    EXPECT_NE(long_dt.output.find("time.dt = 0.004 s is longer than probes.interval = 0.002 s"),
+              std::string::npos)
+        << long_dt.output;
     // --set takes one key=value each, so the case may come after it.
     const auto set_first =
         test::run_surge("run --set particles.l0=0.01 " + kDamBreak + " --dry-run", dir);
