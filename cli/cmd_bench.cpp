@@ -298,8 +298,9 @@ Study parse_study(const std::string& path) {
             throw StudyError(where(s, *n) + ": name: expected a plain name for the output "
                                             "folder (a string, no '/')");
         if (name->find_first_not_of(" \t") == std::string::npos)
-            throw StudyError(where(s, *n) + ": name: expected a name for the output folder, "
-                                            "not blanks");
+            throw StudyError(where(s, *n) +
+                             ": name: expected a name for the output folder, "
+                             "not blanks");
         if (std::any_of(name->begin(), name->end(),
                         [](unsigned char ch) { return ch < 0x20 || ch == 0x7f; }))
             throw StudyError(where(s, *n) +

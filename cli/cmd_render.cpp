@@ -239,10 +239,8 @@ int render(const RenderArgs& a) {
     for (const auto& f : frames) {
         try {
             auto read = std::make_shared<sim::Frame>(render::read_vtp_frame(f.file.string()));
-            if (expected_particles >= 0 &&
-                static_cast<long>(read->x.size()) != expected_particles)
-                throw std::runtime_error(f.file.string() + ": " +
-                                         std::to_string(read->x.size()) +
+            if (expected_particles >= 0 && static_cast<long>(read->x.size()) != expected_particles)
+                throw std::runtime_error(f.file.string() + ": " + std::to_string(read->x.size()) +
                                          " particles, but the run has " +
                                          std::to_string(expected_particles) +
                                          " (summary.json): truncated or damaged?");

@@ -156,9 +156,9 @@ void write_load_plot(const std::string& path, const sim::RunRecord& record,
             const double lo = record.still_water_N, hi = record.still_water_with_bodies_N;
             // One decimal, as the paper's loads; a load under 1 N (a small tank) with two
             // significant digits, so its label is not read as another level.
-            std::snprintf(buf, sizeof buf,
-                          lo < 1.0 ? "still water (analytic) %.2g N" : "still water (analytic) %.1f N",
-                          lo);
+            std::snprintf(
+                buf, sizeof buf,
+                lo < 1.0 ? "still water (analytic) %.2g N" : "still water (analytic) %.1f N", lo);
             level(lo, buf);
             if (std::isfinite(hi) && std::isfinite(lo) && hi > 1.01 * lo) {
                 std::snprintf(buf, sizeof buf, "still water with the bodies' weight %.1f N", hi);

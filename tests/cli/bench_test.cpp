@@ -297,7 +297,8 @@ TEST(Bench, BadStudiesStopBeforeAnyRun) {
     for (const auto& [name, said] :
          {std::pair{std::string("\" \""), "name: expected a name for the output folder, not"},
           std::pair{std::string("\"x\\u0000y\""), "name: holds a control character"},
-          std::pair{"\"" + std::string(300, 'n') + "\"", "name: 300 bytes long; expected at most"}}) {
+          std::pair{"\"" + std::string(300, 'n') + "\"",
+                    "name: 300 bytes long; expected at most"}}) {
         test::write_text(dir / "named.toml", "name = " + name + "\n" + dam);
         for (const char* dry : {"", " --dry-run"}) {
             n = test::run_surge(std::string("bench named.toml") + dry, dir);

@@ -161,8 +161,7 @@ TEST(Render, BadInputExitsTwoBeforeWriting) {
     r = test::run_surge("render run --color-by pressure --color-min 5 --out out3", dir);
     EXPECT_EQ(r.code, kExitBadInput) << r.output;
     EXPECT_NE(r.output.find("render.color_max = 0"), std::string::npos) << r.output;
-    EXPECT_NE(r.output.find("render.color_min = 5 (--color-min)"), std::string::npos)
-        << r.output;
+    EXPECT_NE(r.output.find("render.color_min = 5 (--color-min)"), std::string::npos) << r.output;
     EXPECT_NE(r.output.find("color_max > color_min"), std::string::npos) << r.output;
     r = test::run_surge("render run --color-max 1e12 --out out3", dir);
     EXPECT_EQ(r.code, kExitBadInput) << r.output;
@@ -210,9 +209,9 @@ TEST(Render, BadInputExitsTwoBeforeWriting) {
     EXPECT_FALSE(fs::exists(dir / "out5"));
     // A particle count in the header that is not the run's: fewer (VTK reads them) or one it
     // cannot allocate. Each named with its file.
-    const std::string count = "NumberOfPoints=\"" +
-                              std::to_string(nlohmann::json::parse(summary)["particles"]["total"].get<long>()) +
-                              "\"";
+    const std::string count =
+        "NumberOfPoints=\"" +
+        std::to_string(nlohmann::json::parse(summary)["particles"]["total"].get<long>()) + "\"";
     ASSERT_NE(good.find(count), std::string::npos);
     for (const auto& [points, said] :
          {std::pair{"10", "particles_00002.vtp: 10 particles, but the run has"},
@@ -255,8 +254,7 @@ TEST(Render, BadInputExitsTwoBeforeWriting) {
     EXPECT_NE(r.output.find(".out6.partial: surge stages the outputs there, but it is a link"),
               std::string::npos)
         << r.output;
-    EXPECT_EQ(std::distance(fs::directory_iterator(dir / "precious"), fs::directory_iterator()),
-              1);
+    EXPECT_EQ(std::distance(fs::directory_iterator(dir / "precious"), fs::directory_iterator()), 1);
     test::write_text(dir / "out7/dam_break.mp4", "mine");
     r = test::run_surge("render run --out out7", dir);
     EXPECT_EQ(r.code, kExitBadInput) << r.output;

@@ -187,8 +187,7 @@ TEST(RunOutputs, AStagingPlaceOrAVideoNameNoSurgeMadeIsRefusedNotEmptied) {
               std::string::npos)
         << r.output;
     EXPECT_EQ(test::slurp(dir / "precious/a.txt"), "mine\n");
-    EXPECT_EQ(std::distance(fs::directory_iterator(dir / "precious"), fs::directory_iterator()),
-              1);
+    EXPECT_EQ(std::distance(fs::directory_iterator(dir / "precious"), fs::directory_iterator()), 1);
     fs::remove(dir / ".sp.partial");
     test::write_text(dir / ".sp.partial/notes.txt", "mine\n");
     r = test::run_surge(cmd + " --dry-run", dir);
