@@ -14,6 +14,8 @@ cd build-sanitize
 export OMP_WAIT_POLICY=PASSIVE
 unset SURGE_UPDATE_REFERENCES
 # Leaks are not checked: VTK, Mesa and libgomp keep allocations to the process's end by design.
-export ASAN_OPTIONS="detect_leaks=0:abort_on_error=1:strict_string_checks=1"
+# A request too large to serve throws std::bad_alloc, as it does without the sanitizer (a damaged
+# particle file's count, which surge render reports; ASan would otherwise abort the process).
+export ASAN_OPTIONS="detect_leaks=0:abort_on_error=1:strict_string_checks=1:allocator_may_return_null=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 ctest --output-on-failure --parallel 2 -LE "stress|slow" "$@"
