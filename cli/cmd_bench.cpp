@@ -269,6 +269,7 @@ Study parse_study(const std::string& path) {
                                        "study file (TOML)"
                                      : ": no such study file"));
     }
+    if (std::string err = sim::overlong_toml_line(path); !err.empty()) throw StudyError(err);
     toml::table tbl;
     try {
         tbl = toml::parse_file(path);

@@ -107,6 +107,7 @@ void read_file(const fs::path& file, RawCase& out, std::vector<std::string>& fil
                                 "case folder or its case.toml)");
     std::ifstream probe(file);
     if (!probe) throw CaseError(fname + ": cannot read the case file (permission?)");
+    if (std::string err = overlong_toml_line(fname); !err.empty()) throw CaseError(err);
     toml::table tbl;
     try {
         tbl = toml::parse_file(fname);

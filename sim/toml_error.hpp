@@ -33,6 +33,24 @@ inline std::string toml_syntax_error(const std::string& file, const toml::parse_
     return os.str();
 }
 
+// The longest line a case file or study may have. A key nested N tables deep takes a line of at
+// least 2N bytes (a header or dotted key spells its whole path, and toml++ caps inline tables at
+// 256 levels), and toml++ 3.3 overflows its stack past about 30,000 levels: a segfault, not an
+// error. Capping the line caps the depth at 10,000, which it reads.
+constexpr std::size_t kMaxTomlLineBytes = 20000;
+// "FILE:LINE: a line of N bytes; ..." for the first line longer than that, or "".
+inline std::string overlong_toml_line(const std::string& file) {
+    std::ifstream in(file, std::ios::binary);
+    std::string line;
+    for (std::size_t n = 1; std::getline(in, line); ++n)
+        if (line.size() > kMaxTomlLineBytes)
+            return file + ":" + std::to_string(n) + ": a line of " + std::to_string(line.size()) +
+                   " bytes; expected at most " + std::to_string(kMaxTomlLineBytes) +
+                   " (a longer line could hold a key nested deeper than the TOML reader "
+                   "takes)";
+    return "";
+}
+
 // Whether a float node that reads as 0 was written as a non-zero number too small for a double
 // (1e-400): toml++ rounds it to 0 without a word, which would turn a mistyped tolerance or
 // viscosity into a different model. The literal is read back from the file.

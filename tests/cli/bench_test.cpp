@@ -306,6 +306,11 @@ TEST(Bench, BadStudiesStopBeforeAnyRun) {
             EXPECT_NE(n.output.find(said), std::string::npos) << n.output;
         }
     }
+    // A line too long for the TOML reader (a key nested 40,000 deep crashed it).
+    test::write_text(dir / "named.toml", dam + "a" + std::string(30000, 'b') + " = 1\n");
+    n = test::run_surge("bench named.toml --dry-run", dir);
+    EXPECT_EQ(n.code, kExitBadInput);
+    EXPECT_NE(n.output.find("named.toml:2: a line of 30005 bytes"), std::string::npos) << n.output;
     // A study file that is not a file: said so, not "no such study file" (and never read,
     // which a pipe would make wait forever).
     n = test::run_surge("bench /dev/null --out out", dir);

@@ -236,6 +236,12 @@ TEST(CaseFile, UnreadableFileAndSyntaxError) {
     // A key given twice is named as written (toml++ alone garbles a quoted one).
     expect_mentions(error_of("twice", "\"time.end\" = 1.0\n\"time.end\" = 2.0\n"),
                     {"case.toml:2", "\"time.end\" (a key given twice)"});
+    // A table 40,000 levels deep (a line of 80,000 bytes) overflowed toml++'s stack: refused by
+    // its line's length before it is parsed.
+    std::string deep = "[a";
+    for (int i = 1; i < 40000; ++i) deep += ".a";
+    expect_mentions(error_of("deep", kGood + deep + "]\n"),
+                    {"case.toml:", ": a line of 80001 bytes; expected at most 20000"});
 }
 
 TEST(CaseFile, ExtendsInheritsAndOverrides) {
