@@ -288,20 +288,60 @@ void number_points(render::Image& image, vtkChartXY* chart, const FrontKey& key)
     }
 }
 
-// The key's lines in the strip of `image` from row y_top down, each shortened to the width.
-void draw_key(render::Image& image, int x0, int y_top, int width, const FrontKey& key) {
+render::TextStyle key_style() {
     render::TextStyle style;
     style.font_px = kKeyFont;
     style.serif = true;
-    for (std::size_t i = 0; i < key.lines.size(); ++i) {
-        std::string line = key.lines[i];
-        while (line.size() > 8 && render::text_size(line, style).width > width - 24)
-            line = line.substr(0, line.size() - 4) + "...";
-        render::draw_text(image, x0 + 12, y_top - static_cast<int>(i + 1) * kKeyLine, line, style);
-    }
+    return style;
+}
+
+// The key's lines (wrap_key_lines) in the strip of `image` from row y_top down.
+void draw_key(render::Image& image, int x0, int y_top, const std::vector<std::string>& lines) {
+    for (std::size_t i = 0; i < lines.size(); ++i)
+        render::draw_text(image, x0 + 12, y_top - static_cast<int>(i + 1) * kKeyLine, lines[i],
+                          key_style());
 }
 
 }  // namespace
+
+std::vector<std::string> wrap_key_lines(const std::vector<std::string>& lines, int width_px) {
+    const render::TextStyle style = key_style();
+    const int room = width_px - 24;
+    auto fits = [&](const std::string& t) { return render::text_size(t, style).width <= room; };
+    auto shortened = [&](std::string t) {
+        while (t.size() > 8 && !fits(t)) t = t.substr(0, t.size() - 4) + "...";
+        return t;
+    };
+    const std::string indent = "      ";
+    std::vector<std::string> out;
+    for (const std::string& line : lines) {
+        if (fits(line)) {
+            out.push_back(line);
+            continue;
+        }
+        // Pieces ending at each "; " or ", " (the separator kept on the piece before).
+        std::vector<std::string> pieces;
+        std::size_t start = 0;
+        for (std::size_t i = 0; i + 1 < line.size(); ++i)
+            if ((line[i] == ';' || line[i] == ',') && line[i + 1] == ' ') {
+                pieces.push_back(line.substr(start, i + 1 - start));
+                start = i + 2;
+            }
+        pieces.push_back(line.substr(start));
+        std::string current;
+        for (const std::string& piece : pieces) {
+            const std::string joined = current.empty() ? piece : current + " " + piece;
+            if (current.empty() || fits(joined)) {
+                current = joined;
+                continue;
+            }
+            out.push_back(shortened(current));
+            current = indent + piece;
+        }
+        out.push_back(shortened(current));
+    }
+    return out;
+}
 
 void write_pareto_plot(const std::string& path, const std::vector<ParetoPoint>& points,
                        const std::string& title, int left_out, int width, int height) {
@@ -329,7 +369,8 @@ void write_pareto_plot(const std::string& path, const std::vector<ParetoPoint>& 
         }
         FrontKey key;
         if (!by_series.empty()) key = front_key(by_series.begin()->second);
-        const int strip = key_height(key.lines.size());
+        const std::vector<std::string> key_lines = wrap_key_lines(key.lines, width);
+        const int strip = key_height(key_lines.size());
         render::ChartCanvas canvas(width, height - strip);
         vtkChartXY* chart = canvas.chart();
         title_style(chart, (by_series.empty() ? title + " (no finite errors)" : title) + note, 22);
@@ -349,7 +390,7 @@ void write_pareto_plot(const std::string& path, const std::vector<ParetoPoint>& 
         render::Image image(width, height);
         std::fill(image.rgb.begin(), image.rgb.end(), 255);
         render::paste(plot, image, 0, strip);
-        draw_key(image, 0, strip, width, key);
+        draw_key(image, 0, strip, key_lines);
         render::write_png(path, image, render::PngSpeed::Small);
         return;
     }
@@ -359,13 +400,15 @@ void write_pareto_plot(const std::string& path, const std::vector<ParetoPoint>& 
     const int n = static_cast<int>(by_series.size());
     const int cols = (n == 2 || n == 4) ? 2 : 3;
     const int rows = (n + cols - 1) / cols;
+    constexpr int kPanelW = 600, kChartH = 420, kCaptionH = 44;
     std::map<std::string, FrontKey> keys;
+    std::map<std::string, std::vector<std::string>> key_lines;
     std::size_t most = 0;
     for (const auto& [name, pts] : by_series) {
         keys[name] = front_key(pts);
-        most = std::max(most, keys[name].lines.size());
+        key_lines[name] = wrap_key_lines(keys[name].lines, kPanelW);
+        most = std::max(most, key_lines[name].size());
     }
-    constexpr int kPanelW = 600, kChartH = 420, kCaptionH = 44;
     const int strip = key_height(most), panel_h = kChartH + strip;
     render::Image sheet(cols * kPanelW, rows * panel_h + kCaptionH);
     std::fill(sheet.rgb.begin(), sheet.rgb.end(), 255);
@@ -383,7 +426,7 @@ void write_pareto_plot(const std::string& path, const std::vector<ParetoPoint>& 
         const int col = k % cols, row = k / cols;                       // row 0 at the top
         const int x0 = col * kPanelW, y0 = (rows - 1 - row) * panel_h;  // bottom-up rows
         render::paste(panel, sheet, x0, y0 + strip);
-        draw_key(sheet, x0, y0 + strip, kPanelW, keys[name]);
+        draw_key(sheet, x0, y0 + strip, key_lines[name]);
         ++k;
     }
     render::TextStyle style;
@@ -399,6 +442,10 @@ void write_pareto_plot(const std::string& path, const std::vector<ParetoPoint>& 
 }
 
 #else
+
+std::vector<std::string> wrap_key_lines(const std::vector<std::string>& lines, int) {
+    return lines;
+}
 
 void write_pareto_plot(const std::string& path, const std::vector<ParetoPoint>&, const std::string&,
                        int, int, int) {

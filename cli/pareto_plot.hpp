@@ -31,6 +31,12 @@ void mark_pareto_front(std::vector<ParetoPoint>& points);
 // chart.
 std::map<std::string, std::vector<std::string>> pareto_keys(const std::vector<ParetoPoint>& points);
 
+// The key's lines as drawn under a chart `width_px` wide: a line too long is broken after one
+// of its "; " or ", " and goes on indented on the next, and only a single setting wider than
+// the chart is shortened with "...". Needs render/ (the text is measured as drawn); without it
+// the lines come back as they are.
+std::vector<std::string> wrap_key_lines(const std::vector<std::string>& lines, int width_px);
+
 // Renders the chart off-screen (render/'s OSMesa context) and writes a PNG: width x height for
 // one measure, panels of 600 x 420 for several. left_out: runs with no reference error (said in
 // the caption). Throws std::runtime_error; without render/ in the build it throws saying so.

@@ -673,6 +673,34 @@ TEST(Bench, ParetoKeyNamesEachFrontRunBySettingsThatDiffer) {
     EXPECT_EQ(keys.at("front_rms"), rms);
     // One plotted run: nothing differs, so the line is its name, time and error.
     EXPECT_EQ(keys.at("load_rel"), std::vector<std::string>{"1  water_slope-0: 4 s, |error| 0.1"});
+#ifdef SURGE_HAVE_RENDER
+    // Drawn under a 600-pixel panel, a key line too long is broken after its settings'
+    // separators and goes on indented, every setting whole; a short one stays one line.
+    std::string line = "1  dam_break-0: 1 s, |error| 0.3";
+    const char* sep = "; ";
+    for (int i = 0; i < 12; ++i) {
+        line += sep + std::string("setting_") + std::to_string(i) + " = 0.00" + std::to_string(i);
+        sep = ", ";
+    }
+    const auto wrapped = wrap_key_lines({line, rms[2]}, 600);
+    ASSERT_GE(wrapped.size(), 3u);
+    EXPECT_EQ(wrapped.back(), rms[2]);
+    std::string joined;
+    for (std::size_t i = 0; i + 1 < wrapped.size(); ++i) {
+        EXPECT_EQ(wrapped[i].find("..."), std::string::npos) << wrapped[i];
+        if (i > 0) {
+            EXPECT_EQ(wrapped[i].rfind("      ", 0), 0u) << wrapped[i];
+            joined += " " + wrapped[i].substr(6);
+        } else {
+            joined = wrapped[i];
+        }
+    }
+    EXPECT_EQ(joined, line);
+    // A single setting wider than the chart is shortened.
+    const auto one = wrap_key_lines({"1  x: 1 s, |error| 1; v = " + std::string(300, 'v')}, 600);
+    ASSERT_EQ(one.size(), 2u);
+    EXPECT_NE(one[1].find("..."), std::string::npos) << one[1];
+#endif
 }
 
 // An error is compared only with errors taken over the same simulated time: a dam break cut
