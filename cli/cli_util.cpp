@@ -332,11 +332,12 @@ std::string check_output_dir(const fs::path& dir, bool pictures_only,
                        "another --out";
             }
     }
-    // A run staging in either place (beside the folder or inside it) holds it.
-    if (folder_in_use(staging_beside(dir)) || folder_in_use(staging_inside(dir)))
-        return busy_message(dir);
-    for (const fs::path& staging : {staging_beside(dir), staging_inside(dir)})
+    // A run staging in either place (beside the folder or inside it) holds it; a place taken
+    // by something no surge made is refused.
+    for (const fs::path& staging : {staging_beside(dir), staging_inside(dir)}) {
+        if (folder_in_use(staging)) return busy_message(dir);
         if (std::string err = foreign_staging(staging); !err.empty()) return err;
+    }
     return "";
 }
 

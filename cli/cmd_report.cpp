@@ -241,6 +241,21 @@ fs::path find_video(const CaseRun& r) {
     return found.empty() ? fs::path() : found.front();
 }
 
+// Writes `to` through a file beside it (`.<name>.partial`), renamed over it when whole, so a
+// failure halfway leaves no half picture under the report's name.
+template <class Write>
+void write_whole(const fs::path& to, Write&& write) {
+    const fs::path tmp = to.parent_path() / ("." + to.filename().string() + ".partial");
+    try {
+        write(tmp.string());
+    } catch (...) {
+        std::error_code ec;
+        fs::remove(tmp, ec);
+        throw;
+    }
+    fs::rename(tmp, to);
+}
+
 // The report's preview of a run's video, beside its images.
 fs::path preview_path(const fs::path& out, const CaseRun& r) {
     return out / r.label / (r.name + "_preview.mp4");
@@ -324,8 +339,7 @@ bool write_preview(const CaseRun& r, const fs::path& to) {
     const double run_fps = num(r.summary.value("parameters", json::object()), "render.fps");
     const double fps = run_fps > 0 ? run_fps : 30.0;
     fs::create_directories(to.parent_path());
-    const fs::path tmp = to.parent_path() / ("." + to.filename().string() + ".partial");
-    try {
+    write_whole(to, [&](const std::string& tmp) {
         std::unique_ptr<render::VideoEncoder> video;
         for (const auto& f : frames) {
             const render::Image frame = render::read_png(f.string());
@@ -333,7 +347,7 @@ bool write_preview(const CaseRun& r, const fs::path& to) {
             // discs still sharp (docs/rendering.md).
             if (!video)
                 video = std::make_unique<render::VideoEncoder>(
-                    tmp.string(), frame.width, frame.height,
+                    tmp, frame.width, frame.height,
                     render::VideoOptions{fps, 30, "veryfast", 0, 2});
             try {
                 video->add_frame(frame);
@@ -342,12 +356,7 @@ bool write_preview(const CaseRun& r, const fs::path& to) {
             }
         }
         video->close();
-    } catch (...) {
-        std::error_code ec;
-        fs::remove(tmp, ec);
-        throw;
-    }
-    fs::rename(tmp, to);
+    });
     return true;
 #else
     (void)r;
@@ -839,21 +848,6 @@ std::string markdown_report(const std::vector<CaseRun>& runs, const Columns& col
 }
 
 }  // namespace
-
-// Writes `to` through a file beside it (`.<name>.partial`), renamed over it when whole, so a
-// failure halfway leaves no half picture under the report's name.
-template <class Write>
-void write_whole(const fs::path& to, Write&& write) {
-    const fs::path tmp = to.parent_path() / ("." + to.filename().string() + ".partial");
-    try {
-        write(tmp.string());
-    } catch (...) {
-        std::error_code ec;
-        fs::remove(tmp, ec);
-        throw;
-    }
-    fs::rename(tmp, to);
-}
 
 // loads.png: the averaged load of every run that had an impact, from its load.csv, against
 // the time after that impact; written when there are two or more (one is its own load.png).
