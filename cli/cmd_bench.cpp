@@ -302,17 +302,14 @@ Study parse_study(const std::string& path) {
             throw StudyError(where(s, *n) +
                              ": name: expected a name for the output folder, "
                              "not blanks");
-        if (std::any_of(name->begin(), name->end(),
-                        [](unsigned char ch) { return ch < 0x20 || ch == 0x7f; }))
+        if (sim::has_control_char(*name))
             throw StudyError(where(s, *n) +
                              ": name: holds a control character (a NUL, a tab, a newline, ...); "
                              "expected a plain name for the output folder");
-        // It names out/bench/<name>/ and its staging folder beside it (.<name>...): a file
-        // name of at most 255 bytes with room for that, as case.name.
-        constexpr std::size_t kMaxNameBytes = 200;
-        if (name->size() > kMaxNameBytes)
+        // It names out/bench/<name>/ and its staging folder beside it, as case.name does.
+        if (name->size() > sim::kMaxNameBytes)
             throw StudyError(where(s, *n) + ": name: " + std::to_string(name->size()) +
-                             " bytes long; expected at most " + std::to_string(kMaxNameBytes) +
+                             " bytes long; expected at most " + std::to_string(sim::kMaxNameBytes) +
                              " (it names the output folder)");
         s.name = *name;
     }

@@ -23,12 +23,6 @@ namespace {
 
 constexpr int kMaxExtendsDepth = 8;
 
-// A tab, a newline, a NUL, ...: nothing a folder or a CSV column should be named with.
-bool has_control_char(const std::string& s) {
-    return std::any_of(s.begin(), s.end(),
-                       [](char ch) { return static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f; });
-}
-
 std::string sci(double v) {
     std::ostringstream os;
     os.precision(2);
@@ -721,10 +715,8 @@ void validate_case(const Case& c, double end_time) {
     if (name.find('/') != std::string::npos || name == "." || name == "..")
         throw CaseError(key_where(c, "case.name") + ": case.name = '" + name +
                         "': expected a plain name (it names the output folder), no '/'");
-    // It names out/<name>/, the staging folder out/.<name>.partial and <name>.mp4: a file
-    // name of at most 255 bytes with room for those.
+    // It names out/<name>/, the staging folder out/.<name>.partial and <name>.mp4 (kMaxNameBytes).
     // Unset (""), the case's folder gives the name, c.name.
-    constexpr std::size_t kMaxNameBytes = 200;
     const std::string what =
         name.empty() ? "the case folder's name (case.name unset)" : "case.name";
     if (!name.empty() && name.find_first_not_of(" \t") == std::string::npos)
@@ -831,6 +823,11 @@ void validate_case(const Case& c, double end_time) {
         if (p.kind == "pressure" && (p.x < 0 || p.x > L || p.y < 0 || p.y > H))
             throw CaseError(p.where + ": x, y: expected a point inside the flume");
     }
+}
+
+bool has_control_char(const std::string& s) {
+    return std::any_of(s.begin(), s.end(),
+                       [](char ch) { return static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f; });
 }
 
 }  // namespace surge::sim

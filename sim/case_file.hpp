@@ -108,4 +108,11 @@ std::vector<double> peak_sheet_times(const Case& c);
 // The body shape the case asks for (offsets from the centre [m]); throws CaseError.
 std::vector<Vec> case_body_shape(const Case& c);
 
+// A name that names an output folder (case.name, a bench study's name): it names out/<name>/,
+// the staging folder beside it and the video, so a file name of at most 255 bytes with room
+// for those; and no control character.
+inline constexpr std::size_t kMaxNameBytes = 200;
+// A tab, a newline, a NUL, ...: nothing a folder or a CSV column should be named with.
+bool has_control_char(const std::string& s);
+
 }  // namespace surge::sim
