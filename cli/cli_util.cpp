@@ -95,6 +95,37 @@ const char* const kRenderOutputs[] = {"frames", "contact_sheet.png", "peak_sheet
                                       "render.json"};
 const char* const kOtherRunOutputs[] = {"summary.json", "load.csv",  "probes.csv",
                                         "checkpoint",   "particles", "particles.pvd"};
+
+// Whether `name` is a file a run writes into its output folder `folder`: frames/frame_%05d.png
+// (render/render_sink.cpp), particles/particles_%05d.vtp (render/vtp_writer.cpp),
+// checkpoint/last.csv and last_bodies.csv (sim/run.cpp).
+bool written_by_a_run(const std::string& folder, const std::string& name) {
+    auto numbered = [&](const std::string& stem, const std::string& ext) {
+        if (name.size() < stem.size() + 5 + ext.size() || !name.starts_with(stem) ||
+            !name.ends_with(ext))
+            return false;
+        for (std::size_t i = stem.size(); i < name.size() - ext.size(); ++i)
+            if (!std::isdigit(static_cast<unsigned char>(name[i]))) return false;
+        return true;
+    };
+    if (folder == "frames") return numbered("frame_", ".png");
+    if (folder == "particles") return numbered("particles_", ".vtp");
+    if (folder == "checkpoint") return name == "last.csv" || name == "last_bodies.csv";
+    return false;
+}
+
+// The first thing in the output folder dir/folder (an earlier run's frames/, particles/ or
+// checkpoint/, which the new outputs replace as a whole) that no run writes there: a file the
+// user put in beside the frames. Empty when there is none, or when dir/folder is no folder.
+fs::path foreign_in_output_folder(const fs::path& dir, const std::string& folder) {
+    std::error_code ec;
+    if (!fs::is_directory(fs::symlink_status(dir / folder, ec))) return {};
+    for (const auto& e : fs::directory_iterator(dir / folder, ec)) {
+        const bool file = fs::is_regular_file(fs::symlink_status(e.path(), ec));
+        if (!file || !written_by_a_run(folder, e.path().filename().string())) return e.path();
+    }
+    return {};
+}
 }  // namespace
 
 CLI::Validator folder_path() {
@@ -331,6 +362,14 @@ std::string check_output_dir(const fs::path& dir, bool pictures_only,
                        " lists it), and the outputs would replace it: move it, or give "
                        "another --out";
             }
+        // An earlier run's output folder goes as a whole when the new outputs replace it (even
+        // when this run writes no frames: --no-render), so what the user put in it would go too.
+        for (const auto& n : names)
+            if (previous.count(n))
+                if (const fs::path f = foreign_in_output_folder(dir, n); !f.empty())
+                    return f.string() + ": is in " + (dir / n).string() +
+                           ", which an earlier run wrote and this run replaces as a whole, but "
+                           "no surge run writes it: move it out, or give another --out";
     }
     // A run staging in either place (beside the folder or inside it) holds it; a place taken
     // by something no surge made is refused.

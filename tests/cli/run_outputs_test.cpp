@@ -220,6 +220,45 @@ TEST(RunOutputs, AStagingPlaceOrAVideoNameNoSurgeMadeIsRefusedNotEmptied) {
     EXPECT_EQ(test::slurp(dir / "v/dam_break.mp4"), "mine\n");
 }
 
+// An earlier run's frames/ (particles/, checkpoint/) is replaced as a whole by the next run's
+// outputs, also by a run that writes no frames: a file the user put in it is refused, before the
+// run, not lost with the folder.
+TEST(RunOutputs, AUsersFileInAnEarlierRunsFramesIsRefusedNotLost) {
+    const auto dir = test::fresh_dir();
+    const std::string cmd = "run " + kDamBreak + " --out f --end-time 0.01";
+    auto r = test::run_surge(cmd + " --set output.vtp=true", dir);
+    ASSERT_EQ(r.code, 0) << r.output;
+    ASSERT_TRUE(fs::exists(dir / "f/frames/frame_00000.png"));
+    ASSERT_TRUE(fs::exists(dir / "f/particles/particles_00000.vtp"));
+    for (const char* folder : {"frames", "particles"}) {
+        const fs::path mine = dir / "f" / folder / "notes.txt";
+        test::write_text(mine, "mine\n");
+        for (const char* more : {" --no-render --dry-run", " --no-render", ""}) {
+            r = test::run_surge(cmd + more, dir);
+            EXPECT_EQ(r.code, 2) << more << "\n" << r.output;
+            EXPECT_NE(r.output.find(std::string("f/") + folder + "/notes.txt: is in f/" + folder +
+                                    ", which an earlier run wrote and this run replaces as a "
+                                    "whole, but no surge run writes it"),
+                      std::string::npos)
+                << r.output;
+            EXPECT_EQ(test::slurp(mine), "mine\n");
+        }
+        fs::remove(mine);
+    }
+    // A re-render replaces frames/ too.
+    test::write_text(dir / "f/frames/sub/a.png", "mine\n");
+    r = test::run_surge("render f", dir);
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_NE(r.output.find("f/frames/sub: is in f/frames"), std::string::npos) << r.output;
+    EXPECT_EQ(test::slurp(dir / "f/frames/sub/a.png"), "mine\n");
+    fs::remove_all(dir / "f/frames/sub");
+    // With only the run's own files there, the next run replaces them.
+    r = test::run_surge(cmd + " --no-render", dir);
+    ASSERT_EQ(r.code, 0) << r.output;
+    EXPECT_FALSE(fs::exists(dir / "f/frames"));
+    EXPECT_FALSE(fs::exists(dir / "f/particles"));
+}
+
 // A summary.json that surge did not write (not JSON, or JSON without a case) is the user's:
 // refused and kept, not taken for a run's record and replaced.
 TEST(RunOutputs, ASummaryJsonSurgeDidNotWriteIsRefusedNotReplaced) {
