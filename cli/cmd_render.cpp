@@ -231,19 +231,33 @@ int render(const RenderArgs& a) {
     for (auto* s : sinks.list()) s->begin(scene);
     // The renderer works on its own thread, so reading the next file overlaps drawing this one.
     // Every particle file holds every particle of the run (summary.json's count, where it has
-    // one): a file with fewer or more is damaged, though VTK reads it.
-    long expected_particles = -1;
-    if (const auto it = summary.find("particles"); it != summary.end() && it->is_object())
-        if (const auto t = it->find("total"); t != it->end() && t->is_number_unsigned())
-            expected_particles = t->get<long>();
+    // one), less an opened gate's from its opening on (summary.json's particles.gate; up to all
+    // of the walls and dummies where a summary has no such count): a file with fewer or more
+    // is damaged, though VTK reads it.
+    long total_particles = -1, gate_particles = -1, wall_particles = 0;
+    if (const auto it = summary.find("particles"); it != summary.end() && it->is_object()) {
+        auto count = [&](const char* key) -> long {
+            const auto t = it->find(key);
+            return t != it->end() && t->is_number_unsigned() ? t->get<long>() : -1;
+        };
+        total_particles = count("total");
+        gate_particles = count("gate");
+        wall_particles = std::max(0L, count("wall")) + std::max(0L, count("dummy"));
+    }
+    const long fewest = total_particles - (gate_particles >= 0 ? gate_particles : wall_particles);
     for (const auto& f : frames) {
         try {
             auto read = std::make_shared<sim::Frame>(render::read_vtp_frame(f.file.string()));
-            if (expected_particles >= 0 && static_cast<long>(read->x.size()) != expected_particles)
-                throw std::runtime_error(f.file.string() + ": " + std::to_string(read->x.size()) +
-                                         " particles, but the run has " +
-                                         std::to_string(expected_particles) +
-                                         " (summary.json): truncated or damaged?");
+            const long n = static_cast<long>(read->x.size());
+            if (total_particles >= 0 && n != total_particles &&
+                !(gate_particles > 0 && n == fewest) &&
+                !(gate_particles < 0 && n >= fewest && n < total_particles))
+                throw std::runtime_error(
+                    f.file.string() + ": " + std::to_string(n) + " particles, but the run has " +
+                    std::to_string(total_particles) +
+                    (gate_particles > 0 ? " (" + std::to_string(fewest) + " once its gate opened)"
+                                        : std::string()) +
+                    " (summary.json): truncated or damaged?");
             read->peak_time = record.peak_time;  // the run's peak, known here from the start
             std::shared_ptr<const sim::Frame> frame = std::move(read);
             for (auto* s : sinks.list()) s->consume(frame);

@@ -585,11 +585,15 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
     j["case_file"] = c.file;
     j["version"] = SURGE_VERSION;
     j["status"] = result.completed ? "completed" : "unstable";
-    j["particles"] = {{"fluid", scene.count(Kind::Fluid)},
-                      {"rigid", scene.count(Kind::Rigid)},
-                      {"wall", scene.count(Kind::Wall)},
-                      {"dummy", scene.count(Kind::Dummy)},
-                      {"total", scene.particles.size()}};
+    // "gate": the particles of the walls that open (counted in "wall" and "dummy"), which the
+    // frames and particle files leave out from the opening on (make_frame).
+    std::size_t gate_particles = 0;
+    for (std::size_t i = 0; i < scene.particles.size(); ++i)
+        if (const int w = scene.particles.wall[i]; w >= 0 && scene.walls[w].open_time >= 0.0)
+            ++gate_particles;
+    j["particles"] = {{"fluid", scene.count(Kind::Fluid)}, {"rigid", scene.count(Kind::Rigid)},
+                      {"wall", scene.count(Kind::Wall)},   {"dummy", scene.count(Kind::Dummy)},
+                      {"total", scene.particles.size()},   {"gate", gate_particles}};
     j["steps"] = st.steps;
     j["simulated_time_s"] = solver.time();
     j["end_time_s"] = t_end;

@@ -68,6 +68,46 @@ TEST(Render, ReproducesTheRunsOwnImages) {
     EXPECT_EQ(frame.height, 180);
 }
 
+// A gate's particles are in the particle files until it opens and left out after (as in the
+// run's own frames): every file is taken, and the frames come out as the run drew them. A file
+// with neither count is still refused.
+TEST(Render, ReproducesAGatedRunsOwnImages) {
+    const auto dir = test::fresh_dir();
+    const auto r0 = test::run_surge(std::string("run '") + SURGE_SOURCE_DIR +
+                                        "/cases/dam_break' --end-time 0.02 --set flume.gate_x=0.08 "
+                                        "--set flume.gate_open_time=0.01 --set output.vtp=true "
+                                        "--set render.width=320 --set render.height=180 --out run",
+                                    dir);
+    ASSERT_EQ(r0.code, 0) << r0.output;
+    const fs::path run = dir / "run";
+    const auto summary = nlohmann::json::parse(test::slurp(run / "summary.json"));
+    const long total = summary["particles"]["total"].get<long>();
+    const long gate = summary["particles"]["gate"].get<long>();
+    ASSERT_GT(gate, 0);
+    const std::string first = test::slurp(run / "particles/particles_00000.vtp");
+    const std::string last = test::slurp(run / "particles/particles_00004.vtp");
+    EXPECT_NE(first.find("NumberOfPoints=\"" + std::to_string(total) + "\""), std::string::npos);
+    EXPECT_NE(last.find("NumberOfPoints=\"" + std::to_string(total - gate) + "\""),
+              std::string::npos);
+    fs::rename(run / "frames", dir / "live_frames");
+    auto r = test::run_surge("render run", dir);
+    ASSERT_EQ(r.code, 0) << r.output;
+    for (const auto& e : fs::directory_iterator(dir / "live_frames"))
+        EXPECT_TRUE(test::slurp(e.path()) == test::slurp(run / "frames" / e.path().filename()))
+            << e.path().filename();
+    std::string damaged = last;
+    damaged.replace(damaged.find("NumberOfPoints=\""), 16 + std::to_string(total - gate).size() + 1,
+                    "NumberOfPoints=\"" + std::to_string(total - gate - 1) + "\"");
+    test::write_text(run / "particles/particles_00004.vtp", damaged);
+    r = test::run_surge("render run --out again", dir);
+    EXPECT_EQ(r.code, kExitBadInput) << r.output;
+    EXPECT_NE(r.output.find("particles_00004.vtp: " + std::to_string(total - gate - 1) +
+                            " particles, but the run has " + std::to_string(total) + " (" +
+                            std::to_string(total - gate) + " once its gate opened)"),
+              std::string::npos)
+        << r.output;
+}
+
 // The sheet around the peak follows the largest load as the run goes, the re-render knows the
 // peak from the start: the same frames and labels either way. The still-water tank has an
 // impact at once and its peak within 0.1 s.
