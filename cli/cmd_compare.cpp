@@ -108,6 +108,10 @@ int compare_images_command(const CompareArgs& a) {
         std::cout << "surge compare: " << a.actual << " is " << actual.width << "x" << actual.height
                   << ", " << a.reference << " is " << reference.width << "x" << reference.height
                   << ": differ\n";
+        if (!a.diff.empty())
+            std::cout << "surge compare: no difference image for pictures of two sizes: " << a.diff
+                      << " is not written"
+                      << (fs::exists(a.diff) ? " (what is there is older)" : "") << "\n";
         return kExitDiffer;
     }
     std::cout << "surge compare: " << a.actual << " against " << a.reference << ": " << c.summary()

@@ -75,6 +75,13 @@ TEST(Compare, MatchDifferAndUnreadable) {
     r = test::run_surge("compare wide.png ref.png", dir);
     EXPECT_EQ(r.code, 1) << r.output;
     EXPECT_NE(r.output.find("is 42x30"), std::string::npos) << r.output;
+    // Two sizes give no difference image, and a --diff there from before is said to be older.
+    r = test::run_surge("compare wide.png ref.png --diff diff.png", dir);
+    EXPECT_EQ(r.code, 1) << r.output;
+    EXPECT_NE(r.output.find("no difference image for pictures of two sizes: diff.png is not "
+                            "written (what is there is older)"),
+              std::string::npos)
+        << r.output;
     r = test::run_surge("compare missing.png ref.png", dir);
     EXPECT_EQ(r.code, 2) << r.output;
     EXPECT_NE(r.output.find("missing.png"), std::string::npos) << r.output;
