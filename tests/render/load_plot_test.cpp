@@ -130,6 +130,43 @@ TEST(LoadPlot, AReferenceWithoutATimeIsALevelAcrossThePlot) {
     EXPECT_GT(rows[top], img.width / 5) << "dashed, but across the plot";
 }
 
+// A load drawn at its time whatever the impact time: a still-water tank loads its wall from
+// the first sample, so its impact is the second sample (t = 0.002 s), and the time axis starts
+// one sample before it. A one-sample spike at t = 0.1 s must fall at 0.098 s after that impact,
+// as it falls at 0.0978 s after an impact at 0.0022 s: within a pixel of each other.
+TEST(LoadPlot, ASampleIsDrawnAtItsTimeWhateverTheImpactTime) {
+    auto spike_column = [](double impact, const char* name) {
+        sim::RunRecord r;
+        r.impact_time = impact;
+        for (int i = 0; i <= 100; ++i) {
+            r.t.push_back(0.002 * i);
+            r.load.push_back(i == 50 ? 30.0 : 10.0);
+        }
+        r.load_avg = r.load;
+        LoadPlotOptions o;
+        o.width = 1200;
+        o.height = 700;
+        const auto path = (test::output_dir() / name).string();
+        write_load_plot(path, r, o);
+        const Image img = read_png(path);
+        // The bold average's colour, (10, 50, 150): the column where it reaches highest.
+        for (int y = img.height - 1; y >= 0; --y)
+            for (int x = 0; x < img.width; ++x) {
+                const std::uint8_t* p = img.pixel(x, y);
+                if (std::abs(p[0] - 10) < 12 && std::abs(p[1] - 50) < 12 &&
+                    std::abs(p[2] - 150) < 12 && x > 80 && x < 800)  // not the key
+                    return x;
+            }
+        return -1;
+    };
+    const int at_2ms = spike_column(0.002, "load_plot_impact_2ms.png");
+    const int at_2_2ms = spike_column(0.0022, "load_plot_impact_2_2ms.png");
+    const int at_4ms = spike_column(0.004, "load_plot_impact_4ms.png");
+    ASSERT_GT(at_2ms, 0);
+    EXPECT_NEAR(at_2ms, at_2_2ms, 1);
+    EXPECT_NEAR(at_2ms, at_4ms, 1);
+}
+
 TEST(LoadPlot, WritesAPlotForARunWithoutImpactOrSamples) {
     const auto path = (test::output_dir() / "load_plot_empty.png").string();
     sim::RunRecord empty;
