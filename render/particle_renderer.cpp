@@ -520,9 +520,9 @@ struct ParticleRenderer::Impl {
 
     void update_time(const sim::Frame& f) {
         if (!time_label) return;
-        // The run's time on every frame; the time since the impact is added once the impact is
-        // known. That is half the load's averaging window after it (10 ms by default), so the
-        // first frame after the impact may show the run's time alone, which is still right.
+        // The run's time on every frame; the time since the impact is added from the impact's
+        // own frame on (the run holds each frame until the impact at or before it is known:
+        // sim/run.cpp).
         char buf[96];
         if (f.impact_time >= 0.0) {
             // Both in seconds, to the millisecond, as the contact sheets' captions are.

@@ -2,7 +2,7 @@
 // Draws a Frame the way the experiment's high-speed camera saw the flume: particles as discs of
 // their true diameter l0, the flume rotated back to the lab frame (bed sloping down to the
 // right), a light background, a scale bar and a time stamp: the run's time, and the time since
-// the impact once the impact is known.
+// the impact from the impact's own frame on.
 //
 // Colours by kind: water translucent blue, pumice (Kind::Rigid) warm tan with every body a
 // slightly different shade so bodies can be told apart, walls and dummies dark grey. Or by

@@ -19,8 +19,8 @@ struct Frame {
     int index = 0;            // output frame number, 0-based
     double time = 0.0;        // simulated time [s]
     double load = 0.0;        // current wall load [N] (raw)
-    double load_avg = 0.0;    // moving average [N]
-    double impact_time = -1;  // [s], < 0 while no impact yet
+    double load_avg = 0.0;    // centred moving average at the frame's sample, as load.csv [N]
+    double impact_time = -1;  // [s], < 0 in the frames before the impact
     // [s] the sample of the largest averaged load since the impact, as far as the run has
     // judged it (the centred average is known window / 2 samples late); < 0 before the impact.
     // It moves while the load climbs; the contact sheet around the peak follows it.

@@ -54,14 +54,6 @@ std::vector<double> moving_average(const std::vector<double>& v, int window) {
     return out;
 }
 
-double trailing_average(const std::vector<double>& v, int window) {
-    if (v.empty()) return 0;
-    const std::size_t k = std::min<std::size_t>(window, v.size());
-    double s = 0;
-    for (std::size_t i = v.size() - k; i < v.size(); ++i) s += v[i];
-    return s / k;
-}
-
 double flow_depth(const Scene& s, double x0, double x1, double l0) {
     const Particles& p = s.particles;
     const double col = 2.0 * l0, gap = 1.5 * l0;

@@ -49,8 +49,6 @@ std::vector<double> moving_average(const std::vector<double>& v, int window);
 // Its value at sample i: the mean of v[i-k .. i+k], k = min(window / 2, i, size - 1 - i). It is
 // final once v holds window / 2 samples after i, so a run can judge sample i that late.
 double centred_average(const std::vector<double>& v, std::size_t i, int window);
-// Trailing moving average of the last `window` samples of v (for live display).
-double trailing_average(const std::vector<double>& v, int window);
 
 struct LoadFigures {
     double impact_time = -1;  // [s], < 0: no impact

@@ -314,7 +314,6 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
         const double l = sampler.take(wall_load());
         rec.t.push_back(solver.time());
         rec.load.push_back(l);
-        rec.load_avg.push_back(trailing_average(rec.load, window));  // the live frames' curve
         if (impact_time < 0) {
             pending.push_back(surge_measures(scene, l0, 0.3, bed_reach));
             if (rec.load.size() > half_window) {
@@ -342,6 +341,30 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
     int frame_index = 0;
     int frames_sent = 0;  // frames the sinks have had; a retry does not send them again
     double last_frame_time = -1;  // the time stamp of the last frame sent
+    // A frame is held until the records hold window / 2 samples after its own (10 ms by
+    // default), so that it goes to the sinks with load.csv's centred average at its sample and
+    // with the impact when that came at or before it (the overlay's time since impact on the
+    // impact's own frame). `sample`: the index of the last record at the frame's time.
+    struct HeldFrame {
+        std::shared_ptr<Frame> frame;
+        std::size_t sample;
+    };
+    std::deque<HeldFrame> held;  // oldest first
+    // Sends the held frames whose average is final now, or all of them (`all`: the run ends,
+    // stops or goes back to a checkpoint; their averages then over the records there are).
+    auto release_frames = [&](bool all) {
+        while (!held.empty() && (all || rec.load.size() > held.front().sample + half_window)) {
+            auto t = out_timer.scope(Stage::Output);
+            Frame& f = *held.front().frame;
+            const std::size_t i = held.front().sample;
+            f.load_avg = i < rec.load.size() ? centred_average(rec.load, i, window) : 0.0;
+            f.impact_time = impact_time;
+            f.peak_time = peak_time;
+            std::shared_ptr<const Frame> sent = std::move(held.front().frame);
+            held.pop_front();
+            for (auto* s : sinks) s->consume(sent);
+        }
+    };
     // time: the frame's time stamp, the solver's time unless given (the failed step's state).
     auto emit_frame = [&](double time = -1) {
         if (sinks.empty()) return;
@@ -354,10 +377,7 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
         last_frame_time = time >= 0 ? time : solver.time();
         auto f = make_frame(scene, solver.stats().steps, frame_index++, last_frame_time);
         f->load = rec.load.empty() ? 0 : rec.load.back();
-        f->load_avg = rec.load_avg.empty() ? 0 : rec.load_avg.back();
-        f->impact_time = impact_time;
-        f->peak_time = peak_time;
-        for (auto* s : sinks) s->consume(f);
+        held.push_back({std::move(f), rec.load.empty() ? 0 : rec.load.size() - 1});
     };
 
     // A checkpoint: the whole state at an output frame, taken right after that frame went to the
@@ -406,7 +426,6 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
         solver.restore(checkpoint.state);
         rec.t.resize(checkpoint.samples);
         rec.load.resize(checkpoint.samples);
-        rec.load_avg.resize(checkpoint.samples);
         for (auto& v : probe_values) v.resize(checkpoint.samples);
         n_sample = checkpoint.n_sample;
         n_frame = checkpoint.n_frame;
@@ -467,6 +486,7 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
                     if (solver.time() >= t_next_sample - 1e-12) {
                         n_sample = std::lround(solver.time() / sample_dt);
                         sample();
+                        release_frames(false);
                     }
                     if (solver.time() >= t_next_frame - 1e-12) {
                         n_frame = std::lround(solver.time() / frame_dt);
@@ -503,11 +523,16 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
                     // when it holds a NaN or Inf: a particle file with one cannot be read back.
                     // Nor when it is the state of the last frame (a collapsed time step is
                     // found after a completed step, which may have ended on a frame time).
-                    if (all_finite(scene.particles) && e.time() > last_frame_time)
+                    release_frames(true);
+                    if (all_finite(scene.particles) && e.time() > last_frame_time) {
                         emit_frame(e.time());
+                        release_frames(true);
+                    }
                     break;
                 }
-                // reduce_dt: back to the older checkpoint with half the time step.
+                // reduce_dt: back to the older checkpoint with half the time step. The frames
+                // held go first, as far as they got: a retry does not send them again.
+                release_frames(true);
                 const std::int64_t discarded = e.step() - 1 - checkpoints.front().state.stats.steps;
                 go_back_to_checkpoint();
                 solver.scale_dt(0.5);
@@ -544,6 +569,7 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
         const std::size_t after = rec.t.size() - i;  // samples from the impact to the end
         if (after <= pending.size()) surge = pending[pending.size() - after];
     }
+    release_frames(true);  // the last window / 2 samples' frames, with the impact now known
 
     std::vector<std::string> sink_errors;
     for (auto* s : sinks)

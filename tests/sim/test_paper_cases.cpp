@@ -64,14 +64,17 @@ TEST(PaperWaterSlope, FinalLoadIsTheStillWaterLoadOfTheReservoir) {
 
 // One impact time for the whole run: the surge measures (summary.json "surge") and the frames
 // the sinks see (contact sheet, video labels) use the impact of the files' centred average,
-// which the step loop knows only window / 2 samples after it. A dam break with two bodies on a
-// flume 0.12 m long reaches the end wall at ~0.08 s.
+// which the step loop knows only window / 2 samples after it; the frames are held that long,
+// so the impact's own frame knows it and each frame carries load.csv's average at its time.
+// A dam break with two bodies on a flume 0.12 m long reaches the end wall at ~0.08 s.
 namespace {
 struct ImpactSink : FrameSink {
     double first_impact_frame = -1, frame_impact = -1, record_impact = -2;
+    std::vector<std::pair<double, double>> load_avg;  // (time, load_avg) of every frame
     std::string name() const override { return "impact"; }
     void begin(const SceneInfo&) override {}
     void consume(std::shared_ptr<const Frame> f) override {
+        load_avg.emplace_back(f->time, f->load_avg);
         if (f->impact_time >= 0 && frame_impact < 0) {
             frame_impact = f->impact_time;
             first_impact_frame = f->time;
@@ -103,10 +106,19 @@ TEST(PaperSurgeMeasures, TakenAtTheImpactTimeOfTheLoadFile) {
     EXPECT_EQ(j["surge"]["at_time_s"].get<double>(), impact);
     EXPECT_EQ(sink.frame_impact, impact);
     EXPECT_EQ(sink.record_impact, impact);
-    // The frames learn it window / 2 = 5 samples (10 ms) after it, not earlier: no frame before
-    // the impact could have known it.
-    EXPECT_GT(sink.first_impact_frame, impact);
-    EXPECT_LE(sink.first_impact_frame, impact + 0.012);
+    // The frame at the impact's sample is the first to carry it (frames every 2 ms, at the
+    // samples' times): none before it, none after it without it.
+    EXPECT_DOUBLE_EQ(sink.first_impact_frame, impact);
+    // Each frame's average is load.csv's at its time, the last frames' too (the window shrinks
+    // there as the file's does).
+    const auto rows = surge::test::read_csv(out / "load.csv", nullptr);
+    ASSERT_EQ(sink.load_avg.size(), rows.size());
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+        EXPECT_NEAR(sink.load_avg[i].first, rows[i][0], 1e-9);
+        EXPECT_NEAR(sink.load_avg[i].second, rows[i][2],
+                    1e-8 * (1 + std::abs(rows[i][2])))  // 9 digits
+            << "frame at " << sink.load_avg[i].first;
+    }
 }
 
 // The six debris cases on a short flume: the force meter 1.5 m below the gate instead of 5 m,

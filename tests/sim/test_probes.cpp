@@ -38,10 +38,6 @@ TEST(LoadAverage, ElevenSampleCentredWindow) {
     EXPECT_DOUBLE_EQ(e[4], 6.0 / 9.0 + 3.0 / 9.0);  // of 9, the whole vector
     EXPECT_DOUBLE_EQ(e[8], 3.0);
     EXPECT_DOUBLE_EQ(e[7], 1.0);
-    // The live display's trailing mean of the last 11 (or fewer) samples.
-    EXPECT_DOUBLE_EQ(trailing_average(ends, 11), 1.0);
-    EXPECT_DOUBLE_EQ(trailing_average(ends, 2), 1.5);
-    EXPECT_DOUBLE_EQ(trailing_average({}, 11), 0.0);
 }
 
 // The load figures of a curve whose answers are known: a ramp from 0 at t = 1 s to P at 2 s,
