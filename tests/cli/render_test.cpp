@@ -23,6 +23,19 @@ namespace fs = std::filesystem;
     return n;
 }
 
+// A finished run of a case (with its options) into dir/run, with particle files and its own
+// 320x180 images.
+[[maybe_unused]] fs::path run_with_images(const fs::path& dir,
+                                          const std::string& case_and_options) {
+    const auto r =
+        test::run_surge(std::string("run '") + SURGE_SOURCE_DIR + "/cases/" + case_and_options +
+                            " --set output.vtp=true --set render.width=320 "
+                            "--set render.height=180 --out run",
+                        dir);
+    EXPECT_EQ(r.code, 0) << r.output;
+    return dir / "run";
+}
+
 // A finished run with particles.pvd + particles/*.vtp, with or without its own images.
 [[maybe_unused]] fs::path make_run(const fs::path& dir, bool images = false) {
     const auto r =
@@ -73,13 +86,8 @@ TEST(Render, ReproducesTheRunsOwnImages) {
 // with neither count is still refused.
 TEST(Render, ReproducesAGatedRunsOwnImages) {
     const auto dir = test::fresh_dir();
-    const auto r0 = test::run_surge(std::string("run '") + SURGE_SOURCE_DIR +
-                                        "/cases/dam_break' --end-time 0.02 --set flume.gate_x=0.08 "
-                                        "--set flume.gate_open_time=0.01 --set output.vtp=true "
-                                        "--set render.width=320 --set render.height=180 --out run",
-                                    dir);
-    ASSERT_EQ(r0.code, 0) << r0.output;
-    const fs::path run = dir / "run";
+    const fs::path run = run_with_images(
+        dir, "dam_break' --end-time 0.02 --set flume.gate_x=0.08 --set flume.gate_open_time=0.01");
     const auto summary = nlohmann::json::parse(test::slurp(run / "summary.json"));
     const long total = summary["particles"]["total"].get<long>();
     const long gate = summary["particles"]["gate"].get<long>();
@@ -113,13 +121,8 @@ TEST(Render, ReproducesAGatedRunsOwnImages) {
 // impact at once and its peak within 0.1 s.
 TEST(Render, ReproducesTheRunsOwnPeakSheet) {
     const auto dir = test::fresh_dir();
-    const auto r0 = test::run_surge(std::string("run '") + SURGE_SOURCE_DIR +
-                                        "/cases/hydrostatic' --end-time 0.1 "
-                                        "--set output.vtp=true --set output.interval=0.005 "
-                                        "--set render.width=320 --set render.height=180 --out run",
-                                    dir);
-    ASSERT_EQ(r0.code, 0) << r0.output;
-    const fs::path run = dir / "run";
+    const fs::path run =
+        run_with_images(dir, "hydrostatic' --end-time 0.1 --set output.interval=0.005");
     ASSERT_TRUE(fs::is_regular_file(run / "peak_sheet.png"));
     fs::rename(run / "peak_sheet.png", dir / "live_peak_sheet.png");
     const auto r = test::run_surge("render run", dir);
