@@ -120,8 +120,7 @@ bool load(const std::string& file, Scene& s, DepositInfo& info) {
     get(&settled, 1);
     get(&info.settle_time, sizeof(double));
     get(&info.ke_per_body, sizeof(double));
-    double wall = 0;
-    get(&wall, sizeof(double));  // the original settling's cost (info.wall_time stays 0)
+    get(&info.saved_wall_time, sizeof(double));  // the settling's cost, saved by the reuse
     info.settled = settled != 0;
     s = std::move(copy);
     return true;

@@ -21,6 +21,7 @@ struct DepositInfo {
     bool settled = false;     // reached the kinetic-energy threshold (else hit max_time)
     double settle_time = 0;   // simulated settling time [s]
     double wall_time = 0;     // [s] spent settling (0 when reused)
+    double saved_wall_time = 0;  // [s] reused: what its settling took when it was cached
     double ke_per_body = 0;   // [J] at the end of settling
     bool interrupted = false;  // *stop was set while settling: nothing cached, scene unusable
     bool cache_rejected = false;  // a cache file was there but failed its checks: settled anew

@@ -230,7 +230,8 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
             const std::string criterion = g2(P.real("deposit.ke_per_body"));
             std::string what;
             if (deposit.reused)
-                what = "the deposit was reused (" + deposit.file + ")";
+                what = "the deposit was reused (" + deposit.file + "; its settling took " +
+                       std::to_string(std::lround(deposit.saved_wall_time)) + " s when cached)";
             else if (deposit.settled)
                 what = "the deposit settled in " + secs + " s (" + g2(deposit.ke_per_body) +
                        " J a body, under deposit.ke_per_body = " + criterion + " J), cached in " +

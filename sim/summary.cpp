@@ -185,6 +185,7 @@ Json deposit_summary(const DepositInfo& d) {
             {"settled", d.settled},
             {"settle_time_s", d.settle_time},
             {"settle_wall_time_s", d.wall_time},
+            {"settle_wall_time_saved_s", d.reused ? d.saved_wall_time : 0.0},
             {"ke_per_body_J", d.ke_per_body},
             {"key", d.key},
             {"file", d.file}};

@@ -266,6 +266,13 @@ TEST(DepositCache, ReusedBySameSetUpAndSettledAgainWhenAskedOrDamaged) {
     const auto second = deposit("");
     EXPECT_EQ(second["reused_checkpoint"], true);
     EXPECT_NE(said.find("the deposit was reused"), std::string::npos) << said;
+    // What the reuse saved: the first run's settling, as it took then.
+    EXPECT_GT(first["settle_wall_time_s"].get<double>(), 0.0);
+    EXPECT_EQ(first["settle_wall_time_saved_s"].get<double>(), 0.0);
+    EXPECT_EQ(second["settle_wall_time_s"].get<double>(), 0.0);
+    EXPECT_DOUBLE_EQ(second["settle_wall_time_saved_s"].get<double>(),
+                     first["settle_wall_time_s"].get<double>());
+    EXPECT_NE(said.find("s when cached)"), std::string::npos) << said;
     EXPECT_EQ(second["key"], first["key"]);
     const auto fresh = deposit(" --fresh");
     EXPECT_EQ(fresh["reused_checkpoint"], false);
