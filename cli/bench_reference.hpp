@@ -8,6 +8,8 @@
 //                the run reached, T = t sqrt(2 g / a), Z = front / a, a = the block's x1
 //   water_slope  final_load_rel: summary final_load_N vs 0.5 rho g cos(th) h^2 w, h = the
 //                triangle's depth_downstream (still water against the end wall)
+//   restitution  restitution_rel: the rebound speed ratio of the two bodies' probes vs the
+//                input dem.restitution (eq. 25's damping gives that e for a head-on contact)
 // Relative errors are signed, (ours - reference) / reference; the Pareto plot uses |error|.
 #include <string>
 #include <vector>

@@ -7,10 +7,12 @@
 //   DIR/README.md   the same content for a repository browser; its images are copied beside it
 //                   (DIR/<case>/load.png, contact_sheet.png, peak_sheet.png) so the folder
 //                   can be committed or moved whole
+//   DIR/loads.png   every run's averaged load on one plot, from its impact
 //   DIR/<case>/<case>_preview.mp4  a half-size preview of the run's video, encoded from its
 //                   PNG frames (unless --no-previews), so the folder keeps a video a reader can
 //                   play once it is moved or committed; both pages show it and link the run's
 //                   full-size video, which stays in its run folder (tens of MB)
+// <case> is the run's folder name where two runs are of one case (report_file_names).
 // The paper's figures come from each summary's optional "paper" object; absent ones show "—".
 #include <algorithm>
 #include <cmath>

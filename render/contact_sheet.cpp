@@ -95,7 +95,8 @@ struct ContactSheet::Impl {
 
     bool peak_mode() const { return options.anchor == ContactSheetOptions::Anchor::Peak; }
     // Around a peak the picks of the largest load the run judged are used, whatever the final
-    // figure (which can lie in the run's last window / 2 samples, after the last frame).
+    // figure (which can lie in the run's last window / 2 samples, which the frames there do not
+    // see: they carry the loop's judged peak).
     bool picks_around_peak() const {
         return peak_mode() && picked_impact >= 0.0 &&
                std::any_of(picks.begin(), picks.end(), [](auto& p) { return p != nullptr; });
@@ -150,9 +151,11 @@ ContactSheet::ContactSheet(const ContactSheetOptions& options, int frame_width, 
     m.thumb_width = std::min(options.thumb_width, frame_width);
     m.thumb_height = std::max(1, static_cast<int>(std::lround(static_cast<double>(m.thumb_width) *
                                                               frame_height / frame_width)));
-    // The frames before the first target, and always the last 50 ms: the impact is known
-    // half the averaging window after it (10 ms by default), when a frame at a target of 0
-    // (or just after) has already gone past.
+    // The frames before the first target, and always the last 50 ms: a run's frames carry the
+    // impact from the impact's own frame on (sim/run.cpp holds them until it is known), but
+    // particle files written before 2026-12-25 learnt it half the averaging window later (10 ms
+    // by default), when a frame at a target of 0 (or just after) had gone past; a re-render of
+    // them (surge render) still needs those frames.
     m.history_span = std::max(0.0, -m.options.times.front()) + 0.05;
     m.picks.resize(m.options.times.size());
     // Area averaging: the right filter for shrinking, no aliasing of the disc edges.

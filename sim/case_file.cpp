@@ -785,10 +785,10 @@ void validate_case(const Case& c, double end_time) {
                             "; expected at most " + std::to_string(static_cast<long>(m.most)) +
                             " (" + m.fix + ")");
     }
-    // Overlap: the blocks may touch but not share a particle. Checked at the scene's lattice
-    // points (i + 1/2) l0 in the shared x range, where particles would be generated twice.
-    // And a block must hold at least one of those points: one thinner than a particle would
-    // add no water at all.
+    // Overlap: the blocks may touch but not share any area (blocks_overlap, an exact test of
+    // the two shapes, where particles would be generated twice). And a block must hold at least
+    // one of the scene's lattice points (i + 1/2) l0: one thinner than a particle would add no
+    // water at all.
     for (std::size_t i = 0; i < c.fluid.size(); ++i) {
         const auto& a = c.fluid[i];
         // (the range runs past x1, which contains() tests itself, x1 included)

@@ -76,7 +76,7 @@ std::vector<ParamSpec> make_table() {
                 "re_lap) - 0.5) layers (3 at 3.1 l0), checked; fewer than 6 in all biases the "
                 "wall pressures low (3 + 0: the tank's wall load -20 %).", 0, 8),
         real("flume.gate_x", "-1.0", "m",
-             "Position of a gate wall holding the fluid upstream; < 0 means no gate."),
+             "Position of a gate wall holding the fluid upstream; 0 or less means no gate."),
         real("flume.gate_open_time", "0.0", "s",
              "Time the gate is removed. 0: no gate (the fluid is released at t = 0), unless "
              "a deposit settles behind it (deposit.settle), which opens it at t = 0.", 0.0),
@@ -259,7 +259,7 @@ std::vector<ParamSpec> make_table() {
              "must build it.",
              {"end", "upstream", "gate"}),
         positive("load.width", "0.1", "m",
-                 "Channel width: load = sum over the wall's face particles of p l0 width.",
+                 "Channel width: load = sum over the wall's face particles of max(p, 0) l0 width.",
                  100.0),
         flag("load.include_contact", "true",
              "Add the bodies' DEM contact push on the load wall (floor.end_walls) to the load, "
@@ -297,7 +297,7 @@ std::vector<ParamSpec> make_table() {
         // ---- rigid bodies (paper Sec. 2.2, 4.1)
         integer("bodies.count", "0", "",
                 "Bodies generated at random (seeded) in the bodies.region_* box, without "
-                "overlap. 0: none (no rigid or DEM code runs).",
+                "overlap. 0: none (with no [[body]] block either, no rigid or DEM code runs).",
                 0, 100000),
         text("bodies.shape", "plus",
              "Shape of generated bodies: 'plus' (paper Fig. 10: 5 particles, 3 l0 across), "

@@ -340,8 +340,8 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
             probe_values[k].push_back(probes[k].sample(scene.particles));
     };
     int frame_index = 0;
-    int frames_sent = 0;  // frames the sinks have had; a retry does not send them again
-    double last_frame_time = -1;  // the time stamp of the last frame sent
+    int frames_sent = 0;          // frames made (held or sent); a retry does not send them again
+    double last_frame_time = -1;  // the time stamp of the last frame made
     // A frame is held until the records hold window / 2 samples after its own (10 ms by
     // default), so that it goes to the sinks with load.csv's centred average at its sample and
     // with the impact when that came at or before it (the overlay's time since impact on the
@@ -381,12 +381,12 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
         held.push_back({std::move(f), rec.load.empty() ? 0 : rec.load.size() - 1});
     };
 
-    // A checkpoint: the whole state at an output frame, taken right after that frame went to the
-    // sinks, with how far the records had got. The last two are kept and a retry goes back to
-    // the older one: the state one frame before the instability was often already on its way
-    // there (dam break at a fixed dt = 1e-3 s: from the last frame, dt / 2 and dt / 4 failed
-    // again; from the one before, dt / 4 got through). The frame between the two was sent
-    // before the retry and is not sent again, so the sinks see every frame once, in order.
+    // A checkpoint: the whole state at an output frame, taken right after that frame was made (it
+    // is held, then sent: release_frames), with how far the records had got. The last two are
+    // kept and a retry goes back to the older one: the state one frame before the instability was
+    // often already on its way there (dam break at a fixed dt = 1e-3 s: from the last frame, dt / 2
+    // and dt / 4 failed again; from the one before, dt / 4 got through). The frame between the two
+    // was sent before the retry and is not sent again, so the sinks see every frame once, in order.
     struct Checkpoint {
         SolverSnapshot state;
         std::size_t samples = 0;  // records (load, probes) up to and including its time
@@ -524,15 +524,15 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
                     // when it holds a NaN or Inf: a particle file with one cannot be read back.
                     // Nor when it is the state of the last frame (a collapsed time step is
                     // found after a completed step, which may have ended on a frame time).
-                    release_frames(true);
-                    if (all_finite(scene.particles) && e.time() > last_frame_time) {
+                    // It is held with the others until the impact of the records is known.
+                    if (all_finite(scene.particles) && e.time() > last_frame_time)
                         emit_frame(e.time());
-                        release_frames(true);
-                    }
                     break;
                 }
                 // reduce_dt: back to the older checkpoint with half the time step. The frames
-                // held go first, as far as they got: a retry does not send them again.
+                // held go first, with the average and impact as far as the records got (an
+                // impact in their last window / 2 samples is not known to them): a retry does
+                // not send them again.
                 release_frames(true);
                 const std::int64_t discarded = e.step() - 1 - checkpoints.front().state.stats.steps;
                 go_back_to_checkpoint();
@@ -552,7 +552,7 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
     result.retries = static_cast<int>(retries.size());
     result.dt_scale = solver.dt_scale();
 
-    // Centred average for the files and the figures; the live frames used the trailing one.
+    // Centred average for the files and the figures (the frames had it at their samples).
     rec.load_avg = moving_average(rec.load, window);
     const LoadFigures lf = load_figures(rec.t, rec.load_avg, threshold);
     rec.impact_time = lf.impact_time;
@@ -570,7 +570,9 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
         const std::size_t after = rec.t.size() - i;  // samples from the impact to the end
         if (after <= pending.size()) surge = pending[pending.size() - after];
     }
-    release_frames(true);  // the last window / 2 samples' frames, with the impact now known
+    // The frames of the run's last window / 2 samples (and of an unstable stop's), with the impact
+    // now known.
+    release_frames(true);
 
     std::vector<std::string> sink_errors;
     for (auto* s : sinks)

@@ -60,8 +60,8 @@ TEST(ContactSheet, FallsBackToAnEvenSpreadWithoutImpact) {
     // The spread holds 20..40 frames over 10 s: within 0.25 s of even spacing.
     for (std::size_t k = 0; k < t.size(); ++k) EXPECT_NEAR(t[k], 2.5 * k, 0.26) << k;
     // 10,001 frames offered; held: the spread (<= 40) and the last 0.1 s (the negative target)
-    // + 0.05 s (the impact's detection delay) + 2 frames of history kept while no impact is
-    // known.
+    // + 0.05 s (for particle files that learnt the impact late: contact_sheet.cpp) + 2 frames
+    // of history kept while no impact is known.
     EXPECT_LE(sheet.held(), 40u + 153u);
 }
 
@@ -88,7 +88,7 @@ TEST(ContactSheet, AroundThePeakFollowsTheLargestLoadSoFar) {
     EXPECT_NEAR(t[1], 0.60, 1e-9);
     EXPECT_NEAR(t[2], 0.70, 1e-9);
     EXPECT_NEAR(t[3], 0.90, 1e-9);
-    // Held: the history (0.3 s + 2 frames), the spread and the picks, not every frame.
+    // Held: the history (0.3 + 0.05 s + 2 frames), the spread and the picks, not every frame.
     EXPECT_LE(sheet.held(), 18u + 32u + 4u);
 }
 

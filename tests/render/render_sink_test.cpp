@@ -73,7 +73,7 @@ TEST(RenderSink, WritesFramesVideoContactSheetAndLoadPlot) {
     EXPECT_EQ(info.frames, n);
     EXPECT_TRUE(std::filesystem::exists(dir / "contact_sheet.png"));
     // Around the peak: the frames that exist of -0.2 ... +0.4 s from 0.08 s (0.08 and 0.18 s
-    // would be two; the run ends at 0.11 s, so one picture).
+    // would be two; the run ends at 0.11 s, so one picture): a sheet is written.
     EXPECT_GT(read_png((dir / "peak_sheet.png").string()).width, 0);
     EXPECT_EQ(read_png((dir / "load.png").string()).width, 400);
 

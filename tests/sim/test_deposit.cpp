@@ -80,8 +80,8 @@ TEST(Deposit, SettlesOnceThenReusesTheCheckpoint) {
     Scene f = build_scene(c);
     EXPECT_FALSE(prepare_deposit(c, f, 1, true).reused);  // --fresh
 
-    // A damaged cache file (one byte of a pressure changed, or bytes appended) is not this
-    // deposit: it is settled again, to the same state, and the file rewritten whole.
+    // A damaged cache file (one byte in the middle changed, in the velocities, or bytes appended)
+    // is not this deposit: it is settled again, to the same state, and the file rewritten whole.
     std::string bytes;
     {
         std::ifstream in(first.file, std::ios::binary);

@@ -65,6 +65,8 @@ TEST(LoadFigures, RampGivesItsKnownImpactPeakRiseAndFinal) {
     // Never above the threshold: no impact, no peak, no rise.
     const LoadFigures none = load_figures({0.0, 1.0, 2.0}, {0.1, 0.2, 0.1}, 0.5);
     EXPECT_LT(none.impact_time, 0);
+    EXPECT_LT(none.peak_time, 0);
+    EXPECT_LT(none.peak_time_after_impact, 0);
     EXPECT_LT(none.rise_time, 0);
     EXPECT_NEAR(none.final_load, 0.1, 1e-12);
 }
