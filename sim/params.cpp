@@ -93,7 +93,8 @@ std::vector<ParamSpec> make_table() {
              1.5, 10.0),
         real("mps.beta", "0.95", "",
              "Free-surface threshold: particles with PND < beta n0 get p = 0 (0.97 is customary "
-             "with the PND source; 0.95 measured steadier with the mixed source).",
+             "with the PND source; with the mixed source 0.95 gave the steadiest tank, 1.3 % "
+             "pressure scatter against 1.9 % at 0.97: docs/validation.md, cases/bench/beta.toml).",
              0.5, 1.0),
         text("mps.surface_check", "pnd",
              "Free-surface detection: 'pnd' (PND threshold only) or 'distribution' (also marks "
