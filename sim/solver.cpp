@@ -682,7 +682,7 @@ void Solver::check_stability(double dt) {
                 remedy += "a larger mps.accel_cap (" + std::to_string(stats_.capped_last) +
                           " rigid particles were capped this step: a capped body is not slowed "
                           "by the water it pushes), or ";
-            remedy += step_remedy() + ", or ppe.tolerance";
+            remedy += step_remedy() + ", or a tighter ppe.tolerance";
             std::ostringstream os;
             os << "unstable at step " << stats_.steps + 1 << ", t = " << time_ + dt
                << " s: kinetic energy " << ke << " J (bodies " << ke_rigid
