@@ -340,7 +340,7 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
             probe_values[k].push_back(probes[k].sample(scene.particles));
     };
     int frame_index = 0;
-    int frames_sent = 0;          // frames made (held or sent); a retry does not send them again
+    int frames_made = 0;          // frames made (held, then sent); a retry does not make them again
     double last_frame_time = -1;  // the time stamp of the last frame made
     // A frame is held until the records hold window / 2 samples after its own (10 ms by
     // default), so that it goes to the sinks with load.csv's centred average at its sample and
@@ -369,11 +369,11 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
     // time: the frame's time stamp, the solver's time unless given (the failed step's state).
     auto emit_frame = [&](double time = -1) {
         if (sinks.empty()) return;
-        if (frame_index < frames_sent) {  // sent before a retry went back past it
+        if (frame_index < frames_made) {  // made before a retry went back past it
             ++frame_index;
             return;
         }
-        frames_sent = frame_index + 1;
+        frames_made = frame_index + 1;
         auto t = out_timer.scope(Stage::Output);
         last_frame_time = time >= 0 ? time : solver.time();
         auto f = make_frame(scene, solver.stats().steps, frame_index++, last_frame_time);
@@ -641,7 +641,7 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
     const double step_s = st.step_seconds;
     j["steps_per_second"] = step_s > 0 ? st.steps / step_s : 0.0;
     j["particle_steps_per_second"] = step_s > 0 ? st.steps * mobile / step_s : 0.0;
-    add_stages(j, solver, out_timer, sinks, frames_sent);
+    add_stages(j, solver, out_timer, sinks, frames_made);  // all sent by now
     j["solver"] = solver_summary(st, P, solver.time());
     if (solver.has_bodies()) j["dem"] = dem_summary(solver, scene, P);
     if (solver.has_bodies() && impact_time >= 0)
