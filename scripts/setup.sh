@@ -6,7 +6,7 @@ set -euo pipefail
 PACKAGES=(
   cmake ninja-build g++ pkg-config
   libeigen3-dev libcli11-dev libtomlplusplus-dev nlohmann-json3-dev
-  libgtest-dev googletest
+  libgtest-dev libgmock-dev googletest
   libvtk9-dev libosmesa6-dev libpng-dev
   libavcodec-dev libavformat-dev libavutil-dev libswscale-dev
 )

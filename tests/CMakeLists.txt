@@ -4,7 +4,7 @@ include(GoogleTest)
 # One test binary per library; tests/sim mirrors sim/, tests/render mirrors render/, ...
 file(GLOB SURGE_SIM_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sim/*.cpp)
 add_executable(surge_sim_tests ${SURGE_SIM_TESTS})
-target_link_libraries(surge_sim_tests PRIVATE surge_sim GTest::gtest_main)
+target_link_libraries(surge_sim_tests PRIVATE surge_sim GTest::gmock GTest::gtest_main)
 target_compile_definitions(surge_sim_tests PRIVATE
   SURGE_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}/sim-output")
 # The stability stress sweeps (tests/sim/test_stress.cpp, suites Stress*) are labelled "stress"

@@ -9,7 +9,7 @@ endif()
 file(GLOB SURGE_CLI_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 add_executable(surge_cli_tests ${SURGE_CLI_TEST_SOURCES})
 target_link_libraries(surge_cli_tests PRIVATE surge_cli nlohmann_json::nlohmann_json
-  GTest::gtest_main)
+  GTest::gmock GTest::gtest_main)
 add_dependencies(surge_cli_tests surge)
 target_compile_definitions(surge_cli_tests PRIVATE
   SURGE_EXE="$<TARGET_FILE:surge>"

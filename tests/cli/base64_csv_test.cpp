@@ -1,5 +1,6 @@
 // base64 against the test vectors of RFC 4648 section 10; the CSV helpers against hand-worked
 // tables.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -7,6 +8,8 @@
 #include "cli/base64.hpp"
 #include "cli/csv_table.hpp"
 #include "cli_test_util.hpp"
+
+using ::testing::HasSubstr;
 
 namespace surge::cli {
 namespace {
@@ -46,7 +49,7 @@ TEST(Csv, BadCellNamesFileAndLine) {
         read_csv((dir / "bad.csv").string());
         FAIL() << "expected an error";
     } catch (const std::runtime_error& e) {
-        EXPECT_NE(std::string(e.what()).find("bad.csv:3"), std::string::npos) << e.what();
+        EXPECT_THAT(std::string(e.what()), HasSubstr("bad.csv:3")) << e.what();
     }
 }
 

@@ -1,5 +1,6 @@
 // `surge compare`: an image smoke test within a tolerance, through the real executable: exit 0
 // when the images match, 1 when they differ (or their sizes do), 2 when one cannot be read.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 
@@ -7,6 +8,9 @@
 
 #ifdef SURGE_HAVE_RENDER
 #include "render/png_writer.hpp"
+
+using ::testing::HasSubstr;
+using ::testing::Not;
 
 namespace surge::cli {
 namespace {
@@ -33,25 +37,24 @@ TEST(Compare, MatchDifferAndUnreadable) {
     render::write_png((dir / "wide.png").string(), picture(0, 42));
     auto r = test::run_surge("compare same.png ref.png", dir);
     EXPECT_EQ(r.code, 0) << r.output;
-    EXPECT_NE(r.output.find("0 pixels (0 %) differ"), std::string::npos) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("0 pixels (0 %) differ"));
     // A pipe in a picture's place is refused, not read (it would wait for a writer forever),
     // and a --diff that cannot be created is said before the comparison.
     ASSERT_EQ(::mkfifo((dir / "pipe.png").c_str(), 0644), 0);
     r = test::run_surge("compare same.png pipe.png", dir);
     EXPECT_EQ(r.code, 2) << r.output;
-    EXPECT_NE(r.output.find("pipe.png: not a regular file"), std::string::npos) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("pipe.png: not a regular file"));
     r = test::run_surge("compare same.png ref.png --diff /proc/surge_diff.png", dir);
     EXPECT_EQ(r.code, 2) << r.output;
-    EXPECT_NE(r.output.find("--diff /proc/surge_diff.png: cannot be created"), std::string::npos)
-        << r.output;
-    EXPECT_EQ(r.output.find("match"), std::string::npos) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("--diff /proc/surge_diff.png: cannot be created"));
+    EXPECT_THAT(r.output, Not(HasSubstr("match")));
     r = test::run_surge("compare two.png ref.png", dir);  // within the default 0.2 %
     EXPECT_EQ(r.code, 0) << r.output;
-    EXPECT_NE(r.output.find("2 pixels"), std::string::npos) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("2 pixels"));
     r = test::run_surge("compare ten.png ref.png --diff diff.png", dir);
     EXPECT_EQ(r.code, 1) << r.output;
-    EXPECT_NE(r.output.find("10 pixels"), std::string::npos) << r.output;
-    EXPECT_NE(r.output.find("differ\n"), std::string::npos) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("10 pixels"));
+    EXPECT_THAT(r.output, HasSubstr("differ\n"));
     // The difference picture: red where beyond the tolerance, the reference in grey elsewhere.
     const render::Image diff = render::read_png((dir / "diff.png").string());
     ASSERT_EQ(diff.width, 40);
@@ -74,29 +77,26 @@ TEST(Compare, MatchDifferAndUnreadable) {
     EXPECT_EQ(test::run_surge("compare ten.png ref.png --per-pixel 255", dir).code, 0);
     r = test::run_surge("compare wide.png ref.png", dir);
     EXPECT_EQ(r.code, 1) << r.output;
-    EXPECT_NE(r.output.find("is 42x30"), std::string::npos) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("is 42x30"));
     // Two sizes give no difference image, and a --diff there from before is said to be older.
     r = test::run_surge("compare wide.png ref.png --diff diff.png", dir);
     EXPECT_EQ(r.code, 1) << r.output;
-    EXPECT_NE(r.output.find("no difference image for pictures of two sizes: diff.png is not "
-                            "written (what is there is older)"),
-              std::string::npos)
-        << r.output;
+    EXPECT_THAT(r.output,
+                HasSubstr("no difference image for pictures of two sizes: diff.png is not "
+                          "written (what is there is older)"));
     r = test::run_surge("compare missing.png ref.png", dir);
     EXPECT_EQ(r.code, 2) << r.output;
-    EXPECT_NE(r.output.find("missing.png"), std::string::npos) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("missing.png"));
     EXPECT_EQ(test::run_surge("compare ten.png ref.png --max-fraction 2", dir).code, 2);
     // NaN fails every comparison, so a plain range check would pass it; it is refused by
     // name. And --diff never overwrites an input.
     r = test::run_surge("compare ten.png ref.png --max-fraction nan", dir);
     EXPECT_EQ(r.code, 2) << r.output;
-    EXPECT_NE(r.output.find("--max-fraction: 'nan': expected a fraction from 0 to 1"),
-              std::string::npos)
-        << r.output;
+    EXPECT_THAT(r.output, HasSubstr("--max-fraction: 'nan': expected a fraction from 0 to 1"));
     const std::string ten = test::slurp(dir / "ten.png");
     r = test::run_surge("compare ten.png ref.png --diff ./ten.png", dir);
     EXPECT_EQ(r.code, 2) << r.output;
-    EXPECT_NE(r.output.find("is one of the images compared"), std::string::npos) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("is one of the images compared"));
     EXPECT_EQ(test::slurp(dir / "ten.png"), ten);
     // --diff checked before the comparison: nowhere to write it, a folder, an empty path, or
     // a file that is not a PNG (it is not written over).
@@ -118,8 +118,8 @@ TEST(Compare, MatchDifferAndUnreadable) {
     for (const auto& b : bad_diffs) {
         r = test::run_surge(std::string("compare ten.png ref.png --diff ") + b.diff, dir);
         EXPECT_EQ(r.code, 2) << b.diff << ": " << r.output;
-        EXPECT_NE(r.output.find(b.said), std::string::npos) << r.output;
-        EXPECT_EQ(r.output.find(": match"), std::string::npos) << "compared first: " << r.output;
+        EXPECT_THAT(r.output, HasSubstr(b.said));
+        EXPECT_THAT(r.output, Not(HasSubstr(": match"))) << "compared first: " << r.output;
     }
     EXPECT_EQ(test::slurp(dir / "notes.txt"), "mine\n");
     // What cannot be read says why, not libpng's "Read Error" alone.
@@ -133,14 +133,12 @@ TEST(Compare, MatchDifferAndUnreadable) {
           {"cut.png", "its image data is truncated or damaged"}}) {
         r = test::run_surge(std::string("compare ") + input + " ref.png", dir);
         EXPECT_EQ(r.code, 2) << r.output;
-        EXPECT_NE(r.output.find(said), std::string::npos) << r.output;
-        EXPECT_EQ(r.output.find(std::string(input) + ": Read Error"), std::string::npos)
-            << r.output;
+        EXPECT_THAT(r.output, HasSubstr(said));
+        EXPECT_THAT(r.output, Not(HasSubstr(std::string(input) + ": Read Error")));
     }
     r = test::run_surge("compare ten.png ref.png --per-pixel abc", dir);
     EXPECT_EQ(r.code, 2) << r.output;
-    EXPECT_NE(r.output.find("'abc': expected a whole number from 0 to 255"), std::string::npos)
-        << r.output;
+    EXPECT_THAT(r.output, HasSubstr("'abc': expected a whole number from 0 to 255"));
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 // surge render on a tiny run made here through the executable: 0.02 s of the dam break with
 // particle files and no images, then re-rendered with the run's look and with other options.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -9,6 +10,9 @@
 
 #ifdef SURGE_HAVE_RENDER
 #include "render/png_writer.hpp"
+
+using ::testing::HasSubstr;
+using ::testing::Not;
 #endif
 
 namespace surge::cli {
@@ -94,9 +98,8 @@ TEST(Render, ReproducesAGatedRunsOwnImages) {
     ASSERT_GT(gate, 0);
     const std::string first = test::slurp(run / "particles/particles_00000.vtp");
     const std::string last = test::slurp(run / "particles/particles_00004.vtp");
-    EXPECT_NE(first.find("NumberOfPoints=\"" + std::to_string(total) + "\""), std::string::npos);
-    EXPECT_NE(last.find("NumberOfPoints=\"" + std::to_string(total - gate) + "\""),
-              std::string::npos);
+    EXPECT_THAT(first, HasSubstr("NumberOfPoints=\"" + std::to_string(total) + "\""));
+    EXPECT_THAT(last, HasSubstr("NumberOfPoints=\"" + std::to_string(total - gate) + "\""));
     fs::rename(run / "frames", dir / "live_frames");
     auto r = test::run_surge("render run", dir);
     ASSERT_EQ(r.code, 0) << r.output;
@@ -109,11 +112,9 @@ TEST(Render, ReproducesAGatedRunsOwnImages) {
     test::write_text(run / "particles/particles_00004.vtp", damaged);
     r = test::run_surge("render run --out again", dir);
     EXPECT_EQ(r.code, kExitBadInput) << r.output;
-    EXPECT_NE(r.output.find("particles_00004.vtp: " + std::to_string(total - gate - 1) +
-                            " particles, but the run has " + std::to_string(total) + " (" +
-                            std::to_string(total - gate) + " once its gate opened)"),
-              std::string::npos)
-        << r.output;
+    EXPECT_THAT(r.output, HasSubstr("particles_00004.vtp: " + std::to_string(total - gate - 1) +
+                                    " particles, but the run has " + std::to_string(total) + " (" +
+                                    std::to_string(total - gate) + " once its gate opened)"));
 }
 
 // The sheet around the peak follows the largest load as the run goes, the re-render knows the
@@ -145,8 +146,8 @@ TEST(Render, OptionsOverrideTheRunsLook) {
     // The camera and the colouring were those asked for: recorded, and drawn (the same frame
     // with the run's own look, at the same size, comes out different).
     const std::string info = test::slurp(dir / "again/render.json");
-    EXPECT_NE(info.find("\"camera\": \"overview\""), std::string::npos) << info;
-    EXPECT_NE(info.find("\"color_by\": \"velocity\""), std::string::npos) << info;
+    EXPECT_THAT(info, HasSubstr("\"camera\": \"overview\""));
+    EXPECT_THAT(info, HasSubstr("\"color_by\": \"velocity\""));
     // A colour scale of the user's: recorded, and drawn (the same frame with another scale
     // comes out different).
     const auto scaled = test::run_surge(
@@ -155,7 +156,7 @@ TEST(Render, OptionsOverrideTheRunsLook) {
         dir);
     ASSERT_EQ(scaled.code, 0) << scaled.output;
     const std::string scaled_info = test::slurp(dir / "scaled/render.json");
-    EXPECT_NE(scaled_info.find("\"color_max\": 0.05"), std::string::npos) << scaled_info;
+    EXPECT_THAT(scaled_info, HasSubstr("\"color_max\": 0.05"));
     // The scale drawn: the given one; and the automatic one of the first re-render, 0 to a
     // round value above the free-fall speed over the scene's height (never the 0 0 of the
     // parameters).
@@ -186,11 +187,11 @@ TEST(Render, BadInputExitsTwoBeforeWriting) {
     test::write_text(dir / "plain/summary.json", "{}");
     r = test::run_surge("render plain", dir);
     EXPECT_EQ(r.code, kExitBadInput) << r.output;
-    EXPECT_NE(r.output.find("--set output.vtp=true"), std::string::npos) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("--set output.vtp=true"));
 
     r = test::run_surge("render plain --camera fisheye --out out1", dir);
     EXPECT_EQ(r.code, kExitBadInput) << r.output;
-    EXPECT_NE(r.output.find("fisheye"), std::string::npos) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("fisheye"));
     EXPECT_FALSE(fs::exists(dir / "out1"));
 
 #ifdef SURGE_HAVE_RENDER
@@ -198,18 +199,17 @@ TEST(Render, BadInputExitsTwoBeforeWriting) {
     // An odd width is refused by the renderer's own check (H.264 needs even sizes).
     r = test::run_surge("render run --width 161 --out out2", dir);
     EXPECT_EQ(r.code, kExitBadInput) << r.output;
-    EXPECT_NE(r.output.find("even"), std::string::npos) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("even"));
     EXPECT_FALSE(fs::exists(dir / "out2"));
     // A colour scale with its bottom above its top, or out of the table's range.
     r = test::run_surge("render run --color-by pressure --color-min 5 --out out3", dir);
     EXPECT_EQ(r.code, kExitBadInput) << r.output;
-    EXPECT_NE(r.output.find("render.color_max = 0"), std::string::npos) << r.output;
-    EXPECT_NE(r.output.find("render.color_min = 5 (--color-min)"), std::string::npos) << r.output;
-    EXPECT_NE(r.output.find("color_max > color_min"), std::string::npos) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("render.color_max = 0"));
+    EXPECT_THAT(r.output, HasSubstr("render.color_min = 5 (--color-min)"));
+    EXPECT_THAT(r.output, HasSubstr("color_max > color_min"));
     r = test::run_surge("render run --color-max 1e12 --out out3", dir);
     EXPECT_EQ(r.code, kExitBadInput) << r.output;
-    EXPECT_NE(r.output.find("--color-max: render.color_max = 1e+12"), std::string::npos)
-        << r.output;
+    EXPECT_THAT(r.output, HasSubstr("--color-max: render.color_max = 1e+12"));
     EXPECT_FALSE(fs::exists(dir / "out3"));
     // A collection cut short, a time that is not a number, a summary that is not JSON: each
     // named, before anything is written.
@@ -217,7 +217,7 @@ TEST(Render, BadInputExitsTwoBeforeWriting) {
     test::write_text(run / "particles.pvd", pvd.substr(0, pvd.size() / 2));
     r = test::run_surge("render run --out out4", dir);
     EXPECT_EQ(r.code, kExitBadInput) << r.output;
-    EXPECT_NE(r.output.find("particles.pvd: truncated"), std::string::npos) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("particles.pvd: truncated"));
     std::string bad_time = pvd;
     const auto at = bad_time.find("timestep=\"");
     ASSERT_NE(at, std::string::npos) << pvd;
@@ -225,14 +225,14 @@ TEST(Render, BadInputExitsTwoBeforeWriting) {
     test::write_text(run / "particles.pvd", bad_time);
     r = test::run_surge("render run --out out4", dir);
     EXPECT_EQ(r.code, kExitBadInput) << r.output;
-    EXPECT_NE(r.output.find("particles.pvd: DataSet file="), std::string::npos) << r.output;
-    EXPECT_NE(r.output.find("expected a finite number of seconds"), std::string::npos) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("particles.pvd: DataSet file="));
+    EXPECT_THAT(r.output, HasSubstr("expected a finite number of seconds"));
     test::write_text(run / "particles.pvd", pvd);
     const std::string summary = test::slurp(run / "summary.json");
     test::write_text(run / "summary.json", "{\"case\":");
     r = test::run_surge("render run --out out4", dir);
     EXPECT_EQ(r.code, kExitBadInput) << r.output;
-    EXPECT_NE(r.output.find("summary.json: not valid JSON"), std::string::npos) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("summary.json: not valid JSON"));
     test::write_text(run / "summary.json", summary);
     EXPECT_FALSE(fs::exists(dir / "out4"));
     // XML that is not well formed: one message, not VTK's log of its parser and pipeline.
@@ -245,17 +245,17 @@ TEST(Render, BadInputExitsTwoBeforeWriting) {
     test::write_text(vtp, garbled);
     r = test::run_surge("render run --out out5", dir);
     EXPECT_EQ(r.code, kExitBadInput) << r.output;
-    EXPECT_NE(r.output.find("particles_00002.vtp: unreadable"), std::string::npos) << r.output;
-    EXPECT_EQ(r.output.find("vtkXMLParser"), std::string::npos) << r.output;
-    EXPECT_EQ(r.output.find("\x1b["), std::string::npos) << r.output;
-    EXPECT_EQ(r.output.find("left as they were"), std::string::npos) << "no earlier pictures";
+    EXPECT_THAT(r.output, HasSubstr("particles_00002.vtp: unreadable"));
+    EXPECT_THAT(r.output, Not(HasSubstr("vtkXMLParser")));
+    EXPECT_THAT(r.output, Not(HasSubstr("\x1b[")));
+    EXPECT_THAT(r.output, Not(HasSubstr("left as they were"))) << "no earlier pictures";
     EXPECT_FALSE(fs::exists(dir / "out5"));
     // A particle count in the header that is not the run's: fewer (VTK reads them) or one it
     // cannot allocate. Each named with its file.
     const std::string count =
         "NumberOfPoints=\"" +
         std::to_string(nlohmann::json::parse(summary)["particles"]["total"].get<long>()) + "\"";
-    ASSERT_NE(good.find(count), std::string::npos);
+    ASSERT_THAT(good, HasSubstr(count));
     for (const auto& [points, said] :
          {std::pair{"10", "particles_00002.vtp: 10 particles, but the run has"},
           std::pair{"999999999999", "particles_00002.vtp: unreadable (truncated or damaged?)"}}) {
@@ -265,7 +265,7 @@ TEST(Render, BadInputExitsTwoBeforeWriting) {
         test::write_text(vtp, bad);
         r = test::run_surge("render run --out out5", dir);
         EXPECT_EQ(r.code, kExitBadInput) << r.output;
-        EXPECT_NE(r.output.find(said), std::string::npos) << r.output;
+        EXPECT_THAT(r.output, HasSubstr(said));
         EXPECT_FALSE(fs::exists(dir / "out5"));
     }
     test::write_text(vtp, good);
@@ -273,9 +273,8 @@ TEST(Render, BadInputExitsTwoBeforeWriting) {
     for (const char* inside : {"run/frames", "run/pictures"}) {
         r = test::run_surge(std::string("render run --out ") + inside, dir);
         EXPECT_EQ(r.code, kExitBadInput) << r.output;
-        EXPECT_NE(r.output.find(std::string("--out ") + inside + " is inside the run folder run"),
-                  std::string::npos)
-            << r.output;
+        EXPECT_THAT(r.output,
+                    HasSubstr(std::string("--out ") + inside + " is inside the run folder run"));
     }
     EXPECT_FALSE(fs::exists(dir / "run/pictures"));
     EXPECT_FALSE(fs::exists(dir / "run/frames/frames"));
@@ -284,8 +283,7 @@ TEST(Render, BadInputExitsTwoBeforeWriting) {
     test::write_text(dir / "other/load.png", "the other run's plot");
     r = test::run_surge("render run --out other", dir);
     EXPECT_EQ(r.code, kExitBadInput) << r.output;
-    EXPECT_NE(r.output.find("other holds another run (its summary.json)"), std::string::npos)
-        << r.output;
+    EXPECT_THAT(r.output, HasSubstr("other holds another run (its summary.json)"));
     EXPECT_EQ(test::slurp(dir / "other/load.png"), "the other run's plot");
     EXPECT_FALSE(fs::exists(dir / "other/frames"));
     // The staging folder's place (.<out>.partial) a link to a folder of the user's, and a file
@@ -294,27 +292,24 @@ TEST(Render, BadInputExitsTwoBeforeWriting) {
     fs::create_directory_symlink("precious", dir / ".out6.partial");
     r = test::run_surge("render run --out out6", dir);
     EXPECT_EQ(r.code, kExitBadInput) << r.output;
-    EXPECT_NE(r.output.find(".out6.partial: surge stages the outputs there, but it is a link"),
-              std::string::npos)
-        << r.output;
+    EXPECT_THAT(r.output,
+                HasSubstr(".out6.partial: surge stages the outputs there, but it is a link"));
     EXPECT_EQ(std::distance(fs::directory_iterator(dir / "precious"), fs::directory_iterator()), 1);
     test::write_text(dir / "out7/dam_break.mp4", "mine");
     r = test::run_surge("render run --out out7", dir);
     EXPECT_EQ(r.code, kExitBadInput) << r.output;
-    EXPECT_NE(r.output.find("out7/dam_break.mp4: has the name of an output"), std::string::npos)
-        << r.output;
+    EXPECT_THAT(r.output, HasSubstr("out7/dam_break.mp4: has the name of an output"));
     EXPECT_EQ(test::slurp(dir / "out7/dam_break.mp4"), "mine");
     // A path the file system refuses (a name over 255 bytes): the command and the path named.
     r = test::run_surge("render run --out " + std::string(300, 'q'), dir);
     EXPECT_EQ(r.code, kExitBadInput) << r.output;
-    EXPECT_NE(r.output.find("surge render: " + std::string(300, 'q') + ": cannot use this path"),
-              std::string::npos)
-        << r.output;
+    EXPECT_THAT(r.output,
+                HasSubstr("surge render: " + std::string(300, 'q') + ": cannot use this path"));
     // A particle file listed in particles.pvd but gone.
     fs::remove(run / "particles/particles_00001.vtp");
     r = test::run_surge("render run --out out3", dir);
     EXPECT_EQ(r.code, kExitBadInput) << r.output;
-    EXPECT_NE(r.output.find("particles_00001.vtp"), std::string::npos) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("particles_00001.vtp"));
     EXPECT_FALSE(fs::exists(dir / "out3"));
 #endif
 }
@@ -335,8 +330,8 @@ TEST(Render, ADamagedParticleFileLeavesThePreviousPicturesWhole) {
 
     const auto r = test::run_surge("render run --camera highspeed", dir);
     EXPECT_EQ(r.code, kExitBadInput) << r.output;
-    EXPECT_NE(r.output.find("particles_00003.vtp: unreadable"), std::string::npos) << r.output;
-    EXPECT_EQ(r.output.find("\x1b["), std::string::npos) << "VTK's coloured log got through";
+    EXPECT_THAT(r.output, HasSubstr("particles_00003.vtp: unreadable"));
+    EXPECT_THAT(r.output, Not(HasSubstr("\x1b["))) << "VTK's coloured log got through";
     EXPECT_EQ(test::slurp(run / "dam_break.mp4"), video);
     EXPECT_EQ(test::slurp(run / "contact_sheet.png"), sheet);
     EXPECT_EQ(count(run / "frames", ".png"), frames);
@@ -353,8 +348,8 @@ TEST(Render, ADamagedParticleFileLeavesThePreviousPicturesWhole) {
     EXPECT_FALSE(fs::exists(dir / ".run.partial"));
     // How the pictures were made, beside the run's own summary.json (which keeps its look).
     const std::string info = test::slurp(run / "render.json");
-    EXPECT_NE(info.find("\"camera\": \"highspeed\""), std::string::npos) << info;
-    EXPECT_NE(info.find("\"dam_break.mp4\""), std::string::npos) << info;
+    EXPECT_THAT(info, HasSubstr("\"camera\": \"highspeed\""));
+    EXPECT_THAT(info, HasSubstr("\"dam_break.mp4\""));
     // A new run into the folder takes the re-render's record away with its pictures.
     const auto again = test::run_surge(std::string("run '") + SURGE_SOURCE_DIR +
                                            "/cases/dam_break' --end-time 0.01 --no-render --out run",

@@ -1,5 +1,6 @@
 // surge report on a RUN_ROOT made here: two runs, one with pictures, a video and the paper's
 // figures, one with only its summary, plus a broken summary that must be skipped.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -11,6 +12,9 @@
 #ifdef SURGE_HAVE_RENDER
 #include "render/png_writer.hpp"
 #include "render/video_encoder.hpp"
+
+using ::testing::HasSubstr;
+using ::testing::Not;
 #endif
 
 namespace surge::cli {
@@ -79,43 +83,42 @@ TEST(Report, TwoRunsSideBySideWithEmbeddedImages) {
     ASSERT_EQ(write_report(args), kExitOk);
 
     const std::string html = test::slurp(dir / "report/index.html");
-    EXPECT_NE(html.find("case_a"), std::string::npos);
-    EXPECT_NE(html.find("case_b"), std::string::npos);
-    EXPECT_EQ(html.find("broken"), std::string::npos);
-    EXPECT_NE(html.find("data:image/png;base64," + base64_encode(png)), std::string::npos);
-    EXPECT_NE(html.find("href=\"../runs/case_a/case_a.mp4\""), std::string::npos);
-    EXPECT_NE(html.find("<details>"), std::string::npos);
-    EXPECT_NE(html.find("a &lt;test&gt; case"), std::string::npos);  // escaped
-    EXPECT_NE(html.find(">17.2 <span class=\"d\">(+7.5 %)</span>"), std::string::npos);
-    EXPECT_NE(html.find("front body share"), std::string::npos);
-    EXPECT_NE(html.find("Fig. 12"), std::string::npos);
+    EXPECT_THAT(html, HasSubstr("case_a"));
+    EXPECT_THAT(html, HasSubstr("case_b"));
+    EXPECT_THAT(html, Not(HasSubstr("broken")));
+    EXPECT_THAT(html, HasSubstr("data:image/png;base64," + base64_encode(png)));
+    EXPECT_THAT(html, HasSubstr("href=\"../runs/case_a/case_a.mp4\""));
+    EXPECT_THAT(html, HasSubstr("<details>"));
+    EXPECT_THAT(html, HasSubstr("a &lt;test&gt; case"));  // escaped
+    EXPECT_THAT(html, HasSubstr(">17.2 <span class=\"d\">(+7.5 %)</span>"));
+    EXPECT_THAT(html, HasSubstr("front body share"));
+    EXPECT_THAT(html, HasSubstr("Fig. 12"));
     // Every image is inside the page.
     int images = 0;
     for (auto at = html.find("<img"); at != std::string::npos; at = html.find("<img", at + 1)) {
         ++images;
         const auto tag = html.substr(at, html.find('>', at) - at);
-        EXPECT_NE(tag.find("src=\"data:image/png;base64,"), std::string::npos) << tag;
+        EXPECT_THAT(tag, HasSubstr("src=\"data:image/png;base64,"));
     }
     EXPECT_EQ(images, 3);  // case_a's load.png, contact_sheet.png and peak_sheet.png
 
     const std::string md = test::slurp(dir / "report/README.md");
-    EXPECT_NE(md.find("| [case_a](#case_a) | completed |"), std::string::npos) << md;
+    EXPECT_THAT(md, HasSubstr("| [case_a](#case_a) | completed |"));
     // README.md's images are copied beside it, so the report folder stands alone.
-    EXPECT_NE(md.find("![case_a load.png](case_a/load.png)"), std::string::npos) << md;
-    EXPECT_NE(md.find("![case_a contact_sheet.png](case_a/contact_sheet.png)"), std::string::npos);
+    EXPECT_THAT(md, HasSubstr("![case_a load.png](case_a/load.png)"));
+    EXPECT_THAT(md, HasSubstr("![case_a contact_sheet.png](case_a/contact_sheet.png)"));
     EXPECT_EQ(test::slurp(dir / "report/case_a/load.png"), png);
     EXPECT_EQ(test::slurp(dir / "report/case_a/contact_sheet.png"), png);
     EXPECT_EQ(test::slurp(dir / "report/case_a/peak_sheet.png"), png);
-    EXPECT_NE(md.find("![case_a peak_sheet.png](case_a/peak_sheet.png)"), std::string::npos);
+    EXPECT_THAT(md, HasSubstr("![case_a peak_sheet.png](case_a/peak_sheet.png)"));
     // case_b has no pictures: the missing plot and contact sheet are said, the optional peak
     // sheet is not.
-    EXPECT_NE(md.find("No contact_sheet.png"), std::string::npos);
-    EXPECT_EQ(md.find("No peak_sheet.png"), std::string::npos);
+    EXPECT_THAT(md, HasSubstr("No contact_sheet.png"));
+    EXPECT_THAT(md, Not(HasSubstr("No peak_sheet.png")));
     EXPECT_FALSE(fs::exists(dir / "report/case_b"));  // no images, no folder
-    EXPECT_NE(md.find("runs/case_b/load.png: not a PNG, left out"), std::string::npos) << md;
-    EXPECT_NE(html.find("runs/case_b/load.png: not a PNG, left out"), std::string::npos);
-    EXPECT_NE(md.find("[case_a.mp4](../runs/case_a/case_a.mp4) (in the run folder"),
-              std::string::npos);
+    EXPECT_THAT(md, HasSubstr("runs/case_b/load.png: not a PNG, left out"));
+    EXPECT_THAT(html, HasSubstr("runs/case_b/load.png: not a PNG, left out"));
+    EXPECT_THAT(md, HasSubstr("[case_a.mp4](../runs/case_a/case_a.mp4) (in the run folder"));
     // case_c: --end-time stopped it before the case's own end, and the status says so.
     const auto from_c = md.substr(md.find("| [case_c]"));
     EXPECT_EQ(from_c.rfind("| [case_c](#case_c) | completed, cut short by --end-time: 0.1 of "
@@ -123,21 +126,20 @@ TEST(Report, TwoRunsSideBySideWithEmbeddedImages) {
                            0),
               0u)
         << from_c.substr(0, from_c.find('\n'));
-    EXPECT_NE(html.find("<td class=\"bad\">completed, cut short by --end-time: 0.1 of the "
-                        "case's 8 s</td>"),
-              std::string::npos);
+    EXPECT_THAT(html, HasSubstr("<td class=\"bad\">completed, cut short by --end-time: 0.1 of the "
+                                "case's 8 s</td>"));
     // case_b: no impact and no paper figures.
     const auto from_b = md.substr(md.find("| [case_b]"));
     const auto row_b = from_b.substr(0, from_b.find('\n'));
     EXPECT_EQ(row_b.rfind("| [case_b](#case_b) | completed | — | 3.5 | — |", 0), 0u) << row_b;
     // The still-water column after the final load's: the final load against it, a range for a
     // case with bodies, missing where a run has none (case_c, a summary from before it).
-    EXPECT_NE(md.find("| final load [N] | paper | still water [N] |"), std::string::npos) << md;
-    EXPECT_NE(md.find("| 11 (+10 %) | 10 | 10.93 (final +0.6 %) |"), std::string::npos) << md;
+    EXPECT_THAT(md, HasSubstr("| final load [N] | paper | still water [N] |"));
+    EXPECT_THAT(md, HasSubstr("| 11 (+10 %) | 10 | 10.93 (final +0.6 %) |"));
     // case_b never reached the wall (impact -1): its range, but no final to compare with it.
-    EXPECT_NE(row_b.find("| 11 | — | 10 - 12 |"), std::string::npos) << row_b;
-    EXPECT_NE(from_c.substr(0, from_c.find('\n')).find("| 11 | — | — |"), std::string::npos);
-    EXPECT_NE(md.find("| 12 - 14 (final 8.3 % below) |"), std::string::npos) << md;
+    EXPECT_THAT(row_b, HasSubstr("| 11 | — | 10 - 12 |"));
+    EXPECT_THAT(from_c.substr(0, from_c.find('\n')), HasSubstr("| 11 | — | — |"));
+    EXPECT_THAT(md, HasSubstr("| 12 - 14 (final 8.3 % below) |"));
     json inside = summary("case_e", 3.0);  // a final load inside the range
     inside["load"]["still_water_N"] = 10.0;
     inside["load"]["still_water_with_bodies_N"] = 12.0;
@@ -146,10 +148,9 @@ TEST(Report, TwoRunsSideBySideWithEmbeddedImages) {
     args2.run_root = (dir / "runs2").string();
     args2.out = (dir / "report2").string();
     ASSERT_EQ(write_report(args2), kExitOk);
-    EXPECT_NE(test::slurp(dir / "report2/README.md").find("| 10 - 12 (final inside) |"),
-              std::string::npos);
-    EXPECT_NE(md.find("still water: the analytic load on the wall"), std::string::npos);
-    EXPECT_NE(html.find("<td class=\"n\">10.93 (final +0.6 %)</td>"), std::string::npos);
+    EXPECT_THAT(test::slurp(dir / "report2/README.md"), HasSubstr("| 10 - 12 (final inside) |"));
+    EXPECT_THAT(md, HasSubstr("still water: the analytic load on the wall"));
+    EXPECT_THAT(html, HasSubstr("<td class=\"n\">10.93 (final +0.6 %)</td>"));
 }
 
 // A bench's runs/ holds several runs of one case: each keeps its own row, section, anchor and
@@ -180,17 +181,14 @@ TEST(Report, RunsOfOneCaseStayApartAndFailedOutputsShow) {
         ASSERT_NE(at, std::string::npos) << id;
         EXPECT_EQ(html.find(tag, at + 1), std::string::npos) << id << " twice";
     }
-    EXPECT_NE(html.find("Case dam_break."), std::string::npos);
-    EXPECT_NE(html.find("completed, outputs failed"), std::string::npos);
-    EXPECT_NE(html.find("Output not written: render: dam_break.mp4"), std::string::npos);
-    EXPECT_NE(html.find("No contact_sheet.png in the run folder (rendering was on"),
-              std::string::npos);
+    EXPECT_THAT(html, HasSubstr("Case dam_break."));
+    EXPECT_THAT(html, HasSubstr("completed, outputs failed"));
+    EXPECT_THAT(html, HasSubstr("Output not written: render: dam_break.mp4"));
+    EXPECT_THAT(html, HasSubstr("No contact_sheet.png in the run folder (rendering was on"));
     const std::string md = test::slurp(dir / "report/README.md");
-    EXPECT_NE(md.find("| [dam_break-1](#dam_break-1) | completed, outputs failed |"),
-              std::string::npos)
-        << md;
-    EXPECT_NE(md.find("![dam_break-0 load.png](dam_break-0/load.png)"), std::string::npos);
-    EXPECT_NE(md.find("| [other](#other) | completed |"), std::string::npos);
+    EXPECT_THAT(md, HasSubstr("| [dam_break-1](#dam_break-1) | completed, outputs failed |"));
+    EXPECT_THAT(md, HasSubstr("![dam_break-0 load.png](dam_break-0/load.png)"));
+    EXPECT_THAT(md, HasSubstr("| [other](#other) | completed |"));
 }
 
 // The paper's orderings between its debris cases, judged on the runs of those cases: a section
@@ -218,28 +216,23 @@ TEST(Report, ThePapersOrderingsAreJudgedOnTheDebrisRuns) {
     args.previews = false;
     ASSERT_EQ(write_report(args), kExitOk);
     const std::string md = test::slurp(dir / "report/README.md");
-    EXPECT_NE(md.find("## The paper's orderings"), std::string::npos) << md;
-    EXPECT_NE(md.find("| 80 bodies give the largest peak load, then 20, then 100 (Sec. 4.6) | "
+    EXPECT_THAT(md, HasSubstr("## The paper's orderings"));
+    EXPECT_THAT(
+        md, HasSubstr("| 80 bodies give the largest peak load, then 20, then 100 (Sec. 4.6) | "
                       "80 bodies 30.8 N, 20 bodies 25.8 N, 100 bodies 28.3 N: 80 &gt; 100 &gt; 20"
-                      " | **not reproduced** |"),
-              std::string::npos)
-        << md;
+                      " | **not reproduced** |"));
     // Without f_fric's run and with f_col's left out, the rise compares both against none.
-    EXPECT_NE(md.find("with floor friction: both 3.67 s; without: none 0.82 s | **not "
-                      "reproduced** |"),
-              std::string::npos)
-        << md;
-    EXPECT_NE(md.find("the original model's peak load is about 20 N (Sec. 4.2; taken as within "
-                      "30 %) | none 21 N | holds |"),
-              std::string::npos)
-        << md;
-    EXPECT_NE(md.find("> debris_collision: completed, cut short by --end-time: 3 of the case's "
-                      "12 s, left out"),
-              std::string::npos)
-        << md;
+    EXPECT_THAT(md, HasSubstr("with floor friction: both 3.67 s; without: none 0.82 s | **not "
+                              "reproduced** |"));
+    EXPECT_THAT(md,
+                HasSubstr("the original model's peak load is about 20 N (Sec. 4.2; taken as within "
+                          "30 %) | none 21 N | holds |"));
+    EXPECT_THAT(md,
+                HasSubstr("> debris_collision: completed, cut short by --end-time: 3 of the case's "
+                          "12 s, left out"));
     const std::string html = test::slurp(dir / "report/index.html");
-    EXPECT_NE(html.find("<h2>The paper's orderings</h2>"), std::string::npos);
-    EXPECT_NE(html.find("<td>none 21 N</td><td>holds</td>"), std::string::npos);
+    EXPECT_THAT(html, HasSubstr("<h2>The paper's orderings</h2>"));
+    EXPECT_THAT(html, HasSubstr("<td>none 21 N</td><td>holds</td>"));
 
     // No debris case, no section.
     const auto other = test::fresh_dir();
@@ -247,7 +240,7 @@ TEST(Report, ThePapersOrderingsAreJudgedOnTheDebrisRuns) {
     args.run_root = (other / "runs").string();
     args.out = (other / "report").string();
     ASSERT_EQ(write_report(args), kExitOk);
-    EXPECT_EQ(test::slurp(other / "report/README.md").find("orderings"), std::string::npos);
+    EXPECT_THAT(test::slurp(other / "report/README.md"), Not(HasSubstr("orderings")));
 }
 
 // Names with spaces and markup characters (a run folder, a case) stay plain text and working
@@ -265,19 +258,18 @@ TEST(Report, OddNamesGiveWorkingLinksAndNoRenderSaysSo) {
     args.out = (dir / "report").string();
     ASSERT_EQ(write_report(args), kExitOk);
     const std::string html = test::slurp(dir / "report/index.html");
-    EXPECT_NE(html.find("href=\"../runs/sp%20ecial/a%3Cb%26c%20y%23z.mp4\""), std::string::npos)
-        << html;
-    EXPECT_NE(html.find("id=\"case-a%3Cb%26c%20y%23z\""), std::string::npos) << html;
-    EXPECT_NE(html.find("href=\"#case-a%3Cb%26c%20y%23z\""), std::string::npos) << html;
-    EXPECT_NE(html.find("made without rendering"), std::string::npos);
-    EXPECT_EQ(html.find("rendering was on"), std::string::npos);
+    EXPECT_THAT(html, HasSubstr("href=\"../runs/sp%20ecial/a%3Cb%26c%20y%23z.mp4\""));
+    EXPECT_THAT(html, HasSubstr("id=\"case-a%3Cb%26c%20y%23z\""));
+    EXPECT_THAT(html, HasSubstr("href=\"#case-a%3Cb%26c%20y%23z\""));
+    EXPECT_THAT(html, HasSubstr("made without rendering"));
+    EXPECT_THAT(html, Not(HasSubstr("rendering was on")));
     const std::string md = test::slurp(dir / "report/README.md");
-    EXPECT_NE(md.find("| [a&lt;b&amp;c y#z](#abc-yz) |"), std::string::npos) << md;
-    EXPECT_NE(md.find("\n## a&lt;b&amp;c y#z\n"), std::string::npos) << md;
-    EXPECT_NE(md.find("(../runs/sp%20ecial/a%3Cb%26c%20y%23z.mp4)"), std::string::npos) << md;
-    EXPECT_NE(md.find("&lt;img src=x onerror=alert(1)&gt; \\[x\\](evil)"), std::string::npos) << md;
-    EXPECT_EQ(md.find("<img"), std::string::npos) << md;
-    EXPECT_NE(md.find("made without rendering"), std::string::npos);
+    EXPECT_THAT(md, HasSubstr("| [a&lt;b&amp;c y#z](#abc-yz) |"));
+    EXPECT_THAT(md, HasSubstr("\n## a&lt;b&amp;c y#z\n"));
+    EXPECT_THAT(md, HasSubstr("(../runs/sp%20ecial/a%3Cb%26c%20y%23z.mp4)"));
+    EXPECT_THAT(md, HasSubstr("&lt;img src=x onerror=alert(1)&gt; \\[x\\](evil)"));
+    EXPECT_THAT(md, Not(HasSubstr("<img")));
+    EXPECT_THAT(md, HasSubstr("made without rendering"));
 }
 
 #ifdef SURGE_HAVE_RENDER
@@ -309,34 +301,34 @@ TEST(Report, PreviewVideoFromTheRunsFrames) {
     EXPECT_EQ(info.height, 18);
     EXPECT_NEAR(info.fps, 30.0, 1e-6);  // the summary has no render.fps: the default
     const std::string html = test::slurp(dir / "report/index.html");
-    EXPECT_NE(html.find("src=\"case_a/case_a_preview.mp4\""), std::string::npos) << html;
-    EXPECT_NE(html.find("href=\"../runs/case_a/case_a.mp4\""), std::string::npos);
+    EXPECT_THAT(html, HasSubstr("src=\"case_a/case_a_preview.mp4\""));
+    EXPECT_THAT(html, HasSubstr("href=\"../runs/case_a/case_a.mp4\""));
     const std::string md = test::slurp(dir / "report/README.md");
-    EXPECT_NE(md.find("[case_a_preview.mp4](case_a/case_a_preview.mp4)"), std::string::npos) << md;
+    EXPECT_THAT(md, HasSubstr("[case_a_preview.mp4](case_a/case_a_preview.mp4)"));
     // A small preview's size in kB, not "0 MB".
     const std::string size = std::to_string(static_cast<long>(
                                  std::max<double>(1.0, std::round(fs::file_size(preview) / 1e3)))) +
                              " kB";
     ASSERT_LT(fs::file_size(preview), 100000u);
-    EXPECT_NE(md.find("in the report, " + size), std::string::npos) << size << "\n" << md;
-    EXPECT_EQ(md.find(" 0 MB"), std::string::npos) << md;
-    EXPECT_NE(md.find("[case_a.mp4](../runs/case_a/case_a.mp4)"), std::string::npos);
+    EXPECT_THAT(md, HasSubstr("in the report, " + size)) << size << "\n" << md;
+    EXPECT_THAT(md, Not(HasSubstr(" 0 MB")));
+    EXPECT_THAT(md, HasSubstr("[case_a.mp4](../runs/case_a/case_a.mp4)"));
 
     args.previews = false;
     ASSERT_EQ(write_report(args), kExitOk);
     EXPECT_FALSE(fs::exists(preview));
-    EXPECT_EQ(test::slurp(dir / "report/index.html").find("preview"), std::string::npos);
+    EXPECT_THAT(test::slurp(dir / "report/index.html"), Not(HasSubstr("preview")));
 
     args.previews = true;
     test::write_text(dir / "runs/case_a/frames/frame_00002.png", "not a png");
     const auto r = test::run_surge("report runs --out report", dir);
     EXPECT_EQ(r.code, kExitOutputFailed) << r.output;
-    EXPECT_NE(r.output.find("case_a: no preview video"), std::string::npos) << r.output;
-    EXPECT_NE(r.output.find("frame_00002.png"), std::string::npos) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("case_a: no preview video"));
+    EXPECT_THAT(r.output, HasSubstr("frame_00002.png"));
     EXPECT_FALSE(fs::exists(preview));
     EXPECT_FALSE(fs::exists(dir / "report/case_a/.case_a_preview.mp4.partial"));
-    EXPECT_NE(test::slurp(dir / "report/index.html").find("href=\"../runs/case_a/case_a.mp4\""),
-              std::string::npos);
+    EXPECT_THAT(test::slurp(dir / "report/index.html"),
+                HasSubstr("href=\"../runs/case_a/case_a.mp4\""));
 }
 #endif
 
@@ -359,11 +351,11 @@ TEST(Report, AWronglyTypedFieldShowsAsMissingAndARunFolderIsNotOverwritten) {
     ASSERT_NE(row_at, std::string::npos) << md;
     const std::string row = md.substr(row_at, md.find('\n', row_at) - row_at);
     EXPECT_TRUE(row.ends_with("| — |")) << row;  // wall time [s], the last column
-    EXPECT_NE(row.find("| 17.2 |"), std::string::npos) << row;
-    EXPECT_NE(md.find("simulated 8 s of — s"), std::string::npos) << md;
-    EXPECT_NE(md.find("wall time — s"), std::string::npos) << md;
-    EXPECT_EQ(md.find("\"x\""), std::string::npos);
-    EXPECT_EQ(md.find("null"), std::string::npos);
+    EXPECT_THAT(row, HasSubstr("| 17.2 |"));
+    EXPECT_THAT(md, HasSubstr("simulated 8 s of — s"));
+    EXPECT_THAT(md, HasSubstr("wall time — s"));
+    EXPECT_THAT(md, Not(HasSubstr("\"x\"")));
+    EXPECT_THAT(md, Not(HasSubstr("null")));
     // runs/case_a holds another run; the report's folder for "case_a" (runs/fine's label)
     // would be runs/case_a itself.
     test::write_text(dir / "runs/case_a/summary.json", summary("case_b", 3.0).dump(2));
@@ -385,8 +377,7 @@ TEST(Report, AWronglyTypedFieldShowsAsMissingAndARunFolderIsNotOverwritten) {
     args.out = (dir / "runs").string();
     const auto own = test::run_surge("report runs --out runs", dir);
     EXPECT_EQ(own.code, kExitBadInput) << own.output;
-    EXPECT_NE(own.output.find("runs/case_a is the run's own folder"), std::string::npos)
-        << own.output;
+    EXPECT_THAT(own.output, HasSubstr("runs/case_a is the run's own folder"));
     EXPECT_FALSE(fs::exists(dir / "runs/index.html"));
 }
 
@@ -405,8 +396,7 @@ TEST(Report, ForeignPagesAreRefusedAndStaleRunFoldersGo) {
         testing::internal::CaptureStderr();
         EXPECT_EQ(write_report(args), kExitBadInput) << page;
         const std::string err = testing::internal::GetCapturedStderr();
-        EXPECT_NE(err.find(std::string(page) + ": not written by surge report"), std::string::npos)
-            << err;
+        EXPECT_THAT(err, HasSubstr(std::string(page) + ": not written by surge report"));
         EXPECT_EQ(test::slurp(dir / "report" / page), "# my case\n");
     }
     // Without an earlier report there, a file with the name of one the report writes is the
@@ -418,10 +408,8 @@ TEST(Report, ForeignPagesAreRefusedAndStaleRunFoldersGo) {
         testing::internal::CaptureStderr();
         EXPECT_EQ(write_report(args), kExitBadInput) << file;
         const std::string err = testing::internal::GetCapturedStderr();
-        EXPECT_NE(err.find(std::string(file) + ": has the name of a report's file, but no "
-                                               "earlier surge report is in"),
-                  std::string::npos)
-            << err;
+        EXPECT_THAT(err, HasSubstr(std::string(file) + ": has the name of a report's file, but no "
+                                                       "earlier surge report is in"));
         EXPECT_EQ(test::slurp(dir / "report" / file), "the user's");
         EXPECT_FALSE(fs::exists(dir / "report/README.md"));
     }
@@ -484,14 +472,14 @@ TEST(Report, LoadsOfTheRunsOnOnePlot) {
     EXPECT_TRUE(has(0, 114, 178));
     EXPECT_TRUE(has(213, 94, 0));
     const std::string md = test::slurp(dir / "report/README.md");
-    EXPECT_NE(md.find("![every run's load](loads.png)"), std::string::npos) << md;
+    EXPECT_THAT(md, HasSubstr("![every run's load](loads.png)"));
     const std::string html = test::slurp(dir / "report/index.html");
-    EXPECT_NE(html.find("<h2>Loads after impact</h2>"), std::string::npos);
+    EXPECT_THAT(html, HasSubstr("<h2>Loads after impact</h2>"));
     // One run with an impact: no overlay, and the old one removed.
     fs::remove(dir / "runs/case_b/load.csv");
     ASSERT_EQ(write_report(args), kExitOk);
     EXPECT_FALSE(fs::exists(dir / "report/loads.png"));
-    EXPECT_EQ(test::slurp(dir / "report/README.md").find("loads.png"), std::string::npos);
+    EXPECT_THAT(test::slurp(dir / "report/README.md"), Not(HasSubstr("loads.png")));
 }
 
 // A run made with --no-render has no load.png: the report draws it from the run's load.csv and
@@ -518,10 +506,10 @@ TEST(Report, DrawsTheLoadPlotOfARunMadeWithoutRendering) {
     EXPECT_TRUE(drawn.rgb == rendered.rgb) << "not the plot the run's renderer draws";
     EXPECT_FALSE(fs::exists(dir / "runs/hydrostatic/load.png")) << "written into the run's folder";
     const std::string caption = "drawn by surge report from load.csv";
-    EXPECT_NE(test::slurp(dir / "report/index.html").find(caption), std::string::npos);
+    EXPECT_THAT(test::slurp(dir / "report/index.html"), HasSubstr(caption));
     const std::string md = test::slurp(dir / "report/README.md");
-    EXPECT_NE(md.find("![hydrostatic load.png](hydrostatic/load.png)"), std::string::npos) << md;
-    EXPECT_NE(md.find(caption), std::string::npos) << md;
+    EXPECT_THAT(md, HasSubstr("![hydrostatic load.png](hydrostatic/load.png)"));
+    EXPECT_THAT(md, HasSubstr(caption));
     // A damaged load.csv (a value that is not a number): no plot of garbage, said.
     const std::string csv = test::slurp(dir / "runs/hydrostatic/load.csv");
     std::string damaged = csv;
@@ -530,20 +518,18 @@ TEST(Report, DrawsTheLoadPlotOfARunMadeWithoutRendering) {
     test::write_text(dir / "runs/hydrostatic/load.csv", damaged);
     r = test::run_surge("report runs --out report --no-previews", dir);
     ASSERT_EQ(r.code, 0) << r.output;
-    EXPECT_NE(r.output.find("no load plot drawn from load.csv: load.csv: a value that is not a "
-                            "finite number"),
-              std::string::npos)
-        << r.output;
+    EXPECT_THAT(r.output,
+                HasSubstr("no load plot drawn from load.csv: load.csv: a value that is not a "
+                          "finite number"));
     EXPECT_FALSE(fs::exists(dir / "report/hydrostatic/load.png"));
     // Nothing to draw from: no stale plot of an earlier report.
     fs::remove(dir / "runs/hydrostatic/load.csv");
     r = test::run_surge("report runs --out report --no-previews", dir);
     ASSERT_EQ(r.code, 0) << r.output;
     EXPECT_FALSE(fs::exists(dir / "report/hydrostatic/load.png"));
-    EXPECT_NE(test::slurp(dir / "report/README.md")
-                  .find("No load.png (the run was made without "
-                        "rendering)"),
-              std::string::npos);
+    EXPECT_THAT(test::slurp(dir / "report/README.md"),
+                HasSubstr("No load.png (the run was made without "
+                          "rendering)"));
 }
 #endif
 
@@ -559,7 +545,7 @@ TEST(Report, NoRunsIsBadInput) {
     EXPECT_FALSE(fs::exists(dir / "report"));
     const auto r = test::run_surge("report empty --out report", dir);
     EXPECT_EQ(r.code, kExitBadInput);
-    EXPECT_NE(r.output.find("summary.json"), std::string::npos) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("summary.json"));
     EXPECT_FALSE(fs::exists(dir / "report"));
     // Summaries that are not a run's ({"case": 5}, or not JSON) are skipped with the reason, and
     // when none is left the error says so.
@@ -567,9 +553,8 @@ TEST(Report, NoRunsIsBadInput) {
     test::write_text(dir / "odd/b/summary.json", "{ not json\n");
     const auto odd = test::run_surge("report odd --out report", dir);
     EXPECT_EQ(odd.code, kExitBadInput);
-    EXPECT_NE(odd.output.find("not a surge run's summary"), std::string::npos) << odd.output;
-    EXPECT_NE(odd.output.find("none of its 2 summary.json files is readable"), std::string::npos)
-        << odd.output;
+    EXPECT_THAT(odd.output, HasSubstr("not a surge run's summary"));
+    EXPECT_THAT(odd.output, HasSubstr("none of its 2 summary.json files is readable"));
     EXPECT_FALSE(fs::exists(dir / "report"));
 }
 

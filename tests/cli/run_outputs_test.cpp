@@ -2,6 +2,7 @@
 // ends, so a second run into the same folder replaces the first one's outputs (none left behind)
 // and keeps the files no run writes, and an interrupted run leaves the first one's outputs
 // whole. Plus the command line's own checks (CLI11 options, a mistyped command).
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -15,6 +16,9 @@
 
 #include "cli/cli_util.hpp"
 #include "cli_test_util.hpp"
+
+using ::testing::HasSubstr;
+using ::testing::Not;
 
 namespace surge::cli {
 namespace {
@@ -72,17 +76,16 @@ TEST(RunOutputs, ASecondRunReplacesTheFirstRunsOutputsAndKeepsOtherFiles) {
     ASSERT_EQ(r.code, 0) << r.output;
     EXPECT_EQ(listed(), (std::vector<std::string>{"load.csv", "probes.csv", "particles/",
                                                   "particles.pvd", "summary.json"}));
-    EXPECT_EQ(r.output.find("holds a run of"), std::string::npos) << "the same case";
+    EXPECT_THAT(r.output, Not(HasSubstr("holds a run of"))) << "the same case";
 
     // Another case into the folder: said before the run, as it replaces that case's run.
     r = test::run_surge(std::string("run '") + SURGE_SOURCE_DIR +
                             "/cases/hydrostatic' --out out --end-time 0.01 --no-render",
                         dir);
     ASSERT_EQ(r.code, 0) << r.output;
-    EXPECT_NE(r.output.find("out holds a run of dam_break; this run of hydrostatic replaces its "
-                            "outputs when it ends"),
-              std::string::npos)
-        << r.output;
+    EXPECT_THAT(r.output,
+                HasSubstr("out holds a run of dam_break; this run of hydrostatic replaces its "
+                          "outputs when it ends"));
     EXPECT_FALSE(fs::exists(dir / "out/particles")) << "dam_break's particle files";
 }
 
@@ -115,8 +118,8 @@ TEST(RunOutputs, AnInterruptedRunLeavesThePreviousOutputsWhole) {
     EXPECT_FALSE(fs::exists(dir / "out/frames")) << "the interrupted run's frames got in";
     // It stopped between two steps, said so, and took its staging folder with it.
     const std::string said = test::slurp(dir / "interrupted.log");
-    EXPECT_NE(said.find("surge run: interrupted at t = "), std::string::npos) << said;
-    EXPECT_NE(said.find("the previous outputs in out are as they were"), std::string::npos) << said;
+    EXPECT_THAT(said, HasSubstr("surge run: interrupted at t = "));
+    EXPECT_THAT(said, HasSubstr("the previous outputs in out are as they were"));
     EXPECT_FALSE(fs::exists(dir / ".out.partial"));
     // A run killed outright (SIGKILL: no handler) leaves its staging folder; the next run
     // clears it.
@@ -141,10 +144,8 @@ TEST(RunOutputs, AnEntryWithAnOutputsNameThatNoRunWroteIsRefusedNotReplaced) {
     test::write_text(dir / "out/notes.txt", "mine\n");
     auto r = test::run_surge("run " + kDamBreak + " --out out --end-time 0.01 --no-render", dir);
     EXPECT_EQ(r.code, 2) << r.output;
-    EXPECT_NE(r.output.find("out/frames: has the name of an output, but no surge run there "
-                            "wrote it"),
-              std::string::npos)
-        << r.output;
+    EXPECT_THAT(r.output, HasSubstr("out/frames: has the name of an output, but no surge run there "
+                                    "wrote it"));
     EXPECT_FALSE(fs::exists(dir / "out/summary.json"));
     EXPECT_FALSE(fs::exists(dir / ".out.partial"));
     // After a run there (the user's folder moved away and back), the run's summary does not
@@ -159,8 +160,7 @@ TEST(RunOutputs, AnEntryWithAnOutputsNameThatNoRunWroteIsRefusedNotReplaced) {
     // An --out through a file: said which.
     r = test::run_surge("run " + kDamBreak + " --out out/notes.txt/run --end-time 0.01", dir);
     EXPECT_EQ(r.code, 2) << r.output;
-    EXPECT_NE(r.output.find("out/notes.txt is a file, not a folder"), std::string::npos)
-        << r.output;
+    EXPECT_THAT(r.output, HasSubstr("out/notes.txt is a file, not a folder"));
     // A rendered run's own frames are replaced by the next run.
     fs::rename(dir / "out/frames", dir / "frames.mine");
     r = test::run_surge("run " + kDamBreak + " --out out --end-time 0.01", dir);
@@ -183,16 +183,15 @@ TEST(RunOutputs, AStagingPlaceOrAVideoNameNoSurgeMadeIsRefusedNotEmptied) {
     const std::string cmd = "run " + kDamBreak + " --out sp --end-time 0.01 --no-render";
     auto r = test::run_surge(cmd, dir);
     EXPECT_EQ(r.code, 2) << r.output;
-    EXPECT_NE(r.output.find(".sp.partial: surge stages the outputs there, but it is a link"),
-              std::string::npos)
-        << r.output;
+    EXPECT_THAT(r.output,
+                HasSubstr(".sp.partial: surge stages the outputs there, but it is a link"));
     EXPECT_EQ(test::slurp(dir / "precious/a.txt"), "mine\n");
     EXPECT_EQ(std::distance(fs::directory_iterator(dir / "precious"), fs::directory_iterator()), 1);
     fs::remove(dir / ".sp.partial");
     test::write_text(dir / ".sp.partial/notes.txt", "mine\n");
     r = test::run_surge(cmd + " --dry-run", dir);
     EXPECT_EQ(r.code, 2) << r.output;
-    EXPECT_NE(r.output.find("a folder without surge's lock file"), std::string::npos) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("a folder without surge's lock file"));
     r = test::run_surge(cmd, dir);
     EXPECT_EQ(r.code, 2) << r.output;
     EXPECT_EQ(test::slurp(dir / ".sp.partial/notes.txt"), "mine\n");
@@ -211,8 +210,7 @@ TEST(RunOutputs, AStagingPlaceOrAVideoNameNoSurgeMadeIsRefusedNotEmptied) {
     test::write_text(dir / "v/dam_break.mp4", "mine\n");
     r = test::run_surge("run " + kDamBreak + " --out v --end-time 0.01", dir);
     EXPECT_EQ(r.code, 2) << r.output;
-    EXPECT_NE(r.output.find("v/dam_break.mp4: has the name of an output"), std::string::npos)
-        << r.output;
+    EXPECT_THAT(r.output, HasSubstr("v/dam_break.mp4: has the name of an output"));
     EXPECT_EQ(test::slurp(dir / "v/dam_break.mp4"), "mine\n");
     // Without a video (--no-render) the file is not touched, so the run goes ahead.
     r = test::run_surge("run " + kDamBreak + " --out v --end-time 0.01 --no-render", dir);
@@ -236,11 +234,10 @@ TEST(RunOutputs, AUsersFileInAnEarlierRunsFramesIsRefusedNotLost) {
         for (const char* more : {" --no-render --dry-run", " --no-render", ""}) {
             r = test::run_surge(cmd + more, dir);
             EXPECT_EQ(r.code, 2) << more << "\n" << r.output;
-            EXPECT_NE(r.output.find(std::string("f/") + folder + "/notes.txt: is in f/" + folder +
-                                    ", which an earlier run wrote and this run replaces as a "
-                                    "whole, but no surge run writes it"),
-                      std::string::npos)
-                << r.output;
+            EXPECT_THAT(r.output,
+                        HasSubstr(std::string("f/") + folder + "/notes.txt: is in f/" + folder +
+                                  ", which an earlier run wrote and this run replaces as a "
+                                  "whole, but no surge run writes it"));
             EXPECT_EQ(test::slurp(mine), "mine\n");
         }
         fs::remove(mine);
@@ -249,7 +246,7 @@ TEST(RunOutputs, AUsersFileInAnEarlierRunsFramesIsRefusedNotLost) {
     test::write_text(dir / "f/frames/sub/a.png", "mine\n");
     r = test::run_surge("render f", dir);
     EXPECT_EQ(r.code, 2) << r.output;
-    EXPECT_NE(r.output.find("f/frames/sub: is in f/frames"), std::string::npos) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("f/frames/sub: is in f/frames"));
     EXPECT_EQ(test::slurp(dir / "f/frames/sub/a.png"), "mine\n");
     fs::remove_all(dir / "f/frames/sub");
     // With only the run's own files there, the next run replaces them.
@@ -268,10 +265,9 @@ TEST(RunOutputs, ASummaryJsonSurgeDidNotWriteIsRefusedNotReplaced) {
         const auto r =
             test::run_surge("run " + kDamBreak + " --out out --end-time 0.01 --no-render", dir);
         EXPECT_EQ(r.code, 2) << r.output;
-        EXPECT_NE(r.output.find("out/summary.json: has the name of an output, but surge did not "
-                                "write it"),
-                  std::string::npos)
-            << r.output;
+        EXPECT_THAT(r.output,
+                    HasSubstr("out/summary.json: has the name of an output, but surge did not "
+                              "write it"));
         EXPECT_EQ(test::slurp(dir / "out/summary.json"), text);
         EXPECT_FALSE(fs::exists(dir / "out/load.csv"));
     }
@@ -333,11 +329,9 @@ TEST(RunOutputs, ASecondRunIntoTheSameFolderWhileOneRunsIsRefused) {
     }
     ASSERT_TRUE(staged) << test::slurp(dir / "first.log");
     EXPECT_EQ(second.code, 2) << second.output;
-    EXPECT_NE(second.output.find("another surge is writing into this output directory"),
-              std::string::npos)
-        << second.output;
+    EXPECT_THAT(second.output, HasSubstr("another surge is writing into this output directory"));
     ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << test::slurp(dir / "first.log");
-    EXPECT_NE(test::slurp(dir / "out/summary.json").find("\"end_time_s\": 0.3"), std::string::npos);
+    EXPECT_THAT(test::slurp(dir / "out/summary.json"), HasSubstr("\"end_time_s\": 0.3"));
     EXPECT_FALSE(fs::exists(dir / "out/.surge-lock"));
     EXPECT_FALSE(fs::exists(dir / ".out.partial"));
 }
@@ -356,9 +350,7 @@ TEST(RunOutputs, ALinkToAFolderBeingWrittenIsRefusedToo) {
         test::run_surge("run " + kDamBreak + " --out alnk --end-time 0.01 --no-render", dir);
     close(fd);
     EXPECT_EQ(r.code, 2) << r.output;
-    EXPECT_NE(r.output.find("another surge is writing into this output directory"),
-              std::string::npos)
-        << r.output;
+    EXPECT_THAT(r.output, HasSubstr("another surge is writing into this output directory"));
     EXPECT_TRUE(fs::is_empty(dir / "al"));
 }
 
@@ -382,8 +374,8 @@ TEST(RunOutputs, ADanglingLinkAsTheOutputFolderIsBadInput) {
     const auto r =
         test::run_surge("run " + kDamBreak + " --out dangling --end-time 0.01 --no-render", dir);
     EXPECT_EQ(r.code, 2) << r.output;
-    EXPECT_NE(r.output.find("a symbolic link to"), std::string::npos) << r.output;
-    EXPECT_EQ(r.output.find("done"), std::string::npos) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("a symbolic link to"));
+    EXPECT_THAT(r.output, Not(HasSubstr("done")));
     fs::create_symlink("loop", dir / "loop");
     const auto l =
         test::run_surge("run " + kDamBreak + " --out loop --end-time 0.01 --no-render", dir);
@@ -416,10 +408,10 @@ TEST(RunOutputs, AFailedVideoIsRemovedAndTheOtherPicturesAreWritten) {
                                         "load.png", "summary.json"}));
     ASSERT_EQ(j["output_errors"].size(), 1u) << j["output_errors"];
     const std::string err = j["output_errors"][0].get<std::string>();
-    EXPECT_NE(err.find("dam_break.mp4"), std::string::npos) << err;
-    EXPECT_NE(err.find("removed"), std::string::npos) << err;
-    EXPECT_EQ(err.find(".partial"), std::string::npos) << "names the staging folder: " << err;
-    EXPECT_NE(log.find("dam_break.mp4"), std::string::npos) << log;
+    EXPECT_THAT(err, HasSubstr("dam_break.mp4"));
+    EXPECT_THAT(err, HasSubstr("removed"));
+    EXPECT_THAT(err, Not(HasSubstr(".partial"))) << "names the staging folder: " << err;
+    EXPECT_THAT(log, HasSubstr("dam_break.mp4"));
 }
 
 // summary.json says which stages ran, with their time, and which the scene skipped: no bodies
@@ -472,15 +464,13 @@ TEST(RunOutputs, BadInputLeavesNoFolderBehind) {
     EXPECT_FALSE(fs::exists(dir / "out"));
     EXPECT_FALSE(fs::exists(dir / ".out.partial"));
     // The renderer's checks name the key and where its value came from, as the table's do.
-    EXPECT_NE(r.output.find("--set: render.width = 101: "), std::string::npos) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("--set: render.width = 101: "));
     test::write_text(dir / "mine/case.toml", std::string("extends = \"") + SURGE_SOURCE_DIR +
                                                  "/cases/dam_break\"\n[render]\n"
                                                  "window_length = 0.001\n");
     const auto w = test::run_surge("run mine --out out --end-time 0.01", dir);
     EXPECT_EQ(w.code, 2) << w.output;
-    EXPECT_NE(w.output.find("mine/case.toml:3: render.window_length = 0.001: "),
-              std::string::npos)
-        << w.output;
+    EXPECT_THAT(w.output, HasSubstr("mine/case.toml:3: render.window_length = 0.001: "));
     EXPECT_FALSE(fs::exists(dir / "out"));
     // A mistyped frame interval (1e-6 s for 1e-2) would write 200,001 frames of images, or
     // with neither images nor particle files end 200,001 steps on frame times and keep a
@@ -489,13 +479,10 @@ TEST(RunOutputs, BadInputLeavesNoFolderBehind) {
     const auto many = test::run_surge(
         "run " + kDamBreak + " --out out --set output.interval=1e-6", dir);
     EXPECT_EQ(many.code, 2) << many.output;
-    EXPECT_NE(many.output.find("--set: output.interval = 1e-06 s: time.end (0.2 s) gives 200000 "
-                               "frame times"),
-              std::string::npos)
-        << many.output;
-    EXPECT_NE(many.output.find("expected at most 50000 (a larger output.interval)"),
-              std::string::npos)
-        << many.output;
+    EXPECT_THAT(many.output,
+                HasSubstr("--set: output.interval = 1e-06 s: time.end (0.2 s) gives 200000 "
+                          "frame times"));
+    EXPECT_THAT(many.output, HasSubstr("expected at most 50000 (a larger output.interval)"));
     EXPECT_FALSE(fs::exists(dir / "out"));
     const auto bare = test::run_surge(
         "run " + kDamBreak + " --out out --no-render --set output.interval=1e-6", dir);
@@ -504,10 +491,8 @@ TEST(RunOutputs, BadInputLeavesNoFolderBehind) {
         "run " + kDamBreak + " --out out --no-render --end-time 0.02 --set probes.interval=1e-9",
         dir);
     EXPECT_EQ(samples.code, 2) << samples.output;
-    EXPECT_NE(samples.output.find("probes.interval = 1e-09 s: --end-time (0.02 s) gives "
-                                  "20000000 load samples"),
-              std::string::npos)
-        << samples.output;
+    EXPECT_THAT(samples.output, HasSubstr("probes.interval = 1e-09 s: --end-time (0.02 s) gives "
+                                          "20000000 load samples"));
     EXPECT_FALSE(fs::exists(dir / "out"));
     const auto none = test::run_surge("run " + kDamBreak +
                                           " --out out --no-render --end-time 0.001"
@@ -520,9 +505,8 @@ TEST(RunOutputs, BadInputLeavesNoFolderBehind) {
     const auto short_end =
         test::run_surge("run " + kDamBreak + " --out out --end-time 1e-300", dir);
     EXPECT_EQ(short_end.code, 2) << short_end.output;
-    EXPECT_NE(short_end.output.find("probes.interval = 0.002: expected at most --end-time"),
-              std::string::npos)
-        << short_end.output;
+    EXPECT_THAT(short_end.output,
+                HasSubstr("probes.interval = 0.002: expected at most --end-time"));
     // The adaptive step's viscous limit counts: nu = 1 m^2/s gives dt = 0.2 l0^2 / nu, about
     // 6e-7 s, so 1000 s would be over 1e9 steps.
     const auto viscous = test::run_surge("run " + kDamBreak +
@@ -531,13 +515,12 @@ TEST(RunOutputs, BadInputLeavesNoFolderBehind) {
                                              " --set probes.interval=1",
                                          dir);
     EXPECT_EQ(viscous.code, 2) << viscous.output;
-    EXPECT_NE(viscous.output.find("fluid.viscosity = 1 m^2/s (an adaptive step of at most"),
-              std::string::npos)
-        << viscous.output;
+    EXPECT_THAT(viscous.output,
+                HasSubstr("fluid.viscosity = 1 m^2/s (an adaptive step of at most"));
     // An influence radius that reaches no neighbour's weight.
     const auto re = test::run_surge("run " + kDamBreak + " --out out --set mps.re_pnd=1.0", dir);
     EXPECT_EQ(re.code, 2) << re.output;
-    EXPECT_NE(re.output.find("mps.re_pnd"), std::string::npos) << re.output;
+    EXPECT_THAT(re.output, HasSubstr("mps.re_pnd"));
     EXPECT_FALSE(fs::exists(dir / "out"));
     // Found while the scene is built (the water a body displaces has no room above the
     // tank's brim): the folders made for the output are gone again, and an existing folder
@@ -548,14 +531,13 @@ TEST(RunOutputs, BadInputLeavesNoFolderBehind) {
     fs::create_directories(dir / "kept");
     const auto f = test::run_surge("run full --out kept/new/deep/x --no-render", dir);
     EXPECT_EQ(f.code, 2) << f.output;
-    EXPECT_NE(f.output.find("do not fit above the water"), std::string::npos) << f.output;
+    EXPECT_THAT(f.output, HasSubstr("do not fit above the water"));
     EXPECT_TRUE(fs::is_directory(dir / "kept"));
     EXPECT_FALSE(fs::exists(dir / "kept/new")) << f.output;
     // --end-time replaces time.end and meets the same limit on steps.
     const auto e = test::run_surge("run " + kDamBreak + " --out out --end-time 1e9", dir);
     EXPECT_EQ(e.code, 2) << e.output;
-    EXPECT_NE(e.output.find("--end-time 1000000000 s needs at least"), std::string::npos)
-        << e.output;
+    EXPECT_THAT(e.output, HasSubstr("--end-time 1000000000 s needs at least"));
     EXPECT_FALSE(fs::exists(dir / "out"));
 }
 
@@ -587,7 +569,7 @@ TEST(RunDryRun, SaysWhatTheRunWouldDoAndWritesNothing) {
     for (const auto& e : fs::directory_iterator(dir))
         if (e.path().filename() != "surge-output.log") left.push_back(e.path().filename());
     EXPECT_TRUE(left.empty()) << "the dry run wrote " << left.front();
-    EXPECT_NE(dry.output.find("nothing is simulated or written"), std::string::npos);
+    EXPECT_THAT(dry.output, HasSubstr("nothing is simulated or written"));
 
     // The outputs it names are those the run then writes (summary.json's list), the one
     // that depends on the run's load (a peak sheet needs an impact) said to depend on it.
@@ -627,9 +609,8 @@ TEST(RunDryRun, SaysWhatTheRunWouldDoAndWritesNothing) {
     EXPECT_EQ(frames, pngs);
     const std::string load = test::slurp(dir / "out/load.csv");
     const long rows = std::count(load.begin(), load.end(), '\n') - 1;
-    EXPECT_NE(dry_line(dry.output, "frames: ")
-                  .find("load samples (rows of load.csv): " + grouped(rows) + " "),
-              std::string::npos)
+    EXPECT_THAT(dry_line(dry.output, "frames: "),
+                HasSubstr("load samples (rows of load.csv): " + grouped(rows) + " "))
         << dry.output;
     // The still water the final load settles to: summary.json's.
     EXPECT_EQ(dry_line(dry.output, "load: "),
@@ -640,24 +621,20 @@ TEST(RunDryRun, SaysWhatTheRunWouldDoAndWritesNothing) {
     const std::string time = dry_line(dry.output, "time: ");
     const auto least = std::stol(time.substr(time.find("at least ") + 9));
     EXPECT_GE(j["steps"].get<long>(), least) << time;
-    EXPECT_NE(time.find("to 0.02 s (--end-time; the case's own end is 0.2 s)"), std::string::npos)
-        << time;
+    EXPECT_THAT(time, HasSubstr("to 0.02 s (--end-time; the case's own end is 0.2 s)"));
     // The parameters the case and the command line set, each with where it was set.
-    EXPECT_NE(dry.output.find("    output.vtp = true   (--set)"), std::string::npos);
-    EXPECT_NE(dry.output.find("    particles.l0 = 0.0017859375   (" +
-                              std::string(SURGE_SOURCE_DIR) + "/cases/dam_break/case.toml:7)"),
-              std::string::npos)
-        << dry.output;
-    EXPECT_EQ(dry.output.find("fluid.density"), std::string::npos) << "a default is not listed";
+    EXPECT_THAT(dry.output, HasSubstr("    output.vtp = true   (--set)"));
+    EXPECT_THAT(dry.output,
+                HasSubstr("    particles.l0 = 0.0017859375   (" + std::string(SURGE_SOURCE_DIR) +
+                          "/cases/dam_break/case.toml:7)"));
+    EXPECT_THAT(dry.output, Not(HasSubstr("fluid.density"))) << "a default is not listed";
 
     // A second dry run sees the run there, and changes nothing in it.
     const std::string before = test::slurp(dir / "out/summary.json");
     const auto again = test::run_surge(args + " --dry-run --no-render", dir);
     ASSERT_EQ(again.code, 0) << again.output;
-    EXPECT_NE(again.output.find("out holds the outputs of an earlier run of dam_break"),
-              std::string::npos)
-        << again.output;
-    EXPECT_NE(again.output.find("(no pictures)"), std::string::npos) << again.output;
+    EXPECT_THAT(again.output, HasSubstr("out holds the outputs of an earlier run of dam_break"));
+    EXPECT_THAT(again.output, HasSubstr("(no pictures)"));
     EXPECT_EQ(test::slurp(dir / "out/summary.json"), before);
     EXPECT_TRUE(fs::exists(dir / "out/frames"));
     EXPECT_FALSE(fs::exists(dir / ".out.partial"));
@@ -668,16 +645,14 @@ TEST(RunDryRun, RefusesWhatTheRunWouldRefuseAndSaysWhetherTheDepositIsCached) {
     // The renderer's options, the output folder's entries and the case's own checks.
     auto r = test::run_surge("run " + kDamBreak + " --out out --dry-run --set render.width=3", dir);
     EXPECT_EQ(r.code, 2) << r.output;
-    EXPECT_NE(r.output.find("--set: render.width = 3: "), std::string::npos) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("--set: render.width = 3: "));
     r = test::run_surge("run " + kDamBreak + " --out out --dry-run --set time.courant=7", dir);
     EXPECT_EQ(r.code, 2) << r.output;
-    EXPECT_NE(r.output.find("time.courant"), std::string::npos) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("time.courant"));
     fs::create_directories(dir / "mine/frames");
     r = test::run_surge("run " + kDamBreak + " --out mine --dry-run", dir);
     EXPECT_EQ(r.code, 2) << r.output;
-    EXPECT_NE(r.output.find("has the name of an output, but no surge run there wrote it"),
-              std::string::npos)
-        << r.output;
+    EXPECT_THAT(r.output, HasSubstr("has the name of an output, but no surge run there wrote it"));
     EXPECT_FALSE(fs::exists(dir / "out"));
     EXPECT_FALSE(fs::exists(dir / ".mine.partial"));
     // A case with a settled deposit: where its cache file is, and whether it is there (the
@@ -689,24 +664,22 @@ TEST(RunDryRun, RefusesWhatTheRunWouldRefuseAndSaysWhetherTheDepositIsCached) {
     r = test::run_surge(bodies, dir);
     ASSERT_EQ(r.code, 0) << r.output;
     const std::string deposit = dry_line(r.output, "deposit: ");
-    EXPECT_NE(deposit.find("settled first, up to deposit.max_time = 4 s simulated (no cached "
-                           "deposit of this set-up: cache/deposit-"),
-              std::string::npos)
+    EXPECT_THAT(deposit,
+                HasSubstr("settled first, up to deposit.max_time = 4 s simulated (no cached "
+                          "deposit of this set-up: cache/deposit-"))
         << r.output;
     EXPECT_FALSE(fs::exists(dir / "cache"));
     const std::string file = deposit.substr(
         deposit.find("cache/deposit-"), std::string("cache/deposit-0123456789abcdef.bin").size());
     test::write_text(dir / file, "not a deposit");
     r = test::run_surge(bodies, dir);
-    EXPECT_NE(dry_line(r.output, "deposit: ")
-                  .find("settled first, up to deposit.max_time = 4 s simulated (the cached " +
-                        file + " fails its size, checksum or key check"),
-              std::string::npos)
+    EXPECT_THAT(dry_line(r.output, "deposit: "),
+                HasSubstr("settled first, up to deposit.max_time = 4 s simulated (the cached " +
+                          file + " fails its size, checksum or key check"))
         << r.output;
     r = test::run_surge(bodies + " --fresh", dir);
-    EXPECT_NE(dry_line(r.output, "deposit: ").find("(--fresh)"), std::string::npos) << r.output;
-    EXPECT_NE(r.output.find("particles: 2,901 fluid, 400 in 80 bodies, "), std::string::npos)
-        << r.output;
+    EXPECT_THAT(dry_line(r.output, "deposit: "), HasSubstr("(--fresh)")) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("particles: 2,901 fluid, 400 in 80 bodies, "));
 }
 
 TEST(RunCommandLine, OptionsAndCommandsSayWhatWasExpected) {
@@ -731,7 +704,7 @@ TEST(RunCommandLine, OptionsAndCommandsSayWhatWasExpected) {
          }) {
         const auto r = test::run_surge(b.args, dir);
         EXPECT_EQ(r.code, 2) << b.args << "\n" << r.output;
-        EXPECT_NE(r.output.find(b.says), std::string::npos) << b.args << "\n" << r.output;
+        EXPECT_THAT(r.output, HasSubstr(b.says)) << b.args << "\n" << r.output;
     }
     EXPECT_FALSE(fs::exists(dir / "out"));
     // A fixed step longer than the load's sampling interval is said (the steps are shortened).
@@ -740,21 +713,18 @@ TEST(RunCommandLine, OptionsAndCommandsSayWhatWasExpected) {
                                              "--set time.dt=0.004",
                                          dir);
     EXPECT_EQ(long_dt.code, 0) << long_dt.output;
-    EXPECT_NE(long_dt.output.find("time.dt = 0.004 s is longer than probes.interval = 0.002 s"),
-              std::string::npos)
-        << long_dt.output;
+    EXPECT_THAT(long_dt.output,
+                HasSubstr("time.dt = 0.004 s is longer than probes.interval = 0.002 s"));
     // --set takes one key=value each, so the case may come after it.
     const auto set_first =
         test::run_surge("run --set particles.l0=0.01 " + kDamBreak + " --dry-run", dir);
     EXPECT_EQ(set_first.code, 0) << set_first.output;
-    EXPECT_NE(set_first.output.find("particles.l0 = 0.01   (--set)"), std::string::npos)
-        << set_first.output;
+    EXPECT_THAT(set_first.output, HasSubstr("particles.l0 = 0.01   (--set)"));
     // A folder name longer than a file name may be (255 bytes) is bad input, named.
     const std::string long_name(300, 'a');
     const auto too_long = test::run_surge("run " + kDamBreak + " --out " + long_name, dir);
     EXPECT_EQ(too_long.code, 2) << too_long.output;
-    EXPECT_NE(too_long.output.find("cannot use it as the output directory"), std::string::npos)
-        << too_long.output;
+    EXPECT_THAT(too_long.output, HasSubstr("cannot use it as the output directory"));
 }
 
 // A finished run ends with its load figures on one line, the paper's beside them, as
@@ -773,22 +743,20 @@ TEST(RunCommandLine, AFinishedRunSaysItsLoadFigures) {
     std::snprintf(want, sizeof want, "load on the end wall: impact at %.3f s, peak %.1f N",
                   j["impact_time_s"].get<double>(), j["peak_load_N"].get<double>());
     EXPECT_GT(j["impact_time_s"].get<double>(), 0.0);
-    EXPECT_NE(r.output.find(want), std::string::npos) << want << "\n" << r.output;
-    EXPECT_NE(r.output.find("(paper: peak 5 N, final 2 N)"), std::string::npos) << r.output;
+    EXPECT_THAT(r.output, HasSubstr(want)) << want << "\n" << r.output;
+    EXPECT_THAT(r.output, HasSubstr("(paper: peak 5 N, final 2 N)"));
     // The final load beside its analytic still water: the column's 2a x a pooled over the
     // tank's floor (dam_break's 2,048 particles of a/32 fill the 2a x a column exactly).
     // The floor runs to the end wall's face, round(0.12 m / l0) l0.
     const double a = 0.05715, l0 = a / 32, h = 2.0 * a * a / (std::round(0.12 / l0) * l0);
     std::snprintf(want, sizeof want, " N (still water %.3g N), rise ",
                   0.5 * 1000.0 * 9.81 * h * h * 0.1);
-    EXPECT_NE(r.output.find(want), std::string::npos) << want << "\n" << r.output;
+    EXPECT_THAT(r.output, HasSubstr(want)) << want << "\n" << r.output;
     // No impact: said so, with the threshold.
     const auto none =
         test::run_surge("run " + kDamBreak + " --out none --no-render --end-time 0.05", dir);
     ASSERT_EQ(none.code, 0) << none.output;
-    EXPECT_NE(none.output.find("no impact (the averaged load stayed under 0.5 N)"),
-              std::string::npos)
-        << none.output;
+    EXPECT_THAT(none.output, HasSubstr("no impact (the averaged load stayed under 0.5 N)"));
     // Still water against the wall from the first step: no impact to time, no peak "at the
     // run's end" of a load that is flat.
     const auto still = test::run_surge(std::string("run '") + SURGE_SOURCE_DIR +
@@ -796,11 +764,10 @@ TEST(RunCommandLine, AFinishedRunSaysItsLoadFigures) {
                                            "--end-time 0.1",
                                        dir);
     ASSERT_EQ(still.code, 0) << still.output;
-    EXPECT_NE(still.output.find("load on the end wall: loaded from the start (water against it)"),
-              std::string::npos)
-        << still.output;
-    EXPECT_NE(still.output.find(" N (still water 19.6 N)"), std::string::npos) << still.output;
-    EXPECT_EQ(still.output.find("run's end"), std::string::npos) << still.output;
+    EXPECT_THAT(still.output,
+                HasSubstr("load on the end wall: loaded from the start (water against it)"));
+    EXPECT_THAT(still.output, HasSubstr(" N (still water 19.6 N)"));
+    EXPECT_THAT(still.output, Not(HasSubstr("run's end")));
 }
 
 // --version names the project's version; `surge params` prints docs/parameters.md as committed.

@@ -2,6 +2,7 @@
 // the diagnostic and leaves the last checkpoint; with "reduce_dt" it retries with a smaller time
 // step, says so, and exits 0. The dam break at a fixed dt of 1-2 ms (its case uses at most
 // 0.5 ms) is the unstable run (docs/stability.md).
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -9,6 +10,9 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_test_util.hpp"
+
+using ::testing::HasSubstr;
+using ::testing::Not;
 
 namespace surge::cli {
 namespace {
@@ -23,9 +27,9 @@ TEST(RunStability, StopExitsThreeAndLeavesTheCheckpoint) {
                                        " --set time.dt=2e-3",
                                    dir);
     EXPECT_EQ(r.code, 3) << r.output;
-    EXPECT_NE(r.output.find("unstable at step"), std::string::npos) << r.output;
-    EXPECT_NE(r.output.find("Try:"), std::string::npos) << r.output;
-    EXPECT_NE(r.output.find("checkpoint/last.csv"), std::string::npos) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("unstable at step"));
+    EXPECT_THAT(r.output, HasSubstr("Try:"));
+    EXPECT_THAT(r.output, HasSubstr("checkpoint/last.csv"));
     EXPECT_TRUE(fs::exists(dir / "out/checkpoint/last.csv"));
     const auto j = nlohmann::json::parse(test::slurp(dir / "out/summary.json"));
     EXPECT_EQ(j["status"], "unstable");
@@ -46,11 +50,10 @@ TEST(RunStability, ACollapsedTimeStepStopsTheRunAtOnce) {
                                            std::string(retry),
                                        dir);
         EXPECT_EQ(r.code, 3) << r.output;
-        EXPECT_NE(r.output.find("the time step fell to"), std::string::npos) << r.output;
-        EXPECT_NE(r.output.find("over the 1e+08 a run may take. Try: a larger time.courant"),
-                  std::string::npos)
-            << r.output;
-        EXPECT_EQ(r.output.find("retry 1 of"), std::string::npos) << r.output;
+        EXPECT_THAT(r.output, HasSubstr("the time step fell to"));
+        EXPECT_THAT(r.output,
+                    HasSubstr("over the 1e+08 a run may take. Try: a larger time.courant"));
+        EXPECT_THAT(r.output, Not(HasSubstr("retry 1 of")));
         const auto j = nlohmann::json::parse(test::slurp(dir / "out/summary.json"));
         EXPECT_EQ(j["status"], "unstable");
         EXPECT_LT(j["steps"].get<long>(), 100) << "stopped once the water moved";
@@ -60,8 +63,8 @@ TEST(RunStability, ACollapsedTimeStepStopsTheRunAtOnce) {
                                          " --set time.dt_max=0.05",
                                      dir);
     EXPECT_EQ(far.code, 3) << far.output;
-    EXPECT_NE(far.output.find("l0 in one step, from ("), std::string::npos) << far.output;
-    EXPECT_NE(far.output.find("m/s at the step's start"), std::string::npos) << far.output;
+    EXPECT_THAT(far.output, HasSubstr("l0 in one step, from ("));
+    EXPECT_THAT(far.output, HasSubstr("m/s at the step's start"));
 }
 
 // Bodies 1e-8 as dense as air are flung apart within one step's DEM sub-steps: the sub-steps
@@ -74,8 +77,8 @@ TEST(RunStability, BodiesFlungApartInTheSubStepsStopWithADiagnostic) {
                                        " --end-time 0.02 --set bodies.density=1e-8",
                                    dir);
     EXPECT_EQ(r.code, 3) << r.output;
-    EXPECT_NE(r.output.find("(rigid)"), std::string::npos) << r.output;
-    EXPECT_NE(r.output.find("Try:"), std::string::npos) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("(rigid)"));
+    EXPECT_THAT(r.output, HasSubstr("Try:"));
     // The checkpoint has the bodies too: one row per body of the tank's 10, with its header,
     // and summary.json names both files.
     const std::string bodies = test::slurp(dir / "out/checkpoint/last_bodies.csv");
@@ -121,10 +124,8 @@ TEST(RunStability, ReduceDtRetriesSaysSoAndExitsZero) {
                                        " --set stability.on_instability=reduce_dt",
                                    dir);
     EXPECT_EQ(r.code, 0) << r.output;
-    EXPECT_NE(r.output.find("retry 1 of 4"), std::string::npos) << r.output;
-    EXPECT_NE(r.output.find("was retried from a checkpoint with a smaller time step"),
-              std::string::npos)
-        << r.output;
+    EXPECT_THAT(r.output, HasSubstr("retry 1 of 4"));
+    EXPECT_THAT(r.output, HasSubstr("was retried from a checkpoint with a smaller time step"));
     EXPECT_FALSE(fs::exists(dir / "out/checkpoint"));
     const auto j = nlohmann::json::parse(test::slurp(dir / "out/summary.json"));
     EXPECT_EQ(j["status"], "completed");
@@ -143,9 +144,8 @@ TEST(RunStability, RetriesRunningOutStopTheRunAfterThem) {
                                        " --set stability.max_retries=1",
                                    dir);
     EXPECT_EQ(r.code, 3) << r.output;
-    EXPECT_NE(r.output.find("retry 1 of 1"), std::string::npos) << r.output;
-    EXPECT_NE(r.output.find("after 1 retry with a smaller time step"), std::string::npos)
-        << r.output;
+    EXPECT_THAT(r.output, HasSubstr("retry 1 of 1"));
+    EXPECT_THAT(r.output, HasSubstr("after 1 retry with a smaller time step"));
     const auto j = nlohmann::json::parse(test::slurp(dir / "out/summary.json"));
     EXPECT_EQ(j["status"], "unstable");
     EXPECT_EQ(j["stability"]["outcome"], "stopped_after_retries");
@@ -163,11 +163,10 @@ TEST(RunStability, WaterOffAnOpenEndStopsWithoutRetries) {
             "flume.length=0.15 --set load.wall=upstream --set stability.on_instability=reduce_dt",
         dir);
     EXPECT_EQ(r.code, 3) << r.output;
-    EXPECT_NE(r.output.find("left the domain through the flume's open end (flume.end_wall = "
-                            "false)"),
-              std::string::npos)
-        << r.output;
-    EXPECT_EQ(r.output.find("retry 1 of"), std::string::npos) << r.output;
+    EXPECT_THAT(r.output,
+                HasSubstr("left the domain through the flume's open end (flume.end_wall = "
+                          "false)"));
+    EXPECT_THAT(r.output, Not(HasSubstr("retry 1 of")));
     const auto j = nlohmann::json::parse(test::slurp(dir / "out/summary.json"));
     EXPECT_EQ(j["stability"]["quantity"], "open_end");
 }
@@ -182,12 +181,11 @@ TEST(RunStability, APressureSolveThatFailsAgainIsNotRetriedFurther) {
                                        "reduce_dt --set stability.max_retries=30",
                                    dir);
     EXPECT_EQ(r.code, 3) << r.output;
-    EXPECT_NE(r.output.find("retry 1 of 30"), std::string::npos) << r.output;
-    EXPECT_EQ(r.output.find("retry 2 of"), std::string::npos) << r.output;
-    EXPECT_NE(r.output.find("Try: a larger ppe.max_iterations"), std::string::npos) << r.output;
-    EXPECT_NE(r.output.find("a halved time step did not make it converge"), std::string::npos)
-        << r.output;
-    EXPECT_EQ(r.output.find("preconditioner = \"ic\""), std::string::npos) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("retry 1 of 30"));
+    EXPECT_THAT(r.output, Not(HasSubstr("retry 2 of")));
+    EXPECT_THAT(r.output, HasSubstr("Try: a larger ppe.max_iterations"));
+    EXPECT_THAT(r.output, HasSubstr("a halved time step did not make it converge"));
+    EXPECT_THAT(r.output, Not(HasSubstr("preconditioner = \"ic\"")));
 }
 
 // A still tank with time.dt_max = 1 s: the first step took the whole second (the Courant limit
@@ -215,7 +213,7 @@ TEST(RunStability, AViscosityLimitedStepIsToldTheDiffusionNumber) {
                                        " --set fluid.viscosity=1 --set time.diffusion_number=5",
                                    dir);
     EXPECT_EQ(r.code, 3) << r.output;
-    EXPECT_NE(r.output.find("Try: a smaller time.diffusion_number"), std::string::npos) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("Try: a smaller time.diffusion_number"));
     // Followed, it completes.
     const auto ok = test::run_surge(std::string("run '") + SURGE_SOURCE_DIR +
                                         "/cases/hydrostatic' --out out --no-render --end-time "
@@ -249,39 +247,31 @@ TEST(DepositCache, ReusedBySameSetUpAndSettledAgainWhenAskedOrDamaged) {
     const fs::path file = dir / first["file"].get<std::string>();
     ASSERT_TRUE(fs::is_regular_file(file)) << file;
     // The run says what it does before the (possibly long) settling, and what came of it.
-    EXPECT_NE(said.find("surge: bodies_tank: 1200 fluid and 50 body particles"), std::string::npos)
-        << said;
-    EXPECT_NE(said.find("the deposit: settled now (up to deposit.max_time = 0.05 s "
-                        "simulated), to be cached, once settled, as cache/deposit-"),
-              std::string::npos)
-        << said;
+    EXPECT_THAT(said, HasSubstr("surge: bodies_tank: 1200 fluid and 50 body particles"));
+    EXPECT_THAT(said, HasSubstr("the deposit: settled now (up to deposit.max_time = 0.05 s "
+                                "simulated), to be cached, once settled, as cache/deposit-"));
     // 0.05 s of settling leaves the bodies moving: said so, not "settled".
-    EXPECT_NE(said.find("the deposit's settling ran deposit.max_time = 0.05 s (in "),
-              std::string::npos)
-        << said;
-    EXPECT_NE(said.find(") without coming under deposit.ke_per_body ("),
-              std::string::npos)
-        << said;
-    EXPECT_EQ(said.find("the deposit settled"), std::string::npos) << said;
+    EXPECT_THAT(said, HasSubstr("the deposit's settling ran deposit.max_time = 0.05 s (in "));
+    EXPECT_THAT(said, HasSubstr(") without coming under deposit.ke_per_body ("));
+    EXPECT_THAT(said, Not(HasSubstr("the deposit settled")));
     const auto second = deposit("");
     EXPECT_EQ(second["reused_checkpoint"], true);
-    EXPECT_NE(said.find("the deposit was reused"), std::string::npos) << said;
+    EXPECT_THAT(said, HasSubstr("the deposit was reused"));
     // What the reuse saved: the first run's settling, as it took then.
     EXPECT_GT(first["settle_wall_time_s"].get<double>(), 0.0);
     EXPECT_EQ(first["settle_wall_time_saved_s"].get<double>(), 0.0);
     EXPECT_EQ(second["settle_wall_time_s"].get<double>(), 0.0);
     EXPECT_DOUBLE_EQ(second["settle_wall_time_saved_s"].get<double>(),
                      first["settle_wall_time_s"].get<double>());
-    EXPECT_NE(said.find("s when cached)"), std::string::npos) << said;
+    EXPECT_THAT(said, HasSubstr("s when cached)"));
     EXPECT_EQ(second["key"], first["key"]);
     const auto fresh = deposit(" --fresh");
     EXPECT_EQ(fresh["reused_checkpoint"], false);
     test::write_text(file, "not a deposit");
     const auto damaged = deposit("");
     EXPECT_EQ(damaged["reused_checkpoint"], false);
-    EXPECT_NE(said.find("settled now (the cached file fails its size, checksum or key check"),
-              std::string::npos)
-        << said;
+    EXPECT_THAT(said,
+                HasSubstr("settled now (the cached file fails its size, checksum or key check"));
     EXPECT_GT(fs::file_size(file), 100u);  // written again, whole
     EXPECT_EQ(deposit("")["reused_checkpoint"], true);
 }
@@ -299,8 +289,8 @@ TEST(RunStability, AnInstabilityWhileSettlingTheDepositExitsThree) {
                                        "--set deposit.cache_dir=cache",
                                    dir);
     EXPECT_EQ(r.code, 3) << r.output;
-    EXPECT_NE(r.output.find("while settling the deposit"), std::string::npos) << r.output;
-    EXPECT_EQ(r.output.find("terminate called"), std::string::npos) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("while settling the deposit"));
+    EXPECT_THAT(r.output, Not(HasSubstr("terminate called")));
     const auto j = nlohmann::json::parse(test::slurp(dir / "out/summary.json"));
     EXPECT_EQ(j["status"], "unstable");
     EXPECT_EQ(j["stability"]["quantity"], "energy");
@@ -322,8 +312,8 @@ TEST(RunStability, ARetryHalvesTheStepTakenNotOnlyTheOneAskedFor) {
     ASSERT_EQ(r.code, 0) << r.output;
     const auto j = nlohmann::json::parse(test::slurp(dir / "out/summary.json"));
     ASSERT_EQ(j["stability"]["retries"].size(), 1u) << r.output;
-    EXPECT_NE(j["stability"]["retries"][0]["message"].get<std::string>().find("dt = 0.002 s"),
-              std::string::npos);
+    EXPECT_THAT(j["stability"]["retries"][0]["message"].get<std::string>(),
+                HasSubstr("dt = 0.002 s"));
     EXPECT_NEAR(j["solver"]["dt_min_s"].get<double>(), 1e-3, 1e-12);
     EXPECT_NEAR(j["solver"]["dt_max_s"].get<double>(), 2e-3, 1e-12);
 }

@@ -3,6 +3,7 @@
 // background outside it, and the bed slopes down to the right.
 #include "render/particle_renderer.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -11,6 +12,8 @@
 #include "image_compare.hpp"
 #include "render/offscreen_context.hpp"
 #include "test_scenes.hpp"
+
+using ::testing::HasSubstr;
 
 namespace surge::render {
 namespace {
@@ -241,13 +244,13 @@ TEST(Validate, RejectsOddAndOutOfRangeSizes) {
     const auto s = test::small_scene();
     RenderOptions o;
     o.width = 1279;
-    EXPECT_NE(validate(o, s.info).find("even"), std::string::npos) << validate(o, s.info);
+    EXPECT_THAT(validate(o, s.info), HasSubstr("even"));
     o = RenderOptions{};
     o.height = 721;
-    EXPECT_NE(validate(o, s.info).find("height"), std::string::npos);
+    EXPECT_THAT(validate(o, s.info), HasSubstr("height"));
     o = RenderOptions{};
     o.width = 8;
-    EXPECT_NE(validate(o, s.info).find("[16, 8192]"), std::string::npos);
+    EXPECT_THAT(validate(o, s.info), HasSubstr("[16, 8192]"));
     o = RenderOptions{};
     o.height = 10000;
     EXPECT_NE(validate(o, s.info), "");
@@ -255,8 +258,7 @@ TEST(Validate, RejectsOddAndOutOfRangeSizes) {
     o = RenderOptions{};
     o.width = 8192;
     o.height = 8192;
-    EXPECT_NE(validate(o, s.info).find("more than H.264 video allows"), std::string::npos)
-        << validate(o, s.info);
+    EXPECT_THAT(validate(o, s.info), HasSubstr("more than H.264 video allows"));
     o.height = 4320;
     EXPECT_EQ(validate(o, s.info), "");
 }
@@ -265,23 +267,23 @@ TEST(Validate, RejectsUnknownNames) {
     const auto s = test::small_scene();
     RenderOptions o;
     o.camera = "fisheye";
-    EXPECT_NE(validate(o, s.info).find("fisheye"), std::string::npos);
+    EXPECT_THAT(validate(o, s.info), HasSubstr("fisheye"));
     o = RenderOptions{};
     o.color_by = "temperature";
-    EXPECT_NE(validate(o, s.info).find("temperature"), std::string::npos);
+    EXPECT_THAT(validate(o, s.info), HasSubstr("temperature"));
 }
 
 TEST(Validate, RejectsAHighspeedWindowOutsideTheScene) {
     auto s = test::small_scene();
     RenderOptions o;
     s.info.meter_x = 0.0;  // no force meter
-    EXPECT_NE(validate(o, s.info).find("force meter"), std::string::npos);
+    EXPECT_THAT(validate(o, s.info), HasSubstr("force meter"));
     s = test::small_scene();
     s.info.meter_x = 25.0;  // far downstream of every particle
-    EXPECT_NE(validate(o, s.info).find("outside"), std::string::npos);
+    EXPECT_THAT(validate(o, s.info), HasSubstr("outside"));
     s = test::small_scene();
     o.window_length = -1.0;
-    EXPECT_NE(validate(o, s.info).find("window_length"), std::string::npos);
+    EXPECT_THAT(validate(o, s.info), HasSubstr("window_length"));
 }
 
 TEST(Validate, DefaultCameraIsValidWithAndWithoutAMeter) {

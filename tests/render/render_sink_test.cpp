@@ -2,6 +2,7 @@
 // (so back pressure is exercised), finish; then every output is there and the video decodes.
 #include "render/render_sink.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -9,6 +10,8 @@
 #include "image_compare.hpp"
 #include "render/png_writer.hpp"
 #include "test_scenes.hpp"
+
+using ::testing::HasSubstr;
 
 namespace surge::render {
 namespace {
@@ -100,7 +103,7 @@ TEST(RenderSink, ReportsInvalidOptionsAtFinishWithoutBlocking) {
     sink.begin(s.info);
     for (int i = 0; i < 20; ++i) sink.consume(std::make_shared<sim::Frame>(s.frame));
     EXPECT_FALSE(sink.finish(sim::RunRecord{}));
-    EXPECT_NE(sink.error().find("fisheye"), std::string::npos) << sink.error();
+    EXPECT_THAT(sink.error(), HasSubstr("fisheye"));
 }
 
 TEST(RenderSink, OnlyTheRequestedOutputs) {

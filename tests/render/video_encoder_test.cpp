@@ -2,6 +2,7 @@
 // (moov box) in front of the data, which is what +faststart promises.
 #include "render/video_encoder.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cstdint>
@@ -10,6 +11,8 @@
 #include <vector>
 
 #include "image_compare.hpp"
+
+using ::testing::HasSubstr;
 
 namespace surge::render {
 namespace {
@@ -171,7 +174,7 @@ TEST(VideoEncoder, RejectsOddSizesWithAClearMessage) {
         VideoEncoder video(path, 321, 180);
         FAIL() << "expected std::runtime_error";
     } catch (const std::runtime_error& e) {
-        EXPECT_NE(std::string(e.what()).find("even"), std::string::npos) << e.what();
+        EXPECT_THAT(std::string(e.what()), HasSubstr("even")) << e.what();
     }
 }
 

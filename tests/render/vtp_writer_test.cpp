@@ -2,6 +2,7 @@
 // pressures, frame fields and scene), and the sink writes one file per frame plus the .pvd.
 #include "render/vtp_writer.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -11,6 +12,8 @@
 
 #include "image_compare.hpp"
 #include "test_scenes.hpp"
+
+using ::testing::HasSubstr;
 
 namespace surge::render {
 namespace {
@@ -67,8 +70,8 @@ TEST(Vtp, NonFiniteValuesAndUnknownKindsAreRefused) {
             ADD_FAILURE() << name << ": read without an error";
         } catch (const std::runtime_error& e) {
             const std::string what = e.what();
-            EXPECT_NE(what.find(path + ": point 1: "), std::string::npos) << what;
-            EXPECT_NE(what.find(words), std::string::npos) << what;
+            EXPECT_THAT(what, HasSubstr(path + ": point 1: "));
+            EXPECT_THAT(what, HasSubstr(words));
         }
     };
     const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -106,9 +109,9 @@ TEST(VtpSink, WritesAFilePerFrameAndTheCollection) {
     std::ifstream pvd(dir / "particles.pvd");
     std::stringstream text;
     text << pvd.rdbuf();
-    EXPECT_NE(text.str().find("type=\"Collection\""), std::string::npos);
-    EXPECT_NE(text.str().find("timestep=\"0.52\""), std::string::npos) << text.str();
-    EXPECT_NE(text.str().find("file=\"particles/particles_00002.vtp\""), std::string::npos);
+    EXPECT_THAT(text.str(), HasSubstr("type=\"Collection\""));
+    EXPECT_THAT(text.str(), HasSubstr("timestep=\"0.52\""));
+    EXPECT_THAT(text.str(), HasSubstr("file=\"particles/particles_00002.vtp\""));
 
     // Read back with VTK's XML parser: every frame, in order, with its time as written.
     const auto sets = read_pvd_collection((dir / "particles.pvd").string());
@@ -125,8 +128,8 @@ TEST(VtpSink, WritesAFilePerFrameAndTheCollection) {
             read_pvd_collection(bad);
             ADD_FAILURE() << "accepted: " << content;
         } catch (const std::runtime_error& e) {
-            EXPECT_NE(std::string(e.what()).find(bad), std::string::npos) << e.what();
-            EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+            EXPECT_THAT(std::string(e.what()), HasSubstr(bad)) << e.what();
+            EXPECT_THAT(std::string(e.what()), HasSubstr(what)) << e.what();
         }
     };
     refused(whole.substr(0, whole.size() - 20), "truncated");

@@ -1,4 +1,5 @@
 // Bad input must get a clear error naming the file, the key and what was expected.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -6,6 +7,9 @@
 
 #include "sim/case_file.hpp"
 #include "tests/sim/test_dir.hpp"
+
+using ::testing::HasSubstr;
+using ::testing::Not;
 
 namespace fs = std::filesystem;
 using namespace surge::sim;
@@ -44,7 +48,7 @@ std::string error_of(const std::string& name, const std::string& text,
 
 void expect_mentions(const std::string& err, std::initializer_list<const char*> words) {
     ASSERT_FALSE(err.empty()) << "expected an error";
-    for (const char* w : words) EXPECT_NE(err.find(w), std::string::npos) << err << " lacks " << w;
+    for (const char* w : words) EXPECT_THAT(err, HasSubstr(w)) << err << " lacks " << w;
 }
 
 }  // namespace
@@ -230,7 +234,7 @@ TEST(CaseFile, UnreadableFileAndSyntaxError) {
         load_case("/nonexistent/surge/case");
         FAIL();
     } catch (const CaseError& e) {
-        EXPECT_NE(std::string(e.what()).find("/nonexistent/surge/case"), std::string::npos);
+        EXPECT_THAT(std::string(e.what()), HasSubstr("/nonexistent/surge/case"));
     }
     expect_mentions(error_of("syntax", "[time\nend = 1\n"), {"case.toml:1", "syntax"});
     // A key given twice is named as written (toml++ alone garbles a quoted one).
@@ -405,7 +409,7 @@ TEST(CaseFile, NearMissesGetTheNearestKey) {
     // the key itself ("did you mean 'fluid_block[].x0'?").
     const std::string block = unknown_parameter("fluid_block[].x0");
     expect_mentions(block, {"'fluid_block[].x0' is a key of a [[fluid_block]] block"});
-    EXPECT_EQ(block.find("did you mean"), std::string::npos) << block;
+    EXPECT_THAT(block, Not(HasSubstr("did you mean")));
 }
 
 // Bodies asked for with --set in a case that has no generation box: the message names the

@@ -1,6 +1,7 @@
 // DEM contacts and sub-stepping (paper Sec. 2.3). Oracles are physics: restitution of a binary
 // collision equals the input e, momentum is conserved, a block on an incline slides with
 // g (sin th - mu cos th) or stays put when tan th < mu, a resting pile is carried by its supports.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -14,6 +15,8 @@
 #include "sim/dem_substep.hpp"
 #include "sim/floor_friction.hpp"
 #include "sim/rigid_body.hpp"
+
+using ::testing::HasSubstr;
 
 namespace surge::sim {
 namespace {
@@ -71,11 +74,11 @@ TEST(DemParams, BadValuesAreRejectedNamingTheirKey) {
     floor("floor.restitution", [](FloorParams& f) { f.restitution = 1.01; });
     for (const auto& k : cases) {
         const std::string msg = check_dem_params(k.c, k.f, {});
-        EXPECT_NE(msg.find(k.key), std::string::npos) << k.key << ": " << msg;
+        EXPECT_THAT(msg, HasSubstr(k.key)) << k.key << ": " << msg;
     }
     DemOptions o;
     o.mode = "sometimes";
-    EXPECT_NE(check_dem_params({}, {}, o).find("dem.substep_mode"), std::string::npos);
+    EXPECT_THAT(check_dem_params({}, {}, o), HasSubstr("dem.substep_mode"));
     // e = 1 (elastic) is allowed; k = 0 and mu = 0 are allowed (no spring / frictionless).
     DemContactParams edge;
     edge.restitution = 1.0;

@@ -1,8 +1,11 @@
 // The paper's orderings between its debris cases (sim/paper_orderings.hpp) on figures made up
 // here: each ordering held and broken, a tie, and runs missing.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include "sim/paper_orderings.hpp"
+
+using ::testing::HasSubstr;
 
 using namespace surge::sim;
 
@@ -42,7 +45,7 @@ TEST(PaperOrderings, EachBrokenOnItsOwn) {
         r["debris_100"].peak_N = 28;
         const auto v = paper_orderings(r);
         EXPECT_FALSE(v[0].holds);
-        EXPECT_NE(v[0].ours.find(": 80 > 100 > 20"), std::string::npos) << v[0].ours;
+        EXPECT_THAT(v[0].ours, HasSubstr(": 80 > 100 > 20"));
         EXPECT_TRUE(v[1].holds && v[2].holds && v[3].holds);
     }
     {  // one model with floor friction rises slower than one without
@@ -69,7 +72,7 @@ TEST(PaperOrderings, EachBrokenOnItsOwn) {
         r["debris_20"].peak_N = 30;
         const auto v = paper_orderings(r);
         EXPECT_FALSE(v[0].holds);
-        EXPECT_NE(v[0].ours.find(": 80 = 20 > 100"), std::string::npos) << v[0].ours;
+        EXPECT_THAT(v[0].ours, HasSubstr(": 80 = 20 > 100"));
     }
 }
 

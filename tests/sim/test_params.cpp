@@ -1,10 +1,13 @@
 // The parameter table drives loader, --set, docs and messages: check each of those paths.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <fstream>
 #include <sstream>
 
 #include "sim/params.hpp"
+
+using ::testing::HasSubstr;
 
 using namespace surge::sim;
 
@@ -32,8 +35,8 @@ TEST(Params, SetRejectsUnknownWrongTypeAndOutOfRange) {
         p.set("mps.re_pdn", 3.0, "case.toml");
         FAIL();
     } catch (const ParamError& e) {
-        EXPECT_NE(std::string(e.what()).find("case.toml"), std::string::npos);
-        EXPECT_NE(std::string(e.what()).find("mps.re_pdn"), std::string::npos);
+        EXPECT_THAT(std::string(e.what()), HasSubstr("case.toml"));
+        EXPECT_THAT(std::string(e.what()), HasSubstr("mps.re_pdn"));
     }
     EXPECT_THROW(p.set("particles.l0", std::string("big"), "x"), ParamError);
     EXPECT_THROW(p.set("particles.l0", -1.0, "x"), ParamError);

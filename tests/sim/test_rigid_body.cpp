@@ -1,6 +1,7 @@
 // Body shapes and Koshizuka's passively moving solid model (restore_rigid_bodies).
 // Oracles: geometry of the paper's body (Fig. 10), conservation of linear and angular
 // momentum, torque-free rotation at constant omega, rigidity of the restored shape.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,6 +11,8 @@
 
 #include "sim/body_shapes.hpp"
 #include "sim/rigid_body.hpp"
+
+using ::testing::HasSubstr;
 
 namespace surge::sim {
 namespace {
@@ -60,10 +63,10 @@ TEST(BodyShapes, BadNamesAndRadiiThrow) {
 TEST(BodyShapes, CheckShapeRejectsEmptyOverlappingAndDisconnected) {
     EXPECT_NE(check_shape({}, kL0), "");
     const std::string dup = check_shape({Vec(0, 0), Vec(0, 0)}, kL0);
-    EXPECT_NE(dup.find("overlap"), std::string::npos) << dup;
+    EXPECT_THAT(dup, HasSubstr("overlap"));
     EXPECT_NE(check_shape({Vec(0, 0), Vec(0.3 * kL0, 0)}, kL0), "");
     const std::string apart = check_shape({Vec(0, 0), Vec(kL0, 0), Vec(3 * kL0, 0)}, kL0);
-    EXPECT_NE(apart.find("not connected"), std::string::npos) << apart;
+    EXPECT_THAT(apart, HasSubstr("not connected"));
     // A diagonal neighbour (sqrt 2 l0 < 1.5 l0) connects.
     EXPECT_EQ(check_shape({Vec(0, 0), Vec(kL0, kL0)}, kL0), "");
 }

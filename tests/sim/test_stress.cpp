@@ -8,6 +8,7 @@
 // checkpoint and restore, on_instability = "stop" / "reduce_dt", PPE non-convergence, and one
 // knob pushed past its limit. Each sweep prints one "[stress]" line per value: the numbers in
 // docs/stability.md come from these lines.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -28,6 +29,9 @@
 #include "sim/solver.hpp"
 #include "tests/sim/run_files.hpp"
 #include "tests/sim/test_dir.hpp"
+
+using ::testing::HasSubstr;
+using ::testing::Not;
 
 namespace fs = std::filesystem;
 using namespace surge::sim;
@@ -123,8 +127,8 @@ void expect_sane(const Outcome& o, const std::string& what) {
         return;
     }
     EXPECT_EQ(kQuantities.count(o.quantity), 1u) << what << ": " << o.message;
-    EXPECT_NE(o.message.find("unstable at step"), std::string::npos) << what << ": " << o.message;
-    EXPECT_NE(o.message.find("Try:"), std::string::npos) << what << ": " << o.message;
+    EXPECT_THAT(o.message, HasSubstr("unstable at step")) << what << ": " << o.message;
+    EXPECT_THAT(o.message, HasSubstr("Try:")) << what << ": " << o.message;
 }
 
 // Bodies that completed a run in the pool are still in it: above the bed (a plus body's centre
@@ -308,8 +312,8 @@ TEST(Stability, DamBreakAtTooLargeFixedDtStopsOnDisplacement) {
     EXPECT_EQ(o.quantity, "displacement");
     const double l0 = c.params.real("particles.l0"), g = c.params.real("physics.gravity");
     EXPECT_LT(o.time, l0 / (g * 2e-3));
-    EXPECT_NE(o.message.find("stability.max_step_displacement"), std::string::npos) << o.message;
-    EXPECT_NE(o.message.find("time.dt in fixed mode"), std::string::npos) << o.message;
+    EXPECT_THAT(o.message, HasSubstr("stability.max_step_displacement"));
+    EXPECT_THAT(o.message, HasSubstr("time.dt in fixed mode"));
     expect_sane(o, "dt = 2e-3");
 }
 
@@ -322,7 +326,7 @@ TEST(Stability, PpeThatDoesNotConvergeStopsTheRun) {
     ASSERT_FALSE(o.completed);
     EXPECT_EQ(o.quantity, "ppe_not_converged") << o.message;
     EXPECT_EQ(o.steps, 4) << "stopped at the 5th consecutive failure";
-    EXPECT_NE(o.message.find("ppe.max_iterations = 2"), std::string::npos) << o.message;
+    EXPECT_THAT(o.message, HasSubstr("ppe.max_iterations = 2"));
 
     const Case counted = load_case(kCases + "hydrostatic",
                                    {"ppe.max_iterations=2", "stability.ppe_not_converged_steps=0"});
@@ -357,9 +361,9 @@ TEST(Stability, NonFiniteStateStopsTheRunNamingAParticle) {
         EXPECT_EQ(e.quantity(), "non_finite") << e.what();
         EXPECT_EQ(e.step(), steps + 1);
         const std::string m = e.what();
-        EXPECT_NE(m.find("particle "), std::string::npos) << m;
-        EXPECT_NE(m.find("not finite"), std::string::npos) << m;
-        EXPECT_NE(m.find("Try: "), std::string::npos) << m;
+        EXPECT_THAT(m, HasSubstr("particle "));
+        EXPECT_THAT(m, HasSubstr("not finite"));
+        EXPECT_THAT(m, HasSubstr("Try: "));
     }
 }
 
@@ -383,9 +387,8 @@ TEST(Stability, AParticleOutsideTheDomainStopsTheRun) {
     } catch (const InstabilityError& e) {
         EXPECT_EQ(e.quantity(), "left_domain") << e.what();
         const std::string m = e.what();
-        EXPECT_NE(m.find("particle " + std::to_string(victim) + " (fluid)"), std::string::npos)
-            << m;
-        EXPECT_NE(m.find("left the domain"), std::string::npos) << m;
+        EXPECT_THAT(m, HasSubstr("particle " + std::to_string(victim) + " (fluid)"));
+        EXPECT_THAT(m, HasSubstr("left the domain"));
     }
 }
 
@@ -398,7 +401,7 @@ TEST(Stability, StopWritesOutputsSoFarAndTheLastCheckpoint) {
     o.out_dir = out.string();
     const RunResult r = run_case(c, o, {});
     ASSERT_FALSE(r.completed);
-    EXPECT_NE(r.message.find("unstable at step"), std::string::npos) << r.message;
+    EXPECT_THAT(r.message, HasSubstr("unstable at step"));
     ASSERT_EQ(r.checkpoint_path, (out / "checkpoint" / "last.csv").string());
     ASSERT_TRUE(fs::exists(r.checkpoint_path));
 
@@ -422,7 +425,7 @@ TEST(Stability, StopWritesOutputsSoFarAndTheLastCheckpoint) {
     std::size_t rows = 0;
     while (std::getline(f, line)) {
         ++rows;
-        EXPECT_EQ(line.find("nan"), std::string::npos) << line;
+        EXPECT_THAT(line, Not(HasSubstr("nan")));
     }
     EXPECT_EQ(rows, static_cast<std::size_t>(j["particles"]["total"]));
     const auto load = read_csv(out / "load.csv", nullptr);
@@ -620,7 +623,7 @@ TEST(StressDem, FixedSubstepsTooFewForStiffSprings) {
         // The remedy names the sub-steps, judged by the longest step so far (the step where
         // the check fires may be one cut short to land on a sample time).
         if (substeps <= 2 && !o.completed) {
-            EXPECT_NE(o.message.find("more DEM sub-steps"), std::string::npos) << o.message;
+            EXPECT_THAT(o.message, HasSubstr("more DEM sub-steps"));
         }
     }
 }
@@ -702,7 +705,7 @@ TEST(StressBodies, DensePacking) {
             build_scene(c);
         } catch (const CaseError& e) {
             std::printf("[stress] %-62s does not fit: %s\n", join(sets).c_str(), e.what());
-            EXPECT_NE(std::string(e.what()).find("bodies.count"), std::string::npos);
+            EXPECT_THAT(std::string(e.what()), HasSubstr("bodies.count"));
             continue;
         }
         const Outcome o = simulate(c, 1.0);
@@ -723,7 +726,7 @@ TEST(StressResolution, VeryCoarseAndVeryFineL0) {
         ADD_FAILURE() << "l0 = 0.04 m (a fifth of the tank) was accepted";
     } catch (const CaseError& e) {
         std::printf("[stress] particles.l0=0.04 refused: %s\n", e.what());
-        EXPECT_NE(std::string(e.what()).find("particles.l0"), std::string::npos) << e.what();
+        EXPECT_THAT(std::string(e.what()), HasSubstr("particles.l0")) << e.what();
     }
     struct Run {
         const char* l0;
