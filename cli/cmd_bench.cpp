@@ -613,57 +613,73 @@ void write_spread(const Study& s, const std::vector<Row>& rows, std::ostringstre
 
 // For a study spread over a key (a deposit's seed, say) whose runs include the paper's debris
 // cases: the paper's orderings between those cases (sim/paper_orderings.hpp), judged on each
-// value's runs on their own (one deposit at a time), and how many values they hold for. Only
-// when every other grid key takes one value, so that each value's runs are one set-up of each
-// case.
+// value's runs on their own (one deposit at a time), and how many values they hold for. A
+// grid key besides it with several values (floor.mu = 1 and 3, say) gives one table per
+// point of those keys, so that each value's runs in a table are one set-up of each case.
 void write_orderings(const Study& s, const std::vector<Row>& rows, std::ostringstream& md) {
     if (s.spread_over.empty()) return;
+    std::vector<std::string> varying;  // the other grid keys with more than one value
     for (const auto& k : s.grid_keys) {
         if (k == s.spread_over) continue;
         std::set<std::string> seen;
         for (const Row& r : rows) seen.insert(grid_cell(*r.run, k));
-        if (seen.size() > 1) return;
+        if (seen.size() > 1) varying.push_back(k);
     }
-    std::vector<std::string> values;  // in first-seen order
-    std::map<std::string, std::map<std::string, sim::OrderingFigures>> by_value;
-    bool any = false;
-    for (std::size_t i = 0; i < rows.size(); ++i) {
-        const Row& r = rows[i];
-        if (i > 0 && rows[i - 1].run == r.run) continue;  // one row per run
-        const std::string v = grid_cell(*r.run, s.spread_over);
-        if (std::find(values.begin(), values.end(), v) == values.end()) values.push_back(v);
-        if (r.status != "completed" || r.load.empty()) continue;
-        auto at = [&](const char* column) {
-            const auto it = r.load.find(column);
-            return it == r.load.end() ? kNaN : it->second;
-        };
-        by_value[v][r.run->c.name] = sim::ordering_figures(at("impact_s"), at("peak_N"),
-                                                           at("rise_s"), at("front_body_share"));
-        any = any || sim::is_paper_debris_case(r.run->c.name);
-    }
-    if (!any) return;
-    std::vector<std::vector<sim::OrderingVerdict>> verdicts;
-    for (const auto& v : values) verdicts.push_back(sim::paper_orderings(by_value[v]));
-    md << "\n## The paper's orderings, " << s.spread_over << " by " << s.spread_over << "\n\n"
-       << "Each of the paper's orderings between its debris cases judged on the completed runs "
-          "of one value of "
-       << s.spread_over << " at a time (sim/paper_orderings.hpp): holds, no (not reproduced), "
-       << "or — (a run it needs is missing or did not complete).\n\n| the paper |";
-    for (const auto& v : values) md << " " << md_cell(v) << " |";
-    md << " held |\n|---|";
-    for (std::size_t k = 0; k < values.size(); ++k) md << "---|";
-    md << "---|\n";
-    const std::size_t n = verdicts.empty() ? 0 : verdicts[0].size();
-    for (std::size_t o = 0; o < n; ++o) {
-        md << "| " << md_cell(verdicts[0][o].claim) << " |";
-        int held = 0, judged = 0;
-        for (const auto& vs : verdicts) {
-            const auto& v = vs[o];
-            judged += v.judged;
-            held += v.judged && v.holds;
-            md << " " << (!v.judged ? "—" : v.holds ? "holds" : "no") << " |";
+    auto point_of = [&](const Row& r) {
+        std::string label;
+        for (const auto& k : varying) label += ", " + k + " = " + grid_cell(*r.run, k);
+        return label;
+    };
+    std::vector<std::string> points;  // in first-seen order
+    for (const Row& r : rows)
+        if (std::find(points.begin(), points.end(), point_of(r)) == points.end())
+            points.push_back(point_of(r));
+    for (const auto& point : points) {
+        std::vector<std::string> values;  // in first-seen order
+        std::map<std::string, std::map<std::string, sim::OrderingFigures>> by_value;
+        bool any = false;
+        for (std::size_t i = 0; i < rows.size(); ++i) {
+            const Row& r = rows[i];
+            if (i > 0 && rows[i - 1].run == r.run) continue;  // one row per run
+            if (point_of(r) != point) continue;
+            const std::string v = grid_cell(*r.run, s.spread_over);
+            if (std::find(values.begin(), values.end(), v) == values.end()) values.push_back(v);
+            if (r.status != "completed" || r.load.empty()) continue;
+            auto at = [&](const char* column) {
+                const auto it = r.load.find(column);
+                return it == r.load.end() ? kNaN : it->second;
+            };
+            by_value[v][r.run->c.name] = sim::ordering_figures(
+                at("impact_s"), at("peak_N"), at("rise_s"), at("front_body_share"));
+            any = any || sim::is_paper_debris_case(r.run->c.name);
         }
-        md << " " << held << " of " << judged << " |\n";
+        if (!any) continue;
+        std::vector<std::vector<sim::OrderingVerdict>> verdicts;
+        for (const auto& v : values) verdicts.push_back(sim::paper_orderings(by_value[v]));
+        md << "\n## The paper's orderings, " << s.spread_over << " by " << s.spread_over << point
+           << "\n\n"
+           << "Each of the paper's orderings between its debris cases judged on the completed "
+              "runs of one value of "
+           << s.spread_over << " at a time"
+           << (point.empty() ? std::string() : " (with" + point.substr(1) + ")")
+           << " (sim/paper_orderings.hpp): holds, no (not reproduced), "
+           << "or — (a run it needs is missing or did not complete).\n\n| the paper |";
+        for (const auto& v : values) md << " " << md_cell(v) << " |";
+        md << " held |\n|---|";
+        for (std::size_t k = 0; k < values.size(); ++k) md << "---|";
+        md << "---|\n";
+        const std::size_t n = verdicts.empty() ? 0 : verdicts[0].size();
+        for (std::size_t o = 0; o < n; ++o) {
+            md << "| " << md_cell(verdicts[0][o].claim) << " |";
+            int held = 0, judged = 0;
+            for (const auto& vs : verdicts) {
+                const auto& v = vs[o];
+                judged += v.judged;
+                held += v.judged && v.holds;
+                md << " " << (!v.judged ? "—" : v.holds ? "holds" : "no") << " |";
+            }
+            md << " " << held << " of " << judged << " |\n";
+        }
     }
 }
 

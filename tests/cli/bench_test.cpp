@@ -1,5 +1,6 @@
 // surge bench: the error measures against their oracles (hydrostatics, Martin & Moyce 1952)
 // on hand-made run folders, the quick study end to end, and bad studies stopped before any run.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -16,6 +17,9 @@
 
 #ifdef SURGE_HAVE_RENDER
 #include "render/png_writer.hpp"
+
+using ::testing::HasSubstr;
+using ::testing::Not;
 #endif
 
 namespace surge::cli {
@@ -89,7 +93,7 @@ TEST(BenchReference, DamBreakRmsAgainstMartinMoyce) {
     EXPECT_NEAR(f[0].value, 0.1, 1e-4);
     ASSERT_EQ(p.size(), 1u);
     EXPECT_NEAR(p[0].value, 0.1, 1e-4);
-    EXPECT_NE(p[0].note.find("2 of 14"), std::string::npos) << p[0].note;
+    EXPECT_THAT(p[0].note, HasSubstr("2 of 14"));
 
     test::write_text(dir / "early/probes.csv", "t_s,front_m\n0,0.05\n0.01,0.051\n");
     const auto e = reference_errors(c, (dir / "early").string());
@@ -129,7 +133,7 @@ TEST(BenchReference, RestitutionOnlyAfterABounce) {
     m = reference_errors(c, dir.string());
     ASSERT_EQ(m.size(), 1u);
     EXPECT_TRUE(std::isnan(m[0].value)) << m[0].value;
-    EXPECT_NE(m[0].note.find("still approach"), std::string::npos) << m[0].note;
+    EXPECT_THAT(m[0].note, HasSubstr("still approach"));
 }
 
 std::vector<std::string> split(const std::string& line) {
@@ -190,8 +194,7 @@ TEST(Bench, QuickStudyWritesResultsAndPareto) {
     EXPECT_EQ(rows[fast][col("pareto_front")], "yes");
     const double e_fast = fast == 0 ? e0 : e1, e_slow = fast == 0 ? e1 : e0;
     EXPECT_EQ(rows[slow][col("pareto_front")], e_slow < e_fast ? "yes" : "");  // "": off it
-    EXPECT_NE(test::slurp(dir / "bench/results.md").find("| dam_break-1 | dam_break |"),
-              std::string::npos);
+    EXPECT_THAT(test::slurp(dir / "bench/results.md"), HasSubstr("| dam_break-1 | dam_break |"));
 #ifdef SURGE_HAVE_RENDER
     const render::Image png = render::read_png((dir / "bench/pareto.png").string());
     EXPECT_EQ(png.width, 1200);
@@ -221,8 +224,7 @@ TEST(Bench, AFolderAnotherStudyIsWritingIsRefused) {
     const std::string err = testing::internal::GetCapturedStderr();
     close(fd);
     EXPECT_EQ(rc, kExitBadInput);
-    EXPECT_NE(err.find("another surge bench is writing into this folder"), std::string::npos)
-        << err;
+    EXPECT_THAT(err, HasSubstr("another surge bench is writing into this folder"));
     EXPECT_EQ(test::slurp(dir / "out/results.csv"), "run,case\nother-0,dam_break\n");
     // --dry-run says so too, as the study would.
     test::write_text(dir / "g.toml", "name = \"g\"\ncases = [\"" +
@@ -233,8 +235,7 @@ TEST(Bench, AFolderAnotherStudyIsWritingIsRefused) {
     const auto r = test::run_surge("bench g.toml --out out --dry-run", dir);
     close(again);
     EXPECT_EQ(r.code, kExitBadInput) << r.output;
-    EXPECT_NE(r.output.find("another surge bench is writing into this folder"), std::string::npos)
-        << r.output;
+    EXPECT_THAT(r.output, HasSubstr("another surge bench is writing into this folder"));
     EXPECT_EQ(test::run_surge("bench g.toml --out out --dry-run", dir).code, 0);
 }
 
@@ -260,7 +261,7 @@ TEST(Bench, ForeignResultsAndARunFolderAreRefusedBeforeAnyRun) {
         EXPECT_EQ(rc, kExitBadInput) << file << ": " << err;
         EXPECT_EQ(test::slurp(dir / file), text) << file;
         EXPECT_FALSE(fs::exists(dir / "out/.study.partial")) << file;
-        EXPECT_EQ(err.find("runs in"), std::string::npos) << file << ": " << err;
+        EXPECT_THAT(err, Not(HasSubstr("runs in"))) << file << ": " << err;
     }
 }
 
@@ -281,18 +282,18 @@ TEST(Bench, BadStudiesStopBeforeAnyRun) {
     // The same through the executable: exit code 2 and a message naming the key.
     const auto r = test::run_surge("bench study.toml --out out", dir);
     EXPECT_EQ(r.code, kExitBadInput);
-    EXPECT_NE(r.output.find("no cases"), std::string::npos) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("no cases"));
     // The name names the output folder: a number or a path is refused, and so is a folder
     // given for the study file.
     test::write_text(dir / "named.toml", "name = 5\n" + dam);
     auto n = test::run_surge("bench named.toml --out out", dir);
     EXPECT_EQ(n.code, kExitBadInput);
-    EXPECT_NE(n.output.find("name: expected a plain name"), std::string::npos) << n.output;
+    EXPECT_THAT(n.output, HasSubstr("name: expected a plain name"));
     test::write_text(dir / "named.toml", "name = \"../../escape\"\n" + dam);
     EXPECT_EQ(test::run_surge("bench named.toml --out out", dir).code, kExitBadInput);
     n = test::run_surge("bench . --out out", dir);
     EXPECT_EQ(n.code, kExitBadInput);
-    EXPECT_NE(n.output.find("a folder: expected a study file"), std::string::npos) << n.output;
+    EXPECT_THAT(n.output, HasSubstr("a folder: expected a study file"));
     // Blanks, a control character and a name too long for a folder (dry run and run alike).
     for (const auto& [name, said] :
          {std::pair{std::string("\" \""), "name: expected a name for the output folder, not"},
@@ -303,19 +304,19 @@ TEST(Bench, BadStudiesStopBeforeAnyRun) {
         for (const char* dry : {"", " --dry-run"}) {
             n = test::run_surge(std::string("bench named.toml") + dry, dir);
             EXPECT_EQ(n.code, kExitBadInput) << name;
-            EXPECT_NE(n.output.find(said), std::string::npos) << n.output;
+            EXPECT_THAT(n.output, HasSubstr(said));
         }
     }
     // A line too long for the TOML reader (a key nested 40,000 deep crashed it).
     test::write_text(dir / "named.toml", dam + "a" + std::string(30000, 'b') + " = 1\n");
     n = test::run_surge("bench named.toml --dry-run", dir);
     EXPECT_EQ(n.code, kExitBadInput);
-    EXPECT_NE(n.output.find("named.toml:2: a line of 30005 bytes"), std::string::npos) << n.output;
+    EXPECT_THAT(n.output, HasSubstr("named.toml:2: a line of 30005 bytes"));
     // A study file that is not a file: said so, not "no such study file" (and never read,
     // which a pipe would make wait forever).
     n = test::run_surge("bench /dev/null --out out", dir);
     EXPECT_EQ(n.code, kExitBadInput);
-    EXPECT_NE(n.output.find("/dev/null: not a regular file"), std::string::npos) << n.output;
+    EXPECT_THAT(n.output, HasSubstr("/dev/null: not a regular file"));
     EXPECT_FALSE(fs::exists(dir / "out"));
     EXPECT_FALSE(fs::exists(dir / "out/bench"));
     // Grid values of another type than the parameter's, as a case file would refuse them
@@ -330,10 +331,8 @@ TEST(Bench, BadStudiesStopBeforeAnyRun) {
         test::write_text(dir / "study.toml", dam + "[grid]\nparticles.l0 = [0.005]\n");
         const auto unquoted = test::run_surge("bench study.toml --out out", dir);
         EXPECT_EQ(unquoted.code, kExitBadInput);
-        EXPECT_NE(unquoted.output.find("write a parameter's dotted key in quotes, e.g. "
-                                       "\"particles.l0\""),
-                  std::string::npos)
-            << unquoted.output;
+        EXPECT_THAT(unquoted.output, HasSubstr("write a parameter's dotted key in quotes, e.g. "
+                                               "\"particles.l0\""));
     }
     std::string huge = dam + "[grid]\n";
     for (const char* key : {"time.end", "time.courant", "ppe.tolerance", "time.dt_max",
@@ -348,53 +347,46 @@ TEST(Bench, BadStudiesStopBeforeAnyRun) {
         test::write_text(dir / "study.toml", dam + "[grid]\n\"dem.body_body\" = [1]\n");
         const auto typed = test::run_surge("bench study.toml --out out", dir);
         EXPECT_EQ(typed.code, kExitBadInput);
-        EXPECT_NE(typed.output.find("study.toml:3: grid: dem.body_body: expected true or false"),
-                  std::string::npos)
-            << typed.output;
+        EXPECT_THAT(typed.output,
+                    HasSubstr("study.toml:3: grid: dem.body_body: expected true or false"));
     }
     {  // a value or a case listed twice: the same run twice, counted as two
         test::write_text(dir / "study.toml", dam + "[grid]\n\"time.end\" = [0.1, 0.2, 0.1]\n");
         const auto twice = test::run_surge("bench study.toml --dry-run", dir);
         EXPECT_EQ(twice.code, kExitBadInput);
-        EXPECT_NE(twice.output.find("grid: 'time.end' lists 0.1 twice"), std::string::npos)
-            << twice.output;
+        EXPECT_THAT(twice.output, HasSubstr("grid: 'time.end' lists 0.1 twice"));
         const std::string c = (kSource / "cases/dam_break").string();
         test::write_text(dir / "study.toml", "cases = [\"" + c + "\", \"" + c +
                                                  "/case.toml\"]\n[grid]\n"
                                                  "\"time.end\" = [0.1]\n");
         const auto cases = test::run_surge("bench study.toml --dry-run", dir);
         EXPECT_EQ(cases.code, kExitBadInput);
-        EXPECT_NE(cases.output.find("listed twice: expected each case once"), std::string::npos)
-            << cases.output;
+        EXPECT_THAT(cases.output, HasSubstr("listed twice: expected each case once"));
     }
     {  // a case file given for the study
         const auto cf = test::run_surge(
             "bench '" + (kSource / "cases/debris_20/case.toml").string() + "' --dry-run", dir);
         EXPECT_EQ(cf.code, kExitBadInput);
-        EXPECT_NE(cf.output.find("this looks like a case file: `surge run` runs a case"),
-                  std::string::npos)
-            << cf.output;
+        EXPECT_THAT(cf.output, HasSubstr("this looks like a case file: `surge run` runs a case"));
     }
     {  // a grid value the case refuses: the study's line of the key, not "--set"
         test::write_text(dir / "study.toml", dam + "[grid]\n\"time.end\" = [0.1, -1]\n");
         const auto bad = test::run_surge("bench study.toml --out out", dir);
         EXPECT_EQ(bad.code, kExitBadInput);
-        EXPECT_NE(bad.output.find("study.toml:3: grid: "), std::string::npos) << bad.output;
-        EXPECT_NE(bad.output.find("cases/dam_break: time.end = -1: expected a value > 0 [s]"),
-                  std::string::npos)
-            << bad.output;
-        EXPECT_EQ(bad.output.find("--set"), std::string::npos) << bad.output;
+        EXPECT_THAT(bad.output, HasSubstr("study.toml:3: grid: "));
+        EXPECT_THAT(bad.output,
+                    HasSubstr("cases/dam_break: time.end = -1: expected a value > 0 [s]"));
+        EXPECT_THAT(bad.output, Not(HasSubstr("--set")));
     }
     {  // 1e-400 reads as 0 in TOML: a tolerance of 0 is not what the study meant
         test::write_text(dir / "study.toml",
                          dam + "[grid]\n\"fluid.viscosity\" = [1e-6, 1e-400]\n");
         const auto tiny = test::run_surge("bench study.toml --out out", dir);
         EXPECT_EQ(tiny.code, kExitBadInput);
-        EXPECT_NE(tiny.output.find("study.toml:3: grid: fluid.viscosity: expected numbers a double "
-                                   "can hold"),
-                  std::string::npos)
-            << tiny.output;
-        EXPECT_NE(tiny.output.find("1e-400 rounds to 0"), std::string::npos) << tiny.output;
+        EXPECT_THAT(tiny.output,
+                    HasSubstr("study.toml:3: grid: fluid.viscosity: expected numbers a double "
+                              "can hold"));
+        EXPECT_THAT(tiny.output, HasSubstr("1e-400 rounds to 0"));
     }
     EXPECT_FALSE(fs::exists(dir / "out"));
 }
@@ -422,18 +414,17 @@ TEST(Bench, GroupsGiveCasesTheirOwnGrid) {
     EXPECT_EQ(lines[0].rfind("run,case,time.end,particles.l0,", 0), 0u) << lines[0];
     EXPECT_EQ(lines[1].rfind("dam_break-0,dam_break,0.01,0.005715,", 0), 0u) << lines[1];
     EXPECT_EQ(lines[2].rfind("hydrostatic-0,hydrostatic,0.01,0.01,", 0), 0u) << lines[2];
-    EXPECT_NE(lines[2].find("p_bottom_rel"), std::string::npos) << lines[2];
-    EXPECT_NE(lines[3].find("wall_load_rel"), std::string::npos) << lines[3];
+    EXPECT_THAT(lines[2], HasSubstr("p_bottom_rel"));
+    EXPECT_THAT(lines[3], HasSubstr("wall_load_rel"));
     // A group given twice plans two runs of the same case and parameters: said.
     test::write_text(dir / "twice.toml", shared + dam + dam);
     const auto r = test::run_surge("bench twice.toml --dry-run", dir);
     EXPECT_EQ(r.code, 0) << r.output;
-    EXPECT_NE(r.output.find("runs dam_break-0 and dam_break-1 have the same case and parameters"),
-              std::string::npos)
-        << r.output;
+    EXPECT_THAT(r.output,
+                HasSubstr("runs dam_break-0 and dam_break-1 have the same case and parameters"));
     test::write_text(dir / "once.toml", shared + dam + hydro);
-    EXPECT_EQ(test::run_surge("bench once.toml --dry-run", dir).output.find("the same case"),
-              std::string::npos);
+    EXPECT_THAT(test::run_surge("bench once.toml --dry-run", dir).output,
+                Not(HasSubstr("the same case")));
 }
 
 
@@ -475,23 +466,35 @@ TEST(Bench, SpreadOverSeedsJudgesThePapersOrderingsSeedBySeed) {
     const auto r = test::run_surge("bench study.toml --out out", dir);
     ASSERT_EQ(r.code, kExitOk) << r.output;
     const std::string md = test::slurp(dir / "out/results.md");
-    EXPECT_NE(md.find("## The paper's orderings, bodies.seed by bodies.seed"), std::string::npos)
-        << md;
-    EXPECT_NE(md.find("| the paper | 1 | 2 | held |"), std::string::npos) << md;
-    EXPECT_NE(md.find("| 80 bodies give the largest peak load, then 20, then 100 (Sec. 4.6) | "
-                      "holds | holds | 2 of 2 |"),
-              std::string::npos)
-        << md;
-    EXPECT_NE(md.find("(Sec. 4.2; taken as within 30 %) | — | — | 0 of 0 |"), std::string::npos)
-        << md;
-    // With two values of another key a seed's runs mix two set-ups: no such table.
+    EXPECT_THAT(md, HasSubstr("## The paper's orderings, bodies.seed by bodies.seed"));
+    EXPECT_THAT(md, HasSubstr("| the paper | 1 | 2 | held |"));
+    EXPECT_THAT(md,
+                HasSubstr("| 80 bodies give the largest peak load, then 20, then 100 (Sec. 4.6) | "
+                          "holds | holds | 2 of 2 |"));
+    EXPECT_THAT(md, HasSubstr("(Sec. 4.2; taken as within 30 %) | — | — | 0 of 0 |"));
+    // With two values of another key, a table for each: a seed's runs in one table are one
+    // set-up of each case, never a mix of the two.
     test::write_text(dir / "study.toml",
                      study.substr(0, study.find("\"dem.substep_mode\"")) +
                          "\"dem.substep_mode\" = [\"fixed\", \"adaptive\"]\n");
     const auto mixed = test::run_surge("bench study.toml --out mixed", dir);
     ASSERT_EQ(mixed.code, kExitOk) << mixed.output;
-    EXPECT_EQ(test::slurp(dir / "mixed/results.md").find("The paper's orderings"),
-              std::string::npos);
+    const std::string two = test::slurp(dir / "mixed/results.md");
+    for (const char* mode : {"fixed", "adaptive"}) {
+        const std::string head = std::string(
+                                     "## The paper's orderings, bodies.seed by "
+                                     "bodies.seed, dem.substep_mode = ") +
+                                 mode + "\n";
+        const auto at = two.find(head);
+        ASSERT_NE(at, std::string::npos) << two;
+        EXPECT_EQ(two.find(head, at + 1), std::string::npos) << mode << " twice";
+        const std::string table = two.substr(at, two.find("\n## ", at + 1) - at);
+        EXPECT_THAT(table, HasSubstr("(with dem.substep_mode = " + std::string(mode) + ")"));
+        EXPECT_THAT(table, HasSubstr("| the paper | 1 | 2 | held |"));
+        // 16 cm of water gives more load than 12 cm in either set-up: 20 > 100 on each seed.
+        EXPECT_THAT(table, HasSubstr("then 20, then 100 (Sec. 4.6) | holds | holds | 2 of 2 |"));
+    }
+    EXPECT_THAT(two, Not(HasSubstr("## The paper's orderings, bodies.seed by bodies.seed\n")));
 }
 
 // --jobs 2 runs each point as a child `surge run`; the results must be those of the same study
@@ -510,7 +513,7 @@ TEST(Bench, JobsGiveTheSameResultsAndSpreadSumsUpTheLoad) {
     ASSERT_EQ(run_bench(serial), kExitOk);
     const auto r = test::run_surge("bench study.toml --out parallel --jobs 2", dir);
     ASSERT_EQ(r.code, kExitOk) << r.output;
-    EXPECT_NE(r.output.find("started"), std::string::npos) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("started"));
     EXPECT_TRUE(fs::is_regular_file(dir / "parallel/runs/hydrostatic-0/run.log"));
 
     const auto a = read_rows(dir / "serial/results.csv");
@@ -535,7 +538,7 @@ TEST(Bench, JobsGiveTheSameResultsAndSpreadSumsUpTheLoad) {
     EXPECT_NEAR(sum_final / 3, 19.62, 2.0);
 
     const std::string md = test::slurp(dir / "parallel/results.md");
-    EXPECT_NE(md.find("## Spread over time.end"), std::string::npos) << md;
+    EXPECT_THAT(md, HasSubstr("## Spread over time.end"));
     const auto row = md.find("| hydrostatic, particles.l0 = 0.01 | 3 |");
     ASSERT_NE(row, std::string::npos) << md;
     // final_N is the 4th load column: its mean matches the CSV's.
@@ -568,8 +571,8 @@ TEST(Bench, SpreadLeavesOutTheImpactOfRunsThatNeverReachedTheWall) {
     ASSERT_NE(row, std::string::npos) << md;
     const std::string cells = md.substr(row, md.find('\n', row) - row);
     // impact, peak, peak after impact: empty; final: 0 for both runs.
-    EXPECT_NE(cells.find("| 2 | | | | 0 +- 0 (0 - 0) |"), std::string::npos) << cells;
-    EXPECT_EQ(cells.find("-1"), std::string::npos) << cells;
+    EXPECT_THAT(cells, HasSubstr("| 2 | | | | 0 +- 0 (0 - 0) |"));
+    EXPECT_THAT(cells, Not(HasSubstr("-1")));
 }
 
 // A study of cases without references (the debris cases) draws no blank Pareto plot.
@@ -613,9 +616,8 @@ TEST(Bench, ARerunReplacesThePreviousStudyAndKeepsTheGridOrder) {
     EXPECT_EQ(rows[1][at("time.end")], "0.005");
     EXPECT_EQ(rows[0][at("error")], "");
     EXPECT_EQ(rows[0][at("impact_s")], "") << "the flow never reached the wall: no -1";
-    EXPECT_NE(test::slurp(dir / "out/results.md").find("no Pareto plot"), std::string::npos);
-    EXPECT_NE(test::slurp(dir / "out/results.md").find("# Study g\n\nTwo short runs.\n"),
-              std::string::npos);
+    EXPECT_THAT(test::slurp(dir / "out/results.md"), HasSubstr("no Pareto plot"));
+    EXPECT_THAT(test::slurp(dir / "out/results.md"), HasSubstr("# Study g\n\nTwo short runs.\n"));
 }
 
 // The front is the runs no other run of the same measure beats in both wall time and error:
@@ -687,7 +689,7 @@ TEST(Bench, ParetoKeyNamesEachFrontRunBySettingsThatDiffer) {
     EXPECT_EQ(wrapped.back(), rms[2]);
     std::string joined;
     for (std::size_t i = 0; i + 1 < wrapped.size(); ++i) {
-        EXPECT_EQ(wrapped[i].find("..."), std::string::npos) << wrapped[i];
+        EXPECT_THAT(wrapped[i], Not(HasSubstr("...")));
         if (i > 0) {
             EXPECT_EQ(wrapped[i].rfind("      ", 0), 0u) << wrapped[i];
             joined += " " + wrapped[i].substr(6);
@@ -699,7 +701,7 @@ TEST(Bench, ParetoKeyNamesEachFrontRunBySettingsThatDiffer) {
     // A single setting wider than the chart is shortened.
     const auto one = wrap_key_lines({"1  x: 1 s, |error| 1; v = " + std::string(300, 'v')}, 600);
     ASSERT_EQ(one.size(), 2u);
-    EXPECT_NE(one[1].find("..."), std::string::npos) << one[1];
+    EXPECT_THAT(one[1], HasSubstr("..."));
 #endif
 }
 
@@ -721,8 +723,8 @@ TEST(Bench, RunsOfDifferentLengthsAreNotOnOneFront) {
         EXPECT_EQ(rows[i][col("status")], "completed");
         EXPECT_EQ(rows[i][col("pareto_front")], "yes") << "row " << i;  // alone in its series
     }
-    EXPECT_NE(rows[1][col("note")].find("1 of 14 reference points"), std::string::npos);
-    EXPECT_NE(rows[2][col("note")].find("of 14 reference points"), std::string::npos);
+    EXPECT_THAT(rows[1][col("note")], HasSubstr("1 of 14 reference points"));
+    EXPECT_THAT(rows[2][col("note")], HasSubstr("of 14 reference points"));
 }
 
 // A child run's note is its diagnostic, as an in-process run's is, not the last line of its
@@ -741,11 +743,10 @@ TEST(Bench, AnUnstableChildRunNotesItsDiagnostic) {
     EXPECT_EQ(rows[1][col("status")], "unstable");
     EXPECT_EQ(rows[2][col("status")], "completed");
     const std::string csv = test::slurp(dir / "out/results.csv");  // the note is quoted
-    EXPECT_NE(csv.find("unstable,,\"unstable at step 1, t = "), std::string::npos) << csv;
-    EXPECT_NE(csv.find(" l0 in one step, from ("), std::string::npos) << csv;
-    EXPECT_NE(csv.find("more than stability.max_step_displacement = 0.0001 l0"), std::string::npos)
-        << csv;
-    EXPECT_EQ(csv.find("last output frame"), std::string::npos) << csv;
+    EXPECT_THAT(csv, HasSubstr("unstable,,\"unstable at step 1, t = "));
+    EXPECT_THAT(csv, HasSubstr(" l0 in one step, from ("));
+    EXPECT_THAT(csv, HasSubstr("more than stability.max_step_displacement = 0.0001 l0"));
+    EXPECT_THAT(csv, Not(HasSubstr("last output frame")));
 }
 
 // A run that survived an instability by going back with a smaller time step did not run at
@@ -760,8 +761,8 @@ TEST(Bench, ARunRescuedByReduceDtSaysSo) {
                                    "\"time.end\" = [0.06]\n"),
               kExitOk);
     const std::string csv = test::slurp(dir / "out/results.csv");
-    EXPECT_NE(csv.find("after 1 retry from t = "), std::string::npos) << csv;
-    EXPECT_NE(csv.find("time step x 0.5"), std::string::npos) << csv;
+    EXPECT_THAT(csv, HasSubstr("after 1 retry from t = "));
+    EXPECT_THAT(csv, HasSubstr("time step x 0.5"));
 }
 
 // Processes whose command line holds `text` (from /proc: no tool needed).
@@ -803,9 +804,7 @@ TEST(Bench, ASignalToTheStudyStopsItsChildRuns) {
         if (e.is_regular_file() ? e.path().filename() != "run.log"
                                 : e.path().filename().string().starts_with("."))
             ADD_FAILURE() << "left behind: " << e.path();
-    EXPECT_NE(test::slurp(dir / "bench.log").find("stopped 2 run(s) in progress"),
-              std::string::npos)
-        << test::slurp(dir / "bench.log");
+    EXPECT_THAT(test::slurp(dir / "bench.log"), HasSubstr("stopped 2 run(s) in progress"));
 }
 
 // A study stopped by Ctrl-C (one run at a time, in the study's own process) leaves an earlier
@@ -843,8 +842,8 @@ TEST(Bench, AStoppedRerunLeavesTheEarlierStudyWhole) {
         kept.push_back(e.path().filename().string());
     ASSERT_EQ(kept.size(), 1u) << "the stopped run left its folder";
     EXPECT_TRUE(fs::exists(out / "interrupted-study/runs" / kept[0] / "summary.json"));
-    EXPECT_NE(log.find("1 of 2 runs measured before the study stopped"), std::string::npos) << log;
-    EXPECT_NE(log.find("are left as they were"), std::string::npos) << log;
+    EXPECT_THAT(log, HasSubstr("1 of 2 runs measured before the study stopped"));
+    EXPECT_THAT(log, HasSubstr("are left as they were"));
 }
 
 // --dry-run loads every committed study and every run's case with its overrides (keys, values,
@@ -858,8 +857,8 @@ TEST(Bench, DryRunChecksEveryCommittedStudyAndWritesNothing) {
         ++studies;
         const auto r = test::run_surge("bench '" + e.path().string() + "' --dry-run", dir);
         EXPECT_EQ(r.code, 0) << e.path() << "\n" << r.output;
-        EXPECT_NE(r.output.find(" runs -> "), std::string::npos) << r.output;
-        EXPECT_NE(r.output.find("  [1] "), std::string::npos) << r.output;
+        EXPECT_THAT(r.output, HasSubstr(" runs -> "));
+        EXPECT_THAT(r.output, HasSubstr("  [1] "));
     }
     EXPECT_GE(studies, 5);
     EXPECT_FALSE(fs::exists(dir / "out")) << "a dry run wrote its output folder";
@@ -869,7 +868,7 @@ TEST(Bench, DryRunChecksEveryCommittedStudyAndWritesNothing) {
                                            "\"]\n[grid]\n\"time.courant\" = [0.2, -1]\n");
     const auto r = test::run_surge("bench bad.toml --dry-run", dir);
     EXPECT_EQ(r.code, 2) << r.output;
-    EXPECT_NE(r.output.find("time.courant"), std::string::npos) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("time.courant"));
 }
 
 TEST(Bench, NoReferenceNoParetoPlot) {
@@ -881,8 +880,8 @@ TEST(Bench, NoReferenceNoParetoPlot) {
               kExitOk);
     EXPECT_FALSE(fs::exists(dir / "out/pareto.png"));
     const std::string md = test::slurp(dir / "out/results.md");
-    EXPECT_NE(md.find("no Pareto plot"), std::string::npos) << md;
-    EXPECT_EQ(md.find("pareto.png"), std::string::npos) << md;
+    EXPECT_THAT(md, HasSubstr("no Pareto plot"));
+    EXPECT_THAT(md, Not(HasSubstr("pareto.png")));
 }
 
 }  // namespace
