@@ -1,6 +1,5 @@
 // base64 against the test vectors of RFC 4648 section 10; the CSV helpers against hand-worked
 // tables.
-#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -8,8 +7,6 @@
 #include "cli/base64.hpp"
 #include "cli/csv_table.hpp"
 #include "cli_test_util.hpp"
-
-using ::testing::HasSubstr;
 
 namespace surge::cli {
 namespace {

@@ -1,6 +1,5 @@
 // surge bench: the error measures against their oracles (hydrostatics, Martin & Moyce 1952)
 // on hand-made run folders, the quick study end to end, and bad studies stopped before any run.
-#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -17,9 +16,6 @@
 
 #ifdef SURGE_HAVE_RENDER
 #include "render/png_writer.hpp"
-
-using ::testing::HasSubstr;
-using ::testing::Not;
 #endif
 
 namespace surge::cli {

@@ -2,6 +2,7 @@
 // Shared by the cli tests: a fresh folder per test and the `surge` executable run as a user
 // would run it (exit code and everything it printed).
 #include <fcntl.h>
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -17,6 +18,10 @@
 #include <string>
 #include <thread>
 #include <vector>
+
+// "The output says X": EXPECT_THAT(r.output, HasSubstr("X")), or Not(HasSubstr("X")).
+using ::testing::HasSubstr;
+using ::testing::Not;
 
 namespace surge::cli::test {
 

@@ -1,6 +1,5 @@
 // `surge compare`: an image smoke test within a tolerance, through the real executable: exit 0
 // when the images match, 1 when they differ (or their sizes do), 2 when one cannot be read.
-#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 
@@ -8,9 +7,6 @@
 
 #ifdef SURGE_HAVE_RENDER
 #include "render/png_writer.hpp"
-
-using ::testing::HasSubstr;
-using ::testing::Not;
 
 namespace surge::cli {
 namespace {

@@ -1,6 +1,5 @@
 // surge render on a tiny run made here through the executable: 0.02 s of the dam break with
 // particle files and no images, then re-rendered with the run's look and with other options.
-#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -10,9 +9,6 @@
 
 #ifdef SURGE_HAVE_RENDER
 #include "render/png_writer.hpp"
-
-using ::testing::HasSubstr;
-using ::testing::Not;
 #endif
 
 namespace surge::cli {

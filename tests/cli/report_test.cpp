@@ -1,6 +1,5 @@
 // surge report on a RUN_ROOT made here: two runs, one with pictures, a video and the paper's
 // figures, one with only its summary, plus a broken summary that must be skipped.
-#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -12,9 +11,6 @@
 #ifdef SURGE_HAVE_RENDER
 #include "render/png_writer.hpp"
 #include "render/video_encoder.hpp"
-
-using ::testing::HasSubstr;
-using ::testing::Not;
 #endif
 
 namespace surge::cli {

@@ -2,7 +2,6 @@
 // ends, so a second run into the same folder replaces the first one's outputs (none left behind)
 // and keeps the files no run writes, and an interrupted run leaves the first one's outputs
 // whole. Plus the command line's own checks (CLI11 options, a mistyped command).
-#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -16,9 +15,6 @@
 
 #include "cli/cli_util.hpp"
 #include "cli_test_util.hpp"
-
-using ::testing::HasSubstr;
-using ::testing::Not;
 
 namespace surge::cli {
 namespace {

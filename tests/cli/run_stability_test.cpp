@@ -2,7 +2,6 @@
 // the diagnostic and leaves the last checkpoint; with "reduce_dt" it retries with a smaller time
 // step, says so, and exits 0. The dam break at a fixed dt of 1-2 ms (its case uses at most
 // 0.5 ms) is the unstable run (docs/stability.md).
-#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -10,9 +9,6 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_test_util.hpp"
-
-using ::testing::HasSubstr;
-using ::testing::Not;
 
 namespace surge::cli {
 namespace {
