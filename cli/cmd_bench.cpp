@@ -554,6 +554,13 @@ void mark_front(std::vector<Row>& rows) {
     for (std::size_t k = 0; k < pts.size(); ++k) rows[index[k]].pareto = pts[k].on_front;
 }
 
+// ", k = v" for each of `keys`, with the run's value of each: a point of those grid keys.
+std::string grid_point(const PlannedRun& run, const std::vector<std::string>& keys) {
+    std::string label;
+    for (const auto& k : keys) label += ", " + k + " = " + grid_cell(run, k);
+    return label;
+}
+
 // Mean, standard deviation and range of each load figure over the values of `spread_over`,
 // for each case and each point of the other grid keys; completed runs only.
 void write_spread(const Study& s, const std::vector<Row>& rows, std::ostringstream& md) {
@@ -565,8 +572,7 @@ void write_spread(const Study& s, const std::vector<Row>& rows, std::ostringstre
         const Row& r = rows[i];
         if (i > 0 && rows[i - 1].run == r.run) continue;  // one row per run, not per measure
         if (r.status != "completed" || r.load.empty()) continue;
-        std::string label = r.run->c.name;
-        for (const auto& k : others) label += ", " + k + " = " + grid_cell(*r.run, k);
+        const std::string label = r.run->c.name + grid_point(*r.run, others);
         auto it = std::find_if(groups.begin(), groups.end(),
                                [&](const auto& g) { return g.first == label; });
         if (it == groups.end()) it = groups.insert(groups.end(), {label, {}});
@@ -625,15 +631,11 @@ void write_orderings(const Study& s, const std::vector<Row>& rows, std::ostrings
         for (const Row& r : rows) seen.insert(grid_cell(*r.run, k));
         if (seen.size() > 1) varying.push_back(k);
     }
-    auto point_of = [&](const Row& r) {
-        std::string label;
-        for (const auto& k : varying) label += ", " + k + " = " + grid_cell(*r.run, k);
-        return label;
-    };
+    auto point_of = [&](const Row& r) { return grid_point(*r.run, varying); };
     std::vector<std::string> points;  // in first-seen order
     for (const Row& r : rows)
-        if (std::find(points.begin(), points.end(), point_of(r)) == points.end())
-            points.push_back(point_of(r));
+        if (const auto p = point_of(r); std::find(points.begin(), points.end(), p) == points.end())
+            points.push_back(p);
     for (const auto& point : points) {
         std::vector<std::string> values;  // in first-seen order
         std::map<std::string, std::map<std::string, sim::OrderingFigures>> by_value;
