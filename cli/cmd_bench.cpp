@@ -617,6 +617,55 @@ void write_spread(const Study& s, const std::vector<Row>& rows, std::ostringstre
     }
 }
 
+// One table of the paper's orderings, judged on each value of `spread_over` among the runs of
+// one point of the other varying grid keys (`point`, "" when there are none); nothing when
+// those runs hold no paper debris case.
+void write_orderings_table(const Study& s, const std::vector<const Row*>& runs,
+                           const std::string& point, std::ostringstream& md) {
+    std::vector<std::string> values;  // in first-seen order
+    std::map<std::string, std::map<std::string, sim::OrderingFigures>> by_value;
+    bool any = false;
+    for (const Row* r : runs) {
+        const std::string v = grid_cell(*r->run, s.spread_over);
+        if (std::find(values.begin(), values.end(), v) == values.end()) values.push_back(v);
+        if (r->status != "completed" || r->load.empty()) continue;
+        auto at = [&](const char* column) {
+            const auto it = r->load.find(column);
+            return it == r->load.end() ? kNaN : it->second;
+        };
+        by_value[v][r->run->c.name] = sim::ordering_figures(at("impact_s"), at("peak_N"),
+                                                            at("rise_s"), at("front_body_share"));
+        any = any || sim::is_paper_debris_case(r->run->c.name);
+    }
+    if (!any) return;
+    std::vector<std::vector<sim::OrderingVerdict>> verdicts;
+    for (const auto& v : values) verdicts.push_back(sim::paper_orderings(by_value[v]));
+    md << "\n## The paper's orderings, " << s.spread_over << " by " << s.spread_over << point
+       << "\n\n"
+       << "Each of the paper's orderings between its debris cases judged on the completed runs "
+          "of one value of "
+       << s.spread_over << " at a time"
+       << (point.empty() ? std::string() : " (with" + point.substr(1) + ")")
+       << " (sim/paper_orderings.hpp): holds, no (not reproduced), "
+       << "or — (a run it needs is missing or did not complete).\n\n| the paper |";
+    for (const auto& v : values) md << " " << md_cell(v) << " |";
+    md << " held |\n|---|";
+    for (std::size_t k = 0; k < values.size(); ++k) md << "---|";
+    md << "---|\n";
+    const std::size_t n = verdicts.empty() ? 0 : verdicts[0].size();
+    for (std::size_t o = 0; o < n; ++o) {
+        md << "| " << md_cell(verdicts[0][o].claim) << " |";
+        int held = 0, judged = 0;
+        for (const auto& vs : verdicts) {
+            const auto& v = vs[o];
+            judged += v.judged;
+            held += v.judged && v.holds;
+            md << " " << (!v.judged ? "—" : v.holds ? "holds" : "no") << " |";
+        }
+        md << " " << held << " of " << judged << " |\n";
+    }
+}
+
 // For a study spread over a key (a deposit's seed, say) whose runs include the paper's debris
 // cases: the paper's orderings between those cases (sim/paper_orderings.hpp), judged on each
 // value's runs on their own (one deposit at a time), and how many values they hold for. A
@@ -631,58 +680,18 @@ void write_orderings(const Study& s, const std::vector<Row>& rows, std::ostrings
         for (const Row& r : rows) seen.insert(grid_cell(*r.run, k));
         if (seen.size() > 1) varying.push_back(k);
     }
-    auto point_of = [&](const Row& r) { return grid_point(*r.run, varying); };
-    std::vector<std::string> points;  // in first-seen order
-    for (const Row& r : rows)
-        if (const auto p = point_of(r); std::find(points.begin(), points.end(), p) == points.end())
-            points.push_back(p);
-    for (const auto& point : points) {
-        std::vector<std::string> values;  // in first-seen order
-        std::map<std::string, std::map<std::string, sim::OrderingFigures>> by_value;
-        bool any = false;
-        for (std::size_t i = 0; i < rows.size(); ++i) {
-            const Row& r = rows[i];
-            if (i > 0 && rows[i - 1].run == r.run) continue;  // one row per run
-            if (point_of(r) != point) continue;
-            const std::string v = grid_cell(*r.run, s.spread_over);
-            if (std::find(values.begin(), values.end(), v) == values.end()) values.push_back(v);
-            if (r.status != "completed" || r.load.empty()) continue;
-            auto at = [&](const char* column) {
-                const auto it = r.load.find(column);
-                return it == r.load.end() ? kNaN : it->second;
-            };
-            by_value[v][r.run->c.name] = sim::ordering_figures(
-                at("impact_s"), at("peak_N"), at("rise_s"), at("front_body_share"));
-            any = any || sim::is_paper_debris_case(r.run->c.name);
-        }
-        if (!any) continue;
-        std::vector<std::vector<sim::OrderingVerdict>> verdicts;
-        for (const auto& v : values) verdicts.push_back(sim::paper_orderings(by_value[v]));
-        md << "\n## The paper's orderings, " << s.spread_over << " by " << s.spread_over << point
-           << "\n\n"
-           << "Each of the paper's orderings between its debris cases judged on the completed "
-              "runs of one value of "
-           << s.spread_over << " at a time"
-           << (point.empty() ? std::string() : " (with" + point.substr(1) + ")")
-           << " (sim/paper_orderings.hpp): holds, no (not reproduced), "
-           << "or — (a run it needs is missing or did not complete).\n\n| the paper |";
-        for (const auto& v : values) md << " " << md_cell(v) << " |";
-        md << " held |\n|---|";
-        for (std::size_t k = 0; k < values.size(); ++k) md << "---|";
-        md << "---|\n";
-        const std::size_t n = verdicts.empty() ? 0 : verdicts[0].size();
-        for (std::size_t o = 0; o < n; ++o) {
-            md << "| " << md_cell(verdicts[0][o].claim) << " |";
-            int held = 0, judged = 0;
-            for (const auto& vs : verdicts) {
-                const auto& v = vs[o];
-                judged += v.judged;
-                held += v.judged && v.holds;
-                md << " " << (!v.judged ? "—" : v.holds ? "holds" : "no") << " |";
-            }
-            md << " " << held << " of " << judged << " |\n";
-        }
+    // Each point's runs, one row per run (not per measure), points in first-seen order.
+    std::vector<std::pair<std::string, std::vector<const Row*>>> points;
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+        const Row& r = rows[i];
+        if (i > 0 && rows[i - 1].run == r.run) continue;
+        const std::string p = grid_point(*r.run, varying);
+        auto it =
+            std::find_if(points.begin(), points.end(), [&](const auto& g) { return g.first == p; });
+        if (it == points.end()) it = points.insert(points.end(), {p, {}});
+        it->second.push_back(&r);
     }
+    for (const auto& [point, runs] : points) write_orderings_table(s, runs, point, md);
 }
 
 void write_results(const Study& s, const fs::path& out, const std::vector<Row>& rows, int threads,
