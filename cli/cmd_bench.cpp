@@ -645,8 +645,8 @@ void write_orderings_table(const Study& s, const std::vector<const Row*>& runs,
        << "Each of the paper's orderings between its debris cases judged on the completed runs "
           "of one value of "
        << s.spread_over << " at a time"
-       << (point.empty() ? std::string() : " (with" + point.substr(1) + ")")
-       << " (sim/paper_orderings.hpp): holds, no (not reproduced), "
+       << (point.empty() ? std::string() : ", with" + point.substr(1) + ",")
+       << " as sim/paper_orderings.hpp judges them: holds, no (not reproduced), "
        << "or — (a run it needs is missing or did not complete).\n\n| the paper |";
     for (const auto& v : values) md << " " << md_cell(v) << " |";
     md << " held |\n|---|";
