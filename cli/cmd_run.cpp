@@ -1,5 +1,6 @@
 // `surge run CASE`: validate everything, then simulate and write the outputs of the contract in
 // README.md ("Outputs"). Bad input is reported (exit 2) before anything is written.
+#include <algorithm>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -246,6 +247,41 @@ int dry_run(const RunArgs& a, const sim::Case& c, const sim::Scene& scene, const
     return std::cout ? kExitOk : kExitOutputFailed;
 }
 
+// The outputs never go among a case's files: an --out that is the folder of the case or of a
+// case it extends, or its reference/ data or a folder inside that, is refused ("" when it is
+// none of these). A folder of its own inside a case folder (out/ under it, as `surge run .`
+// from inside the case gives) is the user's choice.
+std::string output_among_case_files(const fs::path& out, const sim::Case& c) {
+    std::error_code ec;
+    // Resolved and without a trailing "/" ("mine/a/.." with no a gives "/.../mine/").
+    auto resolved = [&ec](const fs::path& p) {
+        fs::path r = fs::weakly_canonical(fs::absolute(p, ec), ec);
+        if (!r.has_filename() && r.has_relative_path()) r = r.parent_path();
+        return r;
+    };
+    const fs::path o = resolved(out);
+    if (ec) return "";  // a path that cannot be resolved is judged by the output checks
+    auto within = [&o](const fs::path& folder) {
+        const auto [fe, oe] = std::mismatch(folder.begin(), folder.end(), o.begin(), o.end());
+        return fe == folder.end() ? (oe == o.end() ? 0 : 1) : -1;  // 0 the folder, 1 inside
+    };
+    for (const auto& f : c.files) {
+        std::string where = fs::path(f).parent_path().string();
+        if (where.empty()) where = ".";  // a bare case.toml: the current folder
+        const fs::path folder = resolved(where);
+        if (ec) continue;
+        const std::string expected = "; expected a folder of its own (the default is out/" +
+                                     c.name + ")";
+        if (within(folder) == 0)
+            return "--out " + out.string() + ": is the case folder " + where + " (of " + f +
+                   "): the run's outputs would sit among the case's files" + expected;
+        if (within(folder / "reference") >= 0)
+            return "--out " + out.string() + ": is in the reference data of the case folder " +
+                   where + " (of " + f + ")" + expected;
+    }
+    return "";
+}
+
 int run(const RunArgs& a) {
     sim::Case c;
     double case_end_time = -1;  // the case's own, before --end-time
@@ -271,6 +307,10 @@ int run(const RunArgs& a) {
                   << " s: each step is shortened to land on the next load sample, so the run "
                      "steps at most probes.interval\n";
     const fs::path out = a.out.empty() ? fs::path("out") / c.name : fs::path(a.out);
+    if (const std::string err = output_among_case_files(out, c); !err.empty()) {
+        std::cerr << "surge run: " << err << "\n";
+        return kExitBadInput;
+    }
     // The video's name is the case's: a file of the user's of that name is refused as any
     // other output's name is.
     std::vector<std::string> video;

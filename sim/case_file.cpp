@@ -390,8 +390,13 @@ Case load_case(const std::string& path, const std::vector<std::string>& override
         c.params.set(key, parse_value(*spec, o.substr(eq + 1), "--set"), "--set");
     }
     c.name = c.params.str("case.name");
-    if (c.name.empty()) c.name = file.parent_path().filename().string();
-    if (c.name.empty() || c.name == ".") c.name = "case";
+    if (c.name.empty()) {  // the folder's own name, also for ".", "x/." or a bare case.toml
+        std::error_code ec;
+        fs::path folder = fs::absolute(file, ec).lexically_normal().parent_path();
+        if (ec) folder = file.parent_path();
+        c.name = folder.filename().string();
+    }
+    if (c.name.empty() || c.name == "." || c.name == "..") c.name = "case";
 
     for (const auto& b : raw.blocks["fluid_block"]) {
         FluidBlock f;

@@ -555,6 +555,45 @@ std::string grouped(long n) {
     return s;
 }
 
+// The outputs never go among a case's files: --out the case folder, the folder of a case it
+// extends, or their reference/ data is refused before anything is written, in a dry run too.
+// A folder of its own inside the case folder is the user's choice (`surge run .` from inside
+// the case writes out/<case> there).
+TEST(RunOutputs, AnOutputFolderAmongACasesFilesIsRefused) {
+    const auto dir = test::fresh_dir();
+    test::write_text(dir / "mine/case.toml", std::string("extends = \"") + SURGE_SOURCE_DIR +
+                                                 "/cases/dam_break\"\n");
+    test::write_text(dir / "mine/README.md", "my notes\n");
+    for (const std::string out : {"mine", "mine/./", "mine/a/.."}) {
+        for (const char* extra : {"", " --dry-run"}) {
+            const auto r =
+                test::run_surge("run mine --out " + out + " --end-time 0.01" + extra, dir);
+            EXPECT_EQ(r.code, 2) << out << extra << "\n" << r.output;
+            EXPECT_THAT(r.output, HasSubstr("--out " + out + ": is the case folder mine (of "
+                                            "mine/case.toml): the run's outputs would sit among "
+                                            "the case's files; expected a folder of its own"));
+        }
+    }
+    for (const std::string out : {"mine/reference", "mine/reference/run"}) {
+        const auto r = test::run_surge("run mine --out " + out + " --end-time 0.01", dir);
+        EXPECT_EQ(r.code, 2) << out << "\n" << r.output;
+        EXPECT_THAT(r.output, HasSubstr("--out " + out +
+                                        ": is in the reference data of the case folder mine"));
+    }
+    const auto parent = test::run_surge("run mine --dry-run --out '" +
+                                            std::string(SURGE_SOURCE_DIR) + "/cases/dam_break'",
+                                        dir);
+    EXPECT_EQ(parent.code, 2) << parent.output;
+    EXPECT_THAT(parent.output, HasSubstr("cases/dam_break/case.toml): the run's outputs"));
+    EXPECT_FALSE(fs::exists(dir / "mine/summary.json"));
+    EXPECT_FALSE(fs::exists(dir / "mine/reference"));
+    EXPECT_EQ(test::slurp(dir / "mine/README.md"), "my notes\n");
+    // From inside the case folder, the default out/<case> is a folder of its own there.
+    const auto inside = test::run_surge("run . --dry-run", dir / "mine");
+    EXPECT_EQ(inside.code, 0) << inside.output;
+    EXPECT_THAT(inside.output, HasSubstr("outputs into out/mine/:"));
+}
+
 TEST(RunDryRun, SaysWhatTheRunWouldDoAndWritesNothing) {
     const auto dir = test::fresh_dir();
     const std::string args =

@@ -62,6 +62,22 @@ TEST(CaseFile, GoodCaseLoadsWithDefaults) {
     EXPECT_DOUBLE_EQ(c.fluid[0].y1, 0.2);
 }
 
+// The folder gives the name however it is written: "x/.", "x/./", "x/case.toml" and, from
+// inside it, "." and "case.toml" (these had named the run "case", so two such cases shared
+// out/case/).
+TEST(CaseFile, FolderNameHoweverThePathIsWritten) {
+    const fs::path dir = write_case("spelled", kGood);
+    fs::create_directories(dir / "sub");
+    for (const fs::path& p : {dir / ".", dir / "./", dir / "case.toml", dir / "sub" / ".."})
+        EXPECT_EQ(load_case(p.string()).name, "spelled") << p;
+    const fs::path here = fs::current_path();
+    fs::current_path(dir);
+    const std::string dot = load_case(".").name, bare = load_case("case.toml").name;
+    fs::current_path(here);
+    EXPECT_EQ(dot, "spelled");
+    EXPECT_EQ(bare, "spelled");
+}
+
 TEST(CaseFile, MisspeltKeyNamesFileAndKey) {
     const std::string err = error_of("misspelt", std::string(kGood) + "[mps]\nre_pdn = 3.1\n");
     expect_mentions(err, {"case.toml", "mps.re_pdn", "unknown"});
