@@ -1,9 +1,11 @@
 // `surge run CASE`: validate everything, then simulate and write the outputs of the contract in
 // README.md ("Outputs"). Bad input is reported (exit 2) before anything is written.
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -247,6 +249,22 @@ int dry_run(const RunArgs& a, const sim::Case& c, const sim::Scene& scene, const
     return std::cout ? kExitOk : kExitOutputFailed;
 }
 
+// Without --threads the team is OpenMP's: OMP_NUM_THREADS, else the cores. A value OpenMP does
+// not take as one whole number (libgomp says only "Invalid value", or reads "4,2" as nested
+// teams), or one over --threads' limit, is said with the team the run takes instead.
+void omp_num_threads_note(int threads) {
+    const char* env = std::getenv("OMP_NUM_THREADS");
+    if (!env) return;
+    const std::string v = env;
+    long n = 0;
+    const auto [end, err] = std::from_chars(v.data(), v.data() + v.size(), n);
+    if (err == std::errc() && end == v.data() + v.size() && n >= 1 && n <= sim::kMaxThreads)
+        return;
+    std::cerr << "surge run: OMP_NUM_THREADS=" << v << ": expected a whole number from 1 to "
+              << sim::kMaxThreads << " (or --threads N); the run takes " << threads
+              << (threads == 1 ? " thread" : " threads") << "\n";
+}
+
 // The outputs never go among a case's files: an --out that is the folder of the case or of a
 // case it extends, or its reference/ data or a folder inside that, is refused ("" when it is
 // none of these). A folder of its own inside a case folder (out/ under it, as `surge run .`
@@ -366,6 +384,7 @@ int run(const RunArgs& a) {
     sim::RunOptions opts;
     opts.out_dir = staged.staging.string();
     opts.threads = a.threads > 0 ? a.threads : sim::default_threads();
+    if (a.threads <= 0) omp_num_threads_note(opts.threads);
     opts.end_time = a.end_time;
     if (a.end_time > 0) opts.case_end_time = case_end_time;
     opts.progress = true;

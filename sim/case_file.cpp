@@ -608,15 +608,15 @@ void check_run_size(const Case& c, double end_time) {
                                       ? format_value(nu) + " m^2/s (an adaptive step of at most " +
                                             format_value(step) + " s)"
                                       : format_value(step);
-        // Named where the run's length was set: --end-time when it was given, else the key
-        // whose step is the shortest.
-        throw CaseError((override_end ? std::string("--end-time") : key_where(c, key)) + ": " +
-                        key + " = " + value + ": " +
-                        (override_end ? "--end-time " : "time.end = ") + format_value(t_end) +
-                        " s" +
+        // Named where the key whose step is the shortest was set, and where the end came from
+        // (--end-time, or time.end's file and line or --set).
+        const std::string end = override_end ? "--end-time " + format_value(t_end) + " s"
+                                             : "time.end = " + format_value(t_end) + " s (" +
+                                                   key_where(c, "time.end") + ")";
+        throw CaseError(key_where(c, key) + ": " + key + " = " + value + ": " + end +
                         (settle > 0 ? " plus deposit.max_time = " + format_value(settle) + " s"
                                     : std::string()) +
-                        " needs at least " + sci(steps) +
+                        " needs at least " + (std::isfinite(steps) ? sci(steps) : "1e+308") +
                         " steps (every step ends on a sample and a frame time); expected at "
                         "most " +
                         sci(kMaxSteps));

@@ -1,6 +1,7 @@
 #include "sim/params.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <sstream>
@@ -604,23 +605,28 @@ ParamValue parse_value(const ParamSpec& spec, const std::string& text,
     };
     switch (spec.type) {
         case ParamType::Real: {
-            try {
-                std::size_t used = 0;
-                double x = std::stod(text, &used);
-                if (used != text.size()) throw fail("expected a real number");
-                return x;
-            } catch (const std::out_of_range&) {  // 1e-400, 1e400: beyond a double
+            // A decimal number as TOML writes one (a sign, digits, a point, an exponent):
+            // neither spaces nor a hex float (strtod's "0x1p-7") nor a trailing word.
+            const char* b = text.data();
+            const char* e = text.data() + text.size();
+            if (b != e && *b == '+') ++b;
+            if (b == e || !(std::isdigit(static_cast<unsigned char>(*b)) || *b == '-' || *b == '.'))
+                throw fail("expected a real number");
+            double x = 0;
+            const auto [ptr, ec] = std::from_chars(b, e, x, std::chars_format::general);
+            if (ec == std::errc::result_out_of_range)  // 1e-400, 1e400: beyond a double
                 throw fail("expected a real number a double can hold (about 2.2e-308 to 1.8e308 "
                            "in magnitude, or 0)");
-            } catch (const std::logic_error&) {
-                throw fail("expected a real number");
-            }
+            if (ec != std::errc() || ptr != e) throw fail("expected a real number");
+            return x;
         }
         case ParamType::Int: {
+            const char* b = text.data();
+            const char* e = text.data() + text.size();
+            if (b != e && *b == '+' && b + 1 != e && *(b + 1) != '-') ++b;
             std::int64_t x = 0;
-            auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), x);
-            if (ec != std::errc() || ptr != text.data() + text.size())
-                throw fail("expected an integer");
+            auto [ptr, ec] = std::from_chars(b, e, x);
+            if (ec != std::errc() || ptr != e) throw fail("expected an integer");
             return x;
         }
         case ParamType::Bool:

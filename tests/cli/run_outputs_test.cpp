@@ -735,7 +735,21 @@ TEST(RunCommandLine, OptionsAndCommandsSayWhatWasExpected) {
              // The size checks name where the value came from.
              {"run " + kDamBreak + " --dry-run --set particles.l0=1e-5",
               "--set: particles.l0 = 1e-05: a flume"},
-             {"run " + kDamBreak + " --dry-run --end-time 1e30", "--end-time: time.dt_max = "},
+             {"run " + kDamBreak + " --dry-run --end-time 1e30",
+              "case.toml:18: time.dt_max = 0.0005: --end-time 1e+30 s needs at least"},
+             {"run " + kDamBreak + " --dry-run --set time.end=1e6",
+              "time.end = 1000000 s (--set) needs at least"},
+             // CLI11's own refusals, said as the commands' errors are.
+             {"run " + kDamBreak + " --threads",
+              "surge run: --threads: a value is missing after it; expected a whole number (see "
+              "surge run --help)"},
+             {"run " + kDamBreak + " --dry-run --out a --out b",
+              "surge run: --out: given 2 times; expected it once"},
+             {"run " + kDamBreak + " --set", "surge run: --set: a value is missing after it; "
+                                              "expected key=value"},
+             {"run --dry-run", "surge run: no case given: expected it on the command line"},
+             {"", "surge: expected a command: one of run, params, render, report, bench, "
+                  "compare (see surge --help)"},
          }) {
         const auto r = test::run_surge(b.args, dir);
         EXPECT_EQ(r.code, 2) << b.args << "\n" << r.output;

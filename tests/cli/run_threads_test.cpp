@@ -1,5 +1,6 @@
 // surge run without --threads takes OMP_NUM_THREADS, else the core count; the outputs are those
 // of any other team (sim/thread_tuner.hpp, default_threads).
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -50,6 +51,42 @@ TEST(RunThreads, WithoutTheOptionTheTeamIsOmpNumThreadsAndTheOutputsAreTheSame) 
     EXPECT_GT(multi, 0) << ja["parallel"].dump();
     EXPECT_EQ(test::slurp(dir / "a/probes.csv"), test::slurp(dir / "b/probes.csv"));
     EXPECT_EQ(test::slurp(dir / "a/load.csv"), test::slurp(dir / "b/load.csv"));
+}
+
+// An OMP_NUM_THREADS that OpenMP does not take as one whole number, or one over --threads'
+// limit, is said with the team the run takes instead (libgomp's own line names no remedy, and
+// 1000 became 256 silently); with --threads it is not the run's, and not said.
+TEST(RunThreads, AnOmpNumThreadsTheRunCannotTakeIsSaid) {
+    const auto dir = test::fresh_dir();
+    const char* old = std::getenv("OMP_NUM_THREADS");
+    const std::string saved = old ? old : "";
+    // The child surge inherits the variable.
+    auto with = [&](const char* value, const std::string& out, const std::string& more = "") {
+        setenv("OMP_NUM_THREADS", value, 1);
+        const auto r = test::run_surge("run " + kDamBreak +
+                                           " --no-render --end-time 0.002 --set "
+                                           "output.interval=0.002 --out " +
+                                           out + more,
+                                       dir);
+        if (old)
+            setenv("OMP_NUM_THREADS", saved.c_str(), 1);
+        else
+            unsetenv("OMP_NUM_THREADS");
+        return r;
+    };
+    const auto bad = with("abc", "a");
+    ASSERT_EQ(bad.code, 0) << bad.output;
+    EXPECT_THAT(bad.output, HasSubstr("surge run: OMP_NUM_THREADS=abc: expected a whole number "
+                                      "from 1 to 256 (or --threads N); the run takes "));
+    const auto big = with("1000", "b");
+    ASSERT_EQ(big.code, 0) << big.output;
+    EXPECT_THAT(big.output, HasSubstr("OMP_NUM_THREADS=1000: expected a whole number from 1 to "
+                                      "256 (or --threads N); the run takes 256 threads"));
+    const auto good = with("2", "c");
+    ASSERT_EQ(good.code, 0) << good.output;
+    EXPECT_THAT(good.output, Not(HasSubstr("OMP_NUM_THREADS")));
+    const auto given = with("abc", "d", " --threads 1");
+    EXPECT_THAT(given.output, Not(HasSubstr("surge run: OMP_NUM_THREADS")));
 }
 
 }  // namespace

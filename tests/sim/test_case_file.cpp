@@ -168,6 +168,29 @@ TEST(CaseFile, SetOverridesAreCheckedToo) {
     EXPECT_DOUBLE_EQ(c.params.real("time.end"), 0.5);
 }
 
+// A --set number is a decimal number as a case file writes one: a sign, digits, a point and an
+// exponent. Spaces, hex floats (which strtod reads: 0x1p-7) and trailing text are refused
+// alike, for reals and integers; a leading '+' is taken by both.
+TEST(CaseFile, SetNumbersAreDecimalNumbers) {
+    for (const char* bad : {"time.end=0x1p-7", "time.end= 0.5", "time.end=0.5 ", "time.end=0.5s",
+                            "time.end=", "time.end=.", "time.end=+", "time.end=1e", "time.end=inf"})
+        expect_mentions(error_of("setreal", kGood, {bad}),
+                        {"--set: time.end = '", "': expected a real number"});
+    for (const char* bad : {"bodies.count=0x10", "bodies.count= 3", "bodies.count=3 ",
+                            "bodies.count=3.0", "bodies.count=+-3"})
+        expect_mentions(error_of("setint", kGood, {bad}),
+                        {"--set: bodies.count = '", "': expected an integer"});
+    const Case c = load_case(write_case("setplus", kGood).string(),
+                             {"time.end=+0.5", "time.courant=.1", "probes.interval=2E-3",
+                              "bodies.seed=+7"});
+    EXPECT_DOUBLE_EQ(c.params.real("time.end"), 0.5);
+    EXPECT_DOUBLE_EQ(c.params.real("time.courant"), 0.1);
+    EXPECT_DOUBLE_EQ(c.params.real("probes.interval"), 2e-3);
+    EXPECT_EQ(c.params.integer("bodies.seed"), 7);
+    expect_mentions(error_of("setbig", kGood, {"time.end=1e400"}),
+                    {"--set: time.end = '1e400': expected a real number a double can hold"});
+}
+
 TEST(CaseFile, OverlappingBlocks) {
     const std::string two = std::string(kGood) +
                             "[[fluid_block]]\nshape = \"rect\"\nx0 = 0.2\nx1 = 0.5\ny1 = 0.1\n";
