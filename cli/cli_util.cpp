@@ -330,9 +330,19 @@ bool is_surge_record(const fs::path& path) {
     }
 }
 
+std::string file_on_the_way(const fs::path& dir) {
+    std::error_code ec;
+    fs::path up = fs::absolute(dir, ec).parent_path();
+    while (!ec && up.has_relative_path() && !fs::exists(up, ec)) up = up.parent_path();
+    if (ec || fs::is_directory(up, ec)) return "";
+    return dir.string() + ": cannot create the output directory: " + up.string() +
+           " is not a directory";
+}
+
 std::string check_output_dir(const fs::path& dir, bool pictures_only,
                              const std::vector<std::string>& also_writes) {
     if (std::string err = dangling_link(dir); !err.empty()) return err;
+    if (std::string err = file_on_the_way(dir); !err.empty()) return err;
     std::error_code ec;
     if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
         return dir.string() + ": cannot use it as the output directory: not a directory";

@@ -69,6 +69,10 @@ std::set<std::string> previous_outputs(const std::filesystem::path& dir);
 // Whether `path` (a summary.json or render.json) is one surge wrote: a JSON object with the
 // fields surge writes into it, not a user's file of the same name.
 bool is_surge_record(const std::filesystem::path& path);
+// "" unless a file (not a folder) stands where a folder above `dir` would be made
+// (--out results.csv/x): then the error naming it. A dry run finds it as the run would.
+std::string file_on_the_way(const std::filesystem::path& dir);
+
 // The checks begin_staged_output makes before it creates anything (what `dir` is, an entry
 // with an output's name, or one of `also_writes`, that no run there wrote, another surge
 // writing into it, a staging folder's place taken by something no surge made: a link, a file,

@@ -1043,6 +1043,15 @@ int bench(const BenchArgs& a) {
                       << ": cannot use it as the output directory: not a directory\n";
             return kExitBadInput;
         }
+        if (ec) {  // a name too long, a link that loops: as the study would say
+            std::cerr << "surge bench: " << out.string()
+                      << ": cannot use it as the output directory: " << ec.message() << "\n";
+            return kExitBadInput;
+        }
+        if (const std::string err = file_on_the_way(out); !err.empty()) {
+            std::cerr << "surge bench: " << err << "\n";
+            return kExitBadInput;
+        }
         if (const std::string err = foreign_results(out, runs); !err.empty()) {
             std::cerr << "surge bench: " << err << "\n";
             return kExitBadInput;

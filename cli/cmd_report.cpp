@@ -371,9 +371,17 @@ bool write_preview(const CaseRun& r, const fs::path& to) {
 std::vector<CaseRun> find_runs(const fs::path& root, int& skipped) {
     std::vector<fs::path> dirs;
     std::error_code ec;
-    for (const auto& e : fs::directory_iterator(root, ec))
-        if (e.is_directory() && fs::is_regular_file(e.path() / "summary.json"))
+    for (const auto& e : fs::directory_iterator(root, ec)) {
+        // An entry that cannot be looked at (a link that loops) is no run of the report's:
+        // said and passed over, as a file or a dangling link there is passed over.
+        std::error_code bad;
+        const bool run = e.is_directory(bad) && fs::is_regular_file(e.path() / "summary.json", bad);
+        if (bad && bad != std::errc::no_such_file_or_directory)  // not a dangling link
+            std::cerr << "surge report: passing over " << e.path().string() << ": "
+                      << bad.message() << " (not a run folder)\n";
+        else if (run && !bad)
             dirs.push_back(e.path());
+    }
     std::sort(dirs.begin(), dirs.end());
     // RUN_ROOT may also be a single run's folder.
     if (fs::is_regular_file(root / "summary.json")) dirs.insert(dirs.begin(), root);

@@ -859,6 +859,16 @@ TEST(Bench, DryRunChecksEveryCommittedStudyAndWritesNothing) {
     }
     EXPECT_GE(studies, 5);
     EXPECT_FALSE(fs::exists(dir / "out")) << "a dry run wrote its output folder";
+    // A folder the study could not make or use is refused as the study refuses it: a file on
+    // the way, a name longer than a file name may be.
+    test::write_text(dir / "afile", "mine");
+    const std::string quick = "bench '" + (kSource / "cases/bench/quick.toml").string() + "'";
+    for (const std::string& out : {std::string("afile/sub"), std::string(300, 'L')}) {
+        const auto d = test::run_surge(quick + " --dry-run --out " + out, dir);
+        EXPECT_EQ(d.code, 2) << d.output;
+        EXPECT_THAT(d.output, HasSubstr(": cannot "));
+        EXPECT_THAT(d.output, HasSubstr(" the output directory: "));
+    }
     // A bad value in the grid is refused as in a real study, naming the key.
     test::write_text(dir / "bad.toml", "name = \"bad\"\ncases = [\"" +
                                            (kSource / "cases/dam_break").string() +

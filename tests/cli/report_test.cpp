@@ -377,6 +377,23 @@ TEST(Report, AWronglyTypedFieldShowsAsMissingAndARunFolderIsNotOverwritten) {
     EXPECT_FALSE(fs::exists(dir / "runs/index.html"));
 }
 
+// Entries of the run root that are no run folders are passed over: a file, a dangling link, and
+// a link that loops, which is said (it had ended the whole report with exit 2).
+TEST(Report, EntriesOfTheRunRootThatAreNoRunsArePassedOver) {
+    const auto dir = test::fresh_dir();
+    test::write_text(dir / "runs/fine/summary.json", summary("case_a", 17.2).dump(2));
+    test::write_text(dir / "runs/notes.txt", "mine");
+    fs::create_symlink("nowhere", dir / "runs/dangling");
+    fs::create_symlink("loop_b", dir / "runs/loop_a");
+    fs::create_symlink("loop_a", dir / "runs/loop_b");
+    const auto r = test::run_surge("report runs --out report --no-previews", dir);
+    ASSERT_EQ(r.code, kExitOk) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("surge report: passing over runs/loop_a: Too many levels of "
+                                    "symbolic links (not a run folder)"));
+    EXPECT_THAT(r.output, Not(HasSubstr("dangling")));
+    EXPECT_THAT(test::slurp(dir / "report/README.md"), HasSubstr("| [case_a](#case_a) |"));
+}
+
 // Pages of the user's with the report's names (a case folder's README.md) are refused, not
 // replaced; an earlier report's folder of a run this report does not have is removed, a
 // folder of the user's is kept.

@@ -684,6 +684,12 @@ TEST(RunDryRun, RefusesWhatTheRunWouldRefuseAndSaysWhetherTheDepositIsCached) {
     r = test::run_surge("run " + kDamBreak + " --out out --dry-run --set time.courant=7", dir);
     EXPECT_EQ(r.code, 2) << r.output;
     EXPECT_THAT(r.output, HasSubstr("time.courant"));
+    // A file where a folder above the output would be made.
+    test::write_text(dir / "afile", "mine");
+    r = test::run_surge("run " + kDamBreak + " --out afile/sub --dry-run", dir);
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("afile/sub: cannot create the output directory: "));
+    EXPECT_THAT(r.output, HasSubstr("afile is not a directory"));
     fs::create_directories(dir / "mine/frames");
     r = test::run_surge("run " + kDamBreak + " --out mine --dry-run", dir);
     EXPECT_EQ(r.code, 2) << r.output;
