@@ -332,11 +332,15 @@ bool is_surge_record(const fs::path& path) {
 
 std::string file_on_the_way(const fs::path& dir) {
     std::error_code ec;
-    fs::path up = fs::absolute(dir, ec).parent_path();
-    while (!ec && up.has_relative_path() && !fs::exists(up, ec)) up = up.parent_path();
-    if (ec || fs::is_directory(up, ec)) return "";
-    return dir.string() + ": cannot create the output directory: " + up.string() +
-           " is not a directory";
+    for (fs::path up = dir.parent_path(); !up.empty() && up != up.parent_path();
+         up = up.parent_path())
+        if (fs::exists(up, ec)) {
+            if (!fs::is_directory(up, ec))
+                return dir.string() + ": cannot use it as the output directory: " + up.string() +
+                       " is a file, not a folder";
+            break;
+        }
+    return "";
 }
 
 std::string check_output_dir(const fs::path& dir, bool pictures_only,
@@ -424,15 +428,7 @@ std::string begin_staged_output(const fs::path& dir, StagedOutput& s) {
             return busy_message(dir);
         default: {
             // Why, when the path runs through a file (--out notes.txt/run).
-            std::error_code e2;
-            for (fs::path up = dir; !up.empty() && up != up.parent_path(); up = up.parent_path())
-                if (fs::exists(up, e2)) {
-                    if (!fs::is_directory(up, e2))
-                        return dir.string() +
-                               ": cannot use it as the output directory: " + up.string() +
-                               " is a file, not a folder";
-                    break;
-                }
+            if (std::string err = file_on_the_way(dir); !err.empty()) return err;
             return s.staging.string() + ": cannot create or lock the staging folder (is " +
                    dir.string() + " on a writable disk?)";
         }

@@ -309,10 +309,10 @@ std::vector<ParamSpec> make_table() {
         real("bodies.radius", "0.0", "m", "Radius of 'disc' bodies.", 0.0),
         text("bodies.offsets", "",
              "'custom' shape: particle offsets in units of l0, 'x,y; x,y; ...'."),
-        real("bodies.density", "1140.0", "kg/m^3",
-             "Body density (paper: Sakurajima pumice, 1.14 g/cm^3; as fluid.density, from air to "
-             "mercury's twice).",
-             1.0, 30000.0),
+        positive("bodies.density", "1140.0", "kg/m^3",
+                 "Body density (paper: Sakurajima pumice, 1.14 g/cm^3; at most mercury's twice, "
+                 "as fluid.density).",
+                 30000.0),
         real("bodies.region_x0", "0.0", "m", "Generation box: upstream end."),
         real("bodies.region_x1", "0.0", "m", "Generation box: downstream end."),
         real("bodies.region_y0", "0.0", "m", "Generation box: bottom (above the bed)."),

@@ -688,8 +688,8 @@ TEST(RunDryRun, RefusesWhatTheRunWouldRefuseAndSaysWhetherTheDepositIsCached) {
     test::write_text(dir / "afile", "mine");
     r = test::run_surge("run " + kDamBreak + " --out afile/sub --dry-run", dir);
     EXPECT_EQ(r.code, 2) << r.output;
-    EXPECT_THAT(r.output, HasSubstr("afile/sub: cannot create the output directory: "));
-    EXPECT_THAT(r.output, HasSubstr("afile is not a directory"));
+    EXPECT_THAT(r.output, HasSubstr("afile/sub: cannot use it as the output directory: afile is "
+                                    "a file, not a folder"));
     fs::create_directories(dir / "mine/frames");
     r = test::run_surge("run " + kDamBreak + " --out mine --dry-run", dir);
     EXPECT_EQ(r.code, 2) << r.output;

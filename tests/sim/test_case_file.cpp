@@ -354,7 +354,7 @@ TEST(CaseFileBodies, NonPositiveDensityAndNegativeSpringsOrFriction) {
                     {"bodies.density"});
     // An absurd density (1e300 kg/m^3) had run to the end: bounded as fluid.density is.
     expect_mentions(error_of("dense", std::string(kTank) + "[bodies]\ndensity = 1e300\n"),
-                    {"bodies.density = 1e+300: expected a value in [1, 30000] [kg/m^3]"});
+                    {"bodies.density = 1e+300: expected a value in (0, 30000] [kg/m^3]"});
     expect_mentions(error_of("window", kTank, {"render.window_length=1e300"}),
                     {"render.window_length = 1e+300: expected a value in (0, 1000] [m]"});
     const std::string b = std::string(kTank) + "[[body]]\nx = 0.3\ny = 0.1\n";
