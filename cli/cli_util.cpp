@@ -96,6 +96,20 @@ const char* const kRenderOutputs[] = {"frames", "contact_sheet.png", "peak_sheet
 const char* const kOtherRunOutputs[] = {"summary.json", "load.csv",  "probes.csv",
                                         "checkpoint",   "particles", "particles.pvd"};
 
+// The first thing in the output folder dir/folder (an earlier run's frames/, particles/ or
+// checkpoint/, which the new outputs replace as a whole) that no run writes there: a file the
+// user put in beside the frames. Empty when there is none, or when dir/folder is no folder.
+fs::path foreign_in_output_folder(const fs::path& dir, const std::string& folder) {
+    std::error_code ec;
+    if (!fs::is_directory(fs::symlink_status(dir / folder, ec))) return {};
+    for (const auto& e : fs::directory_iterator(dir / folder, ec)) {
+        const bool file = fs::is_regular_file(fs::symlink_status(e.path(), ec));
+        if (!file || !written_by_a_run(folder, e.path().filename().string())) return e.path();
+    }
+    return {};
+}
+}  // namespace
+
 // Whether `name` is a file a run writes into its output folder `folder`: frames/frame_%05d.png
 // (render/render_sink.cpp), particles/particles_%05d.vtp (render/vtp_writer.cpp),
 // checkpoint/last.csv and last_bodies.csv (sim/run.cpp).
@@ -113,20 +127,6 @@ bool written_by_a_run(const std::string& folder, const std::string& name) {
     if (folder == "checkpoint") return name == "last.csv" || name == "last_bodies.csv";
     return false;
 }
-
-// The first thing in the output folder dir/folder (an earlier run's frames/, particles/ or
-// checkpoint/, which the new outputs replace as a whole) that no run writes there: a file the
-// user put in beside the frames. Empty when there is none, or when dir/folder is no folder.
-fs::path foreign_in_output_folder(const fs::path& dir, const std::string& folder) {
-    std::error_code ec;
-    if (!fs::is_directory(fs::symlink_status(dir / folder, ec))) return {};
-    for (const auto& e : fs::directory_iterator(dir / folder, ec)) {
-        const bool file = fs::is_regular_file(fs::symlink_status(e.path(), ec));
-        if (!file || !written_by_a_run(folder, e.path().filename().string())) return e.path();
-    }
-    return {};
-}
-}  // namespace
 
 CLI::Validator folder_path() {
     return CLI::Validator(

@@ -69,6 +69,10 @@ std::set<std::string> previous_outputs(const std::filesystem::path& dir);
 // Whether `path` (a summary.json or render.json) is one surge wrote: a JSON object with the
 // fields surge writes into it, not a user's file of the same name.
 bool is_surge_record(const std::filesystem::path& path);
+// Whether `name` is a file a run writes into its output folder `folder` ("frames",
+// "particles", "checkpoint"): frames/frame_NNNNN.png, particles/particles_NNNNN.vtp,
+// checkpoint/last.csv and last_bodies.csv.
+bool written_by_a_run(const std::string& folder, const std::string& name);
 // "" unless a file (not a folder) stands where a folder above `dir` would be made
 // (--out results.csv/x): then the error naming it. A dry run finds it as the run would.
 std::string file_on_the_way(const std::filesystem::path& dir);

@@ -321,8 +321,9 @@ std::vector<fs::path> frame_files(const CaseRun& r) {
     std::vector<fs::path> frames;
     std::error_code ec;
     for (const auto& e : fs::directory_iterator(r.dir / "frames", ec)) {
-        const std::string n = e.path().filename().string();
-        if (e.is_regular_file() && n.rfind("frame_", 0) == 0 && e.path().extension() == ".png")
+        // The run's own frames only, as a new run there would judge them (not a
+        // frame_extra.png of the user's beside them).
+        if (e.is_regular_file(ec) && written_by_a_run("frames", e.path().filename().string()))
             frames.push_back(e.path());
     }
     std::sort(frames.begin(), frames.end());

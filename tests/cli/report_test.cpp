@@ -285,6 +285,8 @@ TEST(Report, PreviewVideoFromTheRunsFrames) {
         fs::create_directories(dir / "runs/case_a/frames");
         render::write_png((dir / "runs/case_a/frames" / name).string(), img);
     }
+    // A picture of the user's beside the frames is none of the run's: not in the preview.
+    test::write_text(dir / "runs/case_a/frames/frame_notes.png", "not the run's");
     ReportArgs args;
     args.run_root = (dir / "runs").string();
     args.out = (dir / "report").string();
