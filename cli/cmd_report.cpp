@@ -378,8 +378,8 @@ std::vector<CaseRun> find_runs(const fs::path& root, int& skipped) {
         std::error_code bad;
         const bool run = e.is_directory(bad) && fs::is_regular_file(e.path() / "summary.json", bad);
         if (bad && bad != std::errc::no_such_file_or_directory)  // not a dangling link
-            std::cerr << "surge report: passing over " << e.path().string() << ": "
-                      << bad.message() << " (not a run folder)\n";
+            std::cerr << "surge report: passing over " << e.path().string() << ": " << bad.message()
+                      << " (not a run folder)\n";
         else if (run && !bad)
             dirs.push_back(e.path());
     }

@@ -258,8 +258,7 @@ void omp_num_threads_note(int threads) {
     const std::string v = env;
     long n = 0;
     const auto [end, err] = std::from_chars(v.data(), v.data() + v.size(), n);
-    if (err == std::errc() && end == v.data() + v.size() && n >= 1 && n <= sim::kMaxThreads)
-        return;
+    if (err == std::errc() && end == v.data() + v.size() && n >= 1 && n <= sim::kMaxThreads) return;
     std::cerr << "surge run: OMP_NUM_THREADS=" << v << ": expected a whole number from 1 to "
               << sim::kMaxThreads << " (or --threads N); the run takes " << threads
               << (threads == 1 ? " thread" : " threads") << "\n";
@@ -288,8 +287,8 @@ std::string output_among_case_files(const fs::path& out, const sim::Case& c) {
         if (where.empty()) where = ".";  // a bare case.toml: the current folder
         const fs::path folder = resolved(where);
         if (ec) continue;
-        const std::string expected = "; expected a folder of its own (the default is out/" +
-                                     c.name + ")";
+        const std::string expected =
+            "; expected a folder of its own (the default is out/" + c.name + ")";
         if (within(folder) == 0)
             return "--out " + out.string() + ": is the case folder " + where + " (of " + f +
                    "): the run's outputs would sit among the case's files" + expected;

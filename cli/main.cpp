@@ -24,8 +24,7 @@ std::string parse_error_text(const CLI::ParseError& e, const std::string& comman
     auto ends_with = [&m](const std::string& tail) {
         return m.size() >= tail.size() && m.compare(m.size() - tail.size(), tail.size(), tail) == 0;
     };
-    if (m == "A subcommand is required")
-        return "expected a command: one of " + commands;
+    if (m == "A subcommand is required") return "expected a command: one of " + commands;
     if (ends_with(" is required")) {  // "case is required", "--out is required"
         const std::string name = m.substr(0, m.size() - 12);
         return (name.rfind('-', 0) == 0 ? name + " is missing" : "no " + name + " given") +
@@ -37,10 +36,10 @@ std::string parse_error_text(const CLI::ParseError& e, const std::string& comman
             return what + ": given " + rest.substr(32) + " times; expected it once";
         if (ends_with(" missing"))  // "--threads: 1 required INT:INT in 1 to 256 missing"
             return what + ": a value is missing after it; expected " +
-                   (what == "--set"                          ? std::string("key=value")
-                    : rest.find("INT") != std::string::npos    ? std::string("a whole number")
+                   (what == "--set"                           ? std::string("key=value")
+                    : rest.find("INT") != std::string::npos   ? std::string("a whole number")
                     : rest.find("FLOAT") != std::string::npos ? std::string("a number")
-                                                               : std::string("a value"));
+                                                              : std::string("a value"));
     }
     return m;
 }

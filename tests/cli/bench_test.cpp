@@ -486,7 +486,7 @@ TEST(Bench, SpreadOverSeedsJudgesThePapersOrderingsSeedBySeed) {
         EXPECT_EQ(two.find(head, at + 1), std::string::npos) << mode << " twice";
         const std::string table = two.substr(at, two.find("\n## ", at + 1) - at);
         EXPECT_THAT(table, HasSubstr("at a time, with dem.substep_mode = " + std::string(mode) +
-                                         ", as sim/paper_orderings.hpp judges them:"));
+                                     ", as sim/paper_orderings.hpp judges them:"));
         EXPECT_THAT(table, HasSubstr("| the paper | 1 | 2 | held |"));
         // 16 cm of water gives more load than 12 cm in either set-up: 20 > 100 on each seed.
         EXPECT_THAT(table, HasSubstr("then 20, then 100 (Sec. 4.6) | holds | holds | 2 of 2 |"));

@@ -561,15 +561,16 @@ std::string grouped(long n) {
 // the case writes out/<case> there).
 TEST(RunOutputs, AnOutputFolderAmongACasesFilesIsRefused) {
     const auto dir = test::fresh_dir();
-    test::write_text(dir / "mine/case.toml", std::string("extends = \"") + SURGE_SOURCE_DIR +
-                                                 "/cases/dam_break\"\n");
+    test::write_text(dir / "mine/case.toml",
+                     std::string("extends = \"") + SURGE_SOURCE_DIR + "/cases/dam_break\"\n");
     test::write_text(dir / "mine/README.md", "my notes\n");
     for (const std::string out : {"mine", "mine/./", "mine/a/.."}) {
         for (const char* extra : {"", " --dry-run"}) {
             const auto r =
                 test::run_surge("run mine --out " + out + " --end-time 0.01" + extra, dir);
             EXPECT_EQ(r.code, 2) << out << extra << "\n" << r.output;
-            EXPECT_THAT(r.output, HasSubstr("--out " + out + ": is the case folder mine (of "
+            EXPECT_THAT(r.output, HasSubstr("--out " + out +
+                                            ": is the case folder mine (of "
                                             "mine/case.toml): the run's outputs would sit among "
                                             "the case's files; expected a folder of its own"));
         }
@@ -580,9 +581,8 @@ TEST(RunOutputs, AnOutputFolderAmongACasesFilesIsRefused) {
         EXPECT_THAT(r.output, HasSubstr("--out " + out +
                                         ": is in the reference data of the case folder mine"));
     }
-    const auto parent = test::run_surge("run mine --dry-run --out '" +
-                                            std::string(SURGE_SOURCE_DIR) + "/cases/dam_break'",
-                                        dir);
+    const auto parent = test::run_surge(
+        "run mine --dry-run --out '" + std::string(SURGE_SOURCE_DIR) + "/cases/dam_break'", dir);
     EXPECT_EQ(parent.code, 2) << parent.output;
     EXPECT_THAT(parent.output, HasSubstr("cases/dam_break/case.toml): the run's outputs"));
     EXPECT_FALSE(fs::exists(dir / "mine/summary.json"));
@@ -751,11 +751,13 @@ TEST(RunCommandLine, OptionsAndCommandsSayWhatWasExpected) {
               "surge run --help)"},
              {"run " + kDamBreak + " --dry-run --out a --out b",
               "surge run: --out: given 2 times; expected it once"},
-             {"run " + kDamBreak + " --set", "surge run: --set: a value is missing after it; "
-                                              "expected key=value"},
+             {"run " + kDamBreak + " --set",
+              "surge run: --set: a value is missing after it; "
+              "expected key=value"},
              {"run --dry-run", "surge run: no case given: expected it on the command line"},
-             {"", "surge: expected a command: one of run, params, render, report, bench, "
-                  "compare (see surge --help)"},
+             {"",
+              "surge: expected a command: one of run, params, render, report, bench, "
+              "compare (see surge --help)"},
          }) {
         const auto r = test::run_surge(b.args, dir);
         EXPECT_EQ(r.code, 2) << b.args << "\n" << r.output;

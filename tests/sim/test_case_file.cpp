@@ -180,9 +180,9 @@ TEST(CaseFile, SetNumbersAreDecimalNumbers) {
                             "bodies.count=3.0", "bodies.count=+-3"})
         expect_mentions(error_of("setint", kGood, {bad}),
                         {"--set: bodies.count = '", "': expected an integer"});
-    const Case c = load_case(write_case("setplus", kGood).string(),
-                             {"time.end=+0.5", "time.courant=.1", "probes.interval=2E-3",
-                              "bodies.seed=+7"});
+    const Case c =
+        load_case(write_case("setplus", kGood).string(),
+                  {"time.end=+0.5", "time.courant=.1", "probes.interval=2E-3", "bodies.seed=+7"});
     EXPECT_DOUBLE_EQ(c.params.real("time.end"), 0.5);
     EXPECT_DOUBLE_EQ(c.params.real("time.courant"), 0.1);
     EXPECT_DOUBLE_EQ(c.params.real("probes.interval"), 2e-3);
