@@ -343,14 +343,20 @@ std::string file_on_the_way(const fs::path& dir) {
     return "";
 }
 
-std::string check_output_dir(const fs::path& dir, bool pictures_only,
-                             const std::vector<std::string>& also_writes) {
-    if (std::string err = dangling_link(dir); !err.empty()) return err;
+std::string unusable_output_path(const fs::path& dir) {
     if (std::string err = file_on_the_way(dir); !err.empty()) return err;
     std::error_code ec;
     if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
         return dir.string() + ": cannot use it as the output directory: not a directory";
     if (ec) return dir.string() + ": cannot use it as the output directory: " + ec.message();
+    return "";
+}
+
+std::string check_output_dir(const fs::path& dir, bool pictures_only,
+                             const std::vector<std::string>& also_writes) {
+    if (std::string err = dangling_link(dir); !err.empty()) return err;
+    if (std::string err = unusable_output_path(dir); !err.empty()) return err;
+    std::error_code ec;
     // What has the name of an output but no run or re-render there wrote (a folder of the
     // user's called frames/ or checkpoint/ in `--out .`) would be replaced at the end: refused
     // now, before the run, rather than lost then.

@@ -76,6 +76,9 @@ bool written_by_a_run(const std::string& folder, const std::string& name);
 // "" unless a file (not a folder) stands where a folder above `dir` would be made
 // (--out results.csv/x): then the error naming it. A dry run finds it as the run would.
 std::string file_on_the_way(const std::filesystem::path& dir);
+// "" unless `dir` cannot be an output folder at all: a file on the way, a file of that name,
+// or a path the system refuses (a name too long, a link that loops); then the error.
+std::string unusable_output_path(const std::filesystem::path& dir);
 
 // The checks begin_staged_output makes before it creates anything (what `dir` is, an entry
 // with an output's name, or one of `also_writes`, that no run there wrote, another surge

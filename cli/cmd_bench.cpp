@@ -1037,18 +1037,7 @@ int bench(const BenchArgs& a) {
         // Every run's case loaded and checked (keys, values, geometry, size) above; nothing is
         // written. The folder is checked as far as that allows: a file there is refused, as
         // the study itself would refuse it.
-        std::error_code ec;
-        if (fs::exists(out, ec) && !fs::is_directory(out, ec)) {
-            std::cerr << "surge bench: " << out.string()
-                      << ": cannot use it as the output directory: not a directory\n";
-            return kExitBadInput;
-        }
-        if (ec) {  // a name too long, a link that loops: as the study would say
-            std::cerr << "surge bench: " << out.string()
-                      << ": cannot use it as the output directory: " << ec.message() << "\n";
-            return kExitBadInput;
-        }
-        if (const std::string err = file_on_the_way(out); !err.empty()) {
+        if (const std::string err = unusable_output_path(out); !err.empty()) {
             std::cerr << "surge bench: " << err << "\n";
             return kExitBadInput;
         }

@@ -380,7 +380,7 @@ std::vector<CaseRun> find_runs(const fs::path& root, int& skipped) {
         if (bad && bad != std::errc::no_such_file_or_directory)  // not a dangling link
             std::cerr << "surge report: passing over " << e.path().string() << ": " << bad.message()
                       << " (not a run folder)\n";
-        else if (run && !bad)
+        else if (run)
             dirs.push_back(e.path());
     }
     std::sort(dirs.begin(), dirs.end());
