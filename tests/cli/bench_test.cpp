@@ -171,10 +171,12 @@ TEST(Bench, QuickStudyWritesResultsAndPareto) {
         EXPECT_EQ(r[col("time.end")], "0.05");
         EXPECT_EQ(r[col("status")], "completed");
         EXPECT_EQ(r[col("error_name")], "front_Z_rms");
-        // Martin & Moyce's first two points: a sane solver is within a few tenths of a in Z.
+        // Martin & Moyce's first two points (Z = 1.11 and 1.23 at T = 0.41 and 0.84), within the
+        // issue's 0.15: a front that never left the column (Z = 1 - l0 / 2a, 0.97-0.98) would
+        // score 0.21-0.22 there. Measured 0.092 (a/16) and 0.108 (a/24).
         const double err = std::stod(r[col("error")]);
         EXPECT_GT(err, 0.0);
-        EXPECT_LT(err, 0.5);
+        EXPECT_LT(err, 0.15);
         EXPECT_GT(std::stod(r[col("steps")]), 0);
         EXPECT_TRUE(fs::is_regular_file(dir / "bench/runs" / r[col("run")] / "summary.json"));
     }

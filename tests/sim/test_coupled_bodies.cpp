@@ -71,26 +71,37 @@ TEST(CoupledBodies, PumiceSinksAndRestsOnTheBedWithHydrostaticPressureAround) {
     ASSERT_GT(p_n, 100);
     std::printf("pumice at rest: centre %.1f mm above the bed, pressure away from it %.2f %% of "
                 "rho g h\n", 1000 * y_rest, 100 * (p_sum / p_n - 1));
-    // Target 2 %; measured 1.75 % low at this coarse l0 = 4 mm (2.1 % with re_grad = 2.1).
+    // Target 2 %; measured 0.98 % low at this coarse l0 = 4 mm (2026-12-24; 1.75 % before the
+    // PPE coarse level's changes, 2.1 % with re_grad = 2.1).
     EXPECT_NEAR(p_sum / p_n, 1.0, 0.02) << "pressure / (rho g h) away from the body";
 }
 
 class FloatingBody : public ::testing::TestWithParam<std::string> {};
 
-TEST_P(FloatingBody, LightBodyRisesAndFloats) {
-    const Case c = tank_with_body("float_" + GetParam(), 700.0, 0.08, GetParam());
+namespace {
+// Where Archimedes puts the water surface above the centre of a floating plus of five l0 x l0
+// squares (a column of three, the middle row three wide), in l0, for a body `ratio` times as
+// dense as water: it displaces 5 ratio l0^2, filled from the bottom square (1 wide) up
+// through the middle row (3 wide) into the top square (1 wide).
+double archimedes_surface_above_centre(double ratio) {
+    const double a = 5 * ratio;
+    if (a <= 1) return -1.5 + a;
+    if (a <= 4) return -0.5 + (a - 1) / 3;
+    return 0.5 + (a - 4);
+}
+
+// The floating body's centre and Archimedes' height for it, both averaged over the steps of
+// the last 0.5 s of 2 s (the body bobs on the MPS pressure noise by ~0.15 l0 from one rounding
+// to another at a single moment), in l0 above the tank's bed. The surface is the top fluid
+// centres away from the body and the walls plus l0/2 (the particle's own half).
+struct Floating {
+    double centre = 0, archimedes = 0;
+};
+Floating float_body(double density, const std::string& ppe_density) {
+    const Case c = tank_with_body("float_" + ppe_density + "_" + std::to_string(int(density)),
+                                  density, 0.08, ppe_density);
     Scene s = build_scene(c);
     Solver sol(s, SolverConfig::from(c.params, 1));
-    // Floating as Archimedes has it: a plus of five l0 x l0 squares (a column of three, the
-    // middle row three wide) of 700 kg/m^3 displaces 0.7 x 5 = 3.5 l0^2 of water: the bottom
-    // square (1) and 2.5 of the middle row's 3, so the water surface lies 1/3 l0 above the
-    // body's centre. The surface is the top fluid centres away from the body plus l0/2 (the
-    // particle's own half), averaged over those columns. The body bobs on the MPS pressure
-    // noise (by ~0.15 l0 from one rounding to another at a single moment), so both are
-    // averaged over the steps of the last 0.5 s. Measured 2026-12-24: the centre 0.11 l0 above
-    // that with mps.ppe_density = water, 0.37 l0 with 'particle' (the PPE weighting the pairs by
-    // their density; with the code of 2026-12-18, 0.32-0.37 l0 with 'water'); a 200 kg/m^3 body
-    // would sit 0.83 l0 higher than this one, a 1000 kg/m^3 one 0.5 l0 lower.
     const double l0 = c.params.real("particles.l0");
     auto surface_now = [&] {
         std::map<long, double> top;  // column -> highest fluid centre
@@ -117,13 +128,39 @@ TEST_P(FloatingBody, LightBodyRisesAndFloats) {
         centre += s.bodies.xc[0].y();
         ++n;
     }
-    ASSERT_GT(n, 10);
-    surface /= n;
-    centre /= n;
-    const double want = surface - l0 / 3.0;
-    std::printf("floating body: centre %.2f l0 above Archimedes' height\n", (centre - want) / l0);
-    EXPECT_NEAR(centre, want, 0.5 * l0) << "surface " << surface << " m, centre " << centre
-                                        << " m (means over the last 0.5 s)";
+    EXPECT_GT(n, 10);
+    n = std::max(n, 1);
+    Floating f;
+    f.centre = centre / n / l0;
+    f.archimedes = surface / n / l0 - archimedes_surface_above_centre(density / 1000.0);
+    return f;
+}
+}  // namespace
+
+// Bodies of 600 and 800 kg/m^3 float where Archimedes puts them: the surface 1/6 l0 and 1/2 l0
+// above their centres (archimedes_surface_above_centre), so the lighter one's centre sits
+// 1/3 l0 higher at the same surface. Each centre sits a little above its Archimedes height
+// (the MPS surface particles' short PND); the difference between the two densities cancels
+// that offset and leaves Archimedes' own slope. Measured 2026-12-25 (session 32): with
+// mps.ppe_density = water (the cases'), +0.19 and +0.13 l0 from Archimedes' heights, the
+// lighter 0.485 l0 higher against Archimedes' 0.428 (the measured surfaces 0.095 l0 apart:
+// the tank still sloshes from the rise); with 'particle', +0.31 and +0.09 l0, 0.517 against
+// 0.299: that weighting floats the lighter body too high, one reason the cases keep 'water'
+// (docs/validation.md). Until then the test floated one 700 kg/m^3 body within 0.5 l0, which a
+// body of 600-850 kg/m^3 met as well.
+TEST_P(FloatingBody, LightBodiesFloatAtArchimedesHeight) {
+    const Floating light = float_body(600.0, GetParam()), heavy = float_body(800.0, GetParam());
+    const double rise = light.centre - heavy.centre, want = light.archimedes - heavy.archimedes;
+    std::printf(
+        "floating bodies (%s): 600 kg/m^3 centre %+.2f l0 from Archimedes' height, "
+        "800 kg/m^3 %+.2f l0; the lighter %.3f l0 higher, Archimedes %.3f l0\n",
+        GetParam().c_str(), light.centre - light.archimedes, heavy.centre - heavy.archimedes, rise,
+        want);
+    const bool water = GetParam() == "water";
+    EXPECT_NEAR(light.centre, light.archimedes, water ? 0.3 : 0.5);
+    EXPECT_NEAR(heavy.centre, heavy.archimedes, water ? 0.3 : 0.5);
+    EXPECT_NEAR(rise, want, water ? 0.12 : 0.3);
+    EXPECT_GT(rise, 0.2) << "the lighter body floats higher";
 }
 
 INSTANTIATE_TEST_SUITE_P(CoupledBodies, FloatingBody, ::testing::Values("water", "particle"));

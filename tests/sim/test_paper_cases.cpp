@@ -149,6 +149,16 @@ DebrisFigures run_debris(const std::string& name) {
     // Runs to the wall, stays stable, every body stays rigid.
     EXPECT_EQ(j["status"], "completed") << name;
     EXPECT_GT(f.impact, 0.0) << name << ": the flow never reached the force meter";
+    // No water outruns the ideal dam-break front on the incline: from the gate, where the
+    // reservoir is h0 = 0.2 m deep (normal to the bed), the shallow-water (Ritter) front in the
+    // frame falling along the bed with g sin th runs at 2 sqrt(g cos th h0), so it is at most
+    // 2 sqrt(g cos th h0) t + g sin th t^2 / 2 down the bed: 1.5 m at t = 0.46 s.
+    {
+        const double th = 8.0 * M_PI / 180.0, c0 = std::sqrt(9.81 * std::cos(th) * 0.2);
+        const double a = 0.5 * 9.81 * std::sin(th);
+        const double t_ritter = (-2 * c0 + std::sqrt(4 * c0 * c0 + 4 * a * 1.5)) / (2 * a);
+        EXPECT_GT(f.impact, t_ritter) << name << ": the impact before the ideal front's arrival";
+    }
     EXPECT_TRUE(std::isfinite(f.peak) && f.peak > 0.5) << name;
     EXPECT_LT(j["stability"]["body_shape_error_max_over_l0"].get<double>(), 1e-6) << name;
     // debris_original: the bodies' impact on the wall with no floor contact throws a fluid

@@ -242,6 +242,10 @@ TEST(StillWaterLoad, TriangleTankTrapezoidBodiesAndNone) {
         const double h = A / L + 0.5 * L * std::tan(th);
         EXPECT_NEAR(still_water_load(c.params, s).fluid, 0.5 * rho * g * std::cos(th) * h * h * w,
                     1e-9);
+        // By hand, from the block alone (0.2 x 0.2 m of water): the horizontal surface meets
+        // the downstream wall 0.1 tan(8 deg) above the mean depth, h = 0.21405 m normal to the
+        // bed, and the wall holds 0.5 rho g cos(8 deg) h^2 w = 22.256 N.
+        EXPECT_NEAR(still_water_load(c.params, s).fluid, 22.256, 0.01);
     }
     {  // 80 bodies: their weight as water on top of the water's
         const Case c = load_case(std::string(SURGE_SOURCE_DIR) + "/cases/debris_surge",

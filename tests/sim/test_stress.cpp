@@ -731,10 +731,13 @@ TEST(StressResolution, VeryCoarseAndVeryFineL0) {
     struct Run {
         const char* l0;
         const char* dt_max;  // "" = the case's 1e-3 s
-        bool accurate;       // assert the bottom pressure within 10 %
     };
-    for (const Run run : {Run{"0.02", "", true}, Run{"0.01", "", true}, Run{"0.005", "", true},
-                          Run{"0.0025", "", false}, Run{"0.0025", "5e-4", true}}) {
+    // Each within 10 % of rho g h with a scatter under 5 % (measured 2026-12-25: -2.6 % / 3.8 %
+    // at 0.02 m, -1.3 / 1.7 % at 0.01, +0.75 / 1.1 % at 0.0025 with the case's dt_max 1e-3 s,
+    // +0.60 / 1.4 % with 5e-4 s). At 0.0025 m and 1e-3 s the first builds' pressure was noise
+    // (scatter 33-105 %, the mean -11 %), which no check caught then: docs/stability.md.
+    for (const Run run : {Run{"0.02", ""}, Run{"0.01", ""}, Run{"0.005", ""}, Run{"0.0025", ""},
+                          Run{"0.0025", "5e-4"}}) {
         std::vector<std::string> sets = {std::string("particles.l0=") + run.l0};
         if (*run.dt_max) sets.push_back(std::string("time.dt_max=") + run.dt_max);
         const Case c = load_case(kCases + "hydrostatic", sets);
@@ -760,10 +763,9 @@ TEST(StressResolution, VeryCoarseAndVeryFineL0) {
         print(sets, oc, extra);
         expect_sane(oc, join(sets));
         expect_clean_series(probes, "probes.csv");
-        if (run.accurate) {
-            EXPECT_TRUE(r.completed) << join(sets) << ": " << r.message;
-            EXPECT_NEAR(mean / expected, 1.0, 0.10) << join(sets);
-        }
+        EXPECT_TRUE(r.completed) << join(sets) << ": " << r.message;
+        EXPECT_NEAR(mean / expected, 1.0, 0.10) << join(sets);
+        EXPECT_LT(sd / mean, 0.05) << join(sets) << ": the bottom pressure's scatter";
     }
 }
 
