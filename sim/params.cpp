@@ -66,7 +66,8 @@ std::vector<ParamSpec> make_table() {
         flag("flume.upstream_wall", "true", "Wall at x = 0 (closed upstream end)."),
         flag("flume.end_wall", "true",
              "Wall at x = round(flume.length / l0) l0 (the force meter in the paper's flume). "
-             "Frictionless."),
+             "Frictionless for the bodies (floor.end_walls); for the water as mps.wall_slip "
+             "says (no slip by default)."),
         integer("flume.wall_layers", "3", "layers",
                 "Layers of wall particles (in the PPE). 3 covers the gradient radius (3.1 l0), so "
                 "a particle on the bed sees every wall pressure within reach (with 2 a sinking "
@@ -132,9 +133,11 @@ std::vector<ParamSpec> make_table() {
              "same way, as wholes (without the bed in the DEM they were pushed through it)."),
         text("mps.wall_slip", "no_slip",
              "Wall condition of the viscosity term: 'no_slip' (wall and dummy particles enter "
-             "the Laplacian with u = 0, so the bed drags the flow) or 'free_slip' (they are left "
-             "out of it: no shear stress from the walls). The paper does not say which it used.",
-             {"no_slip", "free_slip"}),
+             "the Laplacian with u = 0, so the bed drags the flow), 'free_slip' (they are left "
+             "out of it: no shear stress from the walls) or 'free_slip_bed' (the bed's left out, "
+             "the end walls and the gate no slip). The paper does not say which it used for the "
+             "bed; its meter wall is 'a boundary, friction not considered'.",
+             {"no_slip", "free_slip", "free_slip_bed"}),
         text("mps.ppe_density", "water",
              "Density in the PPE's Laplacian: 'water' (every row as water, fluid.density; the "
              "correction then moves a body particle by rho_water / rho_body, 88 % for pumice, "

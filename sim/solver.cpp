@@ -35,6 +35,7 @@ SolverConfig SolverConfig::from(const Params& p, int threads) {
     c.skin = p.real("mps.neighbor_skin");
     c.wall_no_penetration = p.flag("mps.wall_no_penetration");
     c.wall_free_slip = p.str("mps.wall_slip") == "free_slip";
+    c.bed_free_slip = p.str("mps.wall_slip") == "free_slip_bed";
     c.ppe_particle_density = p.str("mps.ppe_density") == "particle";
     if (p.flag("flume.upstream_wall")) c.x_lo = 0.0;
     if (p.flag("flume.end_wall")) c.x_hi = end_wall_face(p);
@@ -280,14 +281,16 @@ void Solver::neighbours() {
 }
 
 // u* = u + dt (nu lap u + g), x* = x + dt u*   (paper eq. 3). Walls have u = 0 (no slip), or
-// are left out of the Laplacian (mps.wall_slip = free_slip).
+// are left out of the Laplacian (mps.wall_slip = free_slip; free_slip_bed: the bed's particles,
+// its corners with the end walls included, while the end walls and the gate keep no slip).
 void Solver::explicit_part(double dt) {
     Particles& P = scene_.particles;
     scratch_.resize(P.size());
     const bool visc = cfg_.viscosity > 0;  // nu = 0: no viscosity pass at all
     const double coef = 2.0 * kDim / (k_lap_.lambda * k_lap_.n0) * cfg_.viscosity;
     const double re = cfg_.re_lap;
-    const bool free_slip = cfg_.wall_free_slip;
+    const bool free_slip = cfg_.wall_free_slip, bed_free_slip = cfg_.bed_free_slip;
+    const std::int32_t bed = 0;  // Scene::walls[0], build_scene's "bed"
 #pragma omp parallel num_threads(mobile_split_.team) if (mobile_split_.team > 1)
     {
         const int t = thread_id(), nt = team_size();
@@ -308,8 +311,9 @@ void Solver::explicit_part(double dt) {
                 constexpr double kFar = std::numeric_limits<double>::infinity();
                 for (auto q = b; q < e; ++q) {
                     const std::uint32_t j = nl_[q];
-                    wq[q - b] =
-                        free_slip && !is_mobile(P.kind[j]) ? kFar : (P.x[j] - P.x[i]).squaredNorm();
+                    const bool left_out =
+                        !is_mobile(P.kind[j]) && (free_slip || (bed_free_slip && P.wall[j] == bed));
+                    wq[q - b] = left_out ? kFar : (P.x[j] - P.x[i]).squaredNorm();
                 }
                 for (std::uint32_t q = 0; q < e - b; ++q) {
                     const double r = std::sqrt(wq[q]);

@@ -41,6 +41,7 @@ struct SolverConfig {
     // +-infinity where the flume has none).
     bool wall_no_penetration = true;
     bool wall_free_slip = false;  // viscosity ignores wall/dummy neighbours
+    bool bed_free_slip = false;   // ... those of the bed only (mps.wall_slip = free_slip_bed)
     bool ppe_particle_density = false;  // mps.ppe_density = particle
     double x_lo = -1e300, x_hi = 1e300;
     PpeSettings ppe;

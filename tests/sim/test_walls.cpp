@@ -144,8 +144,54 @@ TEST(Walls, FreeSlipFilmSlidesNearlyAsFarAsWithoutFriction) {
                 free.mean_advance, frictionless, drag.mean_advance, free.min_y);
     EXPECT_GT(free.mean_advance, 0.8 * frictionless);
     EXPECT_LT(free.mean_advance, frictionless);
+    // free_slip_bed leaves the bed alone out of the viscosity term: the film, which never comes
+    // within reach of an end wall, slides exactly as with free slip everywhere.
+    EXPECT_EQ(run_film(true, "free_slip_bed").mean_advance, free.mean_advance);
     EXPECT_LT(drag.mean_advance, 0.8 * free.mean_advance) << "the no-slip bed drags the film";
     EXPECT_GE(free.min_y, 0.0);
+}
+
+// mps.wall_slip = free_slip_bed keeps the end walls no slip: water falling along the end wall
+// (a column 0.1 m wide and 0.2 m high released against it, nu = 1e-3 m^2/s) is dragged there
+// as with no slip everywhere, not as with free slip. The speed normal to the bed of the fluid
+// within 1.5 l0 of the end wall's face and over 0.06 m above the bed (out of the bed's reach,
+// sqrt(nu t) = 0.01 m) after 0.1 s.
+namespace {
+double fall_along_end_wall(const char* slip) {
+    const fs::path dir = surge::test::test_dir(std::string("end-") + slip);
+    std::ofstream(dir / "case.toml")
+        << "[particles]\nl0 = 0.005\n[fluid]\nviscosity = 1.0e-3\n[flume]\nlength = 0.3\n"
+           "height = 0.3\n[mps]\nwall_slip = \""
+        << slip
+        << "\"\n[time]\nend = 0.1\n[[fluid_block]]\nshape = \"rect\"\nx0 = 0.2\nx1 = 0.3\n"
+           "y0 = 0.0\ny1 = 0.2\n";
+    const Case c = load_case(dir.string());
+    Scene s = build_scene(c);
+    Solver sol(s, SolverConfig::from(c.params, 1));
+    while (sol.time() < 0.1 - 1e-12) sol.step(0.1 - sol.time());
+    double v = 0;
+    int n = 0;
+    for (std::size_t i = 0; i < s.particles.size(); ++i)
+        if (s.particles.kind[i] == Kind::Fluid && s.particles.x[i].x() > 0.3 - 1.5 * 0.005 &&
+            s.particles.x[i].y() > 0.06) {
+            v += s.particles.v[i].y();
+            ++n;
+        }
+    EXPECT_GT(n, 10) << slip;
+    return v / std::max(n, 1);
+}
+}  // namespace
+
+TEST(Walls, FreeSlipOnTheBedKeepsTheEndWallsNoSlip) {
+    const double no = fall_along_end_wall("no_slip"), free = fall_along_end_wall("free_slip"),
+                 bed = fall_along_end_wall("free_slip_bed");
+    std::printf(
+        "falling along the end wall after 0.1 s: %.4f m/s with no slip, %.4f with "
+        "free slip, %.4f with free slip on the bed only\n",
+        no, free, bed);
+    // Measured: -0.226 m/s with no slip, -0.460 with free slip, -0.224 on the bed only.
+    EXPECT_LT(free, 1.2 * no) << "free slip lets the water next to the end wall fall faster";
+    EXPECT_NEAR(bed, no, 0.05 * std::abs(no)) << "the end wall drags as with no slip";
 }
 
 namespace {
