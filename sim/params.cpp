@@ -134,9 +134,9 @@ std::vector<ParamSpec> make_table() {
         text("mps.wall_slip", "no_slip",
              "Wall condition of the viscosity term: 'no_slip' (wall and dummy particles enter "
              "the Laplacian with u = 0, so the bed drags the flow), 'free_slip' (they are left "
-             "out of it: no shear stress from the walls) or 'free_slip_bed' (the bed's left out, "
-             "the end walls and the gate no slip). The paper does not say which it used for the "
-             "bed; its meter wall is 'a boundary, friction not considered'.",
+             "out of it: no shear stress from the walls) or 'free_slip_bed' (the bed's particles "
+             "left out, the end walls and the gate no slip). The paper does not say which it "
+             "used for the bed; its meter wall is 'a boundary, friction not considered'.",
              {"no_slip", "free_slip", "free_slip_bed"}),
         text("mps.ppe_density", "water",
              "Density in the PPE's Laplacian: 'water' (every row as water, fluid.density; the "
