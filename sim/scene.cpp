@@ -97,7 +97,7 @@ Scene build_scene(const Case& c) {
     const int ny = static_cast<int>(std::lround(H / l0));
 
     Scene s;
-    s.walls = {{"bed"}, {"upstream"}, {"end"}};  // the bed first: Solver::explicit_part
+    s.walls = {{"bed"}, {"upstream"}, {"end"}};
     const bool gate = case_has_gate(P);
     if (gate) s.walls.push_back({"gate", P.real("flume.gate_open_time")});
     s.wall_face.resize(s.walls.size());

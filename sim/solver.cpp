@@ -290,7 +290,7 @@ void Solver::explicit_part(double dt) {
     const double coef = 2.0 * kDim / (k_lap_.lambda * k_lap_.n0) * cfg_.viscosity;
     const double re = cfg_.re_lap;
     const bool free_slip = cfg_.wall_free_slip, bed_free_slip = cfg_.bed_free_slip;
-    const std::int32_t bed = 0;  // Scene::walls[0], build_scene's "bed"
+    const std::int32_t bed = scene_.wall_index("bed");
 #pragma omp parallel num_threads(mobile_split_.team) if (mobile_split_.team > 1)
     {
         const int t = thread_id(), nt = team_size();
