@@ -5,9 +5,11 @@
 #include <unistd.h>
 
 #include <cctype>
+#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -349,6 +351,25 @@ std::string unusable_output_path(const fs::path& dir) {
     if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
         return dir.string() + ": cannot use it as the output directory: not a directory";
     if (ec) return dir.string() + ": cannot use it as the output directory: " + ec.message();
+    return "";
+}
+
+std::string check_output_dir_creatable(const fs::path& dir) {
+    std::error_code ec;
+    fs::path at = real_path(dir);
+    while (!fs::exists(at, ec) && at.has_parent_path() && at != at.parent_path())
+        at = at.parent_path();
+    if (!fs::is_directory(at, ec))
+        return dir.string() + ": cannot create the output directory: " + at.string() +
+               " is not a directory";
+    std::string probe = (at / ".surge-dry-run-XXXXXX").string();
+    if (::mkdtemp(probe.data()) == nullptr) {
+        const std::string why = std::strerror(errno);
+        if (at == real_path(dir))
+            return dir.string() + ": output directory is not writable: " + why;
+        return dir.string() + ": cannot create the output directory in " + at.string() + ": " + why;
+    }
+    fs::remove(probe, ec);
     return "";
 }
 

@@ -87,6 +87,11 @@ std::string unusable_output_path(const std::filesystem::path& dir);
 // as it is.
 std::string check_output_dir(const std::filesystem::path& dir, bool pictures_only,
                              const std::vector<std::string>& also_writes = {});
+// Whether the run could make its folders at `dir`: a folder made and removed at once in `dir`,
+// or where `dir` does not exist yet, in the nearest folder above it that does (a read-only
+// disk, /proc, a folder without write permission fail here as the run's staging would). ""
+// or the reason. `surge run --dry-run` uses it; it leaves the disk as it found it.
+std::string check_output_dir_creatable(const std::filesystem::path& dir);
 // Checks `dir` (or where it would be created) and makes an empty staging folder; "" or the
 // reason. Set s.pictures_only before. Refused: an entry of `dir` with an output's name that
 // no run there wrote (previous_outputs), which the outputs would replace.

@@ -334,8 +334,9 @@ int run(const RunArgs& a) {
     if (c.params.flag("render.enabled") && c.params.flag("render.video"))
         video.push_back(c.name + ".mp4");
     if (a.dry_run) {
-        if (const std::string err = check_output_dir(out, /*pictures_only=*/false, video);
-            !err.empty()) {
+        std::string err = check_output_dir(out, /*pictures_only=*/false, video);
+        if (err.empty()) err = check_output_dir_creatable(out);
+        if (!err.empty()) {
             std::cerr << "surge run: " << err << "\n";
             return kExitBadInput;
         }

@@ -594,6 +594,25 @@ TEST(RunOutputs, AnOutputFolderAmongACasesFilesIsRefused) {
     EXPECT_THAT(inside.output, HasSubstr("outputs into out/mine/:"));
 }
 
+// A place where no folder can be made (/proc refuses mkdir, even to root) is refused by the
+// dry run as by the run, with the same exit code, and the dry run leaves no probe behind.
+TEST(RunDryRun, RefusesAnOutputFolderThatCannotBeMade) {
+    const auto dir = test::fresh_dir();
+    for (const char* extra : {" --dry-run", ""}) {
+        const auto r = test::run_surge(
+            "run " + kDamBreak + " --no-render --end-time 0.01 --out /proc/surge-test" + extra,
+            dir);
+        EXPECT_EQ(r.code, 2) << extra << "\n" << r.output;
+        EXPECT_THAT(r.output, HasSubstr("/proc/surge-test")) << extra;
+    }
+    const auto ok = test::run_surge("run " + kDamBreak + " --dry-run --out made/later", dir);
+    EXPECT_EQ(ok.code, 0) << ok.output;
+    EXPECT_FALSE(fs::exists(dir / "made"));
+    for (const auto& e : fs::directory_iterator(dir))
+        EXPECT_EQ(e.path().filename().string().find(".surge-dry-run"), std::string::npos)
+            << e.path();
+}
+
 TEST(RunDryRun, SaysWhatTheRunWouldDoAndWritesNothing) {
     const auto dir = test::fresh_dir();
     const std::string args =
