@@ -21,7 +21,8 @@
 // x > x_w side) or -x (bodies on x < x_w), with the same k, restitution and damping and their
 // own friction wall_mu (0, not a case key: the paper's force-meter wall is frictionless).
 //
-// Parameters (SI; paper values): k = 1000 N/m (1 N/mm), mu = 10.0, e = 0.2, h_s = 0.1.
+// Parameters (SI): k = 1000 N/m (1 N/mm) and mu = 10.0 are the paper's (Sec. 4.4, which gives
+// the bed nothing else); e = 0.2 and h_s = 0.1 are its body-body values (Sec. 4.3), assumed.
 #include <string>
 #include <vector>
 

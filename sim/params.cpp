@@ -392,8 +392,13 @@ std::vector<ParamSpec> make_table() {
                  "Bed spring (paper: 1 N/mm; dem.body_floor = false turns the bed contact off).",
                  1e8),
         real("floor.mu", "10.0", "", "Bed friction coefficient (paper: 10.0).", 0.0),
-        real("floor.restitution", "0.2", "", "Restitution against the bed.", 0.0, 1.0, true),
-        real("floor.tangential_damping", "0.1", "", "Tangential damping ratio against the bed.",
+        real("floor.restitution", "0.2", "",
+             "Restitution against the bed. The paper gives the bed only its spring and friction "
+             "(Sec. 4.4); its body-body value is taken.",
+             0.0, 1.0, true),
+        real("floor.tangential_damping", "0.1", "",
+             "Tangential damping ratio against the bed (the paper's body-body value, as for "
+             "floor.restitution).",
              0.0, 10.0),
         // ---- settled deposit (paper Sec. 4.1)
         flag("deposit.settle", "false",
