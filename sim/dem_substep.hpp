@@ -37,7 +37,7 @@
 // mps_moved_bodies = false (default): the bodies are at x(t), as in vacuum tests.
 //
 // Acceleration cap (paper: 10 G on every particle): max_accel > 0 caps |F_b / M_b| of the
-// contact forces of each body per sub-step (a_ext is not capped). Off by default. With
+// contact forces of each body per sub-step (a_ext is not capped). Off by default (dem.accel_cap). With
 // k = 1 N/mm, two pumice plus-bodies meeting at 1 m/s decelerate at 12.7 G each, at 2 m/s at
 // 26 G; under a 10 G cap the 2 m/s meeting overlaps by 6.9 mm (about l0, instead of 4.3 mm)
 // and the bodies stay stuck in each other (measured e = 0 instead of 0.2). The cap also breaks
@@ -71,7 +71,7 @@ struct DemOptions {
     double critical_fraction = 0.01;  // sub-step / t_c (adaptive)    [dem.critical_fraction]
     int max_substeps = 10000;         // a bound, not a case key
     bool mps_moved_bodies = false;    // true in the coupled solver (see the top of this file)
-    double max_accel = 0.0;           // contact accel. cap [m/s^2], 0 = off (tests only)
+    double max_accel = 0.0;           // contact accel. cap [m/s^2], 0 = off [dem.accel_cap x g]
     double contact_diameter = 0.0;    // members' DEM diameter [m], 0: l0 [dem.contact_diameter]
 };
 

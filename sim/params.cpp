@@ -337,6 +337,13 @@ std::vector<ParamSpec> make_table() {
              "impact load is a 146 N spike (docs/stability.md).",
              {"rigid", "all"}),
         // ---- DEM (paper Sec. 2.3)
+        real("dem.accel_cap", "0.0", "g",
+             "Cap on each body's acceleration from its DEM contact forces (body-body, bed, end "
+             "walls) per sub-step, in units of g; 0 (default) leaves them uncapped. The paper caps "
+             "the high accelerations 'from the MPS's oscillation and from the DEM' at 10 G; "
+             "mps.accel_cap caps the MPS part. Capped at 10 G, two bodies meeting at 2 m/s stay "
+             "stuck in each other (restitution 0 instead of 0.2).",
+             0.0, 1e6),
         flag("dem.body_body", "true", "f_col: DEM collision and friction between bodies."),
         flag("dem.body_floor", "true", "f_fric: DEM friction between bodies and the bed."),
         flag("dem.torque", "false",

@@ -64,6 +64,7 @@ SolverConfig SolverConfig::from(const Params& p, int threads) {
     c.dem.fixed_substeps = static_cast<int>(p.integer("dem.fixed_substeps"));
     c.dem.critical_fraction = p.real("dem.critical_fraction");
     c.dem.contact_diameter = p.real("dem.contact_diameter") * p.real("particles.l0");
+    c.dem.max_accel = p.real("dem.accel_cap") * p.real("physics.gravity");
     c.dem.mps_moved_bodies = true;  // bodies were moved by the MPS step before the DEM
     if (!c.dem.body_floor && !c.floor.end_walls.empty()) {
         // f_fric off, but bodies still meet the (frictionless) end walls.

@@ -34,6 +34,17 @@ Case tank_with_body(const std::string& name, double density, double y,
 
 }  // namespace
 
+// dem.accel_cap reaches the DEM in units of g; off by default (the cap is the MPS step's).
+TEST(CoupledBodies, DemAccelerationCapIsACaseKeyInUnitsOfG) {
+    const Case plain = tank_with_body("dem_cap_off", 1140.0, 0.025);
+    EXPECT_EQ(SolverConfig::from(plain.params, 1).dem.max_accel, 0.0);
+    const fs::path dir = surge::test::test_dir("dem_cap_on");
+    std::ofstream(dir / "case.toml") << "extends = \"" + fs::path(plain.file).parent_path().string() +
+                                            "\"\n[dem]\naccel_cap = 10.0\n";
+    const Case capped = load_case(dir.string());
+    EXPECT_NEAR(SolverConfig::from(capped.params, 1).dem.max_accel, 98.1, 1e-9);
+}
+
 TEST(CoupledBodies, PumiceSinksAndRestsOnTheBedWithHydrostaticPressureAround) {
     const Case c = tank_with_body("sink", 1140.0, 0.025);
     Scene s = build_scene(c);

@@ -278,11 +278,17 @@ TEST(DemCollision, AccelerationCapLimitsContactAcceleration) {
             dem.advance(p, b, kDt, Vec::Zero());
             a_max = std::max(a_max, (b.vc[0] - v0).norm() / kDt);
         }
+        // Separation speed after the contact over the closing speed (2 m/s): the input
+        // restitution 0.2 uncapped; capped at 10 G the bodies stay in each other (what the
+        // README says of dem.accel_cap).
+        const double rebound = (b.vc[1] - b.vc[0]).x() / 2.0;
         if (cap > 0) {
             EXPECT_LE(a_max, cap * (1 + 1e-12));
             EXPECT_GT(a_max, 0.99 * cap);
+            EXPECT_LT(std::abs(rebound), 0.02) << rebound;
         } else {
             EXPECT_GT(a_max, 20 * kG);
+            EXPECT_NEAR(rebound, 0.2, 0.01);
         }
     }
 }
