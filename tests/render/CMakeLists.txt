@@ -13,7 +13,8 @@ endif()
 
 file(GLOB SURGE_RENDER_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 add_executable(surge_render_tests ${SURGE_RENDER_TEST_SOURCES})
-target_link_libraries(surge_render_tests PRIVATE surge_render GTest::gmock GTest::gtest_main)
+find_package(PNG REQUIRED)  # png_test.cpp writes 16-bit PNGs as other tools do
+target_link_libraries(surge_render_tests PRIVATE surge_render PNG::PNG GTest::gmock GTest::gtest_main)
 target_compile_definitions(surge_render_tests PRIVATE
   SURGE_REFERENCE_DIR="${SURGE_REFERENCE_DIR}"
   SURGE_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}/output")
