@@ -462,8 +462,26 @@ std::string rerender_line(const CaseRun& r) {
     }
 }
 
-// Why a run folder has no `img`: rendering was off, or it was on and the picture failed.
+// Why the picture `p` cannot go into the report ("" when it can): not a PNG, or (with the
+// renderer built) a PNG whose data does not decode, truncated or damaged, as `surge compare`
+// says of it.
+std::string png_damage(const fs::path& p) {
+    if (!is_png_file(p)) return p.string() + ": not a PNG";
+#ifdef SURGE_HAVE_RENDER
+    try {
+        (void)render::read_png(p.string());
+    } catch (const std::exception& e) {
+        return e.what();
+    }
+#endif
+    return "";
+}
+
+// Why a run folder has no `img`: rendering was off, or it was on and the picture failed; for
+// load.png, which the report draws from load.csv when the run has none, no load.csv.
 std::string missing_image(const CaseRun& r, const char* img) {
+    if (std::string(img) == "load.png" && !fs::is_regular_file(r.dir / "load.csv"))
+        return "No load.png: the run folder has no load.csv to draw it from.";
     const json params = r.summary.value("parameters", json::object());
     const bool rendered = !params.is_object() || !params.contains("render.enabled") ||
                           params["render.enabled"] != false;
@@ -699,8 +717,8 @@ std::string html_report(const std::vector<CaseRun>& runs, const Columns& cols, c
                 if (!optional_image(img)) h << "<p>" << html(missing_image(r, img)) << "</p>\n";
                 continue;
             }
-            if (!is_png_file(p)) {
-                h << "<p class=\"bad\">" << html(p.string()) << ": not a PNG, left out</p>\n";
+            if (const std::string bad = png_damage(p); !bad.empty()) {
+                h << "<p class=\"bad\">" << html(bad) << ", left out</p>\n";
                 continue;
             }
             try {
@@ -814,9 +832,8 @@ std::string markdown_report(const std::vector<CaseRun>& runs, const Columns& col
         if (const std::string rr = rerender_line(r); !rr.empty()) m << md_cell(rr) << "\n\n";
         for (const char* img : kImages)
             if (fs::is_regular_file(image_file(r, img, out)) &&
-                !is_png_file(image_file(r, img, out)))
-                m << "> " << md_cell(image_file(r, img, out).string())
-                  << ": not a PNG, left out\n\n";
+                !png_damage(image_file(r, img, out)).empty())
+                m << "> " << md_cell(png_damage(image_file(r, img, out))) << ", left out\n\n";
             else if (fs::is_regular_file(image_file(r, img, out))) {  // copied by write_report
                 m << "![" << md_label(r.label) << " " << img << "](" << url_path(r.label) << "/"
                   << img << ")\n\n";
@@ -1046,9 +1063,8 @@ int write_report(const ReportArgs& a) {
         // README.md's images, beside it (index.html embeds its own).
         for (const auto& r : runs)
             for (const char* img : kImages)
-                if (fs::is_regular_file(r.dir / img) && !is_png_file(r.dir / img)) {
-                    std::cerr << "surge report: " << (r.dir / img).string()
-                              << ": not a PNG, left out\n";
+                if (fs::is_regular_file(r.dir / img) && !png_damage(r.dir / img).empty()) {
+                    std::cerr << "surge report: " << png_damage(r.dir / img) << ", left out\n";
                     std::error_code ec;
                     fs::remove(out / r.label / img, ec);  // an earlier report's copy
                 } else if (fs::is_regular_file(r.dir / img)) {

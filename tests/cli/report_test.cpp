@@ -70,6 +70,8 @@ TEST(Report, TwoRunsSideBySideWithEmbeddedImages) {
     d["load"]["still_water_N"] = 12.0;
     d["load"]["still_water_with_bodies_N"] = 14.0;
     test::write_text(dir / "runs/case_d/summary.json", d.dump(2));
+    // A PNG cut short (its signature and header, no image data): left out as a damaged one.
+    test::write_text(dir / "runs/case_d/contact_sheet.png", png.substr(0, 33));
     test::write_text(dir / "runs/case_c/summary.json", c.dump(2));
     test::write_text(dir / "runs/broken/summary.json", "{ not json");
 
@@ -114,6 +116,13 @@ TEST(Report, TwoRunsSideBySideWithEmbeddedImages) {
     EXPECT_FALSE(fs::exists(dir / "report/case_b"));  // no images, no folder
     EXPECT_THAT(md, HasSubstr("runs/case_b/load.png: not a PNG, left out"));
     EXPECT_THAT(html, HasSubstr("runs/case_b/load.png: not a PNG, left out"));
+#ifdef SURGE_HAVE_RENDER
+    for (const std::string& page : {md, html})
+        EXPECT_THAT(page, testing::ContainsRegex("runs/case_d/contact_sheet.png: [^\n]*, left out"));
+    EXPECT_FALSE(fs::exists(dir / "report/case_d/contact_sheet.png"));
+#endif
+    // case_b has neither load.png nor load.csv: what is missing is said.
+    EXPECT_THAT(md, HasSubstr("No load.png: the run folder has no load.csv to draw it from."));
     EXPECT_THAT(md, HasSubstr("[case_a.mp4](../runs/case_a/case_a.mp4) (in the run folder"));
     // case_c: --end-time stopped it before the case's own end, and the status says so.
     const auto from_c = md.substr(md.find("| [case_c]"));
@@ -430,7 +439,7 @@ TEST(Report, ForeignPagesAreRefusedAndStaleRunFoldersGo) {
     }
     fs::remove_all(dir / "report");
     // A folder of pictures with a report's names is the user's too, without an earlier report.
-    const std::string png = std::string("\x89PNG\r\n\x1a\n", 8) + "rest";
+    const std::string png(reinterpret_cast<const char*>(kPng), sizeof kPng);
     test::write_text(dir / "report/case_old/load.png", png);
     ASSERT_EQ(write_report(args), kExitOk);
     EXPECT_EQ(test::slurp(dir / "report/case_old/load.png"), png);
@@ -543,8 +552,7 @@ TEST(Report, DrawsTheLoadPlotOfARunMadeWithoutRendering) {
     ASSERT_EQ(r.code, 0) << r.output;
     EXPECT_FALSE(fs::exists(dir / "report/hydrostatic/load.png"));
     EXPECT_THAT(test::slurp(dir / "report/README.md"),
-                HasSubstr("No load.png (the run was made without "
-                          "rendering)"));
+                HasSubstr("No load.png: the run folder has no load.csv to draw it from."));
 }
 #endif
 
