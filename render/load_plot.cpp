@@ -94,12 +94,15 @@ void write_load_plot(const std::string& path, const sim::RunRecord& record,
 
         // vtkChartXY keeps the tables alive through the plots.
         if (!t.empty()) {
-            vtkPlot* raw = chart->AddPlot(vtkChart::LINE);
+            // A record of one sample (a run stopped at its first step) is a point: VTK draws
+            // no line through fewer than two, and says so on stderr.
+            const int kind = t.size() >= 2 ? vtkChart::LINE : vtkChart::POINTS;
+            vtkPlot* raw = chart->AddPlot(kind);
             raw->SetInputData(make_table(t, record.load, "load"), 0, 1);
             raw->SetColor(150, 180, 220, 255);
             raw->SetWidth(1.0f);
             raw->SetLabel(options.samples_label);
-            vtkPlot* avg = chart->AddPlot(vtkChart::LINE);
+            vtkPlot* avg = chart->AddPlot(kind);
             avg->SetInputData(make_table(t, record.load_avg, "load_avg"), 0, 1);
             avg->SetColor(10, 50, 150, 255);
             avg->SetWidth(3.0f);
@@ -251,7 +254,7 @@ void write_load_overlay(const std::string& path, const std::vector<LoadCurve>& c
     for (std::size_t k = 0; k < curves.size(); ++k) {
         const LoadCurve& c = curves[k];
         if (c.t.empty()) continue;
-        vtkPlot* line = chart->AddPlot(vtkChart::LINE);
+        vtkPlot* line = chart->AddPlot(c.t.size() >= 2 ? vtkChart::LINE : vtkChart::POINTS);
         line->SetInputData(make_table(c.t, c.load, "load_avg"), 0, 1);
         const unsigned char* rgb = palette[k % kColours];
         line->SetColor(rgb[0], rgb[1], rgb[2], 255);

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include "image_compare.hpp"
@@ -172,6 +173,31 @@ TEST(LoadPlot, WritesAPlotForARunWithoutImpactOrSamples) {
     sim::RunRecord empty;
     write_load_plot(path, empty, LoadPlotOptions{});
     EXPECT_EQ(read_png(path).width, LoadPlotOptions{}.width);
+}
+
+// A run stopped at its first step has one load sample: it is drawn as a point, and VTK says
+// nothing on stderr (a line through one point printed four "ERR| vtkContext2D" lines).
+TEST(LoadPlot, OneSampleIsAPointWithoutVtkErrors) {
+    sim::RunRecord one;
+    one.t = {0.002};
+    one.load = {3.0};
+    one.load_avg = {3.0};
+    const auto path = (test::output_dir() / "load_plot_one.png").string();
+    testing::internal::CaptureStderr();
+    write_load_plot(path, one, LoadPlotOptions{});
+    write_load_overlay((test::output_dir() / "loads_one.png").string(),
+                       {{"one sample", {0.0}, {3.0}}, {"two", {0.0, 0.1}, {1.0, 2.0}}}, "");
+    const std::string err = testing::internal::GetCapturedStderr();
+    EXPECT_EQ(err, "");
+    int dark_blue = 0;  // the averaged load's colour, (10, 50, 150), at its marker
+    const Image img = read_png(path);
+    for (int y = 0; y < img.height; ++y)
+        for (int x = 0; x < img.width; ++x) {
+            const std::uint8_t* p = img.pixel(x, y);
+            dark_blue += std::abs(p[0] - 10) < 12 && std::abs(p[1] - 50) < 12 &&
+                         std::abs(p[2] - 150) < 12;
+        }
+    EXPECT_GT(dark_blue, 10);
 }
 
 }  // namespace
