@@ -109,17 +109,35 @@ struct RunArgs {
     bool dry_run = false;
 };
 
-// The case of the run whose summary.json is in `dir`; "" when there is none, or it cannot be
-// read (its outputs are replaced as any earlier outputs are).
-std::string case_of_run(const fs::path& dir) {
+// The case (`what` = "case") or the case file ("case_file") of the run whose summary.json is in
+// `dir`; "" when there is none, or it cannot be read (its outputs are replaced as any earlier
+// outputs are).
+std::string case_of_run(const fs::path& dir, const char* what = "case") {
     try {
         std::ifstream in(dir / "summary.json");
         if (!in) return "";
         const auto j = nlohmann::json::parse(in);
-        if (j.contains("case") && j["case"].is_string()) return j["case"].get<std::string>();
+        if (j.contains(what) && j[what].is_string()) return j[what].get<std::string>();
     } catch (const std::exception&) {
     }
     return "";
+}
+
+// What replacing the run in `out` by this run of `c` means, when it is another case's or the
+// same name from another case file (a case extending a named parent keeps its name); "" when
+// it is a run of this case or none.
+std::string replaces_other_run(const fs::path& out, const sim::Case& c) {
+    const std::string other = case_of_run(out);
+    if (other.empty()) return "";
+    if (other != c.name)
+        return out.string() + " holds a run of " + other + "; this run of " + c.name +
+               " replaces its outputs when it ends";
+    const std::string file = case_of_run(out, "case_file");
+    std::error_code ec, ec2;
+    if (file.empty() || fs::weakly_canonical(file, ec) == fs::weakly_canonical(c.file, ec2))
+        return "";
+    return out.string() + " holds a run of " + other + " from " + file + "; this run of " +
+           c.name + " from " + c.file + " replaces its outputs when it ends";
 }
 
 // A count with thousands separated by commas: 12,727.
@@ -232,6 +250,8 @@ int dry_run(const RunArgs& a, const sim::Case& c, const sim::Scene& scene, const
         o << "  " << out.string() << " holds the outputs of an earlier "
           << (of.empty() ? std::string("run") : "run of " + of) << " (" << previous.size()
           << " entries): the run replaces them when it ends\n";
+        if (const std::string note = replaces_other_run(out, c); !note.empty())
+            o << "  " << note << "\n";
     }
     o << "  parameters set by the case or the command line (the rest at the defaults of "
          "`surge params`):\n";
@@ -364,9 +384,8 @@ int run(const RunArgs& a) {
     }
     // A run of another case there is replaced when this one ends: said now, while Ctrl-C
     // still leaves it as it is.
-    if (const std::string other = case_of_run(out); !other.empty() && other != c.name)
-        std::cerr << "surge run: " << out.string() << " holds a run of " << other
-                  << "; this run of " << c.name << " replaces its outputs when it ends\n";
+    if (const std::string note = replaces_other_run(out, c); !note.empty())
+        std::cerr << "surge run: " << note << "\n";
     // Sinks are built (and their options checked) before anything is simulated.
     Sinks sinks;
     try {

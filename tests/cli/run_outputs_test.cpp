@@ -83,6 +83,24 @@ TEST(RunOutputs, ASecondRunReplacesTheFirstRunsOutputsAndKeepsOtherFiles) {
                 HasSubstr("out holds a run of dam_break; this run of hydrostatic replaces its "
                           "outputs when it ends"));
     EXPECT_FALSE(fs::exists(dir / "out/particles")) << "dam_break's particle files";
+
+    // The same name from another case file (a case extending a named parent keeps the name,
+    // so both go to out/<name>): said as well, in the dry run too.
+    test::write_text(dir / "par/case.toml", "extends = \"" + std::string(SURGE_SOURCE_DIR) +
+                                                "/cases/dam_break\"\n[case]\nname = \"par\"\n");
+    test::write_text(dir / "kid/case.toml",
+                     "extends = \"../par\"\n[fluid]\nviscosity = 2e-6\n");
+    r = test::run_surge("run par --end-time 0.01 --no-render", dir);
+    ASSERT_EQ(r.code, 0) << r.output;
+    r = test::run_surge("run par --end-time 0.01 --no-render --dry-run", dir);
+    EXPECT_THAT(r.output, Not(HasSubstr("this run of par"))) << "the same case file";
+    for (const char* extra : {" --dry-run", ""}) {
+        r = test::run_surge(std::string("run kid --end-time 0.01 --no-render") + extra, dir);
+        ASSERT_EQ(r.code, 0) << r.output;
+        EXPECT_THAT(r.output, HasSubstr("out/par holds a run of par from par/case.toml; this run "
+                                        "of par from kid/case.toml replaces its outputs"))
+            << extra;
+    }
 }
 
 TEST(RunOutputs, AnInterruptedRunLeavesThePreviousOutputsWhole) {
