@@ -217,6 +217,31 @@ std::string foreign_staging(const fs::path& staging) {
 }
 }  // namespace
 
+std::string folder_holds(const fs::path& dir) {
+    std::error_code ec;
+    // Whether the file's first 4 kB hold `mark` (at their start when `at_start`).
+    auto has = [&](const fs::path& p, const std::string& mark, bool at_start) {
+        if (!fs::is_regular_file(p, ec)) return false;
+        std::ifstream in(p, std::ios::binary);
+        std::string head(4096, '\0');
+        in.read(head.data(), static_cast<std::streamsize>(head.size()));
+        head.resize(static_cast<std::size_t>(in.gcount()));
+        return at_start ? head.rfind(mark, 0) == 0 : head.find(mark) != std::string::npos;
+    };
+    if (is_surge_record(dir / "summary.json")) return "a run";
+    if (has(dir / "results.csv", "run,case", true)) return "a study's results";
+    if (has(dir / "README.md", "# surge report", true) ||
+        has(dir / "index.html", "<title>surge report</title>", false))
+        return "a surge report";
+    if (fs::is_regular_file(dir / "case.toml", ec)) return "a case";
+    return "";
+}
+
+bool folder_being_written(const fs::path& dir) {
+    return folder_in_use(dir) || folder_in_use(staging_beside(dir)) ||
+           folder_in_use(staging_inside(dir));
+}
+
 void remove_stale_staging(const fs::path& dir) {
     std::error_code ec;
     for (const fs::path& staging : {staging_beside(dir), staging_inside(dir)})
@@ -378,6 +403,18 @@ std::string check_output_dir(const fs::path& dir, bool pictures_only,
     if (std::string err = dangling_link(dir); !err.empty()) return err;
     if (std::string err = unusable_output_path(dir); !err.empty()) return err;
     std::error_code ec;
+    // Another command's folder: the outputs would mix with its files (a study's runs/ and
+    // tables, a report's pages), which it then refuses as a run's folder.
+    if (fs::is_directory(dir, ec)) {
+        const std::string holds = folder_holds(dir);
+        if (holds == "a study's results" || holds == "a surge report")
+            return dir.string() + ": holds " + holds +
+                   ", and the outputs would mix with its files: give a folder of its own";
+        if (folder_in_use(dir))
+            return dir.string() +
+                   ": a surge bench is writing its study into this folder now; give another "
+                   "--out";
+    }
     // What has the name of an output but no run or re-render there wrote (a folder of the
     // user's called frames/ or checkpoint/ in `--out .`) would be replaced at the end: refused
     // now, before the run, rather than lost then.

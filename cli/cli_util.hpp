@@ -109,6 +109,15 @@ bool folder_in_use(const std::filesystem::path& folder);
 // descriptor, -2 when another process holds it, -1 when it cannot be made.
 int lock_folder(const std::filesystem::path& folder);
 
+// What `dir` holds that one of surge's commands wrote, for another command to refuse it
+// rather than mix its outputs in: "a run" (a surge summary.json), "a study's results" (a
+// results.csv with surge bench's header), "a surge report" (its README.md or index.html), "a
+// case" (a case.toml); "" when none of these.
+std::string folder_holds(const std::filesystem::path& dir);
+// Whether a surge command is writing into `dir` now: a run or a re-render staging its outputs
+// (beside it or inside it), or a study holding its lock.
+bool folder_being_written(const std::filesystem::path& dir);
+
 // Removes what a run into `dir` that was stopped (killed) left staged, in either place
 // begin_staged_output puts it; a link or a folder there that no surge made stays.
 void remove_stale_staging(const std::filesystem::path& dir);

@@ -991,6 +991,21 @@ int write_report(const ReportArgs& a) {
             }
         }
     }
+    // A run's, a study's or a case's folder as --out: the pages would mix with its files; and
+    // a run, a re-render or a study writing into it now.
+    if (const std::string holds = folder_holds(out);
+        holds == "a run" || holds == "a study's results" || holds == "a case") {
+        std::cerr << "surge report: " << out.string() << ": holds " << holds
+                  << ", and the report's pages would mix with its files: give a folder of its "
+                     "own (default report/)\n";
+        return kExitBadInput;
+    }
+    if (folder_being_written(out)) {
+        std::cerr << "surge report: " << out.string()
+                  << ": another surge is writing into this folder now; wait for it to end, or "
+                     "give another --out\n";
+        return kExitBadInput;
+    }
     // A run's folder under --out (`surge report out --out out`) would get the pictures of the
     // run of the same label written into it: another run's over its own, or the run's own
     // beside them (and the load plot drawn for a run made without rendering among its outputs).

@@ -136,8 +136,8 @@ std::string replaces_other_run(const fs::path& out, const sim::Case& c) {
     std::error_code ec, ec2;
     if (file.empty() || fs::weakly_canonical(file, ec) == fs::weakly_canonical(c.file, ec2))
         return "";
-    return out.string() + " holds a run of " + other + " from " + file + "; this run of " +
-           c.name + " from " + c.file + " replaces its outputs when it ends";
+    return out.string() + " holds a run of " + other + " from " + file + "; this run of " + c.name +
+           " from " + c.file + " replaces its outputs when it ends";
 }
 
 // A count with thousands separated by commas: 12,727.

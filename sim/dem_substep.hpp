@@ -37,8 +37,8 @@
 // mps_moved_bodies = false (default): the bodies are at x(t), as in vacuum tests.
 //
 // Acceleration cap (paper: 10 G on every particle): max_accel > 0 caps |F_b / M_b| of the
-// contact forces of each body per sub-step (a_ext is not capped). Off by default (dem.accel_cap). With
-// k = 1 N/mm, two pumice plus-bodies meeting at 1 m/s decelerate at 12.7 G each, at 2 m/s at
+// contact forces of each body per sub-step (a_ext is not capped). Off by default (dem.accel_cap).
+// With k = 1 N/mm, two pumice plus-bodies meeting at 1 m/s decelerate at 12.7 G each, at 2 m/s at
 // 26 G; under a 10 G cap the 2 m/s meeting overlaps by 6.9 mm (about l0, instead of 4.3 mm)
 // and the bodies stay stuck in each other (measured e = 0 instead of 0.2). The cap also breaks
 // momentum conservation between bodies of different mass.

@@ -118,7 +118,8 @@ TEST(Report, TwoRunsSideBySideWithEmbeddedImages) {
     EXPECT_THAT(html, HasSubstr("runs/case_b/load.png: not a PNG, left out"));
 #ifdef SURGE_HAVE_RENDER
     for (const std::string& page : {md, html})
-        EXPECT_THAT(page, testing::ContainsRegex("runs/case_d/contact_sheet.png: [^\n]*, left out"));
+        EXPECT_THAT(page,
+                    testing::ContainsRegex("runs/case_d/contact_sheet.png: [^\n]*, left out"));
     EXPECT_FALSE(fs::exists(dir / "report/case_d/contact_sheet.png"));
 #endif
     // case_b has neither load.png nor load.csv: what is missing is said.

@@ -88,8 +88,7 @@ TEST(RunOutputs, ASecondRunReplacesTheFirstRunsOutputsAndKeepsOtherFiles) {
     // so both go to out/<name>): said as well, in the dry run too.
     test::write_text(dir / "par/case.toml", "extends = \"" + std::string(SURGE_SOURCE_DIR) +
                                                 "/cases/dam_break\"\n[case]\nname = \"par\"\n");
-    test::write_text(dir / "kid/case.toml",
-                     "extends = \"../par\"\n[fluid]\nviscosity = 2e-6\n");
+    test::write_text(dir / "kid/case.toml", "extends = \"../par\"\n[fluid]\nviscosity = 2e-6\n");
     r = test::run_surge("run par --end-time 0.01 --no-render", dir);
     ASSERT_EQ(r.code, 0) << r.output;
     r = test::run_surge("run par --end-time 0.01 --no-render --dry-run", dir);
@@ -629,6 +628,75 @@ TEST(RunDryRun, RefusesAnOutputFolderThatCannotBeMade) {
     for (const auto& e : fs::directory_iterator(dir))
         EXPECT_EQ(e.path().filename().string().find(".surge-dry-run"), std::string::npos)
             << e.path();
+}
+
+// Each command refuses a folder another command wrote or is writing, rather than mixing its
+// outputs in (after which the other command refuses the folder): run and render a study's or a
+// report's folder, bench a report's, a case's or its reference data, report a run's or a
+// study's; and each refuses a folder another is writing into now (the other's lock held).
+TEST(RunOutputs, EachCommandRefusesAnotherCommandsFolder) {
+    const auto dir = test::fresh_dir();
+    test::write_text(dir / "study/results.csv", "run,case\nother-0,dam_break\n");
+    test::write_text(dir / "pages/README.md", "# surge report\n\nearlier\n");
+    test::write_text(dir / "g.toml", "name = \"g\"\ncases = [\"" + std::string(SURGE_SOURCE_DIR) +
+                                         "/cases/dam_break\"]\n[grid]\n\"time.end\" = [0.01]\n");
+    const std::string run = "run " + kDamBreak + " --no-render --end-time 0.01 --out ";
+    for (const char* extra : {"", " --dry-run"}) {
+        auto r = test::run_surge(run + "study" + extra, dir);
+        EXPECT_EQ(r.code, 2) << r.output;
+        EXPECT_THAT(r.output, HasSubstr("study: holds a study's results, and the outputs would "
+                                        "mix with its files"));
+        r = test::run_surge(run + "pages" + extra, dir);
+        EXPECT_EQ(r.code, 2) << r.output;
+        EXPECT_THAT(r.output, HasSubstr("pages: holds a surge report"));
+        r = test::run_surge("bench g.toml --out pages" + std::string(extra), dir);
+        EXPECT_EQ(r.code, 2) << r.output;
+        EXPECT_THAT(r.output,
+                    HasSubstr("pages holds a surge report: the study's results would mix"));
+    }
+    EXPECT_FALSE(fs::exists(dir / "study/summary.json"));
+    EXPECT_FALSE(fs::exists(dir / "pages/results.csv"));
+    // bench: a case's folder and its reference data.
+    test::write_text(dir / "mine/case.toml",
+                     "extends = \"" + std::string(SURGE_SOURCE_DIR) + "/cases/dam_break\"\n");
+    auto r = test::run_surge("bench g.toml --out mine", dir);
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("mine holds a case: the study's results would mix"));
+    r = test::run_surge("bench g.toml --out mine/reference/x", dir);
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("is in the reference data of the case folder"));
+    EXPECT_FALSE(fs::exists(dir / "mine/reference"));
+    // report: a run's folder and a study's.
+    ASSERT_EQ(test::run_surge(run + "runs/dam_break", dir).code, 0);
+    ASSERT_EQ(test::run_surge(run + "single", dir).code, 0);
+    r = test::run_surge("report runs --out single --no-previews", dir);
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("single: holds a run, and the report's pages would mix"));
+    EXPECT_FALSE(fs::exists(dir / "single/README.md"));
+    r = test::run_surge("report runs --out study --no-previews", dir);
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("study: holds a study's results"));
+    EXPECT_FALSE(fs::exists(dir / "study/README.md"));
+    // Being written now: a study's lock on its folder; a run's on its staging folder.
+    fs::create_directories(dir / "busy");
+    int fd = lock_folder(dir / "busy");
+    ASSERT_GE(fd, 0);
+    r = test::run_surge(run + "busy", dir);
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("busy: a surge bench is writing its study into this folder"));
+    ::close(fd);
+    fs::create_directories(dir / ".busy.partial");  // where a run into busy/ stages
+    fd = lock_folder(dir / ".busy.partial");
+    ASSERT_GE(fd, 0);
+    r = test::run_surge("bench g.toml --out busy", dir);
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("a surge run or render is writing into this folder now"));
+    r = test::run_surge("report runs --out busy --no-previews", dir);
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("another surge is writing into this folder now"));
+    ::close(fd);
+    for (const auto& e : fs::directory_iterator(dir / "busy"))  // only the study's lock file
+        EXPECT_EQ(e.path().filename(), ".surge-lock");
 }
 
 TEST(RunDryRun, SaysWhatTheRunWouldDoAndWritesNothing) {

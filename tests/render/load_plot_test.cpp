@@ -194,8 +194,8 @@ TEST(LoadPlot, OneSampleIsAPointWithoutVtkErrors) {
     for (int y = 0; y < img.height; ++y)
         for (int x = 0; x < img.width; ++x) {
             const std::uint8_t* p = img.pixel(x, y);
-            dark_blue += std::abs(p[0] - 10) < 12 && std::abs(p[1] - 50) < 12 &&
-                         std::abs(p[2] - 150) < 12;
+            dark_blue +=
+                std::abs(p[0] - 10) < 12 && std::abs(p[1] - 50) < 12 && std::abs(p[2] - 150) < 12;
         }
     EXPECT_GT(dark_blue, 10);
 }

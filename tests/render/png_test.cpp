@@ -57,8 +57,9 @@ std::vector<unsigned char> untagged(const std::vector<unsigned char>& png) {
 }
 
 void write(const fs::path& f, const std::vector<unsigned char>& bytes) {
-    std::ofstream(f, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()),
-                                             static_cast<std::streamsize>(bytes.size()));
+    std::ofstream(f, std::ios::binary)
+        .write(reinterpret_cast<const char*>(bytes.data()),
+               static_cast<std::streamsize>(bytes.size()));
 }
 
 TEST(Png, UntaggedSixteenBitSamplesReadAsStored) {
