@@ -1064,6 +1064,10 @@ int bench(const BenchArgs& a) {
                          "to end, or give another --out\n";
             return kExitBadInput;
         }
+        if (const std::string err = check_output_dir_creatable(out); !err.empty()) {
+            std::cerr << "surge bench: " << err << "\n";
+            return kExitBadInput;
+        }
         std::cout << "study " << study.name << " (" << a.study << "): " << runs.size()
                   << " runs -> " << out.string() << "\n";
         for (std::size_t i = 0; i < runs.size(); ++i) {

@@ -622,6 +622,12 @@ TEST(RunDryRun, RefusesAnOutputFolderThatCannotBeMade) {
         EXPECT_EQ(r.code, 2) << extra << "\n" << r.output;
         EXPECT_THAT(r.output, HasSubstr("/proc/surge-test")) << extra;
     }
+    // A study's dry run likewise.
+    test::write_text(dir / "g.toml", "name = \"g\"\ncases = [\"" + std::string(SURGE_SOURCE_DIR) +
+                                         "/cases/dam_break\"]\n[grid]\n\"time.end\" = [0.01]\n");
+    const auto study = test::run_surge("bench g.toml --dry-run --out /proc/surge-study", dir);
+    EXPECT_EQ(study.code, 2) << study.output;
+    EXPECT_THAT(study.output, HasSubstr("/proc/surge-study: cannot create the output directory"));
     const auto ok = test::run_surge("run " + kDamBreak + " --dry-run --out made/later", dir);
     EXPECT_EQ(ok.code, 0) << ok.output;
     EXPECT_FALSE(fs::exists(dir / "made"));
