@@ -1258,9 +1258,12 @@ int bench(const BenchArgs& a) {
         // where the results belong when there were none.
         const bool earlier = has_study_results(out);
         const fs::path dest = earlier ? out / kInterruptedStudy : out;
-        if (earlier) {
+        if (earlier) {  // one stopped study is kept beside the results: the latest
             std::error_code ec;
-            fs::remove_all(dest, ec);  // an older interrupted study's
+            if (fs::exists(dest, ec))
+                std::cerr << "surge bench: replacing " << dest.string()
+                          << ", an earlier stopped study's results, by this one's\n";
+            fs::remove_all(dest, ec);
         }
         if (const std::string err = conclude(dest); !err.empty())
             std::cerr << "surge bench: " << err << "\n";

@@ -815,6 +815,8 @@ TEST(Bench, AStoppedRerunLeavesTheEarlierStudyWhole) {
     test::write_text(out / "results.csv", "run,case\nold-0,dam_break\n");
     test::write_text(out / "results.md", "# Study old\n");
     test::write_text(out / "runs/old-0/summary.json", "{}\n");
+    // One stopped study is kept beside the results, the latest: an older one is replaced, said.
+    test::write_text(out / "interrupted-study/results.csv", "run,case\nolder-0,dam_break\n");
     // A short run, then the dam break at l0 = 1 mm (over 10 s), stopped once the first is in.
     test::write_text(dir / "study.toml", "name = \"stop\"\ncases = [\"" +
                                              (kSource / "cases/dam_break").string() +
@@ -843,6 +845,8 @@ TEST(Bench, AStoppedRerunLeavesTheEarlierStudyWhole) {
     EXPECT_TRUE(fs::exists(out / "interrupted-study/runs" / kept[0] / "summary.json"));
     EXPECT_THAT(log, HasSubstr("1 of 2 runs measured before the study stopped"));
     EXPECT_THAT(log, HasSubstr("are left as they were"));
+    EXPECT_THAT(log, HasSubstr("interrupted-study, an earlier stopped study's results, by this "
+                               "one's"));
 }
 
 // --dry-run loads every committed study and every run's case with its overrides (keys, values,
