@@ -89,8 +89,9 @@ fs::path resolve_case_file(const fs::path& p) {
 void read_file(const fs::path& file, RawCase& out, std::vector<std::string>& files, int depth) {
     const std::string fname = file.string();
     if (depth > kMaxExtendsDepth)
-        throw CaseError(fname + ": extends: chain deeper than " +
-                        std::to_string(kMaxExtendsDepth) + " (a cycle?)");
+        throw CaseError(fname + ": extends: a chain of more than " +
+                        std::to_string(kMaxExtendsDepth) +
+                        " cases; expected at most that many levels of extends");
     std::error_code ec;
     const fs::file_status st = fs::status(file, ec);
     if (ec && ec != std::errc::no_such_file_or_directory)
@@ -719,7 +720,7 @@ void validate_case(const Case& c, double end_time) {
     const std::string& name = P.str("case.name");
     if (name.find('/') != std::string::npos || name == "." || name == "..")
         throw CaseError(key_where(c, "case.name") + ": case.name = '" + name +
-                        "': expected a plain name (it names the output folder), no '/'");
+                        "': expected a plain name (it names the output folder): no '/', not '.' or '..'");
     // It names out/<name>/, the staging folder out/.<name>.partial and <name>.mp4 (kMaxNameBytes).
     // Unset (""), the case's folder gives the name, c.name.
     const std::string what =
