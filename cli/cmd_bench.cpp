@@ -156,6 +156,9 @@ std::string value_text(const Study& s, const toml::node& n, const sim::ParamSpec
 fs::path resolve_case(const Study& s, const toml::node& n) {
     const auto text = n.value_exact<std::string>();
     if (!text) throw StudyError(where(s, n) + ": cases: expected path strings");
+    if (text->empty())
+        throw StudyError(where(s, n) + ": cases: an empty path: expected a case folder or its "
+                                       "case.toml (e.g. \"cases/dam_break\")");
     const fs::path p(*text);
     if (p.is_absolute()) {
         if (fs::exists(p)) return p;
@@ -1129,7 +1132,8 @@ int bench(const BenchArgs& a) {
         std::string sets;
         for (const auto& s : runs[i].sets) sets += (sets.empty() ? "" : " ") + s;
         std::ostringstream os;
-        os << "[" << i + 1 << "/" << runs.size() << "] " << runs[i].name << " (" << sets << ")";
+        os << "[" << i + 1 << "/" << runs.size() << "] " << runs[i].name;
+        if (!sets.empty()) os << " (" << sets << ")";  // a case run as it is: no "()"
         return os.str();
     };
     auto finish = [&](std::size_t i, std::vector<Row> r) {

@@ -235,7 +235,7 @@ double dem_damping_mass(const Params& P) {
 
 std::string key_where(const Case& c, const std::string& key) {
     const std::string src = c.params.source_of(key);
-    return src.empty() ? c.file : src;
+    return src.empty() ? c.file + " (" + key + " at its default)" : src;
 }
 
 DemContactParams contact_params(const Params& P) {

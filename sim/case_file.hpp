@@ -59,7 +59,7 @@ Case load_case(const std::string& path, const std::vector<std::string>& override
                double end_time = 0.0);
 
 // Where a key's value came from, for a message: the file and line that set it ("case.toml:12"),
-// or "--set"; the case file when the key keeps its default.
+// or "--set"; the case file and "(KEY at its default)" when the key keeps its default.
 std::string key_where(const Case& c, const std::string& key);
 
 // Checks the geometry against the flume (blocks inside the walls, no overlaps, probes sane) and

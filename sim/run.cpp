@@ -226,7 +226,9 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
                 std::snprintf(b, sizeof b, "%.2g", v);
                 return std::string(b);
             };
-            const std::string secs = std::to_string(std::lround(deposit.wall_time));
+            const std::string secs = deposit.wall_time < 10
+                                         ? g2(deposit.wall_time)  // "0.31", not "0"
+                                         : std::to_string(std::lround(deposit.wall_time));
             const std::string criterion = g2(P.real("deposit.ke_per_body"));
             std::string what;
             if (deposit.reused)

@@ -360,6 +360,11 @@ TEST(Bench, BadStudiesStopBeforeAnyRun) {
         const auto cases = test::run_surge("bench study.toml --dry-run", dir);
         EXPECT_EQ(cases.code, kExitBadInput);
         EXPECT_THAT(cases.output, HasSubstr("listed twice: expected each case once"));
+        test::write_text(dir / "study.toml", "cases = [\"\"]\n");
+        const auto empty = test::run_surge("bench study.toml --dry-run", dir);
+        EXPECT_EQ(empty.code, kExitBadInput);
+        EXPECT_THAT(empty.output, HasSubstr("study.toml:1: cases: an empty path: expected a case "
+                                            "folder"));
     }
     {  // a case file given for the study
         const auto cf = test::run_surge(
