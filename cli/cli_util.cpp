@@ -493,6 +493,8 @@ std::string begin_staged_output(const fs::path& dir, StagedOutput& s) {
         default: {
             // Why, when the path runs through a file (--out notes.txt/run).
             if (std::string err = file_on_the_way(dir); !err.empty()) return err;
+            // Why, when a folder cannot be made there (no permission, a read-only disk).
+            if (std::string err = check_output_dir_creatable(dir); !err.empty()) return err;
             return s.staging.string() + ": cannot create or lock the staging folder (is " +
                    dir.string() + " on a writable disk?)";
         }
