@@ -219,19 +219,19 @@ std::string foreign_staging(const fs::path& staging) {
 
 std::string folder_holds(const fs::path& dir) {
     std::error_code ec;
-    // Whether the file's first 4 kB hold `mark` (at their start when `at_start`).
-    auto has = [&](const fs::path& p, const std::string& mark, bool at_start) {
+    // Whether the page's first 4 kB hold `mark` (a report's <title> is in its head).
+    auto in_head = [&](const fs::path& p, const std::string& mark) {
         if (!fs::is_regular_file(p, ec)) return false;
         std::ifstream in(p, std::ios::binary);
         std::string head(4096, '\0');
         in.read(head.data(), static_cast<std::streamsize>(head.size()));
         head.resize(static_cast<std::size_t>(in.gcount()));
-        return at_start ? head.rfind(mark, 0) == 0 : head.find(mark) != std::string::npos;
+        return head.find(mark) != std::string::npos;
     };
     if (is_surge_record(dir / "summary.json")) return "a run";
-    if (has(dir / "results.csv", "run,case", true)) return "a study's results";
-    if (has(dir / "README.md", "# surge report", true) ||
-        has(dir / "index.html", "<title>surge report</title>", false))
+    if (file_starts_with(dir / "results.csv", "run,case")) return "a study's results";
+    if (file_starts_with(dir / "README.md", "# surge report") ||
+        in_head(dir / "index.html", "<title>surge report</title>"))
         return "a surge report";
     if (fs::is_regular_file(dir / "case.toml", ec)) return "a case";
     return "";
@@ -565,10 +565,16 @@ void discard_staged_output(const StagedOutput& s) {
     for (const fs::path& d : s.created) fs::remove(d, ec);  // deepest first; only if empty
 }
 
-bool is_png_file(const fs::path& p) {
+bool file_starts_with(const fs::path& p, const std::string& mark) {
+    std::error_code ec;
+    if (!fs::is_regular_file(p, ec)) return false;
     std::ifstream in(p, std::ios::binary);
-    char head[8] = {};
-    return in.read(head, 8) && std::string(head, 8) == std::string("\x89PNG\r\n\x1a\n", 8);
+    std::string head(mark.size(), '\0');
+    return in.read(head.data(), static_cast<std::streamsize>(head.size())) && head == mark;
+}
+
+bool is_png_file(const fs::path& p) {
+    return file_starts_with(p, std::string("\x89PNG\r\n\x1a\n", 8));
 }
 
 bool is_plain_name(const std::string& name) {

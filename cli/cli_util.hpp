@@ -122,6 +122,9 @@ bool folder_being_written(const std::filesystem::path& dir);
 // begin_staged_output puts it; a link or a folder there that no surge made stays.
 void remove_stale_staging(const std::filesystem::path& dir);
 
+// Whether `p` is a regular file whose bytes begin with `mark` (reads only those bytes).
+bool file_starts_with(const std::filesystem::path& p, const std::string& mark);
+
 // Whether the file starts with the PNG signature (a damaged or stray file does not).
 bool is_png_file(const std::filesystem::path& p);
 

@@ -986,11 +986,12 @@ void clear_study_results(const fs::path& out) {
 // lost and no study ends with its results stranded in the staging folder.
 std::string foreign_results(const fs::path& out, const std::vector<PlannedRun>& runs) {
     std::error_code ec;
-    if (is_surge_record(out / "summary.json"))
+    const std::string holds = folder_holds(out);
+    if (holds == "a run")
         return out.string() +
                " holds a run (its summary.json): the study's results would mix "
                "with that run's outputs; give a folder of its own";
-    if (const std::string holds = folder_holds(out); holds == "a surge report" || holds == "a case")
+    if (holds == "a surge report" || holds == "a case")
         return out.string() + " holds " + holds +
                ": the study's results would mix with its files; give a folder of its own";
     // A case's reference data, too (cases/<name>/reference/...).
@@ -1003,10 +1004,7 @@ std::string foreign_results(const fs::path& out, const std::vector<PlannedRun>& 
         return out.string() +
                ": a surge run or render is writing into this folder now; wait for it to end, or "
                "give another --out";
-    auto starts = [](const fs::path& p, const std::string& mark) {
-        std::error_code e2;
-        return fs::is_regular_file(p, e2) && read_file(p).compare(0, mark.size(), mark) == 0;
-    };
+    const auto& starts = file_starts_with;
     const bool csv_ours = starts(out / "results.csv", "run,case");
     auto foreign = [&](const fs::path& p, const std::string& what) {
         return p.string() + ": " + what +
