@@ -1004,8 +1004,7 @@ std::string foreign_results(const fs::path& out, const std::vector<PlannedRun>& 
         return out.string() +
                ": a surge run or render is writing into this folder now; wait for it to end, or "
                "give another --out";
-    const auto& starts = file_starts_with;
-    const bool csv_ours = starts(out / "results.csv", "run,case");
+    const bool csv_ours = file_starts_with(out / "results.csv", "run,case");
     auto foreign = [&](const fs::path& p, const std::string& what) {
         return p.string() + ": " + what +
                ", and the study's results would replace it: move it, or give another --out";
@@ -1015,7 +1014,7 @@ std::string foreign_results(const fs::path& out, const std::vector<PlannedRun>& 
                        "not a study's results table (surge bench writes "
                        "it with the header run,case,...)");
     if (fs::exists(fs::symlink_status(out / "results.md", ec)) &&
-        !starts(out / "results.md", "# Study "))
+        !file_starts_with(out / "results.md", "# Study "))
         return foreign(out / "results.md",
                        "not a study's results (surge bench writes it "
                        "beginning with \"# Study \")");

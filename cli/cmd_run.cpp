@@ -109,35 +109,40 @@ struct RunArgs {
     bool dry_run = false;
 };
 
-// The case (`what` = "case") or the case file ("case_file") of the run whose summary.json is in
-// `dir`; "" when there is none, or it cannot be read (its outputs are replaced as any earlier
-// outputs are).
-std::string case_of_run(const fs::path& dir, const char* what = "case") {
+// The case and the case file of the run whose summary.json is in `dir`; empty when there is
+// none, or it cannot be read (its outputs are replaced as any earlier outputs are).
+struct EarlierRun {
+    std::string name, file;
+};
+EarlierRun run_in(const fs::path& dir) {
+    EarlierRun r;
     try {
         std::ifstream in(dir / "summary.json");
-        if (!in) return "";
+        if (!in) return r;
         const auto j = nlohmann::json::parse(in);
-        if (j.contains(what) && j[what].is_string()) return j[what].get<std::string>();
+        if (j.contains("case") && j["case"].is_string()) r.name = j["case"].get<std::string>();
+        if (j.contains("case_file") && j["case_file"].is_string())
+            r.file = j["case_file"].get<std::string>();
     } catch (const std::exception&) {
     }
-    return "";
+    return r;
 }
 
 // What replacing the run in `out` by this run of `c` means, when it is another case's or the
 // same name from another case file (a case extending a named parent keeps its name); "" when
 // it is a run of this case or none.
 std::string replaces_other_run(const fs::path& out, const sim::Case& c) {
-    const std::string other = case_of_run(out);
-    if (other.empty()) return "";
-    if (other != c.name)
-        return out.string() + " holds a run of " + other + "; this run of " + c.name +
+    const EarlierRun other = run_in(out);
+    if (other.name.empty()) return "";
+    if (other.name != c.name)
+        return out.string() + " holds a run of " + other.name + "; this run of " + c.name +
                " replaces its outputs when it ends";
-    const std::string file = case_of_run(out, "case_file");
     std::error_code ec, ec2;
-    if (file.empty() || fs::weakly_canonical(file, ec) == fs::weakly_canonical(c.file, ec2))
+    if (other.file.empty() ||
+        fs::weakly_canonical(other.file, ec) == fs::weakly_canonical(c.file, ec2))
         return "";
-    return out.string() + " holds a run of " + other + " from " + file + "; this run of " + c.name +
-           " from " + c.file + " replaces its outputs when it ends";
+    return out.string() + " holds a run of " + other.name + " from " + other.file +
+           "; this run of " + c.name + " from " + c.file + " replaces its outputs when it ends";
 }
 
 // A count with thousands separated by commas: 12,727.
@@ -246,7 +251,7 @@ int dry_run(const RunArgs& a, const sim::Case& c, const sim::Scene& scene, const
     o << (pictures ? "" : " (no pictures)") << "; checkpoint/ if it goes unstable\n";
     const std::set<std::string> previous = previous_outputs(out);
     if (!previous.empty()) {
-        const std::string of = case_of_run(out);
+        const std::string of = run_in(out).name;
         o << "  " << out.string() << " holds the outputs of an earlier "
           << (of.empty() ? std::string("run") : "run of " + of) << " (" << previous.size()
           << " entries): the run replaces them when it ends\n";
