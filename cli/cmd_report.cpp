@@ -830,16 +830,18 @@ std::string markdown_report(const std::vector<CaseRun>& runs, const Columns& col
         if (s.contains("paper") && s["paper"].is_object() && s["paper"].contains("notes"))
             m << "Paper: " << md_cell(scalar_text(s["paper"]["notes"])) << "\n\n";
         if (const std::string rr = rerender_line(r); !rr.empty()) m << md_cell(rr) << "\n\n";
-        for (const char* img : kImages)
-            if (fs::is_regular_file(image_file(r, img, out)) &&
-                !png_damage(image_file(r, img, out)).empty())
-                m << "> " << md_cell(png_damage(image_file(r, img, out))) << ", left out\n\n";
-            else if (fs::is_regular_file(image_file(r, img, out))) {  // copied by write_report
+        for (const char* img : kImages) {
+            const fs::path f = image_file(r, img, out);
+            const bool there = fs::is_regular_file(f);
+            if (const std::string bad = there ? png_damage(f) : ""; !bad.empty())
+                m << "> " << md_cell(bad) << ", left out\n\n";
+            else if (there) {  // copied by write_report
                 m << "![" << md_label(r.label) << " " << img << "](" << url_path(r.label) << "/"
                   << img << ")\n\n";
                 if (image_caption(r, img) != img) m << md_cell(image_caption(r, img)) << ".\n\n";
             } else if (!optional_image(img))
                 m << md_cell(missing_image(r, img)) << "\n\n";
+        }
         if (const fs::path v = find_video(r); !v.empty()) {
             auto megabytes = [](const fs::path& p) {  // kB below 0.1 MB, never "0 MB"
                 std::error_code ec;
@@ -1078,8 +1080,10 @@ int write_report(const ReportArgs& a) {
         // README.md's images, beside it (index.html embeds its own).
         for (const auto& r : runs)
             for (const char* img : kImages)
-                if (fs::is_regular_file(r.dir / img) && !png_damage(r.dir / img).empty()) {
-                    std::cerr << "surge report: " << png_damage(r.dir / img) << ", left out\n";
+                if (const std::string bad =
+                        fs::is_regular_file(r.dir / img) ? png_damage(r.dir / img) : "";
+                    !bad.empty()) {
+                    std::cerr << "surge report: " << bad << ", left out\n";
                     std::error_code ec;
                     fs::remove(out / r.label / img, ec);  // an earlier report's copy
                 } else if (fs::is_regular_file(r.dir / img)) {
