@@ -337,9 +337,11 @@ void add_render_command(CLI::App& app, int& exit_code) {
                     "run's render.color_min; with --color-max 0 and this 0: automatic)");
     cmd->add_option("--color-max", args->color_max,
                     "Top of the colour scale (default: the run's render.color_max)");
-    cmd->add_option("--width", args->width, "Frame width in pixels, even (default: the run's)")
+    cmd->add_option("--width", args->width,
+                    "Frame width in pixels, even for a run with a video (default: the run's)")
         ->check(whole_number(16, 8192));
-    cmd->add_option("--height", args->height, "Frame height in pixels, even (default: the run's)")
+    cmd->add_option("--height", args->height,
+                    "Frame height in pixels, even for a run with a video (default: the run's)")
         ->check(whole_number(16, 8192));
     cmd->add_option("--out", args->out, "Output directory (default RUN_DIR, overwriting images)")
         ->check(folder_path());

@@ -85,7 +85,7 @@ render::RenderSinkOptions render_options(const sim::Case& c, const sim::SceneInf
     o.peak_sheet_enabled = !o.peak_sheet.times.empty();
     o.plot = load_plot_options(P, c.name);
     std::string key;
-    if (const std::string err = render::validate(o.render, scene, &key); !err.empty()) {
+    if (const std::string err = render::validate(o.render, scene, &key, o.video); !err.empty()) {
         if (key.empty()) throw sim::CaseError(c.file + ": render: " + err);
         std::string where = P.source_of(key);
         if (where.empty()) where = c.file + " (" + key + " at its default)";

@@ -231,18 +231,20 @@ std::string default_camera(const sim::SceneInfo& scene, double window_length) {
     return scene.meter_x != 0.0 && length > 2.0 * window_length ? "highspeed" : "overview";
 }
 
-std::string validate(const RenderOptions& o, const sim::SceneInfo& scene, std::string* key) {
+std::string validate(const RenderOptions& o, const sim::SceneInfo& scene, std::string* key,
+                     bool video) {
     std::string unused;
     std::string& k = key ? *key : unused;
     k.clear();
-    auto size_error = [](const char* name, int v) -> std::string {
+    auto size_error = [video](const char* name, int v) -> std::string {
         if (v < 16 || v > 8192) {
             return std::string("render ") + name + " " + std::to_string(v) +
                    " is outside [16, 8192] pixels";
         }
-        if (v % 2 != 0) {
+        if (video && v % 2 != 0) {
             return std::string("render ") + name + " " + std::to_string(v) +
-                   " must be even (H.264 video with yuv420p needs even sizes)";
+                   " must be even for the video (H.264 with yuv420p needs even sizes; "
+                   "render.video = false writes PNG frames of any size)";
         }
         return {};
     };
@@ -251,11 +253,14 @@ std::string validate(const RenderOptions& o, const sim::SceneInfo& scene, std::s
     k = "render.height";
     if (auto e = size_error("height", o.height); !e.empty()) return e;
     // H.264's largest frame (level 6.2: 139,264 macroblocks of 16 x 16, e.g. 8192 x 4320);
-    // a larger one is encoded but many players refuse it, and it takes gigabytes.
+    // a larger one is encoded but many players refuse it, and it takes gigabytes. Without a
+    // video the same bound holds (a frame of 8192 x 8192 is 256 MB in hand, and the contact
+    // sheets hold several).
     constexpr long kMaxPixels = 139264L * 256;
     if (static_cast<long>(o.width) * o.height > kMaxPixels) {
         return "render width x height " + std::to_string(o.width) + " x " +
-               std::to_string(o.height) + " is more than H.264 video allows (" +
+               std::to_string(o.height) + " is more than " +
+               (video ? "H.264 video allows (" : "the renderer takes (H.264's largest frame, ") +
                std::to_string(kMaxPixels) + " pixels, e.g. 8192 x 4320)";
     }
     k = "render.camera";
@@ -538,7 +543,8 @@ struct ParticleRenderer::Impl {
 ParticleRenderer::ParticleRenderer(OffscreenContext& context, const RenderOptions& options,
                                    const sim::SceneInfo& scene)
     : impl_(std::make_unique<Impl>()) {
-    if (std::string e = validate(options, scene); !e.empty()) throw std::invalid_argument(e);
+    if (std::string e = validate(options, scene, nullptr, false); !e.empty())
+        throw std::invalid_argument(e);
     if (context.width() != options.width || context.height() != options.height) {
         throw std::invalid_argument("render context size differs from the render options");
     }
@@ -637,7 +643,8 @@ Eigen::Vector2d ParticleRenderer::pixel_of(const sim::Vec& flume) const {
 
 Image render_image(const sim::Frame& frame, const RenderOptions& options,
                    const sim::SceneInfo& scene) {
-    if (std::string e = validate(options, scene); !e.empty()) throw std::invalid_argument(e);
+    if (std::string e = validate(options, scene, nullptr, false); !e.empty())
+        throw std::invalid_argument(e);
     OffscreenContext context(options.width, options.height);
     Image image;
     {

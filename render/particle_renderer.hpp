@@ -20,7 +20,7 @@ namespace surge::render {
 class OffscreenContext;
 
 struct RenderOptions {
-    int width = 1280;  // [px], even (video), 16..8192
+    int width = 1280;  // [px], 16..8192, even for a video
     int height = 720;
     // "highspeed": a fixed window_length wide window with the force meter (meter_x) 85 % across,
     // "overview": the whole domain, "follow": a window_length wide window on the flow front.
@@ -37,9 +37,10 @@ struct RenderOptions {
 // Empty when the options can be used for this scene, else a message naming the bad option. The
 // CLI calls this before simulating so a typo does not cost a run.
 // `key`, when given, receives the case parameter the problem is in ("render.width", ...; "" for
-// one of the scene's own).
+// one of the scene's own). `video`: the frames also go into an H.264 video, which needs even
+// sides; PNG frames and pictures take any size in range.
 std::string validate(const RenderOptions& options, const sim::SceneInfo& scene,
-                     std::string* key = nullptr);
+                     std::string* key = nullptr, bool video = true);
 
 // "highspeed" when the scene has a force meter (meter_x != 0) and is more than twice as long
 // as the camera's window (a flume whose meter is far from where the flow starts), else

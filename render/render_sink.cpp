@@ -286,7 +286,7 @@ RenderSink::~RenderSink() {
 void RenderSink::begin(const sim::SceneInfo& info) {
     Impl& m = *impl_;
     m.scene = info;
-    if (std::string e = validate(m.options.render, info); !e.empty()) {
+    if (std::string e = validate(m.options.render, info, nullptr, m.options.video); !e.empty()) {
         m.fail(e);
         return;
     }

@@ -215,8 +215,10 @@ std::vector<ParamSpec> make_table() {
              "(highspeed when there is an end wall and the flume is over twice window_length, "
              "else overview).",
              {"auto", "highspeed", "overview", "follow"}),
-        integer("render.width", "1280", "px", "Frame width (even, for the video).", 16, 8192),
-        integer("render.height", "720", "px", "Frame height (even).", 16, 8192),
+        integer("render.width", "1280", "px",
+                "Frame width (even while render.video is on: H.264 needs even sides).", 16, 8192),
+        integer("render.height", "720", "px", "Frame height (even while render.video is on).", 16,
+                8192),
         text("render.color_by", "kind", "Particle colours: 'kind', 'velocity' or 'pressure'.",
              {"kind", "velocity", "pressure"}),
         real("render.color_min", "0.0", "m/s or Pa",

@@ -355,5 +355,31 @@ TEST(Render, ADamagedParticleFileLeavesThePreviousPicturesWhole) {
 }
 #endif
 
+#ifdef SURGE_HAVE_RENDER
+// Odd frame sides are refused only where a video is made (H.264 needs even ones): a run with
+// render.video = false writes its PNG frames at the size asked.
+TEST(RunRender, OddFrameSizesWithoutAVideo) {
+    const auto dir = test::fresh_dir();
+    const std::string sizes =
+        " --end-time 0.01 --set render.width=161 --set render.height=91 --set "
+        "render.camera=overview";
+    auto r = test::run_surge("run " + test::kDamBreak + " --out with_video" + sizes, dir);
+    EXPECT_EQ(r.code, kExitBadInput) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("render.width = 161"));
+    EXPECT_THAT(r.output, HasSubstr("even for the video"));
+    EXPECT_THAT(r.output, HasSubstr("render.video = false"));
+    EXPECT_FALSE(fs::exists(dir / "with_video"));
+    r = test::run_surge(
+        "run " + test::kDamBreak + " --out frames_only" + sizes + " --set render.video=false", dir);
+    ASSERT_EQ(r.code, 0) << r.output;
+    const render::Image frame =
+        render::read_png((dir / "frames_only/frames/frame_00000.png").string());
+    EXPECT_EQ(frame.width, 161);
+    EXPECT_EQ(frame.height, 91);
+    EXPECT_FALSE(fs::exists(dir / "frames_only/dam_break.mp4"));
+    EXPECT_TRUE(fs::exists(dir / "frames_only/contact_sheet.png"));
+}
+#endif
+
 }  // namespace
 }  // namespace surge::cli

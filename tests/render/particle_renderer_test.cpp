@@ -263,6 +263,28 @@ TEST(Validate, RejectsOddAndOutOfRangeSizes) {
     EXPECT_EQ(validate(o, s.info), "");
 }
 
+TEST(Validate, OddSizesNeedNoEvenSidesWithoutAVideo) {
+    const auto s = test::small_scene();
+    RenderOptions o;
+    o.width = 161;
+    o.height = 91;
+    EXPECT_THAT(validate(o, s.info), HasSubstr("even for the video"));
+    EXPECT_EQ(validate(o, s.info, nullptr, false), "");
+    // The range and the pixel bound hold with or without a video.
+    o.width = 15;
+    EXPECT_THAT(validate(o, s.info, nullptr, false), HasSubstr("[16, 8192]"));
+    o.width = 8191;
+    o.height = 8191;
+    EXPECT_THAT(validate(o, s.info, nullptr, false), HasSubstr("more than the renderer takes"));
+    // A picture of odd sides is drawn at that size.
+    o = small_options("overview", "kind");
+    o.width = 161;
+    o.height = 91;
+    const Image image = render_image(s.frame, o, s.info);
+    EXPECT_EQ(image.width, 161);
+    EXPECT_EQ(image.height, 91);
+}
+
 TEST(Validate, RejectsUnknownNames) {
     const auto s = test::small_scene();
     RenderOptions o;
