@@ -99,6 +99,10 @@ TEST(Render, ReproducesAGatedRunsOwnImages) {
     fs::rename(run / "frames", dir / "live_frames");
     auto r = test::run_surge("render run", dir);
     ASSERT_EQ(r.code, 0) << r.output;
+    // One frame per particle file (0.02 s at the case's interval: 5), each compared below.
+    ASSERT_GE(count(dir / "live_frames", ".png"), 5u);
+    ASSERT_EQ(count(dir / "live_frames", ".png"), count(run / "particles", ".vtp"));
+    ASSERT_EQ(count(run / "frames", ".png"), count(dir / "live_frames", ".png"));
     for (const auto& e : fs::directory_iterator(dir / "live_frames"))
         EXPECT_TRUE(test::slurp(e.path()) == test::slurp(run / "frames" / e.path().filename()))
             << e.path().filename();

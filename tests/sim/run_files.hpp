@@ -7,30 +7,52 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 namespace surge::test {
 
-// Numeric rows of a CSV file; '#' lines are skipped, a non-numeric row is the header (stored in
-// *header when given).
+// Numeric rows of a CSV file; '#' lines are skipped, and the first other line is the header
+// when it is not numeric (stored in *header when given). Every later cell must be a number
+// ("nan" and "inf" are read as such, so a check of the values sees them); anything else throws,
+// naming the file and the line, so no row is passed over unseen.
 inline std::vector<std::vector<double>> read_csv(const std::filesystem::path& p,
                                                  std::vector<std::string>* header) {
     std::ifstream f(p);
+    if (!f) throw std::runtime_error(p.string() + ": cannot be read");
     std::string line;
     std::vector<std::vector<double>> rows;
+    bool first = true;
+    int line_no = 0;
     while (std::getline(f, line)) {
+        ++line_no;
         if (line.empty() || line[0] == '#') continue;
         std::stringstream ss(line);
         std::string cell;
         std::vector<std::string> cells;
         while (std::getline(ss, cell, ',')) cells.push_back(cell);
-        if (!std::isdigit(static_cast<unsigned char>(cells[0][0])) && cells[0][0] != '-') {
+        auto number = [](const std::string& c, double& v) {
+            char* end = nullptr;
+            v = std::strtod(c.c_str(), &end);
+            return !c.empty() && end == c.c_str() + c.size();
+        };
+        std::vector<double> r;
+        bool numeric = !cells.empty();
+        for (const auto& c : cells) {
+            double v = 0;
+            numeric = numeric && number(c, v);
+            r.push_back(v);
+        }
+        if (first && !numeric) {
             if (header) *header = cells;
+            first = false;
             continue;
         }
-        std::vector<double> r;
-        for (auto& c : cells) r.push_back(std::stod(c));
+        first = false;
+        if (!numeric)
+            throw std::runtime_error(p.string() + ":" + std::to_string(line_no) +
+                                     ": a cell that is not a number: " + line);
         rows.push_back(r);
     }
     return rows;

@@ -192,18 +192,24 @@ TEST(PaperDebris, ContactModelsAndBodyCountsOnAShortFlume) {
 
 // DEM restitution in isolation (cases/restitution): two bodies meeting head-on in air return
 // -e times their approach velocity; oracle the input e of the spring-dashpot (paper eq. 25).
+// With the adaptive sub-steps (the default) and a fixed 100 per step, as the README's row says.
 TEST(PaperRestitution, HeadOnContactReturnsTheInputRestitution) {
-    for (const char* e : {"0.2", "0.9"}) {
-        const fs::path out = surge::test::test_dir();
-        const Case c = load_case(std::string(SURGE_SOURCE_DIR) + "/cases/restitution",
-                                 {std::string("dem.restitution=") + e});
-        RunOptions opts;
-        opts.out_dir = out.string();
-        ASSERT_TRUE(run_case(c, opts, {}).completed);
-        const auto rows = surge::test::read_csv(out / "probes.csv", nullptr);  // t_s,b0,b1 [m/s]
-        ASSERT_GE(rows.size(), 2u);
-        auto rel = [](const std::vector<double>& row) { return row[1] - row[2]; };
-        const double measured = -rel(rows.back()) / rel(rows.front());
-        EXPECT_NEAR(measured, std::stod(e), 0.01 * std::stod(e)) << "input e = " << e;
-    }
+    for (const char* mode : {"adaptive", "fixed"})
+        for (const char* e : {"0.2", "0.9"}) {
+            SCOPED_TRACE(std::string("dem.substep_mode = ") + mode);
+            const fs::path out = surge::test::test_dir();
+            const Case c = load_case(
+                std::string(SURGE_SOURCE_DIR) + "/cases/restitution",
+                {std::string("dem.restitution=") + e, std::string("dem.substep_mode=") + mode});
+            ASSERT_EQ(c.params.str("dem.substep_mode"), mode);
+            RunOptions opts;
+            opts.out_dir = out.string();
+            ASSERT_TRUE(run_case(c, opts, {}).completed);
+            const auto rows =
+                surge::test::read_csv(out / "probes.csv", nullptr);  // t_s,b0,b1 [m/s]
+            ASSERT_GE(rows.size(), 2u);
+            auto rel = [](const std::vector<double>& row) { return row[1] - row[2]; };
+            const double measured = -rel(rows.back()) / rel(rows.front());
+            EXPECT_NEAR(measured, std::stod(e), 0.01 * std::stod(e)) << "input e = " << e;
+        }
 }

@@ -269,12 +269,17 @@ TEST(Stability, RestoredSnapshotRepeatsTheSameSteps) {
     Scene s = build_scene(c);
     Solver sol(s, SolverConfig::from(c.params, 1));
     while (sol.time() < 0.3) sol.step(0.3 - sol.time());  // bodies sinking, some in contact
+    // The snapshot must hold a contact history for the replay to test it.
+    ASSERT_NE(sol.dem(), nullptr);
+    ASSERT_GT(sol.dem()->stats().contacts_last, 0) << "no contact at the snapshot";
     const SolverSnapshot snap = sol.snapshot();
     for (int k = 0; k < 40; ++k) sol.step(1.0);
     const Particles first = s.particles;
     const RigidBodies bodies_first = s.bodies;
     const double t_first = sol.time();
     const std::int64_t steps_first = sol.stats().steps;
+    const std::int64_t contacts_first = sol.dem()->stats().contacts_last;
+    EXPECT_GT(contacts_first, 0);
 
     sol.restore(snap);
     EXPECT_EQ(sol.time(), snap.time);
@@ -291,7 +296,10 @@ TEST(Stability, RestoredSnapshotRepeatsTheSameSteps) {
     for (std::size_t b = 0; b < bodies_first.count(); ++b) {
         EXPECT_EQ(s.bodies.xc[b], bodies_first.xc[b]) << "body " << b;
         EXPECT_EQ(s.bodies.vc[b], bodies_first.vc[b]) << "body " << b;
+        EXPECT_EQ(s.bodies.angle[b], bodies_first.angle[b]) << "body " << b;
+        EXPECT_EQ(s.bodies.omega[b], bodies_first.omega[b]) << "body " << b;
     }
+    EXPECT_EQ(sol.dem()->stats().contacts_last, contacts_first);
     // The time-step scale is not part of the state: it stays as set.
     sol.scale_dt(0.5);
     sol.restore(snap);
