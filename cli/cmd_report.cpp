@@ -89,6 +89,7 @@ struct CaseRun {
     json summary;
     bool preview = false;  // the report has its preview video (preview_path)
     bool drawn_load = false;  // the report drew its load.png (DIR/<label>/load.png): it had none
+    std::string load_plot_error;  // why the report could not draw it (a damaged load.csv)
 };
 
 // Where the report finds a run's `img`: in the run's folder, or the load plot the report drew
@@ -311,7 +312,7 @@ void remove_stale_run_folders(const fs::path& out, const std::vector<CaseRun>& r
     for (const auto& p : stale) {
         fs::remove_all(p, ec);
         std::cerr << "surge report: removed " << p.string()
-                  << ", an earlier report's pictures of a run this report does not have\n";
+                  << ": an earlier report's pictures, in a folder this report no longer uses\n";
     }
 }
 
@@ -482,6 +483,8 @@ std::string png_damage(const fs::path& p) {
 std::string missing_image(const CaseRun& r, const char* img) {
     if (std::string(img) == "load.png" && !fs::is_regular_file(r.dir / "load.csv"))
         return "No load.png: the run folder has no load.csv to draw it from.";
+    if (std::string(img) == "load.png" && !r.load_plot_error.empty())
+        return "No load.png: not drawn from the run's load.csv: " + r.load_plot_error + ".";
     const json params = r.summary.value("parameters", json::object());
     const bool rendered = !params.is_object() || !params.contains("render.enabled") ||
                           params["render.enabled"] != false;
@@ -921,7 +924,7 @@ bool write_overlay(const std::vector<CaseRun>& runs, const fs::path& to) {
 
 // load.png of a run made without rendering, drawn from its load.csv into `to`; false (said)
 // when it cannot be.
-bool draw_load_plot(const CaseRun& r, const fs::path& to) {
+bool draw_load_plot(CaseRun& r, const fs::path& to) {
 #ifdef SURGE_HAVE_RENDER
     try {
         sim::Params P;
@@ -946,6 +949,7 @@ bool draw_load_plot(const CaseRun& r, const fs::path& to) {
     } catch (const std::exception& e) {
         std::cerr << "surge report: " << r.label
                   << ": no load plot drawn from load.csv: " << e.what() << "\n";
+        r.load_plot_error = e.what();
         return false;
     }
 #else
@@ -1090,6 +1094,11 @@ int write_report(const ReportArgs& a) {
                     fs::create_directories(out / r.label);
                     const fs::path to = out / r.label / img;
                     sim::write_file_atomic(to.string(), read_file(r.dir / img));
+                } else if (!(r.drawn_load && std::string(img) == "load.png")) {
+                    // The run has none now (made again without rendering): an earlier
+                    // report's copy would be a picture of another run.
+                    std::error_code ec;
+                    fs::remove(out / r.label / img, ec);
                 }
         // The previews: a run with a video and PNG frames gets one; one already there from an
         // earlier report of the same run is replaced, and with --no-previews removed, so the
@@ -1100,6 +1109,13 @@ int write_report(const ReportArgs& a) {
             const fs::path pv = preview_path(out, r);
             std::error_code ec;
             fs::remove(pv, ec);
+            // An earlier report's preview of another case in this run's folder (the run folder
+            // now holds a run of another case): the report writes previews only, so it goes.
+            if (earlier_report && fs::is_directory(out / r.label, ec))
+                for (const auto& e : fs::directory_iterator(out / r.label, ec))
+                    if (e.path().filename().string().ends_with("_preview.mp4") &&
+                        e.is_regular_file(ec) && !e.is_symlink(ec))
+                        fs::remove(e.path(), ec);
             if (!a.previews || find_video(r).empty()) continue;
             try {
                 r.preview = write_preview(r, pv);

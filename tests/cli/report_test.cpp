@@ -340,6 +340,60 @@ TEST(Report, PreviewVideoFromTheRunsFrames) {
 }
 #endif
 
+#ifdef SURGE_HAVE_RENDER
+// A report made again over an earlier one keeps no picture of what the runs no longer have: a
+// run made again without rendering loses its copied contact sheet, and a run folder that now
+// holds another case's run loses the earlier case's preview.
+TEST(Report, PicturesTheRunsNoLongerHaveGo) {
+    const auto dir = test::fresh_dir();
+    auto frames = [&](const fs::path& run) {
+        fs::create_directories(run / "frames");
+        for (int i = 0; i < 2; ++i) {
+            render::Image img(32, 18);
+            char name[32];
+            std::snprintf(name, sizeof name, "frame_%05d.png", i);
+            render::write_png((run / "frames" / name).string(), img);
+        }
+    };
+    for (const char* r : {"r1", "r2"}) {
+        test::write_text(dir / "runs" / r / "summary.json", summary("case_a", 17.2).dump(2));
+        test::write_text(dir / "runs" / r / "case_a.mp4", "the run's own video");
+        frames(dir / "runs" / r);
+        render::write_png((dir / "runs" / r / "contact_sheet.png").string(), render::Image(8, 8));
+    }
+    test::write_text(dir / "runs/solo/summary.json", summary("case_c", 9.0).dump(2));
+    render::write_png((dir / "runs/solo/contact_sheet.png").string(), render::Image(8, 8));
+    ReportArgs args;
+    args.run_root = (dir / "runs").string();
+    args.out = (dir / "report").string();
+    ASSERT_EQ(write_report(args), kExitOk);
+    ASSERT_TRUE(fs::is_regular_file(dir / "report/r1/contact_sheet.png"));
+    ASSERT_TRUE(fs::is_regular_file(dir / "report/r1/case_a_preview.mp4"));
+    ASSERT_TRUE(fs::is_regular_file(dir / "report/case_c/contact_sheet.png"));
+    fs::remove(dir / "runs/solo/contact_sheet.png");
+    // r2 made again without rendering: no contact sheet, no video, no frames.
+    fs::remove(dir / "runs/r2/contact_sheet.png");
+    fs::remove(dir / "runs/r2/case_a.mp4");
+    fs::remove_all(dir / "runs/r2/frames");
+    // r1 now holds a run of case_b, as does r3: case_b's two runs are r1 and r3.
+    for (const char* r : {"r1", "r3"}) {
+        fs::remove(dir / "runs" / r / "case_a.mp4");
+        test::write_text(dir / "runs" / r / "summary.json", summary("case_b", 12.0).dump(2));
+        test::write_text(dir / "runs" / r / "case_b.mp4", "the run's own video");
+        frames(dir / "runs" / r);
+    }
+    ASSERT_EQ(write_report(args), kExitOk);
+    EXPECT_FALSE(fs::exists(dir / "report/case_a/contact_sheet.png"));
+    EXPECT_FALSE(fs::exists(dir / "report/case_c/contact_sheet.png"))
+        << "a copy of the contact sheet the run no longer has";
+    EXPECT_FALSE(fs::exists(dir / "report/r2")) << "an earlier report's folder of r2";
+    EXPECT_TRUE(fs::is_regular_file(dir / "report/r1/case_b_preview.mp4"));
+    EXPECT_FALSE(fs::exists(dir / "report/r1/case_a_preview.mp4"))
+        << "the earlier case's preview in the folder of a run of another case";
+    EXPECT_TRUE(fs::is_regular_file(dir / "report/r1/contact_sheet.png"));
+}
+#endif
+
 // A field of the wrong type in a summary shows as missing instead of stopping the report, and
 // a report whose --out would write over another run's folder is refused before it writes.
 TEST(Report, AWronglyTypedFieldShowsAsMissingAndARunFolderIsNotOverwritten) {
@@ -547,6 +601,15 @@ TEST(Report, DrawsTheLoadPlotOfARunMadeWithoutRendering) {
                 HasSubstr("no load plot drawn from load.csv: load.csv: a value that is not a "
                           "finite number"));
     EXPECT_FALSE(fs::exists(dir / "report/hydrostatic/load.png"));
+    // The pages say why, not that the run was made without rendering.
+    for (const char* page : {"report/README.md", "report/index.html"}) {
+        const std::string text = test::slurp(dir / page);
+        EXPECT_THAT(text, HasSubstr("No load.png: not drawn from the run's load.csv: load.csv: a "
+                                    "value that is not a finite number"))
+            << page;
+        EXPECT_THAT(text, Not(HasSubstr("No load.png (the run was made without rendering)")))
+            << page;
+    }
     // Nothing to draw from: no stale plot of an earlier report.
     fs::remove(dir / "runs/hydrostatic/load.csv");
     r = test::run_surge("report runs --out report --no-previews", dir);
