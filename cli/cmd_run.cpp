@@ -424,9 +424,16 @@ int run(const RunArgs& a) {
         const int sig = g_stop_signal;
         sinks = Sinks();  // dropped unfinished: no video or sheet of a run cut short
         discard_staged_output(staged);
-        std::cerr << "surge run: interrupted at t = " << r.time << " s (" << strsignal(sig)
-                  << "); nothing written, the previous outputs in " << out.string()
-                  << " are as they were\n";
+        std::error_code ec;
+        const bool earlier = fs::is_regular_file(out / "summary.json", ec);
+        std::cerr << "surge run: interrupted "
+                  << (r.interrupted_settling
+                          ? std::string("while the deposit settled (nothing cached)")
+                          : "at t = " + shortest(r.time) + " s")
+                  << " (" << strsignal(sig) << "); nothing written"
+                  << (earlier ? ", the previous outputs in " + out.string() + " are as they were"
+                              : "")
+                  << "\n";
         // Ends as the signal would have ended it, so the caller sees the signal.
         stop_on_signal.reset();
         g_stop_signal = 0;

@@ -744,7 +744,8 @@ void validate_case(const Case& c, double end_time) {
     for (const char* k : {"probes.interval", "output.interval"})
         if (P.real(k) > t_end)
             throw CaseError(key_where(c, k) + ": " + k + " = " + format_value(P.real(k)) +
-                            ": expected at most " + end_text);
+                            ": expected at most " + end_text + " (--set " + k + "=" +
+                            format_value(t_end) + " or less, or a later end)");
     if (c.fluid.empty() && n_bodies == 0)  // bodies alone (DEM in air) are a case too
         throw CaseError(f + ": no [[fluid_block]] block and no bodies: expected at least one "
                             "fluid block, [[body]] block or bodies.count > 0");

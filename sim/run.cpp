@@ -214,6 +214,7 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
         deposit = prepare_deposit(c, scene, opts.threads, opts.fresh, opts.stop, announce);
         if (deposit.interrupted) {
             result.interrupted = true;
+            result.interrupted_settling = true;
             return result;  // before any sink began
         }
         if (opts.progress && deposit.used) {

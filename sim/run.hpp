@@ -35,6 +35,7 @@ struct RunOptions {
 struct RunResult {
     bool completed = false;   // reached the end time
     bool interrupted = false;  // stopped by RunOptions::stop; nothing was written
+    bool interrupted_settling = false;  // ... while the deposit settled (nothing cached)
     double time = 0;           // simulated time reached [s]
     bool outputs_ok = true;   // every requested output written
     std::string message;      // instability diagnostic or output failure

@@ -134,6 +134,32 @@ TEST(RunOutputs, AnInterruptedRunLeavesThePreviousOutputsWhole) {
     EXPECT_THAT(said, HasSubstr("surge run: interrupted at t = "));
     EXPECT_THAT(said, HasSubstr("the previous outputs in out are as they were"));
     EXPECT_FALSE(fs::exists(dir / ".out.partial"));
+    // Into a folder no run wrote before: nothing written, and no "previous outputs" claimed.
+    const pid_t first =
+        test::spawn_surge({"run", std::string(SURGE_SOURCE_DIR) + "/cases/dam_break", "--out",
+                           "new", "--threads", "1", "--set", "particles.l0=0.001"},
+                          dir, dir / "new.log");
+    ASSERT_GT(first, 0);
+    ASSERT_TRUE(test::signal_when(
+        first, [&] { return fs::exists(dir / ".new.partial/frames"); }, SIGINT, status));
+    const std::string said_new = test::slurp(dir / "new.log");
+    EXPECT_THAT(said_new, HasSubstr("nothing written"));
+    EXPECT_THAT(said_new, Not(HasSubstr("previous outputs"))) << said_new;
+    EXPECT_FALSE(fs::exists(dir / "new"));
+    // While the deposit settles: said as such, not as a time of the run.
+    const pid_t settling = test::spawn_surge(
+        {"run", std::string(SURGE_SOURCE_DIR) + "/cases/debris_surge", "--out", "debris",
+         "--threads", "1", "--no-render", "--set", "deposit.cache_dir=cache"},
+        dir, dir / "settling.log");
+    ASSERT_GT(settling, 0);
+    ASSERT_TRUE(test::signal_when(
+        settling,
+        [&] { return test::slurp(dir / "settling.log").find("settled now") != std::string::npos; },
+        SIGINT, status))
+        << test::slurp(dir / "settling.log");
+    const std::string said_settling = test::slurp(dir / "settling.log");
+    EXPECT_THAT(said_settling, HasSubstr("interrupted while the deposit settled (nothing cached)"));
+    EXPECT_FALSE(fs::exists(dir / "cache") && !fs::is_empty(dir / "cache"));
     // A run killed outright (SIGKILL: no handler) leaves its staging folder; the next run
     // clears it.
     const pid_t killed =
@@ -520,6 +546,8 @@ TEST(RunOutputs, BadInputLeavesNoFolderBehind) {
     EXPECT_EQ(short_end.code, 2) << short_end.output;
     EXPECT_THAT(short_end.output,
                 HasSubstr("probes.interval = 0.002: expected at most --end-time"));
+    EXPECT_THAT(short_end.output,
+                HasSubstr("(--set probes.interval=1e-300 or less, or a later end)"));
     // The adaptive step's viscous limit counts: nu = 1 m^2/s gives dt = 0.2 l0^2 / nu, about
     // 6e-7 s, so 1000 s would be over 1e9 steps.
     const auto viscous = test::run_surge("run " + kDamBreak +
