@@ -303,7 +303,10 @@ void validate_bodies(const Case& c) {
     const double L = P.real("flume.length"), H = P.real("flume.height");
     double reach = 0;
     for (const auto& o : shape) reach = std::max(reach, o.norm());
-    // Explicit bodies: inside the flume, no two particles of different bodies closer than l0.
+    // Explicit bodies: inside the flume, no two particles of different bodies closer than l0,
+    // and upstream of a gate (its downstream side holds nothing out).
+    const bool has_gate = case_has_gate(P);
+    const double gate = P.real("flume.gate_x");
     std::vector<std::vector<Vec>> placed;
     for (const auto& b : c.bodies) {
         std::vector<Vec> pts;
@@ -313,6 +316,12 @@ void validate_bodies(const Case& c) {
                 x.y() > H)
                 throw CaseError(b.where + ": x, y: the body reaches outside the flume (its "
                                 "particles need their centres at least l0/2 from the walls)");
+            if (has_gate && x.x() > gate - 0.5 * l0 + 1e-9)
+                throw CaseError(b.where + ": x = " + format_value(b.x) +
+                                ": the body reaches into or past the gate at flume.gate_x = " +
+                                format_value(gate) +
+                                " m: expected it upstream of the gate, its particles' centres at "
+                                "least l0/2 from the gate's face");
             pts.push_back(x);
         }
         for (std::size_t k = 0; k < placed.size(); ++k)
@@ -339,11 +348,12 @@ void validate_bodies(const Case& c) {
             double v;
             bool out;
             const char* expected;
-        } edges[] = {
-            {"bodies.region_x0", x0, x0 < 0, "at or downstream of the upstream end, 0"},
-            {"bodies.region_x1", x1, x1 > L, "at or upstream of the end wall, flume.length"},
-            {"bodies.region_y0", y0, y0 < 0, "at or above the bed, 0"},
-            {"bodies.region_y1", y1, y1 > H, "at or below the walls' top, flume.height"}};
+        } edges[] = {{"bodies.region_x0", x0, x0 < 0, "at or downstream of the upstream end, 0"},
+                     {"bodies.region_x1", x1, x1 > (has_gate ? gate : L),
+                      has_gate ? "at or upstream of the gate, flume.gate_x"
+                               : "at or upstream of the end wall, flume.length"},
+                     {"bodies.region_y0", y0, y0 < 0, "at or above the bed, 0"},
+                     {"bodies.region_y1", y1, y1 > H, "at or below the walls' top, flume.height"}};
         for (const auto& e : edges)
             if (e.out)
                 throw CaseError(key_where(c, e.key) + ": " + e.key + " = " + format_value(e.v) +
@@ -709,6 +719,19 @@ void validate_case(const Case& c, double end_time) {
     if (has_gate && gate >= L)
         throw CaseError(key_where(c, "flume.gate_x") + ": flume.gate_x = " + format_value(gate) +
                         ": expected a position inside the flume (0, " + format_value(L) + ")");
+    if (has_gate) {
+        // Its layers (wall, then dummy) must fit before the flume's end, as the end wall's do
+        // outside it; a gate cut short there would be one or two particles thick.
+        const long layers = P.integer("flume.wall_layers") + P.integer("flume.dummy_layers");
+        const long g = std::lround(gate / l0), nx = std::lround(L / l0);
+        if (g + layers > nx)
+            throw CaseError(key_where(c, "flume.gate_x") +
+                            ": flume.gate_x = " + format_value(gate) + ": the gate's " +
+                            std::to_string(layers) + " layers (flume.wall_layers + dummy_layers, " +
+                            format_value(layers * l0) +
+                            " m) do not fit before the flume's end at " + format_value(L) +
+                            " m: expected flume.gate_x <= " + format_value((nx - layers) * l0));
+    }
     const std::string& load_wall = P.str("load.wall");
     if ((load_wall == "gate" && !has_gate) ||
         (load_wall == "end" && !P.flag("flume.end_wall")) ||
@@ -764,8 +787,13 @@ void validate_case(const Case& c, double end_time) {
                << "] m: expected it inside the walls";
             throw CaseError(os.str());
         }
-        if (has_gate && b.x0 < gate - eps && b.x1 > gate + eps)
-            throw CaseError(b.where + ": the block crosses the gate at flume.gate_x");
+        // The gate is a slab of wall then dummy particles downstream of gate_x; its downstream
+        // side holds nothing out, and a block inside the slab would take the gate's particles.
+        if (has_gate && b.x1 > gate + eps)
+            throw CaseError(
+                b.where + ": x1 = " + format_value(b.x1) +
+                ": the block reaches past the gate at flume.gate_x = " + format_value(gate) +
+                " m: expected the fluid upstream of the gate (x1 <= flume.gate_x)");
     }
     check_run_size(c, end_time);  // before the loops below, which walk the lattice
     // A mistyped interval (1e-6 for 1e-2): every sample and frame time ends a step, every frame
@@ -829,6 +857,10 @@ void validate_case(const Case& c, double end_time) {
             throw CaseError(p.where + ": name '" + p.name + "': expected no commas or quotes");
         if (p.kind == "pressure" && (p.x < 0 || p.x > L || p.y < 0 || p.y > H))
             throw CaseError(p.where + ": x, y: expected a point inside the flume");
+        if (p.kind == "front" && (p.origin < 0 || p.origin > L))
+            throw CaseError(p.where + ": origin = " + format_value(p.origin) +
+                            ": expected a position along the flume, in [0, " + format_value(L) +
+                            "] m (the front is measured from it)");
     }
 }
 

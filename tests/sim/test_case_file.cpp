@@ -567,8 +567,50 @@ TEST(CaseFile, TheSettlingGateIsCheckedToo) {
     expect_mentions(error_of("gate_out", kGood, {"flume.gate_x=2.0", "deposit.settle=true"}),
                     {"flume.gate_x", "inside the flume"});
     expect_mentions(error_of("gate_cross", kGood, {"flume.gate_x=0.2", "deposit.settle=true"}),
-                    {"crosses the gate"});
+                    {"x1 = 0.3", "reaches past the gate", "flume.gate_x = 0.2"});
     EXPECT_EQ(error_of("gate_ok", kGood, {"flume.gate_x=0.3", "deposit.settle=true"}), "");
+}
+
+// The gate is a slab of wall then dummy particles downstream of gate_x: everything stays
+// upstream of it (fluid inside the slab would take the gate's particles, and its downstream side
+// holds nothing out), and the slab must fit before the flume's end.
+TEST(CaseFile, EverythingStaysUpstreamOfTheGateAndTheGateFits) {
+    const std::vector<std::string> gate = {"flume.gate_x=0.1", "flume.gate_open_time=0.1"};
+    // A block downstream of gate_x, inside the gate's 6 l0 or beyond it.
+    std::string down = kGood;
+    down.replace(down.find("x0 = 0.0"), 8, "x0 = 0.12");
+    expect_mentions(error_of("gate_down", down, gate), {"reaches past the gate", "upstream"});
+    // The gate's 6 layers (0.06 m) from 0.95 m run past the 1 m flume.
+    std::string near_end = kGood;
+    expect_mentions(
+        error_of("gate_end", near_end, {"flume.gate_x=0.95", "flume.gate_open_time=0.1"}),
+        {"flume.gate_x = 0.95", "6 layers", "do not fit", "expected flume.gate_x <= 0.94"});
+    EXPECT_EQ(error_of("gate_fits", kGood, {"flume.gate_x=0.94", "flume.gate_open_time=0.1"}), "");
+    // A body inside the gate, or past it; one upstream of it loads.
+    const std::string body = std::string(kGood) + "[[body]]\nx = 0.105\ny = 0.25\n";
+    EXPECT_EQ(error_of("body_upstream", body,
+                       {"flume.gate_x=0.3", "flume.gate_open_time=0.1", "bodies.shape=single"}),
+              "");
+    std::string in_gate = std::string(kGood) + "[[body]]\nx = 0.305\ny = 0.25\n";
+    expect_mentions(
+        error_of("body_in_gate2", in_gate,
+                 {"flume.gate_x=0.3", "flume.gate_open_time=0.1", "bodies.shape=single"}),
+        {"x = 0.305", "into or past the gate", "flume.gate_x = 0.3"});
+    // A generation box that runs past the gate.
+    expect_mentions(error_of("region_past_gate", kGood,
+                             {"flume.gate_x=0.3", "flume.gate_open_time=0.1", "bodies.count=2",
+                              "bodies.region_x0=0.05", "bodies.region_x1=0.5",
+                              "bodies.region_y0=0.21", "bodies.region_y1=0.45"}),
+                    {"bodies.region_x1 = 0.5", "upstream of the gate, flume.gate_x"});
+}
+
+TEST(CaseFile, AFrontProbesOriginIsAlongTheFlume) {
+    const std::string probe =
+        std::string(kGood) + "[[probe]]\nkind = \"front\"\nname = \"front\"\norigin = 50\n";
+    expect_mentions(error_of("front_origin", probe), {"origin = 50", "[0, 1] m"});
+    std::string ok = probe;
+    ok.replace(ok.find("origin = 50"), 11, "origin = 0.2");
+    EXPECT_EQ(error_of("front_origin_ok", ok), "");
 }
 
 TEST(CaseFile, AFolderOrDeviceIsNotACaseFile) {
