@@ -582,6 +582,15 @@ bool is_plain_name(const std::string& name) {
            name.find_first_of(std::string("/\\\0", 3)) == std::string::npos;
 }
 
+std::string error_text(const std::exception& e) {
+    std::string m = e.what();
+    if (m.starts_with("[json.exception.")) {
+        const auto close = m.find("] ");
+        if (close != std::string::npos) m.erase(0, close + 2);
+    }
+    return m;
+}
+
 std::string read_file(const fs::path& path) {
     std::ifstream in(path, std::ios::binary);
     if (!in) throw std::runtime_error(path.string() + ": cannot open");

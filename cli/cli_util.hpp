@@ -136,6 +136,10 @@ bool is_plain_name(const std::string& name);
 // The whole file as bytes; throws std::runtime_error naming the path.
 std::string read_file(const std::filesystem::path& path);
 
+// An exception's message for a user: the JSON library's "[json.exception.parse_error.101] "
+// prefix left off (the rest says where and what: "parse error at line 2, column 1: ...").
+std::string error_text(const std::exception& e);
+
 // Shortest text that reads back as the same double ("0.0017859375", "1e-08"): the form a
 // --set value is given in, so a study's grid value and the run's parameter print alike.
 std::string shortest(double v);

@@ -921,7 +921,7 @@ std::vector<Row> measure(const PlannedRun& p, const fs::path& dir, const Outcome
             }
         }
     } catch (const std::exception& e) {
-        if (base.note.empty()) base.note = std::string("summary.json: ") + e.what();
+        if (base.note.empty()) base.note = std::string("summary.json: ") + error_text(e);
     }
 
     std::vector<Row> rows;

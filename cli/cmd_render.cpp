@@ -126,8 +126,8 @@ int render(const RenderArgs& a) {
             try {
                 summary = json::parse(read_file(summary_path));
             } catch (const json::exception& e) {
-                throw std::runtime_error(summary_path.string() + ": not valid JSON (" + e.what() +
-                                         ")");
+                throw std::runtime_error(summary_path.string() + ": not valid JSON (" +
+                                         error_text(e) + ")");
             }
             if (!summary.is_object())
                 throw std::runtime_error(summary_path.string() +
@@ -177,7 +177,7 @@ int render(const RenderArgs& a) {
         try {
             record = load_record(dir, summary, "surge render");
         } catch (const json::exception& e) {  // a field of the wrong type
-            throw std::runtime_error((dir / "summary.json").string() + ": " + e.what());
+            throw std::runtime_error((dir / "summary.json").string() + ": " + error_text(e));
         }
     } catch (const std::exception& e) {
         std::cerr << "surge render: " << e.what() << "\n";

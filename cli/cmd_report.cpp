@@ -407,7 +407,7 @@ std::vector<CaseRun> find_runs(const fs::path& root, int& skipped) {
         } catch (const std::exception& e) {
             ++skipped;
             std::cerr << "surge report: skipping " << (d / "summary.json").string() << ": "
-                      << e.what() << "\n";
+                      << error_text(e) << "\n";
         }
     }
     std::map<std::string, int> per_case;
@@ -459,7 +459,7 @@ std::string rerender_line(const CaseRun& r) {
            << ", " << scalar_text(j.value("frames", json())) << " frames.";
         return os.str();
     } catch (const std::exception& e) {
-        return std::string("render.json: ") + e.what();
+        return std::string("render.json: ") + error_text(e);
     }
 }
 

@@ -232,7 +232,8 @@ TEST(Render, BadInputExitsTwoBeforeWriting) {
     test::write_text(run / "summary.json", "{\"case\":");
     r = test::run_surge("render run --out out4", dir);
     EXPECT_EQ(r.code, kExitBadInput) << r.output;
-    EXPECT_THAT(r.output, HasSubstr("summary.json: not valid JSON"));
+    EXPECT_THAT(r.output, HasSubstr("summary.json: not valid JSON (parse error at line 1"));
+    EXPECT_THAT(r.output, Not(HasSubstr("[json.exception")));
     test::write_text(run / "summary.json", summary);
     EXPECT_FALSE(fs::exists(dir / "out4"));
     // XML that is not well formed: one message, not VTK's log of its parser and pipeline.

@@ -641,6 +641,8 @@ TEST(Report, NoRunsIsBadInput) {
     const auto odd = test::run_surge("report odd --out report", dir);
     EXPECT_EQ(odd.code, kExitBadInput);
     EXPECT_THAT(odd.output, HasSubstr("not a surge run's summary"));
+    EXPECT_THAT(odd.output, HasSubstr("odd/b/summary.json: parse error at line 1"));
+    EXPECT_THAT(odd.output, Not(HasSubstr("[json.exception"))) << "the library's own tag";
     EXPECT_THAT(odd.output, HasSubstr("none of its 2 summary.json files is readable"));
     EXPECT_FALSE(fs::exists(dir / "report"));
 }
