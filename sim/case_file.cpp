@@ -38,10 +38,34 @@ std::string node_where(const std::string& file, const toml::node& n) {
     return os.str();
 }
 
+// What a TOML value is, for an error: `the string "fifty"`, `the number 1.5`, `a table`.
+std::string found_text(const toml::node& n) {
+    std::ostringstream os;
+    if (auto v = n.as_string()) {
+        std::string t = v->get();
+        if (t.size() > 40) t = t.substr(0, 40) + "...";
+        os << "the string \"" << t << "\"";
+    } else if (auto i = n.as_integer()) {
+        os << "the integer " << i->get();
+    } else if (auto d = n.as_floating_point()) {
+        os << "the number " << format_value(d->get());
+    } else if (auto b = n.as_boolean()) {
+        os << (b->get() ? "true" : "false");
+    } else if (n.is_array()) {
+        os << "an array";
+    } else if (n.is_table()) {
+        os << "a table";
+    } else {
+        os << "a date or time";
+    }
+    return os.str();
+}
+
 // TOML node -> ParamValue of the spec's type (integers are accepted for reals).
 ParamValue to_value(const ParamSpec& spec, const toml::node& n, const std::string& where) {
     auto fail = [&](const std::string& what) {
-        return CaseError(where + ": " + spec.key + ": expected " + what);
+        return CaseError(where + ": " + spec.key + ": expected " + what + ", found " +
+                         found_text(n));
     };
     switch (spec.type) {
         case ParamType::Real:

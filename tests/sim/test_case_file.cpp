@@ -124,7 +124,11 @@ TEST(CaseFile, KeyInWrongSectionSuggestsTheRightOne) {
 
 TEST(CaseFile, WrongTypeAndOutOfRange) {
     expect_mentions(error_of("type", std::string(kGood) + "[time]\nend = \"long\"\n"),
-                    {"time.end", "expected a number"});
+                    {"time.end", "expected a number", "found the string \"long\""});
+    expect_mentions(error_of("type_int", std::string(kGood) + "[bodies]\ncount = 2.5\n"),
+                    {"bodies.count: expected an integer, found the number 2.5"});
+    expect_mentions(error_of("type_flag", std::string(kGood) + "[render]\nvideo = [1]\n"),
+                    {"render.video: expected true or false, found an array"});
     expect_mentions(error_of("range", std::string(kGood) + "[mps]\nbeta = 1.5\n"),
                     {"mps.beta", "1.5", "expected a value in"});
     // A width or a thickness that makes the load overflow (1e300 m: inf N, then NaN).
