@@ -116,6 +116,12 @@ std::vector<ParamSpec> make_table() {
              true),
         real("mps.mixed_gamma", "0.1", "",
              "Weight of the PND term in the mixed source term.", 0.0, 1.0),
+        real("mps.mixed_max_speed", "20.0", "m/s",
+             "Holds the mixed source's PND term to the stiffness of this sound speed c: its "
+             "weight is min(mixed_gamma, (c dt / l0)^2), so a small time step does not turn the "
+             "pressure into noise (docs/stability.md); the paper cases stay below it (15.9 m/s at "
+             "most). 0: mixed_gamma at every step.",
+             0.0, 1.0e6),
         real("mps.compressibility", "0.0", "1/Pa",
              "Artificial compressibility added to the PPE diagonal (rho alpha / dt^2); 0 = "
              "incompressible. It softens the water: the hydrostatic tank's wall load is -2.6 % "

@@ -29,6 +29,7 @@ SolverConfig SolverConfig::from(const Params& p, int threads) {
     c.mixed_source = p.str("mps.source") == "mixed";
     c.relaxation = p.real("mps.relaxation");
     c.mixed_gamma = p.real("mps.mixed_gamma");
+    c.mixed_max_speed = p.real("mps.mixed_max_speed");
     c.compressibility = p.real("mps.compressibility");
     c.collision_distance = p.real("mps.collision_distance");
     c.collision_restitution = p.real("mps.collision_restitution");
@@ -438,12 +439,26 @@ void Solver::number_density() {
 
 // Source term: 'pnd'  b_i = relaxation rho/dt^2 (n*_i - n0)/n0          (paper eq. 4-5)
 //              'mixed' b_i = -rho/dt div(u*)_i + gamma rho/dt^2 (n*_i - n0)/n0
+// The mixed source's PND term stiffens as gamma / dt^2: at a small step it turns the PND's
+// particle-scale noise into pressure noise (the still tank at l0 = 5 mm: its bottom pressure
+// -11 % at dt = 5e-5 s, -5,100 % at 2e-5 s, with no other sign of trouble). Its weight is held
+// to the stiffness of a sound speed c, gamma_eff = min(gamma, (c dt / l0)^2), so a smaller
+// step leaves the term's pressure no larger (docs/stability.md, "A time step too small").
 void Solver::pressure_poisson(double dt) {
     Particles& P = scene_.particles;
     const auto n = static_cast<std::ptrdiff_t>(rows_.size());
     rhs_.resize(n);
     const double n0 = k_pnd_.n0, rho = cfg_.density;
-    const double a_pnd = (cfg_.mixed_source ? cfg_.mixed_gamma : cfg_.relaxation) * rho / (dt * dt);
+    double weight = cfg_.mixed_source ? cfg_.mixed_gamma : cfg_.relaxation;
+    if (cfg_.mixed_source && cfg_.mixed_max_speed > 0) {
+        const double c = cfg_.mixed_max_speed * dt / cfg_.l0;
+        if (c * c < weight) {
+            weight = c * c;
+            if (stats_.pnd_term_lowered++ == 0 || weight < stats_.pnd_weight_min)
+                stats_.pnd_weight_min = weight;
+        }
+    }
+    const double a_pnd = weight * rho / (dt * dt);
     const double div_coef = kDim / k_lap_.n0, re = cfg_.re_lap;
     for_owned(row_split_, [&](std::ptrdiff_t k) {
         const std::uint32_t i = rows_[k];

@@ -35,6 +35,9 @@ struct SolverConfig {
     double surface_asymmetry = 0.2;
     bool mixed_source = true;
     double relaxation = 1.0, mixed_gamma = 0.1, compressibility = 0.0;
+    // The mixed source's PND term is held to the stiffness of this sound speed [m/s]:
+    // gamma_eff = min(gamma, (c dt / l0)^2); 0: gamma at every dt (mps.mixed_max_speed).
+    double mixed_max_speed = 20.0;
     double collision_distance = 0.5, collision_restitution = 0.2;  // [l0], [-]
     double skin = 0.5;                                             // [l0]
     // Fluid centres stay within the wall faces: y >= 0 (bed), x_lo <= x <= x_hi (end walls;
@@ -66,6 +69,8 @@ struct SolverStats {
     std::int64_t ppe_iterations = 0;  // total
     int ppe_iterations_max = 0;
     int ppe_not_converged = 0;
+    std::int64_t pnd_term_lowered = 0;  // steps whose mixed-source PND weight was held down
+    double pnd_weight_min = 0;          // the least weight used in such a step (else gamma)
     std::int64_t neighbour_rebuilds = 0;
     std::int64_t collisions = 0;  // pairs corrected by the collision model
     std::int64_t wall_penetrations = 0;  // fluid particle-steps put back on a wall face

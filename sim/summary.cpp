@@ -84,6 +84,8 @@ Json solver_summary(const SolverStats& st, const Params& P, double simulated_tim
     return {{"ppe_iterations_mean", st.steps ? double(st.ppe_iterations) / st.steps : 0.0},
             {"ppe_iterations_max", st.ppe_iterations_max},
             {"ppe_not_converged", st.ppe_not_converged},
+            {"pnd_term_lowered_steps", st.pnd_term_lowered},
+            {"pnd_weight_min", st.pnd_term_lowered ? st.pnd_weight_min : 0.0},
             {"ppe_unknowns_last", st.unknowns_last},
             {"ppe_nonzeros_last", st.nonzeros_last},
             {"ppe_coarse_unknowns_last", st.coarse_last},

@@ -307,6 +307,44 @@ TEST(Stability, RestoredSnapshotRepeatsTheSameSteps) {
     EXPECT_THROW(sol.scale_dt(0.0), std::invalid_argument);
 }
 
+// The mixed source's PND term stiffens as gamma / dt^2: the still tank at l0 = 10 mm with a fixed
+// dt = 1e-5 s (100 times below its dt_max) with gamma at every step loads its wall with noise
+// (measured -18 % on average, swinging 10-22 N) and exits 0. Held to the stiffness of
+// mps.mixed_max_speed (20 m/s: here a weight of 4e-4 at every step), the load is the still
+// water's, 0.5 rho g H^2 w = 19.62 N, within 5 % (measured -3.3 %) and steady.
+TEST(Stability, ASmallTimeStepLeavesTheMixedSourcesPressureWhole) {
+    const double still = 0.5 * 1000.0 * 9.81 * 0.2 * 0.2 * 0.1;
+    auto run = [&](const std::string& cap, nlohmann::json& summary) {
+        const Case c =
+            load_case(kCases + "hydrostatic", {"particles.l0=0.01", "time.dt_mode=fixed",
+                                               "time.dt=1e-5", "mps.mixed_max_speed=" + cap});
+        const fs::path out = out_dir("small_dt_" + cap);
+        RunOptions o;
+        o.out_dir = out.string();
+        o.end_time = 0.2;
+        const RunResult r = run_case(c, o, {});
+        EXPECT_TRUE(r.completed) << r.message;
+        summary = read_json(out / "summary.json");
+        return window_stats(read_csv(out / "load.csv", nullptr), 1, 0.1, 0.21);
+    };
+    nlohmann::json held, free;
+    const auto [mean, sd] = run("20", held);
+    const auto [mean0, sd0] = run("0", free);
+    std::printf(
+        "[small dt] wall load, second half: held %.2f N (sd %.3f), gamma at every step "
+        "%.2f N (sd %.2f); still water %.2f N\n",
+        mean, sd, mean0, sd0, still);
+    EXPECT_NEAR(mean / still, 1.0, 0.05);
+    EXPECT_LT(sd / mean, 0.02);
+    EXPECT_EQ(held["solver"]["pnd_term_lowered_steps"], held["steps"]);
+    EXPECT_NEAR(held["solver"]["pnd_weight_min"].get<double>(), std::pow(20 * 1e-5 / 0.01, 2),
+                1e-12);
+    // Without the hold the noise the stability tests look for, with exit 0.
+    EXPECT_GT(sd0 / mean0, 0.05) << "gamma at every step no longer fails here: the test needs "
+                                    "a smaller dt";
+    EXPECT_EQ(free["solver"]["pnd_term_lowered_steps"], 0);
+}
+
 // The dam break at a fixed dt = 2 ms (4 times the case's dt_max) throws a particle more than a
 // diameter in one step (docs/stability.md: at 0.048 s); the diagnostic names it and the
 // remedy. It is the scheme's failure, not a flow that fast: water falling freely from rest
