@@ -600,6 +600,10 @@ std::string read_file(const fs::path& path) {
     return s.str();
 }
 
+std::string count_of(std::size_t n, const std::string& noun) {
+    return std::to_string(n) + " " + noun + (n == 1 ? "" : "s");
+}
+
 std::string shortest(double v) {
     char buf[64];
     const auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, v);

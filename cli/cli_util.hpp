@@ -144,6 +144,9 @@ std::string error_text(const std::exception& e);
 // --set value is given in, so a study's grid value and the run's parameter print alike.
 std::string shortest(double v);
 
+// "1 run", "3 runs": a count and its noun (the plural adds an s).
+std::string count_of(std::size_t n, const std::string& noun);
+
 // Text for a Markdown table cell: '|' escaped, newlines as spaces, < > & as entities (so a
 // description is shown, never read as HTML).
 std::string md_cell(const std::string& s);

@@ -1068,8 +1068,8 @@ int bench(const BenchArgs& a) {
             std::cerr << "surge bench: " << err << "\n";
             return kExitBadInput;
         }
-        std::cout << "study " << study.name << " (" << a.study << "): " << runs.size()
-                  << " runs -> " << out.string() << "\n";
+        std::cout << "study " << study.name << " (" << a.study
+                  << "): " << count_of(runs.size(), "run") << " -> " << out.string() << "\n";
         for (std::size_t i = 0; i < runs.size(); ++i) {
             std::cout << "  [" << i + 1 << "] " << runs[i].name << ": "
                       << runs[i].case_path.string();
@@ -1118,8 +1118,8 @@ int bench(const BenchArgs& a) {
         std::cerr << "surge bench: " << err << "\n";
         return kExitBadInput;
     }
-    std::cerr << "surge bench: study " << study.name << ": " << runs.size() << " runs -> "
-              << out.string() << "\n";
+    std::cerr << "surge bench: study " << study.name << ": " << count_of(runs.size(), "run")
+              << " -> " << out.string() << "\n";
 
     const auto start = std::chrono::steady_clock::now();
     // Rows of each finished run, by plan index; gathered in plan order for the results.

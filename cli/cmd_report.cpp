@@ -200,6 +200,30 @@ std::string count_text(const json& j, const char* key) {
     return v.is_number_integer() ? std::to_string(v.get<long long>()) : std::string(kMissing);
 }
 
+// "2 thread(s)", and where parallel.adapt_threads moved the team, the share of the steps each
+// team took ("2 thread(s) (the team: 2 for 97 % of the steps, 1 for 3 %)"): the count asked for
+// is not always the one that ran.
+std::string threads_text(const json& s) {
+    std::string t = count_text(s, "threads") + " thread(s)";
+    const json p = s.is_object() ? s.value("parallel", json::object()) : json::object();
+    const json by = p.is_object() ? p.value("steps_by_team", json::object()) : json::object();
+    if (!by.is_object() || by.size() < 2) return t;
+    double total = 0;
+    for (const auto& [team, n] : by.items())
+        if (n.is_number()) total += n.get<double>();
+    if (!(total > 0)) return t;
+    std::string parts;
+    for (const auto& [team, n] : by.items()) {
+        if (!n.is_number()) continue;
+        std::ostringstream share;
+        share.precision(2);
+        share << 100.0 * n.get<double>() / total;
+        parts += (parts.empty() ? "" : ", ") + team + " for " + share.str() +
+                 (parts.empty() ? " % of the steps" : " %");
+    }
+    return t + " (the team: " + parts + ")";
+}
+
 std::string scalar_text(const json& v) {
     if (v.is_string()) return v.get<std::string>();
     if (v.is_null()) return kMissing;
@@ -702,8 +726,8 @@ std::string html_report(const std::vector<CaseRun>& runs, const Columns& cols, c
         h << "<p>Status <b>" << html(status_text(s)) << "</b>; simulated "
           << plain(num(s, "simulated_time_s")) << " s of " << plain(num(s, "end_time_s"))
           << " s in " << count_text(s, "steps") << " steps; wall time "
-          << plain(num(s, "wall_time_s")) << " s on " << count_text(s, "threads")
-          << " thread(s). Particles: " << html(particles_detail(s)) << ". Folder <code>"
+          << plain(num(s, "wall_time_s")) << " s on " << html(threads_text(s))
+          << ". Particles: " << html(particles_detail(s)) << ". Folder <code>"
           << html(relative_link(r.dir, out)) << "</code>.</p>\n";
         if (s.contains("stability") && s["stability"].is_object()) {
             const json ev = s["stability"].value("events", json::array());
@@ -822,8 +846,8 @@ std::string markdown_report(const std::vector<CaseRun>& runs, const Columns& col
         m << "Status **" << md_cell(status_text(s)) << "**; simulated "
           << plain(num(s, "simulated_time_s")) << " s of " << plain(num(s, "end_time_s"))
           << " s in " << count_text(s, "steps") << " steps; wall time "
-          << plain(num(s, "wall_time_s")) << " s on " << count_text(s, "threads")
-          << " thread(s). Particles: " << md_cell(particles_detail(s)) << ". Folder `"
+          << plain(num(s, "wall_time_s")) << " s on " << md_cell(threads_text(s))
+          << ". Particles: " << md_cell(particles_detail(s)) << ". Folder `"
           << relative_link(r.dir, out) << "`.\n\n";
         if (s.contains("stability") && s["stability"].is_object())
             for (const auto& e : s["stability"].value("events", json::array()))

@@ -329,6 +329,17 @@ int run(const RunArgs& a) {
     double case_end_time = -1;  // the case's own, before --end-time
     try {
         c = sim::load_case(a.case_path, a.sets, a.end_time);  // --end-time replaces time.end
+        // Two flags that say opposite things: refused, rather than one of them quietly winning.
+        if (a.end_time > 0 && c.params.source_of("time.end") == "--set" &&
+            c.params.real("time.end") != a.end_time)
+            throw sim::CaseError("--end-time " + shortest(a.end_time) +
+                                 " and --set time.end=" + shortest(c.params.real("time.end")) +
+                                 " both set the run's end: expected one of them");
+        if (a.no_render && c.params.source_of("render.enabled") == "--set" &&
+            c.params.flag("render.enabled"))
+            throw sim::CaseError(
+                "--no-render and --set render.enabled=true: expected one of them (--no-render "
+                "switches every image output off)");
         case_end_time = c.params.real("time.end");
         // What the run does, in the parameters summary.json records (and a re-render or a
         // report reads): the end it runs to, and no images when --no-render says so.

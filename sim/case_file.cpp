@@ -411,7 +411,13 @@ Case load_case(const std::string& path, const std::vector<std::string>& override
         const auto eq = o.find('=');
         if (eq == std::string::npos || eq == 0)
             throw CaseError("--set '" + o + "': expected key=value");
-        const std::string key = o.substr(0, eq);
+        // "key = value" (a shell quote keeps the spaces) means key=value.
+        const auto trim = [](std::string t) {
+            const auto a = t.find_first_not_of(" \t"), b = t.find_last_not_of(" \t");
+            return a == std::string::npos ? std::string() : t.substr(a, b - a + 1);
+        };
+        const std::string key = trim(o.substr(0, eq)), value = trim(o.substr(eq + 1));
+        if (key.empty()) throw CaseError("--set '" + o + "': expected key=value");
         if (const auto [it, fresh] = given.emplace(key, o); !fresh)
             throw CaseError("--set " + key + ": given twice ('" + it->second + "' and '" + o +
                             "'): expected each key once");
@@ -422,7 +428,7 @@ Case load_case(const std::string& path, const std::vector<std::string>& override
                             "]] blocks, which --set cannot change (expected a [section] key; "
                             "edit the block, or a case that extends this one)");
         if (!spec) throw CaseError("--set: " + unknown_parameter(key));
-        c.params.set(key, parse_value(*spec, o.substr(eq + 1), "--set"), "--set");
+        c.params.set(key, parse_value(*spec, value, "--set"), "--set");
     }
     c.name = c.params.str("case.name");
     if (c.name.empty()) {  // the folder's own name, also for ".", "x/." or a bare case.toml
@@ -530,6 +536,18 @@ std::vector<Vec> case_body_shape(const Case& c) {
     const double l0 = P.real("particles.l0");
     const std::string shape = P.str("bodies.shape");
     std::vector<Vec> off;
+    // A key the shape does not read would be ignored without a word (offsets written for a
+    // 'plus' body): refused, naming the shape that reads it.
+    const bool has_offsets = P.str("bodies.offsets").find_first_not_of(" \t;") != std::string::npos;
+    if (shape != "custom" && has_offsets)
+        throw CaseError(key_where(c, "bodies.offsets") +
+                        ": bodies.offsets is set, but bodies.shape = '" + shape +
+                        "' does not use it; expected bodies.shape = 'custom' (its particles "
+                        "are the offsets), or no bodies.offsets");
+    if (shape != "disc" && P.real("bodies.radius") != 0)
+        throw CaseError(key_where(c, "bodies.radius") + ": bodies.radius = " +
+                        format_value(P.real("bodies.radius")) + ", but bodies.shape = '" + shape +
+                        "' does not use it; expected bodies.shape = 'disc', or bodies.radius = 0");
     if (shape == "custom") {
         std::stringstream ss(P.str("bodies.offsets"));
         std::string item;

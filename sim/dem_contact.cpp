@@ -120,6 +120,11 @@ void BodyContacts::accumulate(const MemberState& s, double h, BodyLoads& loads) 
         loads.torque[B] -= cross(rb, f);
         ++loads.contacts;
         loads.max_overlap = std::max(loads.max_overlap, dn);
+        if (dn > loads.body_overlap) {
+            loads.body_overlap = dn;
+            loads.deep_a = static_cast<int>(std::min(A, B));
+            loads.deep_b = static_cast<int>(std::max(A, B));
+        }
     }
 }
 

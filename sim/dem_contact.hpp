@@ -93,12 +93,17 @@ struct BodyLoads {
     std::vector<Vec> force;      // [N]
     std::vector<double> torque;  // about the body centre [N m]
     std::int64_t contacts = 0;
-    double max_overlap = 0;  // [m]
+    double max_overlap = 0;  // [m], body-body and surface contacts
+    // The deepest body-body overlap [m] and its two bodies (deep_a < deep_b; -1: none).
+    double body_overlap = 0;
+    int deep_a = -1, deep_b = -1;
     void reset(std::size_t bodies) {
         force.assign(bodies, Vec::Zero());
         torque.assign(bodies, 0.0);
         contacts = 0;
         max_overlap = 0;
+        body_overlap = 0;
+        deep_a = deep_b = -1;
     }
 };
 

@@ -138,6 +138,9 @@ void DemSubstepper::advance(Particles& p, RigidBodies& b, double dt, const Vec& 
                 return true;
         return false;
     };
+    const double diameter = member_diameter(opt_, l0_);
+    stats_.body_overlap_last = 0;
+    stats_.body_overlap_a = stats_.body_overlap_b = -1;
     for (int step = 0; step < n; ++step) {
         if (step > 0 && gone()) break;
         update_members(b);
@@ -161,7 +164,13 @@ void DemSubstepper::advance(Particles& p, RigidBodies& b, double dt, const Vec& 
             b.angle[body] += h * b.omega[body];
         }
         stats_.max_overlap_ratio = std::max(stats_.max_overlap_ratio, loads_.max_overlap / l0_);
+        if (loads_.body_overlap / diameter > stats_.body_overlap_last) {
+            stats_.body_overlap_last = loads_.body_overlap / diameter;
+            stats_.body_overlap_a = loads_.deep_a;
+            stats_.body_overlap_b = loads_.deep_b;
+        }
     }
+    stats_.body_overlap_max = std::max(stats_.body_overlap_max, stats_.body_overlap_last);
     for (auto& a : b.angle) a = std::remainder(a, 2 * std::numbers::pi);
     vc_end_ = b.vc;
     omega_end_ = b.omega;

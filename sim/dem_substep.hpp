@@ -80,6 +80,12 @@ struct DemStats {
     int substeps_last = 0;
     std::int64_t contacts_last = 0;  // body-body + surface contacts in the last sub-step
     double max_overlap_ratio = 0;    // largest overlap / l0 seen so far (whole run)
+    // Body-body contacts only, as a fraction of the contact diameter D: the deepest overlap in
+    // the last advance() (its bodies, -1: none) and in the whole run. 1 is two members of
+    // different bodies at one point: the contact did not stop the bodies, they pass through
+    // each other (the solver's stability.max_body_overlap check).
+    double body_overlap_last = 0, body_overlap_max = 0;
+    int body_overlap_a = -1, body_overlap_b = -1;
     std::int64_t list_rebuilds = 0;  // Verlet list rebuilds (whole run)
 };
 

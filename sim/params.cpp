@@ -102,10 +102,12 @@ std::vector<ParamSpec> make_table() {
              "Free-surface detection: 'pnd' (PND threshold only) or 'distribution' (also marks "
              "particles whose neighbours are one-sided).",
              {"pnd", "distribution"}),
-        positive("mps.surface_asymmetry", "0.2", "",
-                 "With surface_check = 'distribution': |sum w r_ij/|r_ij|| / n0 above this "
-                 "marks a surface particle.",
-                 10.0),
+        real("mps.surface_asymmetry", "0.2", "",
+             "With surface_check = 'distribution': |sum w r_ij/|r_ij|| / n0 above this marks a "
+             "surface particle. Below 0.1 the interior's own lattice noise marks it (at 0.05 "
+             "the still tank marks 853 of its 1,780 fluid particles and goes unstable); above 1 "
+             "nothing can be marked.",
+             0.1, 1.0),
         text("mps.source", "mixed",
              "PPE source term: 'pnd' (Koshizuka-Oka: PND deviation) or 'mixed' (velocity "
              "divergence plus a PND term, Tanaka-Masunaga / Kondo-Koshizuka). 'pnd' measured "
@@ -291,6 +293,13 @@ std::vector<ParamSpec> make_table() {
         // ---- stability watch
         positive("stability.max_step_displacement", "1.0", "l0",
                  "A particle moving more than this in one step stops the run.", 100.0),
+        real("stability.max_body_overlap", "0.95", "D",
+             "Two bodies' member particles overlapping by more than this fraction of their "
+             "contact diameter D (dem.contact_diameter) stop the run: at 1 they sit on one "
+             "point, the contact's normal is lost and the bodies pass into each other (the "
+             "paper's soft springs, 1 N/mm, do not stop two plus-bodies meeting at 4 m/s). 0: "
+             "off. The debris cases over five deposits reach at most 0.85.",
+             0.0, 1.0),
         flag("stability.check_energy", "true",
              "Stop when the kinetic energy exceeds what gravity can supply (exploding run)."),
         integer("stability.ppe_not_converged_steps", "5", "steps",
@@ -320,10 +329,10 @@ std::vector<ParamSpec> make_table() {
         real("bodies.radius", "0.0", "m", "Radius of 'disc' bodies.", 0.0),
         text("bodies.offsets", "",
              "'custom' shape: particle offsets in units of l0, 'x,y; x,y; ...'."),
-        positive("bodies.density", "1140.0", "kg/m^3",
-                 "Body density (paper: Sakurajima pumice, 1.14 g/cm^3; at most mercury's twice, "
-                 "as fluid.density).",
-                 30000.0),
+        real("bodies.density", "1140.0", "kg/m^3",
+             "Body density (paper: Sakurajima pumice, 1.14 g/cm^3; from air to mercury's "
+             "twice, as fluid.density).",
+             1.0, 30000.0),
         real("bodies.region_x0", "0.0", "m", "Generation box: upstream end."),
         real("bodies.region_x1", "0.0", "m", "Generation box: downstream end."),
         real("bodies.region_y0", "0.0", "m", "Generation box: bottom (above the bed)."),

@@ -509,9 +509,11 @@ RunResult run_case(const Case& c, const RunOptions& opts, const std::vector<Fram
                 // residual at every dt, 19 retries down to dt x 2e-6 before, 2026-12-24).
                 const bool ppe_again = e.quantity() == "ppe_not_converged" && !retries.empty() &&
                                        retries.back().quantity == "ppe_not_converged";
-                // Water running off an open end is not an instability a smaller step cures.
+                // Water running off an open end is not an instability a smaller step cures, nor
+                // are bodies too fast for their contact springs (the DEM's sub-steps already
+                // resolve the contact; a halved step gives the same overlap).
                 if (!reduce_dt || retries.size() >= max_retries || e.quantity() == "time_step" ||
-                    e.quantity() == "open_end" || ppe_again) {
+                    e.quantity() == "open_end" || e.quantity() == "body_overlap" || ppe_again) {
                     result.completed = false;
                     failed_quantity = e.quantity();
                     result.message = e.what();

@@ -53,6 +53,7 @@ SolverConfig SolverConfig::from(const Params& p, int threads) {
     c.diffusion_number = p.real("time.diffusion_number");
     c.max_step_displacement = p.real("stability.max_step_displacement");
     c.check_energy = p.flag("stability.check_energy");
+    c.max_body_overlap = p.real("stability.max_body_overlap");
     c.ppe_fail_steps = static_cast<int>(p.integer("stability.ppe_not_converged_steps"));
     c.accel_cap = p.real("mps.accel_cap");
     c.accel_cap_fluid = p.str("mps.accel_cap_applies") == "all";
@@ -688,6 +689,13 @@ void Solver::check_stability(double dt) {
     // The fastest mobile particle's speed, found in this pass over them: next_dt's Courant
     // limit for the next step reads it.
     stats_.max_speed = std::sqrt(umax2);
+    if (stats_.max_speed > stats_.max_speed_run) {
+        stats_.max_speed_run = stats_.max_speed;
+        stats_.max_speed_time = time_ + dt;
+    }
+    if (dem_ && cfg_.max_body_overlap > 0 &&
+        dem_->stats().body_overlap_last > cfg_.max_body_overlap)
+        fail_body_overlap(dt);
     if (cfg_.check_energy) {
         // Work of gravity since the start bounds the kinetic energy (viscosity and collisions
         // only remove energy); allow a factor 2 and one particle-diameter drop of slack.
@@ -731,6 +739,41 @@ void Solver::check_stability(double dt) {
            << "; a smaller time step helps only when the pressure field itself is stiff";
         throw InstabilityError(os.str(), "ppe_not_converged", stats_.steps + 1, time_ + dt);
     }
+}
+
+// Two bodies whose members came within (1 - max_body_overlap) D of each other: the DEM contact
+// did not stop them. A linear spring stops a member pair closing at v within one contact
+// diameter only if v < D sqrt(k_n / m_eff), m_eff the bodies' reduced mass (1.9 m/s for two of
+// the paper's plus-bodies, 27.9 g each, at 1 N/mm; several member pairs in touch at once stop
+// somewhat faster bodies). Past that the members pass each other and the bodies end up inside
+// each other (the restitution case at 2 m/s each way: stuck; at 10 m/s: through), with exit 0
+// until this check. At 0.95 D the contact's normal, d / |d|, is already set by a few tenths of a
+// millimetre.
+void Solver::fail_body_overlap(double dt) const {
+    const DemStats& d = dem_->stats();
+    const RigidBodies& B = scene_.bodies;
+    const auto a = static_cast<std::size_t>(d.body_overlap_a),
+               b = static_cast<std::size_t>(d.body_overlap_b);
+    const double diameter = cfg_.dem.contact_diameter > 0 ? cfg_.dem.contact_diameter : cfg_.l0;
+    const double m_eff = B.mass[a] * B.mass[b] / (B.mass[a] + B.mass[b]);
+    const double v_stop = diameter * std::sqrt(cfg_.contact.k_n / m_eff);
+    std::ostringstream os;
+    os.precision(3);
+    os << "unstable at step " << stats_.steps + 1 << ", t = " << std::setprecision(6) << time_ + dt
+       << " s: bodies " << a << " and " << b << " (centres (" << B.xc[a].x() << ", " << B.xc[a].y()
+       << ") and (" << B.xc[b].x() << ", " << B.xc[b].y()
+       << ") m) pass into each other: two of their member particles overlap by "
+       << std::setprecision(3) << d.body_overlap_last
+       << " of the contact diameter D = " << diameter * 1e3
+       << " mm, more than stability.max_body_overlap = " << cfg_.max_body_overlap
+       << ". Their centres close at " << (B.vc[a] - B.vc[b]).norm()
+       << " m/s now; a member pair of these bodies stops within D only below about " << v_stop
+       << " m/s (D sqrt(dem.k_n / m_eff), dem.k_n = " << cfg_.contact.k_n
+       << " N/m, m_eff = " << m_eff * 1e3 << " g). Try: stiffer springs (dem.k_n and dem.k_s)"
+       << (cfg_.dem.max_accel > 0 ? ", a larger dem.accel_cap (it caps the contact's deceleration)"
+                                  : "")
+       << ", slower bodies, or stability.max_body_overlap = 0 to let them pass";
+    throw InstabilityError(os.str(), "body_overlap", stats_.steps + 1, time_ + dt);
 }
 
 // What sets the time step, as a remedy: in fixed mode time.dt; else the smallest of the

@@ -52,6 +52,7 @@ struct SolverConfig {
     double dt_fixed = 1e-4, dt_max = 1e-3, courant = 0.2, diffusion_number = 0.2;
     double max_step_displacement = 1.0;  // [l0]
     bool check_energy = true;
+    double max_body_overlap = 0.95;  // [contact diameter], 0 = off
     int ppe_fail_steps = 5;  // consecutive non-converged PPE solves that stop the run, 0 = never
     double accel_cap = 10.0;  // [g], 0 = off
     bool accel_cap_fluid = false;  // the cap also limits fluid particles
@@ -81,7 +82,9 @@ struct SolverStats {
     int coarse_last = 0;               // two-level coarse unknowns (0: Jacobi, or it fell back)
     std::int64_t coarse_analyses = 0;  // steps whose coarse pattern changed (analysed anew)
     std::int64_t coarse_factorisations = 0;  // steps whose coarse matrix was formed anew
-    double max_speed = 0;
+    double max_speed = 0;       // the fastest mobile particle after the last step [m/s]
+    double max_speed_run = 0;   // ... after any step of the run [m/s], and when
+    double max_speed_time = 0;  // [s]
     double residual_last = 0;
     std::int64_t capped = 0;  // particle-steps whose acceleration the cap limited
     int capped_last = 0;
@@ -91,8 +94,8 @@ struct SolverStats {
 
 // Thrown when the run goes unstable: the message says what, where and what to try. quantity()
 // names what failed in one word ("non_finite", "displacement", "left_domain", "open_end", "energy",
-// "ppe_not_converged"; the run loop's "time_step", sim/run.cpp), for summary.json; step() and
-// time() say when.
+// "body_overlap", "ppe_not_converged"; the run loop's "time_step", sim/run.cpp), for summary.json;
+// step() and time() say when.
 class InstabilityError : public std::runtime_error {
 public:
     InstabilityError(const std::string& message, std::string quantity, std::int64_t step,
@@ -175,6 +178,7 @@ private:
     void body_no_penetration();
     void acceleration_cap(double dt);
     void check_stability(double dt);
+    [[noreturn]] void fail_body_overlap(double dt) const;  // the "body_overlap" diagnostic
 
     Scene& scene_;
     SolverConfig cfg_;

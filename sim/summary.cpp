@@ -102,7 +102,9 @@ Json solver_summary(const SolverStats& st, const Params& P, double simulated_tim
             {"dt_min_s", st.steps ? st.dt_min : 0.0},
             {"dt_max_s", st.dt_max},
             {"dt_mean_s", st.steps ? simulated_time / st.steps : 0.0},
-            {"max_speed_m_s", st.max_speed}};
+            {"max_speed_m_s", st.max_speed_run},  // the run's, checked after each step
+            {"max_speed_time_s", st.max_speed_time},
+            {"speed_last_m_s", st.max_speed}};  // the last step's fastest particle
 }
 
 Json dem_summary(const Solver& solver, const Scene& scene, const Params& P) {
@@ -119,6 +121,7 @@ Json dem_summary(const Solver& solver, const Scene& scene, const Params& P) {
         b["substeps_last"] = d->stats().substeps_last;
         b["contacts_last"] = d->stats().contacts_last;
         b["max_overlap_over_l0"] = d->stats().max_overlap_ratio;
+        b["body_overlap_max_over_diameter"] = d->stats().body_overlap_max;
     }
     return b;
 }

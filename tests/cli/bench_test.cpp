@@ -865,7 +865,7 @@ TEST(Bench, DryRunChecksEveryCommittedStudyAndWritesNothing) {
         ++studies;
         const auto r = test::run_surge("bench '" + e.path().string() + "' --dry-run", dir);
         EXPECT_EQ(r.code, 0) << e.path() << "\n" << r.output;
-        EXPECT_THAT(r.output, HasSubstr(" runs -> "));
+        EXPECT_THAT(r.output, ::testing::ContainsRegex(" runs? -> "));
         EXPECT_THAT(r.output, HasSubstr("  [1] "));
     }
     EXPECT_GE(studies, 5);

@@ -894,6 +894,12 @@ TEST(RunCommandLine, OptionsAndCommandsSayWhatWasExpected) {
               "surge run: --set: a value is missing after it; "
               "expected key=value"},
              {"run --dry-run", "surge run: no case given: expected it on the command line"},
+             // Two options that say opposite things: neither wins quietly.
+             {"run " + kDamBreak + " --dry-run --end-time 0.1 --set time.end=0.15",
+              "surge run: --end-time 0.1 and --set time.end=0.15 both set the run's end: "
+              "expected one of them"},
+             {"run " + kDamBreak + " --dry-run --no-render --set render.enabled=true",
+              "surge run: --no-render and --set render.enabled=true: expected one of them"},
              {"",
               "surge: expected a command: one of run, params, render, report, bench, "
               "compare (see surge --help)"},
@@ -916,6 +922,14 @@ TEST(RunCommandLine, OptionsAndCommandsSayWhatWasExpected) {
         test::run_surge("run --set particles.l0=0.01 " + kDamBreak + " --dry-run", dir);
     EXPECT_EQ(set_first.code, 0) << set_first.output;
     EXPECT_THAT(set_first.output, HasSubstr("particles.l0 = 0.01   (--set)"));
+    // "key = value" in one quoted --set is key=value; the same end given both ways agrees.
+    const auto spaced =
+        test::run_surge("run " + kDamBreak +
+                            " --dry-run --set ' particles.l0 = 0.01 ' --end-time 0.1 "
+                            "--set time.end=0.1",
+                        dir);
+    EXPECT_EQ(spaced.code, 0) << spaced.output;
+    EXPECT_THAT(spaced.output, HasSubstr("particles.l0 = 0.01   (--set)"));
     // A folder name longer than a file name may be (255 bytes) is bad input, named.
     const std::string long_name(300, 'a');
     const auto too_long = test::run_surge("run " + kDamBreak + " --out " + long_name, dir);

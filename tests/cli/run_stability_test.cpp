@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "cli_test_util.hpp"
@@ -63,14 +64,19 @@ TEST(RunStability, ACollapsedTimeStepStopsTheRunAtOnce) {
     EXPECT_THAT(far.output, HasSubstr("m/s at the step's start"));
 }
 
-// Bodies 1e-8 as dense as air are flung apart within one step's DEM sub-steps: the sub-steps
-// stop and the step's checks stop the run (exit 3, a diagnostic). It died of std::bad_alloc
-// (exit 134), sizing the contact grid to the bodies' spread.
+// Bodies flung by springs too stiff for their one DEM sub-step a step (1000 N/mm, fixed 1
+// sub-step: a body particle thrown at 9.6 m/s) stop the run (exit 3, a diagnostic naming the
+// rigid particle), and the checkpoint holds the bodies too. (The DEM's own guard, sub-steps
+// that stop once a body is flung 50 l0 within one step, is DemSubsteps.AFlungBodyEndsTheSubSteps:
+// bodies 1e-8 as dense as air died of std::bad_alloc here before it; the density's range now
+// starts at air's.)
 TEST(RunStability, BodiesFlungApartInTheSubStepsStopWithADiagnostic) {
     const auto dir = test::fresh_dir();
     const auto r = test::run_surge(std::string("run '") + SURGE_SOURCE_DIR +
                                        "/cases/stress/bodies_tank' --out out --no-render"
-                                       " --end-time 0.02 --set bodies.density=1e-8",
+                                       " --end-time 0.1 --set dem.substep_mode=fixed"
+                                       " --set dem.fixed_substeps=1 --set dem.k_n=1e6"
+                                       " --set dem.k_s=1e6 --set floor.k=1e6",
                                    dir);
     EXPECT_EQ(r.code, 3) << r.output;
     EXPECT_THAT(r.output, HasSubstr("(rigid)"));
@@ -165,6 +171,57 @@ TEST(RunStability, WaterOffAnOpenEndStopsWithoutRetries) {
     EXPECT_THAT(r.output, Not(HasSubstr("retry 1 of")));
     const auto j = nlohmann::json::parse(test::slurp(dir / "out/summary.json"));
     EXPECT_EQ(j["stability"]["quantity"], "open_end");
+}
+
+// Two plus-bodies meeting head-on at 5 m/s each on the paper's soft springs (1 N/mm) end up
+// inside each other: a member pair stops within one diameter only when closing below ~1.9 m/s
+// (D sqrt(k / m_eff)). That ran to
+// its end with exit 0 (members 0.99 D deep); it stops now as "body_overlap", naming the bodies
+// and the springs, and reduce_dt does not retry it (a halved step gives the same overlap). At the
+// case's own 0.5 m/s the same springs hold (about 0.3 D), and the check can be switched off.
+TEST(RunStability, BodiesPassingIntoEachOtherStopTheRun) {
+    const auto dir = test::fresh_dir();
+    std::string toml = test::slurp(fs::path(SURGE_SOURCE_DIR) / "cases/restitution/case.toml");
+    auto replace = [&](const std::string& from, const std::string& to) {
+        const auto at = toml.find(from);
+        ASSERT_NE(at, std::string::npos) << from;
+        toml.replace(at, from.size(), to);
+    };
+    replace("vx = 0.5\n", "vx = 5.0\n");
+    replace("vx = -0.5\n", "vx = -5.0\n");
+    fs::create_directories(dir / "fast");
+    std::ofstream(dir / "fast/case.toml") << toml;
+    const std::string soft = " --no-render --set dem.k_n=1000 --set dem.k_s=1000";
+    const auto r = test::run_surge(
+        "run fast --out out" + soft + " --set stability.on_instability=reduce_dt", dir);
+    EXPECT_EQ(r.code, 3) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("bodies 0 and 1"));
+    EXPECT_THAT(r.output, HasSubstr("pass into each other"));
+    EXPECT_THAT(r.output, HasSubstr("stability.max_body_overlap = 0.95"));
+    EXPECT_THAT(r.output, HasSubstr("Try: stiffer springs (dem.k_n and dem.k_s)"));
+    EXPECT_THAT(r.output, Not(HasSubstr("retry 1 of")));
+    const auto j = nlohmann::json::parse(test::slurp(dir / "out/summary.json"));
+    EXPECT_EQ(j["stability"]["quantity"], "body_overlap");
+    EXPECT_GT(j["dem"]["body_overlap_max_over_diameter"].get<double>(), 0.95);
+
+    const auto off =
+        test::run_surge("run fast --out off" + soft + " --set stability.max_body_overlap=0", dir);
+    EXPECT_EQ(off.code, 0) << off.output;
+    const auto jo = nlohmann::json::parse(test::slurp(dir / "off/summary.json"));
+    EXPECT_GT(jo["dem"]["body_overlap_max_over_diameter"].get<double>(), 0.95);
+    // The fastest speed of the run is the bodies' 5 m/s before they meet (it was the last
+    // step's, here the stuck pair falling at ~1.2 m/s after 0.12 s).
+    EXPECT_GE(jo["solver"]["max_speed_m_s"].get<double>(), 4.9);
+    EXPECT_LT(jo["solver"]["max_speed_time_s"].get<double>(), 0.01);
+    EXPECT_LT(jo["solver"]["speed_last_m_s"].get<double>(), 2.0);
+
+    const auto slow = test::run_surge(
+        std::string("run '") + SURGE_SOURCE_DIR + "/cases/restitution' --out slow" + soft, dir);
+    EXPECT_EQ(slow.code, 0) << slow.output;
+    const auto js = nlohmann::json::parse(test::slurp(dir / "slow/summary.json"));
+    const double ratio = js["dem"]["body_overlap_max_over_diameter"].get<double>();
+    EXPECT_GT(ratio, 0.1);
+    EXPECT_LT(ratio, 0.5);
 }
 
 // A pressure solve that fails again after one halving (ppe.max_iterations = 1: the residual

@@ -176,17 +176,18 @@ TEST(CaseFile, SetOverridesAreCheckedToo) {
 // exponent. Spaces, hex floats (which strtod reads: 0x1p-7) and trailing text are refused
 // alike, for reals and integers; a leading '+' is taken by both.
 TEST(CaseFile, SetNumbersAreDecimalNumbers) {
-    for (const char* bad : {"time.end=0x1p-7", "time.end= 0.5", "time.end=0.5 ", "time.end=0.5s",
+    for (const char* bad : {"time.end=0x1p-7", "time.end=0.5s", "time.end=0.5 s",
                             "time.end=", "time.end=.", "time.end=+", "time.end=1e", "time.end=inf"})
         expect_mentions(error_of("setreal", kGood, {bad}),
                         {"--set: time.end = '", "': expected a real number"});
-    for (const char* bad : {"bodies.count=0x10", "bodies.count= 3", "bodies.count=3 ",
-                            "bodies.count=3.0", "bodies.count=+-3"})
+    for (const char* bad :
+         {"bodies.count=0x10", "bodies.count=3.0", "bodies.count=+-3", "bodies.count=3 4"})
         expect_mentions(error_of("setint", kGood, {bad}),
                         {"--set: bodies.count = '", "': expected an integer"});
-    const Case c =
-        load_case(write_case("setplus", kGood).string(),
-                  {"time.end=+0.5", "time.courant=.1", "probes.interval=2E-3", "bodies.seed=+7"});
+    // Spaces around the key and the value (one quoted "key = value") are not part of them.
+    const Case c = load_case(
+        write_case("setplus", kGood).string(),
+        {"time.end=+0.5", "time.courant=.1", "probes.interval = 2E-3 ", " bodies.seed= +7"});
     EXPECT_DOUBLE_EQ(c.params.real("time.end"), 0.5);
     EXPECT_DOUBLE_EQ(c.params.real("time.courant"), 0.1);
     EXPECT_DOUBLE_EQ(c.params.real("probes.interval"), 2e-3);
@@ -353,12 +354,44 @@ TEST(CaseFileBodies, DisconnectedCustomShape) {
     expect_mentions(error_of("badoffsets", bad), {"bodies.offsets", "x,y"});
 }
 
+// A body key its shape does not read was ignored without a word (offsets given for the
+// default 'plus' bodies built plus-bodies): refused, naming the shape that reads it.
+TEST(CaseFileBodies, AKeyTheShapeDoesNotUseIsRefused) {
+    const std::string body = "[[body]]\nx = 0.7\ny = 0.3\n";
+    expect_mentions(
+        error_of("plus_offsets", std::string(kTank) + "[bodies]\noffsets = \"0,0; 1,0\"\n" + body),
+        {"case.toml:13: bodies.offsets is set, but bodies.shape = 'plus' does not use it",
+         "expected bodies.shape = 'custom'"});
+    expect_mentions(
+        error_of("line_radius",
+                 std::string(kTank) + "[bodies]\nshape = \"line3\"\nradius = 0.02\n" + body),
+        {"case.toml:14: bodies.radius = 0.02, but bodies.shape = 'line3' does not use it",
+         "or bodies.radius = 0"});
+    // The keys each shape reads are taken.
+    EXPECT_NO_THROW(load_case(write_case("disc_radius", std::string(kTank) +
+                                                            "[bodies]\nshape = \"disc\"\n"
+                                                            "radius = 0.02\n" +
+                                                            body)
+                                  .string()));
+    EXPECT_NO_THROW(
+        load_case(write_case("custom_offsets",
+                             std::string(kTank) +
+                                 "[bodies]\nshape = \"custom\"\noffsets = \"0,0; 1,0\"\n" + body)
+                      .string()));
+}
+
 TEST(CaseFileBodies, NonPositiveDensityAndNegativeSpringsOrFriction) {
     expect_mentions(error_of("density", std::string(kTank) + "[bodies]\ndensity = 0.0\n"),
                     {"bodies.density"});
     // An absurd density (1e300 kg/m^3) had run to the end: bounded as fluid.density is.
     expect_mentions(error_of("dense", std::string(kTank) + "[bodies]\ndensity = 1e300\n"),
-                    {"bodies.density = 1e+300: expected a value in (0, 30000] [kg/m^3]"});
+                    {"bodies.density = 1e+300: expected a value in [1, 30000] [kg/m^3]"});
+    // As light as air at the least (1e-300 kg/m^3 was taken, a body no force can move sanely).
+    expect_mentions(error_of("light", std::string(kTank) + "[bodies]\ndensity = 1e-300\n"),
+                    {"bodies.density = 1e-300: expected a value in [1, 30000] [kg/m^3]"});
+    // A surface threshold below the interior's lattice noise marked every particle (exit 0).
+    expect_mentions(error_of("asym", kTank, {"mps.surface_asymmetry=1e-300"}),
+                    {"mps.surface_asymmetry = 1e-300: expected a value in [0.1, 1]"});
     expect_mentions(error_of("window", kTank, {"render.window_length=1e300"}),
                     {"render.window_length = 1e+300: expected a value in (0, 1000] [m]"});
     const std::string b = std::string(kTank) + "[[body]]\nx = 0.3\ny = 0.1\n";

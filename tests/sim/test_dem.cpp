@@ -456,6 +456,29 @@ TEST(DemSubsteps, AdaptiveCountResolvesTheShortestContact) {
     EXPECT_EQ(DemSubstepper({}, {}, opt, kL0).substeps_for(kDt, b), 100);
 }
 
+// Two bodies of 1e-12 kg overlapping by half a diameter: the first sub-step's spring throws them
+// ~87 m. The sub-steps stop there (a body flung 50 l0 within one step), and the solver's checks
+// after the step stop the run; going on sized the contact grid to the bodies' spread (bodies
+// 1e-8 as dense as air asked for gigabytes and died of std::bad_alloc, 2026-12-24).
+TEST(DemSubsteps, AFlungBodyEndsTheSubSteps) {
+    Particles p;
+    RigidBodies b;
+    const double m = 1e-12;
+    b.add(p, make_shape("single", kL0), Vec(0, 0.1), 0, kPumice, m);
+    b.add(p, make_shape("single", kL0), Vec(0.5 * kL0, 0.1), 0, kPumice, m);
+    DemOptions opt;
+    opt.mode = "fixed";  // 100 sub-steps of h = dt / 100
+    opt.body_floor = false;
+    DemSubstepper dem({}, {}, opt, kL0);
+    const Vec start = b.xc[0];
+    dem.advance(p, b, kDt, Vec::Zero());
+    const double h = kDt / 100, first = h * h * 1000.0 * 0.5 * kL0 / m;  // h^2 k dn / m
+    const double travel = (b.xc[0] - start).norm();
+    EXPECT_TRUE(std::isfinite(travel));
+    EXPECT_GT(travel, 50 * kL0);
+    EXPECT_LT(travel, 3 * first) << "the sub-steps went on after the body was flung";
+}
+
 // 80 plus-bodies (the paper's Case B deposit) dropped into a box on the 8 degree flume and left
 // to settle; then the cost of advance() for fixed 100 and adaptive sub-stepping.
 TEST(DemPile, EightyPlusBodiesSettleAndAreCarriedByTheirSupports) {
