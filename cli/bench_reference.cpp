@@ -69,12 +69,12 @@ std::vector<ErrorMeasure> hydrostatic(const sim::Case& c, const fs::path& dir) {
     return out;
 }
 
-ErrorMeasure dam_break(const sim::Case& c, const fs::path& dir) {
+ErrorMeasure dam_break(const sim::Case& c, const fs::path& dir, const fs::path& case_dir) {
     const char* name = "front_Z_rms";
     if (c.fluid.empty()) return failed(name, "case has no fluid block");
     const double a = c.fluid.front().x1;
     const double g = c.params.real("physics.gravity");
-    const fs::path ref_path = fs::path(c.dir) / "reference" / "martin_moyce_1952.csv";
+    const fs::path ref_path = case_dir / "reference" / "martin_moyce_1952.csv";
     try {
         const CsvTable ref = read_csv(ref_path.string());
         const CsvTable run = read_csv((dir / "probes.csv").string());
@@ -170,15 +170,31 @@ ErrorMeasure water_slope(const sim::Case& c, const fs::path& dir) {
 
 }  // namespace
 
+std::string reference_case(const sim::Case& c, fs::path* folder) {
+    // By the case's name, or its folder's (a copy of a case that renamed itself), else by the
+    // nearest case it extends that has one: a variant of the dam break (extends =
+    // "../dam_break") is measured against Martin & Moyce as the dam break is, with the data of
+    // the dam break's reference/ folder.
+    for (std::size_t k = 0; k < c.files.size(); ++k) {
+        const fs::path dir = fs::path(c.files[k]).parent_path();
+        const std::string name = dir.filename().string();
+        for (const char* known : {"hydrostatic", "dam_break", "water_slope", "restitution"})
+            if ((k == 0 && c.name == known) || name == known) {
+                if (folder) *folder = k == 0 ? fs::path(c.dir) : dir;
+                return known;
+            }
+    }
+    return "";
+}
+
 std::vector<ErrorMeasure> reference_errors(const sim::Case& c, const std::string& run_dir) {
-    // By case name, or by folder name for a copy of a case that renamed itself.
-    const std::string folder = fs::path(c.dir).filename().string();
-    auto is = [&](const char* n) { return c.name == n || folder == n; };
+    fs::path case_dir;
+    const std::string ref = reference_case(c, &case_dir);
     const fs::path dir(run_dir);
-    if (is("hydrostatic")) return hydrostatic(c, dir);
-    if (is("dam_break")) return {dam_break(c, dir)};
-    if (is("water_slope")) return {water_slope(c, dir)};
-    if (is("restitution")) return {restitution(c, dir)};
+    if (ref == "hydrostatic") return hydrostatic(c, dir);
+    if (ref == "dam_break") return {dam_break(c, dir, case_dir)};
+    if (ref == "water_slope") return {water_slope(c, dir)};
+    if (ref == "restitution") return {restitution(c, dir)};
     return {};
 }
 

@@ -11,6 +11,7 @@
 //   restitution  restitution_rel: the rebound speed ratio of the two bodies' probes vs the
 //                input dem.restitution (eq. 25's damping gives that e for a head-on contact)
 // Relative errors are signed, (ours - reference) / reference; the Pareto plot uses |error|.
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -23,6 +24,12 @@ struct ErrorMeasure {
     double value;      // NaN when it could not be computed (see note)
     std::string note;  // why it is NaN, or what it was computed from
 };
+
+// The reference case whose measures apply to c ("hydrostatic", "dam_break", "water_slope",
+// "restitution"; "" for none): by the case's name or folder, else by the nearest case of its
+// extends chain that has one; *folder (when given) receives that case's folder, which holds its
+// reference/ data.
+std::string reference_case(const sim::Case& c, std::filesystem::path* folder = nullptr);
 
 // Empty for a case without a reference. Reads load.csv, probes.csv and summary.json from
 // run_dir; a missing file or column gives a NaN measure with a note, never an exception.

@@ -404,11 +404,22 @@ std::string check_output_dir(const fs::path& dir, bool pictures_only,
     if (std::string err = unusable_output_path(dir); !err.empty()) return err;
     std::error_code ec;
     // Another command's folder: the outputs would mix with its files (a study's runs/ and
-    // tables, a report's pages), which it then refuses as a run's folder.
+    // tables, a report's pages, a case's files or its reference data), which it then refuses
+    // as a run's folder.
+    {
+        const fs::path abs = fs::absolute(dir, ec).lexically_normal();
+        const fs::path folder = abs.has_filename() ? abs : abs.parent_path();
+        if (folder.filename() == "reference" &&
+            fs::is_regular_file(folder.parent_path() / "case.toml", ec))
+            return dir.string() + ": the reference data of the case " +
+                   folder.parent_path().string() +
+                   ", and the outputs would mix with its files: give a folder of its own";
+    }
     if (fs::is_directory(dir, ec)) {
         const std::string holds = folder_holds(dir);
-        if (holds == "a study's results" || holds == "a surge report")
+        if (holds == "a study's results" || holds == "a surge report" || holds == "a case")
             return dir.string() + ": holds " + holds +
+                   (holds == "a case" ? " (its case.toml)" : "") +
                    ", and the outputs would mix with its files: give a folder of its own";
         if (folder_in_use(dir))
             return dir.string() +

@@ -206,6 +206,12 @@ Grid parse_grid(Study& s, const toml::node& node) {
                              key + "." + name + "\" = [values]");
         }
         if (!spec) throw StudyError(where(s, v) + ": grid: " + sim::unknown_parameter(key));
+        // A study's runs render nothing (surge run --no-render): a grid over a picture's
+        // setting would make runs that differ in nothing.
+        if (key.rfind("render.", 0) == 0)
+            throw StudyError(where(s, v) + ": grid: '" + key +
+                             "': a study's runs render no pictures (--no-render), so its values "
+                             "would give the same runs; expected a key of the simulation");
         std::vector<std::string> values;
         if (const toml::array* a = v.as_array()) {
             for (const auto& el : *a) values.push_back(value_text(s, el, *spec));
@@ -404,6 +410,20 @@ std::vector<PlannedRun> plan(const Study& s) {
                 runs.push_back(std::move(r));
             }
         }
+    }
+    // The runs, the rows and the spread tables go by the case's name: two case files of one
+    // name (a variant in another folder that kept the name) would be merged into one case.
+    std::map<std::string, fs::path> file_of;  // case name -> its case file
+    for (const PlannedRun& r : runs) {
+        const fs::path f = fs::path(r.c.file);
+        const auto [at, fresh] = file_of.emplace(r.c.name, f);
+        std::error_code ec;
+        if (!fresh && !fs::equivalent(at->second, f, ec))
+            throw StudyError(
+                s.file.string() + ": cases: " + at->second.string() + " and " + f.string() +
+                " are both named '" + r.c.name +
+                "' (case.name, or the folder's name): expected a name for each case "
+                "(set case.name in one), as the runs, rows and spread tables go by it");
     }
     // Two runs of one case with every parameter the same (a [[group]] given twice) give the
     // same results but for their wall time: said, as that is seldom what was meant.

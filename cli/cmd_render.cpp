@@ -57,10 +57,20 @@ std::vector<PvdEntry> read_pvd(const fs::path& pvd) {
                                          "\": timestep=\"" + d.timestep +
                                          "\": expected a finite number of seconds");
         }
+        // A run writes its frames in time order, each to its own file: an entry out of order,
+        // or a file listed twice, is a collection edited or damaged since, whose frames would
+        // be drawn in an order (or as often) as the run never had them.
+        if (!out.empty() && !d.timestep.empty() && !(e.time > out.back().time))
+            throw std::runtime_error(
+                pvd.string() + ": DataSet file=\"" + d.file + "\": timestep=\"" + d.timestep +
+                "\" does not come after the one before it (" + shortest(out.back().time) +
+                " s): expected the run's frames in increasing time");
+        for (const auto& o : out)
+            if (o.file.lexically_normal() == e.file.lexically_normal())
+                throw std::runtime_error(pvd.string() + ": DataSet file=\"" + d.file +
+                                         "\": listed twice: expected each frame's file once");
         out.push_back(std::move(e));
     }
-    std::stable_sort(out.begin(), out.end(),
-                     [](const PvdEntry& a, const PvdEntry& b) { return a.time < b.time; });
     return out;
 }
 
@@ -154,6 +164,13 @@ int render(const RenderArgs& a) {
         int skipped = 0;
         if (summary.contains("parameters") && summary["parameters"].is_object())
             load_parameters(summary["parameters"], c.params, c.file, skipped);
+        else if (summary.is_object())  // said, as a missing summary.json is
+            std::cerr << "surge render: " << summary_path.string() << ": "
+                      << (summary.contains("parameters")
+                              ? std::string("\"parameters\" is a ") +
+                                    summary["parameters"].type_name() + ", not an object"
+                              : std::string("no \"parameters\""))
+                      << "; using default render settings\n";
         if (skipped > 0)
             std::cerr << "surge render: ignoring " << skipped
                       << " parameter(s) in summary.json that this surge does not know\n";

@@ -972,8 +972,8 @@ bool draw_load_plot(CaseRun& r, const fs::path& to) {
         return true;
     } catch (const std::exception& e) {
         std::cerr << "surge report: " << r.label
-                  << ": no load plot drawn from load.csv: " << e.what() << "\n";
-        r.load_plot_error = e.what();
+                  << ": no load plot drawn from load.csv: " << error_text(e) << "\n";
+        r.load_plot_error = error_text(e);
         return false;
     }
 #else

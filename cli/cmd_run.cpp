@@ -258,6 +258,24 @@ int dry_run(const RunArgs& a, const sim::Case& c, const sim::Scene& scene, const
         if (const std::string note = replaces_other_run(out, c); !note.empty())
             o << "  " << note << "\n";
     }
+    // The blocks and the file each kind came from: a case's blocks of one kind replace all of
+    // those of the case it extends, which a list of the parameters alone would not show.
+    auto blocks = [&](const char* kind, const auto& list) {
+        o << "    [[" << kind << "]]: ";
+        if (list.empty()) {
+            o << "none\n";
+            return;
+        }
+        std::string from = list.front().where;  // "file:line: [[kind]] #1"
+        from = from.substr(0, from.find(": [["));
+        from = from.substr(0, from.rfind(':'));
+        o << list.size() << " from " << from << "\n";
+    };
+    o << "  blocks (a case's blocks of a kind replace all of those of the case it extends; "
+         "kind = [] for none):\n";
+    blocks("fluid_block", c.fluid);
+    blocks("probe", c.probes);
+    blocks("body", c.bodies);
     o << "  parameters set by the case or the command line (the rest at the defaults of "
          "`surge params`):\n";
     for (const auto& [k, v] : P.values())

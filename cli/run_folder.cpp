@@ -1,6 +1,8 @@
 #include "cli/run_folder.hpp"
 
 #include <iostream>
+#include <stdexcept>
+#include <string>
 
 #include "cli/csv_table.hpp"
 
@@ -44,11 +46,24 @@ void load_parameters(const json& params, sim::Params& p, const std::string& sour
     }
 }
 
+namespace {
+// load.<key> of summary.json as a number: `fallback` when absent or null (no impact), else a
+// message naming the key and what it holds (it was the JSON library's "type must be number,
+// but is string", naming neither).
+double load_number(const json& load, const char* key, double fallback, const fs::path& dir) {
+    if (!load.contains(key) || load[key].is_null()) return fallback;
+    if (!load[key].is_number())
+        throw std::runtime_error((dir / "summary.json").string() + ": load." + key +
+                                 ": expected a number of seconds, found " + load[key].dump());
+    return load[key].get<double>();
+}
+}  // namespace
+
 sim::RunRecord load_record(const fs::path& dir, const json& summary, const std::string& who) {
     sim::RunRecord rec;
     if (summary.contains("load") && summary["load"].is_object()) {
-        rec.impact_time = summary["load"].value("impact_time_s", -1.0);
-        const double after = summary["load"].value("peak_time_after_impact_s", -1.0);
+        rec.impact_time = load_number(summary["load"], "impact_time_s", -1.0, dir);
+        const double after = load_number(summary["load"], "peak_time_after_impact_s", -1.0, dir);
         if (rec.impact_time >= 0.0 && after >= 0.0) rec.peak_time = rec.impact_time + after;
         // Written as null when there is no reference; a summary from before they were.
         for (auto [key, field] :

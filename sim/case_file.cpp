@@ -112,10 +112,13 @@ fs::path resolve_case_file(const fs::path& p) {
 
 void read_file(const fs::path& file, RawCase& out, std::vector<std::string>& files, int depth) {
     const std::string fname = file.string();
-    if (depth > kMaxExtendsDepth)
-        throw CaseError(fname + ": extends: a chain of more than " +
-                        std::to_string(kMaxExtendsDepth) +
-                        " cases; expected at most that many levels of extends");
+    if (depth > kMaxExtendsDepth) {  // named from the case asked for, along its chain
+        std::string chain;
+        for (const auto& f : files) chain += f + " -> ";
+        throw CaseError(files.front() + ": extends: a chain of more than " +
+                        std::to_string(kMaxExtendsDepth) + " cases (" + chain + fname +
+                        "); expected at most that many levels of extends");
+    }
     std::error_code ec;
     const fs::file_status st = fs::status(file, ec);
     if (ec && ec != std::errc::no_such_file_or_directory)
@@ -155,6 +158,12 @@ void read_file(const fs::path& file, RawCase& out, std::vector<std::string>& fil
                             "\": " + parent_file.string() +
                             ": no such case file (expected a case folder "
                             "or its case.toml, relative to this file)");
+        // A file that is no case file (a README.md named by mistake) is said at the line that
+        // names it, not as a TOML syntax error inside it.
+        if (parent_file.extension() != ".toml")
+            throw CaseError(node_where(fname, *ext.node()) + ": extends = \"" + *s +
+                            "\": " + parent_file.string() +
+                            " is not a case file: expected a case folder or its case.toml");
         // A file already in the chain: name the cycle rather than run into the depth bound.
         for (std::size_t k = 0; k < files.size(); ++k)
             if (fs::equivalent(files[k], parent_file, ec_parent)) {
@@ -172,9 +181,10 @@ void read_file(const fs::path& file, RawCase& out, std::vector<std::string>& fil
         const std::string where = node_where(fname, node);
         if (kBlockNames.count(key)) {
             auto* arr = node.as_array();
-            if (!arr || !arr->is_array_of_tables())
+            // `probe = []`: none of them, also where the case it extends has some.
+            if (!arr || (!arr->empty() && !arr->is_array_of_tables()))
                 throw CaseError(where + ": " + key + ": expected an array of tables [[" + key +
-                                "]]");
+                                "]] (or " + key + " = [] for none)");
             std::vector<RawBlock> blocks;  // a derived case's blocks replace the parent's
             int idx = 0;
             for (auto& el : *arr) {

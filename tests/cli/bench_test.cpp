@@ -95,6 +95,19 @@ TEST(BenchReference, DamBreakRmsAgainstMartinMoyce) {
     const auto e = reference_errors(c, (dir / "early").string());
     ASSERT_EQ(e.size(), 1u);
     EXPECT_TRUE(std::isnan(e[0].value));
+
+    // A variant of the dam break in a folder of its own name is measured as the dam break is,
+    // with the dam break's reference data (it had no measure, or looked in its own folder).
+    test::write_text(
+        dir / "variant/case.toml",
+        "extends = \"" + (kSource / "cases/dam_break").string() + "\"\n[mps]\nre_lap = 2.1\n");
+    const sim::Case v = sim::load_case((dir / "variant").string());
+    fs::path folder;
+    EXPECT_EQ(reference_case(v, &folder), "dam_break");
+    EXPECT_TRUE(fs::equivalent(folder, kSource / "cases/dam_break"));
+    const auto fv = reference_errors(v, (dir / "full").string());
+    ASSERT_EQ(fv.size(), 1u);
+    EXPECT_NEAR(fv[0].value, 0.1, 1e-4) << fv[0].note;
 }
 
 TEST(BenchReference, WaterSlopeFinalLoadAndCasesWithoutReference) {
@@ -273,6 +286,23 @@ TEST(Bench, BadStudiesStopBeforeAnyRun) {
     EXPECT_EQ(bench_study(dir, "description = 5\n" + dam), kExitBadInput);
     EXPECT_EQ(bench_study(dir, "cases = [\"no/such/case\"]\n"), kExitBadInput);
     EXPECT_EQ(bench_study(dir, "name = \"empty\"\n"), kExitBadInput);
+    // A grid over a picture's setting (the runs render nothing), and two case files of one
+    // name (a variant in a folder of the same name: the rows and spread tables would merge
+    // them), are refused, said through the executable.
+    test::write_text(dir / "render.toml", dam + "[grid]\n\"render.width\" = [640, 320]\n");
+    auto rr = test::run_surge("bench render.toml --out out --dry-run", dir);
+    EXPECT_EQ(rr.code, kExitBadInput) << rr.output;
+    EXPECT_THAT(rr.output, HasSubstr("render.toml:3: grid: 'render.width': a study's runs render "
+                                     "no pictures (--no-render)"));
+    test::write_text(
+        dir / "x/dam_break/case.toml",
+        "extends = \"" + (kSource / "cases/dam_break").string() + "\"\n[mps]\nre_lap = 2.1\n");
+    test::write_text(dir / "same.toml", "cases = [\"" + (kSource / "cases/dam_break").string() +
+                                            "\", \"x/dam_break\"]\n");
+    rr = test::run_surge("bench same.toml --out out --dry-run", dir);
+    EXPECT_EQ(rr.code, kExitBadInput) << rr.output;
+    EXPECT_THAT(rr.output, HasSubstr("x/dam_break/case.toml are both named 'dam_break'"));
+    EXPECT_THAT(rr.output, HasSubstr("(set case.name in one)"));
     BenchArgs missing;
     missing.study = (dir / "missing.toml").string();
     missing.out = (dir / "out").string();

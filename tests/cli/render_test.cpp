@@ -227,12 +227,43 @@ TEST(Render, BadInputExitsTwoBeforeWriting) {
     EXPECT_EQ(r.code, kExitBadInput) << r.output;
     EXPECT_THAT(r.output, HasSubstr("particles.pvd: DataSet file="));
     EXPECT_THAT(r.output, HasSubstr("expected a finite number of seconds"));
+    // A frame listed before its time (an edited collection) was drawn in sorted order, and a
+    // file listed twice twice: refused, naming the entry.
+    std::string back = pvd;
+    const auto second = back.find("timestep=\"", back.find("timestep=\"") + 1);
+    ASSERT_NE(second, std::string::npos) << pvd;
+    back.replace(second + 10, back.find('"', second + 10) - (second + 10), "-1");
+    test::write_text(run / "particles.pvd", back);
+    r = test::run_surge("render run --out out4", dir);
+    EXPECT_EQ(r.code, kExitBadInput) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("timestep=\"-1\" does not come after the one before it"));
+    std::string twice = pvd;
+    const auto line = twice.find("<DataSet");
+    const auto line_end = twice.find('\n', line);
+    std::string entry = twice.substr(line, line_end - line + 1);
+    const auto t = entry.find("timestep=\"");
+    entry.replace(t + 10, entry.find('"', t + 10) - (t + 10), "1e6");
+    twice.insert(twice.find("</Collection>"), entry);
+    test::write_text(run / "particles.pvd", twice);
+    r = test::run_surge("render run --out out4", dir);
+    EXPECT_EQ(r.code, kExitBadInput) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("listed twice: expected each frame's file once"));
     test::write_text(run / "particles.pvd", pvd);
     const std::string summary = test::slurp(run / "summary.json");
     test::write_text(run / "summary.json", "{\"case\":");
     r = test::run_surge("render run --out out4", dir);
     EXPECT_EQ(r.code, kExitBadInput) << r.output;
     EXPECT_THAT(r.output, HasSubstr("summary.json: not valid JSON (parse error at line 1"));
+    EXPECT_THAT(r.output, Not(HasSubstr("[json.exception")));
+    // A load field of the wrong type is named with its key (it was the JSON library's "type
+    // must be number, but is string").
+    auto typed = nlohmann::json::parse(summary);
+    typed["load"]["impact_time_s"] = "soon";
+    test::write_text(run / "summary.json", typed.dump());
+    r = test::run_surge("render run --out out4", dir);
+    EXPECT_EQ(r.code, kExitBadInput) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("summary.json: load.impact_time_s: expected a number of "
+                                    "seconds, found \"soon\""));
     EXPECT_THAT(r.output, Not(HasSubstr("[json.exception")));
     test::write_text(run / "summary.json", summary);
     EXPECT_FALSE(fs::exists(dir / "out4"));

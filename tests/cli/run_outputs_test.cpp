@@ -633,6 +633,18 @@ TEST(RunOutputs, AnOutputFolderAmongACasesFilesIsRefused) {
     EXPECT_FALSE(fs::exists(dir / "mine/summary.json"));
     EXPECT_FALSE(fs::exists(dir / "mine/reference"));
     EXPECT_EQ(test::slurp(dir / "mine/README.md"), "my notes\n");
+    // Another case's folder, or its reference data, is refused as well (only the run's own
+    // case was), by the run and by a re-render.
+    test::write_text(dir / "other/case.toml", "extends = \"../mine\"\n");
+    test::write_text(dir / "other/reference/data.csv", "x\n1\n");
+    for (const std::string out : {"other", "other/reference"}) {
+        const auto r = test::run_surge("run " + kDamBreak + " --dry-run --out " + out, dir);
+        EXPECT_EQ(r.code, 2) << out << "\n" << r.output;
+        EXPECT_THAT(r.output, HasSubstr(out == "other" ? "other: holds a case (its case.toml)"
+                                                       : "other/reference: the reference data "
+                                                         "of the case"));
+    }
+    EXPECT_FALSE(fs::exists(dir / "other/summary.json"));
     // From inside the case folder, the default out/<case> is a folder of its own there.
     const auto inside = test::run_surge("run . --dry-run", dir / "mine");
     EXPECT_EQ(inside.code, 0) << inside.output;
@@ -802,6 +814,24 @@ TEST(RunDryRun, SaysWhatTheRunWouldDoAndWritesNothing) {
                 HasSubstr("    particles.l0 = 0.0017859375   (" + std::string(SURGE_SOURCE_DIR) +
                           "/cases/dam_break/case.toml:7)"));
     EXPECT_THAT(dry.output, Not(HasSubstr("fluid.density"))) << "a default is not listed";
+    // The blocks, each kind with the file it came from: a case's own replace those of the
+    // case it extends, and `kind = []` leaves none.
+    EXPECT_THAT(dry.output,
+                HasSubstr("    [[fluid_block]]: 1 from " + std::string(SURGE_SOURCE_DIR) +
+                          "/cases/dam_break/case.toml\n"));
+    EXPECT_THAT(dry.output, HasSubstr("    [[body]]: none\n"));
+    test::write_text(dir / "probed/case.toml",
+                     std::string("extends = \"") + SURGE_SOURCE_DIR +
+                         "/cases/dam_break\"\n[[probe]]\nkind = \"pressure\"\nname = \"p\"\n"
+                         "x = 0.01\ny = 0.01\n");
+    test::write_text(dir / "bare/case.toml", "extends = \"../probed\"\nprobe = []\n");
+    const auto probed = test::run_surge("run probed --dry-run --out p", dir);
+    ASSERT_EQ(probed.code, 0) << probed.output;
+    EXPECT_THAT(probed.output, HasSubstr("    [[probe]]: 1 from probed/case.toml\n"));
+    const auto bare = test::run_surge("run bare --dry-run --out p", dir);
+    ASSERT_EQ(bare.code, 0) << bare.output;
+    EXPECT_THAT(bare.output, HasSubstr("    [[probe]]: none\n"));
+    EXPECT_THAT(bare.output, Not(HasSubstr("probes.csv")));
 
     // A second dry run sees the run there, and changes nothing in it.
     const std::string before = test::slurp(dir / "out/summary.json");

@@ -309,6 +309,22 @@ TEST(CaseFile, ExtendsInheritsAndOverrides) {
     expect_mentions(error_of("ping", "extends = \"../pong\"\n"),
                     {"pong/case.toml:1: extends = \"../ping\": a cycle: ", "ping/case.toml -> ",
                      "pong/case.toml -> ", "expected a chain of cases that ends"});
+    // A chain too long is named from the case asked for (it named the last file read, which
+    // has no extends at all), and a parent that is no case file at the line naming it (it was
+    // a TOML syntax error inside the README.md).
+    std::vector<fs::path> chain{write_case("chain0", kGood)};
+    for (int k = 1; k <= 10; ++k)
+        chain.push_back(write_case("chain" + std::to_string(k),
+                                   "extends = \"../chain" + std::to_string(k - 1) + "\"\n"));
+    expect_mentions(error_of("chain10", "extends = \"../chain9\"\n"),
+                    {"chain10/case.toml: extends: a chain of more than 8 cases (",
+                     "chain10/case.toml -> ", "chain9/case.toml -> ", "chain1/case.toml)"});
+    EXPECT_NO_THROW(load_case(chain[8].string()));  // 8 levels: taken
+    const fs::path readme = write_case("notes", kGood) / "README.md";
+    std::ofstream(readme) << "# A case\n\nIt models = a tank.\n";
+    expect_mentions(error_of("to_readme", "extends = \"../notes/README.md\"\n"),
+                    {"to_readme/case.toml:1: extends = \"../notes/README.md\": ",
+                     "README.md is not a case file: expected a case folder or its case.toml"});
 }
 
 // Every committed case, also those in sub-folders (cases/stress/bodies_tank).
