@@ -303,6 +303,12 @@ TEST(Bench, BadStudiesStopBeforeAnyRun) {
     EXPECT_EQ(rr.code, kExitBadInput) << rr.output;
     EXPECT_THAT(rr.output, HasSubstr("x/dam_break/case.toml are both named 'dam_break'"));
     EXPECT_THAT(rr.output, HasSubstr("(set case.name in one)"));
+    // A grid over the bodies' settings for a case without bodies: taken, and said.
+    test::write_text(dir / "seeds.toml", dam + "[grid]\n\"bodies.seed\" = [1, 2]\n");
+    rr = test::run_surge("bench seeds.toml --out out --dry-run", dir);
+    EXPECT_EQ(rr.code, 0) << rr.output;
+    EXPECT_THAT(rr.output, HasSubstr("grid: bodies.seed changes nothing in dam_break, which has "
+                                     "no bodies"));
     BenchArgs missing;
     missing.study = (dir / "missing.toml").string();
     missing.out = (dir / "out").string();
