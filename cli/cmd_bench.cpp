@@ -425,14 +425,14 @@ std::vector<PlannedRun> plan(const Study& s) {
                 "' (case.name, or the folder's name): expected a name for each case "
                 "(set case.name in one), as the runs, rows and spread tables go by it");
     }
-    // A grid over the bodies' settings (bodies.*, dem.*, floor.*, deposit.*) for a case with
+    // A grid over the bodies' settings (bodies.*, dem.*, floor.*) for a case with
     // no bodies makes runs that differ in nothing (bodies.seed over the still tank: 2,000 equal
     // runs): said once per case and key, as the same grid may serve cases with bodies too.
     std::set<std::string> told;
     for (const PlannedRun& r : runs) {
         if (!r.c.bodies.empty() || r.c.params.integer("bodies.count") > 0) continue;
         for (const auto& [key, value] : r.grid_values)
-            for (const char* prefix : {"bodies.", "dem.", "floor.", "deposit."})
+            for (const char* prefix : {"bodies.", "dem.", "floor."})  // (deposit.settle: the gate)
                 if (key.rfind(prefix, 0) == 0 && key != "bodies.count" &&
                     told.insert(r.c.name + "\n" + key).second)
                     std::cerr << "surge bench: " << s.file.string() << ": grid: " << key

@@ -60,10 +60,12 @@ std::vector<PvdEntry> read_pvd(const fs::path& pvd) {
         // A run writes its frames in time order, each to its own file: an entry out of order,
         // or a file listed twice, is a collection edited or damaged since, whose frames would
         // be drawn in an order (or as often) as the run never had them.
-        if (!out.empty() && !d.timestep.empty() && !(e.time > out.back().time))
+        // (Equal times are taken: a failed step's frame, just after the last one, may print
+        // as the same %.9g after a collapsed time step.)
+        if (!out.empty() && !d.timestep.empty() && e.time < out.back().time)
             throw std::runtime_error(
                 pvd.string() + ": DataSet file=\"" + d.file + "\": timestep=\"" + d.timestep +
-                "\" does not come after the one before it (" + shortest(out.back().time) +
+                "\" is earlier than the entry before it (" + shortest(out.back().time) +
                 " s): expected the run's frames in increasing time");
         for (const auto& o : out)
             if (o.file.lexically_normal() == e.file.lexically_normal())

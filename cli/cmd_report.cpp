@@ -19,6 +19,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <iostream>
 #include <limits>
 #include <map>
@@ -201,23 +202,28 @@ std::string count_text(const json& j, const char* key) {
 }
 
 // "2 thread(s)", and where parallel.adapt_threads moved the team, the share of the steps each
-// team took ("2 thread(s) (the team: 2 for 97 % of the steps, 1 for 3 %)"): the count asked for
-// is not always the one that ran.
+// team took, the largest first ("2 thread(s) (the team: 2 for 97 % of the steps, 1 for 3 %)"):
+// the count asked for is not always the one that ran.
 std::string threads_text(const json& s) {
     std::string t = count_text(s, "threads") + " thread(s)";
     const json p = s.is_object() ? s.value("parallel", json::object()) : json::object();
     const json by = p.is_object() ? p.value("steps_by_team", json::object()) : json::object();
     if (!by.is_object() || by.size() < 2) return t;
+    std::vector<std::pair<double, std::string>> teams;  // steps, team
     double total = 0;
     for (const auto& [team, n] : by.items())
-        if (n.is_number()) total += n.get<double>();
-    if (!(total > 0)) return t;
+        if (n.is_number() && n.get<double>() > 0) {
+            teams.emplace_back(n.get<double>(), team);
+            total += n.get<double>();
+        }
+    if (teams.size() < 2) return t;
+    std::stable_sort(teams.begin(), teams.end(),
+                     [](const auto& a, const auto& b) { return a.first > b.first; });
     std::string parts;
-    for (const auto& [team, n] : by.items()) {
-        if (!n.is_number()) continue;
+    for (const auto& [n, team] : teams) {
+        const double pct = 100.0 * n / total;
         std::ostringstream share;
-        share.precision(2);
-        share << 100.0 * n.get<double>() / total;
+        share << std::fixed << std::setprecision(pct < 10 ? 1 : 0) << pct;
         parts += (parts.empty() ? "" : ", ") + team + " for " + share.str() +
                  (parts.empty() ? " % of the steps" : " %");
     }

@@ -115,9 +115,8 @@ void read_file(const fs::path& file, RawCase& out, std::vector<std::string>& fil
     if (depth > kMaxExtendsDepth) {  // named from the case asked for, along its chain
         std::string chain;
         for (const auto& f : files) chain += f + " -> ";
-        throw CaseError(files.front() + ": extends: a chain of more than " +
-                        std::to_string(kMaxExtendsDepth) + " cases (" + chain + fname +
-                        "); expected at most that many levels of extends");
+        throw CaseError(files.front() + ": extends: more than " + std::to_string(kMaxExtendsDepth) +
+                        " levels of extends (" + chain + fname + "); expected at most that many");
     }
     std::error_code ec;
     const fs::file_status st = fs::status(file, ec);

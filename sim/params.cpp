@@ -298,7 +298,8 @@ std::vector<ParamSpec> make_table() {
              "contact diameter D (dem.contact_diameter) stop the run: at 1 they sit on one "
              "point, the contact's normal is lost and the bodies pass into each other (the "
              "paper's soft springs, 1 N/mm, do not stop two plus-bodies meeting at 4 m/s). 0: "
-             "off. The debris cases over five deposits reach at most 0.85.",
+             "off. The debris cases over five deposits reach at most 0.85. Bodies that lock "
+             "off-centre, members between each other's, are not seen (docs/stability.md).",
              0.0, 1.0),
         flag("stability.check_energy", "true",
              "Stop when the kinetic energy exceeds what gravity can supply (exploding run)."),

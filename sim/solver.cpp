@@ -113,6 +113,8 @@ Solver::Solver(Scene& scene, SolverConfig cfg)
         // The first step's Courant limit sees the initial velocities (bodies thrown at 10 m/s).
         stats_.max_speed = std::max(stats_.max_speed, P.v[i].norm());
     }
+    stats_.max_speed_run = stats_.max_speed;  // the initial velocities count (at t = 0)
+    stats_.max_speed_time = time_;
     x_start_ = P.x;
     v_start_ = P.v;
     x_initial_ = P.x;
@@ -748,7 +750,9 @@ void Solver::check_stability(double dt) {
 // somewhat faster bodies). Past that the members pass each other and the bodies end up inside
 // each other (the restitution case at 2 m/s each way: stuck; at 10 m/s: through), with exit 0
 // until this check. At 0.95 D the contact's normal, d / |d|, is already set by a few tenths of a
-// millimetre.
+// millimetre. What it does not see: bodies that meet off-centre and lock with their members
+// between each other's (two plus-bodies at 5 m/s each way, 3.5 mm off the line: centres
+// 5.9 mm apart, no member pair deeper than 0.54 D), docs/stability.md.
 void Solver::fail_body_overlap(double dt) const {
     const DemStats& d = dem_->stats();
     const RigidBodies& B = scene_.bodies;
@@ -766,9 +770,10 @@ void Solver::fail_body_overlap(double dt) const {
        << std::setprecision(3) << d.body_overlap_last
        << " of the contact diameter D = " << diameter * 1e3
        << " mm, more than stability.max_body_overlap = " << cfg_.max_body_overlap
-       << ". Their centres close at " << (B.vc[a] - B.vc[b]).norm()
-       << " m/s now; a member pair of these bodies stops within D only below about " << v_stop
-       << " m/s (D sqrt(dem.k_n / m_eff), dem.k_n = " << cfg_.contact.k_n
+       << ". They move at " << (B.vc[a] - B.vc[b]).norm()
+       << " m/s relative to each other now; a member pair of these bodies stops within D only "
+          "when closing below about "
+       << v_stop << " m/s (D sqrt(dem.k_n / m_eff), dem.k_n = " << cfg_.contact.k_n
        << " N/m, m_eff = " << m_eff * 1e3 << " g). Try: stiffer springs (dem.k_n and dem.k_s)"
        << (cfg_.dem.max_accel > 0 ? ", a larger dem.accel_cap (it caps the contact's deceleration)"
                                   : "")

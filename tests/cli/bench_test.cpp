@@ -108,6 +108,11 @@ TEST(BenchReference, DamBreakRmsAgainstMartinMoyce) {
     const auto fv = reference_errors(v, (dir / "full").string());
     ASSERT_EQ(fv.size(), 1u);
     EXPECT_NEAR(fv[0].value, 0.1, 1e-4) << fv[0].note;
+    // ... also one kept in a folder of the dam break's name, which has no reference/ of its own.
+    test::write_text(dir / "x/dam_break/case.toml",
+                     "extends = \"" + (kSource / "cases/dam_break").string() + "\"\n");
+    EXPECT_EQ(reference_case(sim::load_case((dir / "x/dam_break").string()), &folder), "dam_break");
+    EXPECT_TRUE(fs::equivalent(folder, kSource / "cases/dam_break"));
 }
 
 TEST(BenchReference, WaterSlopeFinalLoadAndCasesWithoutReference) {

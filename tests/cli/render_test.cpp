@@ -236,7 +236,7 @@ TEST(Render, BadInputExitsTwoBeforeWriting) {
     test::write_text(run / "particles.pvd", back);
     r = test::run_surge("render run --out out4", dir);
     EXPECT_EQ(r.code, kExitBadInput) << r.output;
-    EXPECT_THAT(r.output, HasSubstr("timestep=\"-1\" does not come after the one before it"));
+    EXPECT_THAT(r.output, HasSubstr("timestep=\"-1\" is earlier than the entry before it"));
     std::string twice = pvd;
     const auto line = twice.find("<DataSet");
     const auto line_end = twice.find('\n', line);

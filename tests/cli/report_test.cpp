@@ -62,7 +62,7 @@ TEST(Report, TwoRunsSideBySideWithEmbeddedImages) {
     b["load"]["still_water_N"] = 10.0;  // with bodies: a range
     b["load"]["still_water_with_bodies_N"] = 12.0;
     // The machine's other load moved the team (parallel.adapt_threads): said with the count.
-    b["parallel"] = {{"steps_by_team", {{"1", 1500}, {"2", 3500}}}};
+    b["parallel"] = {{"steps_by_team", {{"1", 3}, {"2", 4997}}}};
     test::write_text(dir / "runs/case_b/summary.json", b.dump(2));
     test::write_text(dir / "runs/case_b/load.png", "not a picture");  // damaged: left out
     json c = summary("case_c", 3.0);
@@ -105,9 +105,10 @@ TEST(Report, TwoRunsSideBySideWithEmbeddedImages) {
     const std::string md = test::slurp(dir / "report/README.md");
     EXPECT_THAT(md, HasSubstr("| [case_a](#case_a) | completed |"));
     EXPECT_THAT(md, HasSubstr("321.5 s on 2 thread(s). Particles"));  // case_a: one team
-    EXPECT_THAT(md, HasSubstr("321.5 s on 2 thread(s) (the team: 1 for 30 % of the steps, 2 "
-                              "for 70 %). Particles"));
-    EXPECT_THAT(html, HasSubstr("2 thread(s) (the team: 1 for 30 % of the steps"));
+    // The largest share first, and a share near 100 % as a number (it printed "1e+02 %").
+    EXPECT_THAT(md, HasSubstr("321.5 s on 2 thread(s) (the team: 2 for 100 % of the steps, 1 "
+                              "for 0.1 %). Particles"));
+    EXPECT_THAT(html, HasSubstr("2 thread(s) (the team: 2 for 100 % of the steps"));
     // README.md's images are copied beside it, so the report folder stands alone.
     EXPECT_THAT(md, HasSubstr("![case_a load.png](case_a/load.png)"));
     EXPECT_THAT(md, HasSubstr("![case_a contact_sheet.png](case_a/contact_sheet.png)"));

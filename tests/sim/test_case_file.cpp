@@ -317,7 +317,7 @@ TEST(CaseFile, ExtendsInheritsAndOverrides) {
         chain.push_back(write_case("chain" + std::to_string(k),
                                    "extends = \"../chain" + std::to_string(k - 1) + "\"\n"));
     expect_mentions(error_of("chain10", "extends = \"../chain9\"\n"),
-                    {"chain10/case.toml: extends: a chain of more than 8 cases (",
+                    {"chain10/case.toml: extends: more than 8 levels of extends (",
                      "chain10/case.toml -> ", "chain9/case.toml -> ", "chain1/case.toml)"});
     EXPECT_NO_THROW(load_case(chain[8].string()));  // 8 levels: taken
     const fs::path readme = write_case("notes", kGood) / "README.md";
