@@ -173,29 +173,26 @@ ErrorMeasure water_slope(const sim::Case& c, const fs::path& dir) {
 std::string reference_case(const sim::Case& c, fs::path* folder) {
     // By the case's name, or its folder's (a copy of a case that renamed itself), else by the
     // nearest case it extends that has one: a variant of the dam break (extends =
-    // "../dam_break") is measured against Martin & Moyce as the dam break is, with the data of
-    // the dam break's reference/ folder.
-    // The reference data are those of the nearest case of the chain that has a reference/
-    // folder (a variant kept in a folder of the same name, x/dam_break, has none of its own).
-    for (std::size_t k = 0; k < c.files.size(); ++k) {
-        const fs::path dir = fs::path(c.files[k]).parent_path();
-        const std::string name = dir.filename().string();
-        for (const char* known : {"hydrostatic", "dam_break", "water_slope", "restitution"})
-            if ((k == 0 && c.name == known) || name == known) {
-                if (folder) {
-                    *folder = k == 0 ? fs::path(c.dir) : dir;
-                    std::error_code ec;
-                    for (std::size_t m = k; m < c.files.size(); ++m) {
-                        const fs::path up = fs::path(c.files[m]).parent_path();
-                        if (fs::is_directory((m == 0 ? fs::path(c.dir) : up) / "reference", ec)) {
-                            *folder = m == 0 ? fs::path(c.dir) : up;
-                            break;
-                        }
+    // "../dam_break") is measured against Martin & Moyce as the dam break is. The data are
+    // those of the nearest case from there up the chain that has a reference/ folder (a
+    // variant kept in a folder of the same name, x/dam_break, has none of its own).
+    auto folder_of = [&](std::size_t k) {
+        return k == 0 ? fs::path(c.dir) : fs::path(c.files[k]).parent_path();
+    };
+    for (std::size_t k = 0; k < c.files.size(); ++k)
+        for (const char* known : {"hydrostatic", "dam_break", "water_slope", "restitution"}) {
+            if (!((k == 0 && c.name == known) || folder_of(k).filename() == known)) continue;
+            if (folder) {
+                *folder = folder_of(k);
+                std::error_code ec;
+                for (std::size_t m = k; m < c.files.size(); ++m)
+                    if (fs::is_directory(folder_of(m) / "reference", ec)) {
+                        *folder = folder_of(m);
+                        break;
                     }
-                }
-                return known;
             }
-    }
+            return known;
+        }
     return "";
 }
 

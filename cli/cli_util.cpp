@@ -406,15 +406,9 @@ std::string check_output_dir(const fs::path& dir, bool pictures_only,
     // Another command's folder: the outputs would mix with its files (a study's runs/ and
     // tables, a report's pages, a case's files or its reference data), which it then refuses
     // as a run's folder.
-    {
-        const fs::path abs = fs::absolute(dir, ec).lexically_normal();
-        const fs::path folder = abs.has_filename() ? abs : abs.parent_path();
-        if (folder.filename() == "reference" &&
-            fs::is_regular_file(folder.parent_path() / "case.toml", ec))
-            return dir.string() + ": the reference data of the case " +
-                   folder.parent_path().string() +
-                   ", and the outputs would mix with its files: give a folder of its own";
-    }
+    if (const std::string c = case_of_reference(dir); !c.empty())
+        return dir.string() + " is in the reference data of the case folder " + c +
+               ", and the outputs would mix with its files: give a folder of its own";
     if (fs::is_directory(dir, ec)) {
         const std::string holds = folder_holds(dir);
         if (holds == "a study's results" || holds == "a surge report" || holds == "a case")
@@ -609,6 +603,15 @@ std::string read_file(const fs::path& path) {
     s << in.rdbuf();
     if (!in && !in.eof()) throw std::runtime_error(path.string() + ": read failed");
     return s.str();
+}
+
+std::string case_of_reference(const fs::path& dir) {
+    std::error_code ec;
+    for (fs::path up = fs::absolute(dir, ec).lexically_normal(); up.has_relative_path();
+         up = up.parent_path())
+        if (up.filename() == "reference" && fs::is_regular_file(up.parent_path() / "case.toml", ec))
+            return up.parent_path().string();
+    return "";
 }
 
 std::string count_of(std::size_t n, const std::string& noun) {

@@ -144,6 +144,10 @@ std::string error_text(const std::exception& e);
 // --set value is given in, so a study's grid value and the run's parameter print alike.
 std::string shortest(double v);
 
+// The case folder whose reference/ holds `dir` (at any depth: cases/x/reference/a/b), or ""
+// when none does: no command writes among a case's reference data.
+std::string case_of_reference(const std::filesystem::path& dir);
+
 // "1 run", "3 runs": a count and its noun (the plural adds an s).
 std::string count_of(std::size_t n, const std::string& noun);
 

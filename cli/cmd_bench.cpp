@@ -1029,11 +1029,9 @@ std::string foreign_results(const fs::path& out, const std::vector<PlannedRun>& 
         return out.string() + " holds " + holds +
                ": the study's results would mix with its files; give a folder of its own";
     // A case's reference data, too (cases/<name>/reference/...).
-    for (fs::path up = fs::absolute(out, ec).lexically_normal(); up.has_relative_path();
-         up = up.parent_path())
-        if (up.filename() == "reference" && fs::is_regular_file(up.parent_path() / "case.toml", ec))
-            return out.string() + " is in the reference data of the case folder " +
-                   up.parent_path().string() + ": give a folder of its own";
+    if (const std::string c = case_of_reference(out); !c.empty())
+        return out.string() + " is in the reference data of the case folder " + c +
+               ": give a folder of its own";
     if (folder_being_written(out) && !folder_in_use(out))  // a study's own lock is said later
         return out.string() +
                ": a surge run or render is writing into this folder now; wait for it to end, or "

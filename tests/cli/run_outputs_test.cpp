@@ -637,12 +637,12 @@ TEST(RunOutputs, AnOutputFolderAmongACasesFilesIsRefused) {
     // case was), by the run and by a re-render.
     test::write_text(dir / "other/case.toml", "extends = \"../mine\"\n");
     test::write_text(dir / "other/reference/data.csv", "x\n1\n");
-    for (const std::string out : {"other", "other/reference"}) {
+    for (const std::string out : {"other", "other/reference/deeper"}) {
         const auto r = test::run_surge("run " + kDamBreak + " --dry-run --out " + out, dir);
         EXPECT_EQ(r.code, 2) << out << "\n" << r.output;
         EXPECT_THAT(r.output, HasSubstr(out == "other" ? "other: holds a case (its case.toml)"
-                                                       : "other/reference: the reference data "
-                                                         "of the case"));
+                                                       : "other/reference/deeper is in the "
+                                                         "reference data of the case folder"));
     }
     EXPECT_FALSE(fs::exists(dir / "other/summary.json"));
     // From inside the case folder, the default out/<case> is a folder of its own there.
