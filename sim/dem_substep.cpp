@@ -32,12 +32,9 @@ std::string check_dem_params(const DemContactParams& contact, const FloorParams&
     return msg.str();
 }
 
-namespace {
-// The members' DEM diameter: dem.contact_diameter, or the particle diameter.
 double member_diameter(const DemOptions& opt, double l0) {
     return opt.contact_diameter > 0 ? opt.contact_diameter : l0;
 }
-}  // namespace
 
 DemSubstepper::DemSubstepper(DemContactParams contact, FloorParams floor, DemOptions opt, double l0)
     : contact_(contact),

@@ -89,6 +89,9 @@ struct DemStats {
     std::int64_t list_rebuilds = 0;  // Verlet list rebuilds (whole run)
 };
 
+// The members' DEM diameter D [m]: dem.contact_diameter, or the particle diameter l0.
+double member_diameter(const DemOptions& opt, double l0);
+
 // "" or one message per bad parameter ("; "-separated), each naming its key (dem.k_n, dem.k_s,
 // dem.mu, dem.restitution, dem.tangential_damping, floor.k, floor.mu, floor.restitution, ...).
 std::string check_dem_params(const DemContactParams& contact, const FloorParams& floor,

@@ -758,7 +758,7 @@ void Solver::fail_body_overlap(double dt) const {
     const RigidBodies& B = scene_.bodies;
     const auto a = static_cast<std::size_t>(d.body_overlap_a),
                b = static_cast<std::size_t>(d.body_overlap_b);
-    const double diameter = cfg_.dem.contact_diameter > 0 ? cfg_.dem.contact_diameter : cfg_.l0;
+    const double diameter = member_diameter(cfg_.dem, cfg_.l0);
     const double m_eff = B.mass[a] * B.mass[b] / (B.mass[a] + B.mass[b]);
     const double v_stop = diameter * std::sqrt(cfg_.contact.k_n / m_eff);
     std::ostringstream os;
